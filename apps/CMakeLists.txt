@@ -1,0 +1,6 @@
+file(GLOB STEREOCAL_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
+add_executable(stereocal main.cc ${STEREOCAL_CMD_SOURCES})
+target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(stereocal PRIVATE
+  stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval
+  CLI11::CLI11 ${OpenCV_LIBS} Threads::Threads stereocal_warnings)

@@ -1,0 +1,18 @@
+# stereocal_core: geometry, lens models, camera/rig, navigation, session and calibration files.
+# OpenCV is used privately (opencv.yml writing needs stereoRectify) and never in public headers.
+add_library(stereocal_core STATIC
+  rigid3.cc
+  lens_model.cc
+  camera_model.cc
+  calibration_io.cc
+  navigation.cc
+  session.cc
+  version.cc
+)
+target_include_directories(stereocal_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stereocal_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE Ceres::ceres ${OpenCV_LIBS} yaml-cpp GeographicLib::GeographicLib stereocal_warnings)
+target_include_directories(stereocal_core PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(stereocal_core PRIVATE
+  STEREOCAL_VERSION="${PROJECT_VERSION}" STEREOCAL_GIT="${STEREOCAL_GIT}")

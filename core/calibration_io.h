@@ -1,0 +1,67 @@
+// Calibration files and the calibration folder (CALDIR, design.md):
+//   CALDIR/left.cameramodel, right.cameramodel   mrcal format; right's extrinsics = right_from_left
+//   CALDIR/calibration.json                      method, state, values, 1-sigma, covariance, ...
+//   CALDIR/opencv.yml                            M1 D1 M2 D2 R T E F R1 R2 P1 P2 Q image_size
+//   CALDIR/ros/left.yaml, ros/right.yaml         ROS camera_info
+// Readers throw InputError("path: what is wrong"); writers refuse to overwrite without `force`.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "core/camera_model.h"
+
+namespace stereocal {
+
+// A stereo calibration (or a single camera when `has_right` is false) with its metadata.
+struct Calibration {
+  StereoRig rig;
+  bool has_right = true;
+  nlohmann::json info = nlohmann::json::object();  // calibration.json contents (may be empty)
+};
+
+// --- mrcal .cameramodel -------------------------------------------------------------------
+// mrcal's file stores `extrinsics` = rt_cam_ref (cam_from_ref). Written with 17 significant
+// digits (mrcal's C writer keeps 6 decimals; ours must round-trip to 1e-12).
+struct MrcalCameraModel {
+  CameraModel camera;
+  Rigid3 cam_from_ref;
+};
+MrcalCameraModel ReadMrcalCameraModel(const std::string& path);
+void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
+                           const Rigid3& cam_from_ref, bool force);
+
+// --- OpenCV stereo YAML (stereo_calib sample's layout, %YAML:1.0, opencv-matrix) ------------
+// Reads M1 D1 (and M2 D2 R T when present) plus image_size; the rectification (R1 R2 P1 P2 Q) and
+// E, F are derived on write (cv::stereoRectify, alpha 0).
+Calibration ReadOpenCvYaml(const std::string& path);
+void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force);
+
+// --- ROS camera_info YAML (camera_calibration_parsers layout) -------------------------------
+// distortion_model "plumb_bob" (5 coefficients) or "rational_polynomial" (8). Writing a stereo
+// pair fills R (rectification) and P (projection, with Tx = -fx' * B for the right camera).
+CameraModel ReadRosCameraInfo(const std::string& path);
+void WriteRosCameraInfo(const std::string& left_path, const std::string& right_path,
+                        const Calibration& cal, bool force);
+
+// --- Kalibr camchain YAML (read only) --------------------------------------------------------
+// pinhole-radtan cameras; cam1's T_cn_cnm1 is right_from_left.
+Calibration ReadKalibrCamchain(const std::string& path);
+
+// --- CALDIR ---------------------------------------------------------------------------------
+// Reads left/right .cameramodel and calibration.json (if present).
+Calibration ReadCalDir(const std::string& dir);
+// Writes every file of a CALDIR. Refuses (InputError) when `dir` exists and is non-empty, unless
+// `force`. Writes into a temporary sibling and renames, so a failure never leaves a CALDIR that
+// looks valid.
+void WriteCalDir(const std::string& dir, const Calibration& cal, bool force);
+
+enum class CalFormat { kCalDir, kMrcal, kOpenCv, kRos, kKalibr };
+// Detects the format of PATH: a directory is a CALDIR; a file by its content
+// (.cameramodel python-dict, %YAML:1.0 opencv-matrix, camera_info keys, Kalibr cam0/cam1 keys).
+CalFormat DetectCalFormat(const std::string& path);
+// Reads any of the above into a Calibration.
+Calibration ReadAnyCalibration(const std::string& path);
+
+}  // namespace stereocal

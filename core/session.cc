@@ -1,0 +1,2 @@
+// Implementation pending (issue 2).
+#include "core/session.h"

@@ -1,0 +1,136 @@
+// Session folder (design.md; EuRoC-like), the one on-disk input format:
+//   SESSION/session.yaml, cam0/data.csv + cam0/data/<ns>.png, cam1/..., nav0/data.csv,
+//   target0/data.csv (one folder per target), tags.csv (optional), truth/ (simulated only).
+// Images are listed, not loaded (core has no OpenCV in its headers): modules read them.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/navigation.h"
+#include "core/rigid3.h"
+
+namespace stereocal {
+
+// Calibration target of an onshore session.
+//   {type: chessboard, inner_corners: [cols, rows], square_m: 0.15}
+//   {type: apriltag-grid, tags: [cols, rows], tag_size_m: 0.2, tag_spacing: 0.25, family: tag36h11}
+struct BoardTarget {
+  std::string type = "chessboard";  // "chessboard" | "apriltag-grid"
+  int cols = 0, rows = 0;           // inner corners (chessboard) or tags (apriltag-grid)
+  double square_m = 0;              // chessboard square, or AprilTag edge length
+  double tag_spacing = 0;           // apriltag-grid: gap between tags as a fraction of tag size
+  std::string family = "tag36h11";
+};
+
+// A target boat as its users record it: hull box size and the GNSS antenna position in the
+// boat's frame (x forward, y starboard, z down; origin at the centre of the hull box).
+//   target_boats: {target0: {size_m: [5.0, 2.0, 1.5], antenna_m: [0.0, 0.0, -1.2]}}
+struct TargetBoatSpec {
+  std::string name;  // folder name, e.g. "target0"
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d antenna_m = Eigen::Vector3d::Zero();
+};
+
+struct SessionInfo {
+  std::string format = "stereocal-session/1";
+  std::string rig;     // optional rig name
+  std::string source;  // optional: what produced it (simulator, bag2session, ...)
+  int width = 0, height = 0;
+  std::vector<std::string> cameras = {"cam0", "cam1"};
+  std::optional<double> baseline_m;
+  std::optional<Rigid3> body_from_cam0;  // {t_m: [x,y,z], rpy_deg: [r,p,y]}
+  std::optional<BoardTarget> target;
+  std::vector<TargetBoatSpec> target_boats;
+};
+
+// Reads/writes session.yaml. Unknown top-level keys are an error (typos must not pass silently);
+// messages name the file and the key.
+SessionInfo ReadSessionInfo(const std::string& yaml_path);
+void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, bool force);
+
+struct ImageFrame {
+  int64_t t_ns = 0;
+  std::string path;  // absolute or relative to the cwd, ready to open
+};
+
+struct StereoPairFiles {
+  int64_t t_ns = 0;  // left timestamp
+  std::string left_path, right_path;
+  int64_t right_minus_left_ns = 0;
+};
+
+// An AprilTag board with known position (tags.csv):
+// #id,family,size [m],lat0 [deg],lon0 [deg],alt0 [m],lat1,lon1,alt1,lat2,lon2,alt2,lat3,lon3,alt3
+// corners in libapriltag's order (counter-clockwise starting at the tag's bottom-left as seen).
+struct TagBoard {
+  int id = 0;
+  std::string family = "tag36h11";
+  double size_m = 0;
+  double corners[4][3] = {};  // lat, lon, alt per corner
+};
+
+class Session {
+ public:
+  // Opens and validates a session folder: session.yaml, every camera's data.csv (timestamps
+  // strictly increasing, each listed image file exists). Throws InputError naming the file.
+  static Session Open(const std::string& dir);
+
+  const std::string& dir() const { return dir_; }
+  const SessionInfo& info() const { return info_; }
+  const std::vector<ImageFrame>& frames(int camera) const { return frames_.at(camera); }
+  int num_cameras() const { return static_cast<int>(frames_.size()); }
+
+  // cam0/cam1 frames paired by nearest timestamp within `tolerance_ns`; unpaired frames dropped.
+  std::vector<StereoPairFiles> Pairs(int64_t tolerance_ns = 2'000'000) const;
+
+  bool HasNav() const;
+  NavTrack LoadNav() const;  // nav0/data.csv; throws InputError when absent or invalid
+  std::vector<std::string> TargetNames() const;  // target0, target1, ... folders that exist
+  TargetTrack LoadTarget(const std::string& name) const;
+  const TargetBoatSpec* TargetBoat(const std::string& name) const;  // from session.yaml, or null
+  bool HasTags() const;
+  std::vector<TagBoard> LoadTags() const;
+  bool HasTruth() const;
+  std::string TruthDir() const { return dir_ + "/truth"; }
+
+ private:
+  std::string dir_;
+  SessionInfo info_;
+  std::vector<std::vector<ImageFrame>> frames_;
+};
+
+// Writes a session folder: the simulator and converters use it.
+class SessionWriter {
+ public:
+  // Creates `dir` (refuses a non-empty existing one unless `force`, then clears the known parts).
+  SessionWriter(const std::string& dir, const SessionInfo& info, bool force);
+  // Path where the image of `camera` at `t_ns` must be written ("camN/data/<ns>.<ext>"); the frame
+  // is recorded for data.csv.
+  std::string AddImage(int camera, int64_t t_ns, const std::string& ext = "png");
+  void WriteNav(const std::vector<NavSample>& samples);
+  void WriteTarget(const std::string& name, const std::vector<TargetSample>& samples);
+  void WriteTags(const std::vector<TagBoard>& tags);
+  std::string TruthDir();  // creates SESSION/truth
+  // Writes session.yaml and every camN/data.csv. Call once at the end.
+  void Finish();
+
+ private:
+  std::string dir_;
+  SessionInfo info_;
+  std::vector<std::vector<ImageFrame>> frames_;
+  bool finished_ = false;
+};
+
+// Lists sorted by timestamp read from camN/data.csv ("#timestamp [ns],filename").
+std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::string& data_dir);
+
+// PFM (float32, one channel) read/write for truth depth maps; row 0 is the top image row in
+// memory (PFM stores bottom-up; converted here).
+void WritePfm(const std::string& path, int width, int height, const std::vector<float>& data);
+std::vector<float> ReadPfm(const std::string& path, int* width, int* height);
+
+}  // namespace stereocal

@@ -1,0 +1,34 @@
+# Catch2 tests, one executable per module and label. Labels (ctest -L): unit (seconds),
+# integration (CLI and multi-module runs), data (real public data in tests/data), regression,
+# browser.
+add_library(stereocal_test_main OBJECT test_main.cc)
+target_link_libraries(stereocal_test_main PUBLIC Catch2::Catch2)
+
+add_custom_target(unit_tests)
+
+# stereocal_test(NAME LABEL label SOURCES ... LIBS ...)
+function(stereocal_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE stereocal_test_main Catch2::Catch2 ${T_LIBS} stereocal_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STEREOCAL_CLI="$<TARGET_FILE:stereocal>"
+    STEREOCAL_PYTHON="${STEREOCAL_PYTHON}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  catch_discover_tests(${name} PROPERTIES LABELS ${T_LABEL}
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(T_LABEL STREQUAL "unit")
+    add_dependencies(unit_tests ${name})
+  endif()
+  if(NOT T_LABEL STREQUAL "unit")
+    add_dependencies(${name} stereocal)
+  endif()
+endfunction()
+
+foreach(module core sim zhang selfcal eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,82 @@
+// Shared test helpers: temporary folders, running the CLI, central differences.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <random>
+#include <string>
+#include <sys/wait.h>
+
+namespace stereocal::test {
+
+// A fresh empty directory under the build tree's tests/tmp, removed at destruction.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag = "t") {
+    static std::mt19937_64 rng(std::random_device{}());
+    path_ = (std::filesystem::current_path() / "tmp" /
+             (tag + "-" + std::to_string(rng() % 1000000000ULL)))
+                .string();
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!std::getenv("STEREOCAL_KEEP_TMP")) std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs a shell command, capturing stdout+stderr.
+inline CommandResult Run(const std::string& command) {
+  CommandResult r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// The stereocal CLI with arguments.
+inline CommandResult RunCli(const std::string& args) {
+  return Run(std::string(STEREOCAL_CLI) + " " + args);
+}
+
+inline std::string SourcePath(const std::string& relative) {
+  return std::string(STEREOCAL_SOURCE_DIR) + "/" + relative;
+}
+
+// Central-difference Jacobian of f: R^n -> R^m at x, step h (relative to max(1, |x_i|)).
+inline Eigen::MatrixXd NumericJacobian(
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
+    double h = 1e-6) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd J(f0.size(), x.size());
+  for (int i = 0; i < x.size(); ++i) {
+    const double step = h * std::max(1.0, std::abs(x[i]));
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += step;
+    xm[i] -= step;
+    J.col(i) = (f(xp) - f(xm)) / (2 * step);
+  }
+  return J;
+}
+
+}  // namespace stereocal::test
