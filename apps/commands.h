@@ -11,6 +11,7 @@ namespace stereocal::apps {
 using Runner = std::function<int()>;
 
 void AddConvertCommand(CLI::App& root, Runner* run);
+void AddInspectCommand(CLI::App& root, Runner* run);
 void AddSimulateCommand(CLI::App& root, Runner* run);
 void AddCalibrateCommand(CLI::App& root, Runner* run);
 void AddSelfcalCommand(CLI::App& root, Runner* run);

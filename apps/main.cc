@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", SoftwareVersion() + " (" + SoftwareGit() + ")");
   apps::Runner run;
   apps::AddConvertCommand(app, &run);
+  apps::AddInspectCommand(app, &run);
   apps::AddSimulateCommand(app, &run);
   apps::AddCalibrateCommand(app, &run);
   apps::AddSelfcalCommand(app, &run);

@@ -1,14 +1,7 @@
 # stereocal_core: geometry, lens models, camera/rig, navigation, session and calibration files.
 # OpenCV is used privately (opencv.yml writing needs stereoRectify) and never in public headers.
-add_library(stereocal_core STATIC
-  rigid3.cc
-  lens_model.cc
-  camera_model.cc
-  calibration_io.cc
-  navigation.cc
-  session.cc
-  version.cc
-)
+file(GLOB STEREOCAL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(stereocal_core STATIC ${STEREOCAL_CORE_SOURCES})
 target_include_directories(stereocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stereocal_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
