@@ -40,12 +40,15 @@ inline bool DistortWithJacobian(int n_dist, const double* d, double x, double y,
   return true;
 }
 
-// Newton in double: find (x, y) with Distort(x, y) = (mx, my).
+// Newton in double: find (x, y) with Distort(x, y) = (mx, my). Stops when the step is at the
+// rounding level, then accepts only a true root inside the valid domain (positive Jacobian
+// determinant, residual at the rounding level): beyond the fold of the radial curve Newton can land
+// on a spurious root or wander, and that must read as "outside the domain", not as a ray.
 inline bool UndistortNewton(int n_dist, const double* d, double mx, double my, double* x,
                             double* y) {
   double px = mx, py = my;
-  for (int it = 0; it < 100; ++it) {
-    double xd, yd, J[4];
+  for (int it = 0; it < 60; ++it) {
+    double xd = 0, yd = 0, J[4] = {1, 0, 0, 1};
     if (!DistortWithJacobian(n_dist, d, px, py, &xd, &yd, J)) return false;
     const double ex = xd - mx, ey = yd - my;
     const double det = J[0] * J[3] - J[1] * J[2];
@@ -55,18 +58,17 @@ inline bool UndistortNewton(int n_dist, const double* d, double mx, double my, d
     px -= sx;
     py -= sy;
     if (!std::isfinite(px) || !std::isfinite(py)) return false;
-    if (sx * sx + sy * sy < 1e-32 * (1 + px * px + py * py)) {
-      *x = px;
-      *y = py;
-      // Reject convergence to a spurious root beyond the fold: the Jacobian there has a
-      // non-positive determinant, which the check above catches on the final iterate too.
-      double xd2 = 0, yd2 = 0, J2[4] = {0, 0, 0, 0};
-      if (!DistortWithJacobian(n_dist, d, px, py, &xd2, &yd2, J2)) return false;
-      return J2[0] * J2[3] - J2[1] * J2[2] > 1e-12 &&
-             std::abs(xd2 - mx) + std::abs(yd2 - my) < 1e-9 * (1 + std::abs(mx) + std::abs(my));
-    }
+    if (std::abs(sx) + std::abs(sy) < 1e-15 * (1 + std::abs(px) + std::abs(py))) break;
   }
-  return false;
+  double xd = 0, yd = 0, J[4] = {0, 0, 0, 0};
+  if (!DistortWithJacobian(n_dist, d, px, py, &xd, &yd, J)) return false;
+  if (!(J[0] * J[3] - J[1] * J[2] > 1e-12)) return false;
+  if (!(std::abs(xd - mx) + std::abs(yd - my) < 1e-12 * (1 + std::abs(mx) + std::abs(my)))) {
+    return false;
+  }
+  *x = px;
+  *y = py;
+  return true;
 }
 }  // namespace detail
 
