@@ -1,2 +1,848 @@
-// Implementation pending (issue 2).
+// mrcal .cameramodel files, the calibration folder (CALDIR), format detection.
+//
+// The .cameramodel reader is a small parser for the Python-literal subset mrcal files use (dicts,
+// lists, tuples, strings, bytes, numbers, True/False/None, comments). libmrcal has a reader
+// (mrcal_read_cameramodel_string) but stereocal_core does not link libmrcal, its messages do not
+// say what is wrong, and it cannot report which key is missing; the tests check that libmrcal and
+// python3-mrcal read what we write.
 #include "core/calibration_io.h"
+
+#include <unistd.h>
+
+#include <Eigen/SVD>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "core/calibration_io_internal.h"
+#include "core/error.h"
+#include "core/version.h"
+
+namespace stereocal {
+
+namespace fs = std::filesystem;
+
+namespace io_internal {
+
+std::string FormatDouble(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path, "does not exist");
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw FileError(path, "read error");
+  return s.str();
+}
+
+void CheckOverwrite(const std::string& path, bool force) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !force) {
+    throw FileError(path, "exists; refusing to overwrite it (use --force)");
+  }
+  if (fs::is_directory(path, ec)) {
+    throw FileError(path, "is a directory, expected a file name");
+  }
+}
+
+namespace {
+std::string TempSiblingName(const fs::path& target) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  return (parent / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                    std::to_string(counter++)))
+      .string();
+}
+
+// A path without a trailing separator, so parent_path()/filename() mean what they say.
+fs::path Normalized(const std::string& path) {
+  fs::path p = fs::path(path).lexically_normal();
+  if (p.filename().empty() && p.has_parent_path()) p = p.parent_path();
+  return p;
+}
+}  // namespace
+
+void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force) {
+  CheckOverwrite(path, force);
+  const fs::path target = Normalized(path);
+  std::error_code ec;
+  if (!target.parent_path().empty() && !fs::is_directory(target.parent_path(), ec)) {
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) throw FileError(path, "cannot create the parent folder: " + ec.message());
+  }
+  const std::string tmp = TempSiblingName(target);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw FileError(path, std::string("cannot write: ") + std::strerror(errno));
+    out << text;
+    out.close();
+    if (!out) {
+      fs::remove(tmp, ec);
+      throw FileError(path, "write failed (disk full?)");
+    }
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove(tmp, ec2);
+    throw FileError(path, "cannot rename the temporary file into place: " + ec.message());
+  }
+}
+
+void CheckCamera(const CameraModel& camera, const std::string& path, const std::string& which) {
+  try {
+    camera.Check();
+  } catch (const std::invalid_argument& e) {
+    throw FileError(path, which + " camera: " + e.what());
+  }
+}
+
+Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& path,
+                                const std::string& what) {
+  const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (!(err <= 1e-5) || R.determinant() < 0) {
+    throw FileError(path, "'" + what + "' is not a rotation matrix (|R^T R - I| = " +
+                              FormatDouble(err) + ", det = " + FormatDouble(R.determinant()) + ")");
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
+}
+
+std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
+                                 const std::string& note) {
+  // Layout of mrcal's own Python writer (cameramodel.py _write), which libmrcal's C parser and
+  // python3-mrcal both read; only the number format differs (17 digits instead of 10).
+  std::ostringstream s;
+  s << "# Written by stereocal " << SoftwareVersion() << " (" << SoftwareGit() << ")\n";
+  if (!note.empty()) {
+    std::istringstream lines(note);
+    std::string line;
+    while (std::getline(lines, line)) s << "# " << line << "\n";
+  }
+  s << "{\n";
+  s << "    'lensmodel':  '" << LensModelName(camera.lens) << "',\n\n";
+  s << "    # intrinsics are fx,fy,cx,cy,distortion0,distortion1,....\n";
+  s << "    'intrinsics': [";
+  for (double v : camera.intrinsics) s << " " << FormatDouble(v) << ",";
+  s << " ],\n\n";
+  double rt[6];
+  cam_from_ref.ToRt(rt);
+  s << "    # extrinsics are rt_fromref\n";
+  s << "    'extrinsics': [";
+  for (double v : rt) s << " " << FormatDouble(v) << ",";
+  s << " ],\n\n";
+  s << "    'imagersize': [ " << camera.width << ", " << camera.height << ", ],\n";
+  s << "}\n";
+  return s.str();
+}
+
+}  // namespace io_internal
+
+using io_internal::FormatDouble;
+
+// --- Python-literal parser for .cameramodel ------------------------------------------------------
+
+namespace {
+
+struct PyValue {
+  enum class Kind { kNone, kBool, kNumber, kString, kBytes, kList, kDict };
+  Kind kind = Kind::kNone;
+  double number = 0.0;
+  bool is_integer = false;
+  std::string text;  // string contents, or the number's token
+  std::vector<PyValue> items;
+  std::vector<std::pair<std::string, PyValue>> entries;
+  int line = 0;
+
+  const PyValue* Find(const std::string& key) const {
+    for (const auto& e : entries)
+      if (e.first == key) return &e.second;
+    return nullptr;
+  }
+};
+
+const char* KindName(PyValue::Kind k) {
+  switch (k) {
+    case PyValue::Kind::kNone:
+      return "None";
+    case PyValue::Kind::kBool:
+      return "a boolean";
+    case PyValue::Kind::kNumber:
+      return "a number";
+    case PyValue::Kind::kString:
+      return "a string";
+    case PyValue::Kind::kBytes:
+      return "a byte string";
+    case PyValue::Kind::kList:
+      return "a list";
+    case PyValue::Kind::kDict:
+      return "a dict";
+  }
+  return "?";
+}
+
+class PyLiteralParser {
+ public:
+  PyLiteralParser(const std::string& text, const std::string& path) : s_(text), path_(path) {}
+
+  PyValue ParseDocument() {
+    SkipSpace();
+    if (AtEnd()) throw Error("empty file, expected a Python dict '{...}'");
+    PyValue v = ParseValue(0);
+    SkipSpace();
+    if (!AtEnd()) throw Error("unexpected content after the closing '}'");
+    return v;
+  }
+
+ private:
+  static constexpr int kMaxDepth = 32;
+
+  bool AtEnd() const { return pos_ >= s_.size(); }
+
+  InputError Error(const std::string& what) const {
+    int line = 1, col = 1;
+    for (size_t i = 0; i < pos_ && i < s_.size(); ++i) {
+      if (s_[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    return FileError(path_, "malformed .cameramodel at line " + std::to_string(line) + " column " +
+                                std::to_string(col) + ": " + what);
+  }
+  InputError Truncated(const std::string& expected) const {
+    return FileError(path_, "truncated .cameramodel: the file ends while " + expected);
+  }
+
+  int Line() const {
+    int line = 1;
+    for (size_t i = 0; i < pos_ && i < s_.size(); ++i) line += s_[i] == '\n';
+    return line;
+  }
+
+  void SkipSpace() {
+    while (!AtEnd()) {
+      const char c = s_[pos_];
+      if (c == '#') {
+        while (!AtEnd() && s_[pos_] != '\n') ++pos_;
+      } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') {
+        ++pos_;
+      } else if (c == '\\' && pos_ + 1 < s_.size() && s_[pos_ + 1] == '\n') {
+        pos_ += 2;  // explicit line continuation
+      } else {
+        break;
+      }
+    }
+  }
+
+  std::string Found() const {
+    if (AtEnd()) return "end of file";
+    const char c = s_[pos_];
+    if (c >= 32 && c < 127) return std::string("'") + c + "'";
+    char buf[16];
+    std::snprintf(buf, sizeof(buf), "byte 0x%02x", static_cast<unsigned char>(c));
+    return buf;
+  }
+
+  PyValue ParseValue(int depth) {
+    if (depth > kMaxDepth) throw Error("nesting too deep");
+    SkipSpace();
+    if (AtEnd()) throw Truncated("expecting a value");
+    const char c = s_[pos_];
+    if (c == '{') return ParseDict(depth);
+    if (c == '[') return ParseList(depth, ']');
+    if (c == '(') return ParseList(depth, ')');
+    if (c == '\'' || c == '"') return ParseString();
+    if ((c == 'b' || c == 'B' || c == 'r' || c == 'R') && pos_ + 1 < s_.size() &&
+        (s_[pos_ + 1] == '\'' || s_[pos_ + 1] == '"' ||
+         ((s_[pos_ + 1] == 'b' || s_[pos_ + 1] == 'B' || s_[pos_ + 1] == 'r' ||
+           s_[pos_ + 1] == 'R') &&
+          pos_ + 2 < s_.size() && (s_[pos_ + 2] == '\'' || s_[pos_ + 2] == '"')))) {
+      return ParseString();
+    }
+    if (c == '-' || c == '+' || c == '.' || (c >= '0' && c <= '9')) return ParseNumber();
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') return ParseName();
+    throw Error("expected a value, found " + Found());
+  }
+
+  PyValue ParseDict(int depth) {
+    PyValue v;
+    v.kind = PyValue::Kind::kDict;
+    v.line = Line();
+    ++pos_;  // '{'
+    while (true) {
+      SkipSpace();
+      if (AtEnd()) throw Truncated("reading a dict (no closing '}')");
+      if (s_[pos_] == '}') {
+        ++pos_;
+        return v;
+      }
+      const PyValue key = ParseValue(depth + 1);
+      if (key.kind != PyValue::Kind::kString) {
+        throw Error(std::string("dict keys must be strings, found ") + KindName(key.kind));
+      }
+      SkipSpace();
+      if (AtEnd()) throw Truncated("reading the value of key '" + key.text + "'");
+      if (s_[pos_] != ':')
+        throw Error("expected ':' after key '" + key.text + "', found " + Found());
+      ++pos_;
+      PyValue value = ParseValue(depth + 1);
+      if (v.Find(key.text)) throw Error("duplicate key '" + key.text + "'");
+      v.entries.emplace_back(key.text, std::move(value));
+      SkipSpace();
+      if (AtEnd()) throw Truncated("reading a dict (no closing '}')");
+      if (s_[pos_] == ',') {
+        ++pos_;
+      } else if (s_[pos_] != '}') {
+        throw Error("expected ',' or '}' after the value of '" + key.text + "', found " + Found());
+      }
+    }
+  }
+
+  PyValue ParseList(int depth, char close) {
+    PyValue v;
+    v.kind = PyValue::Kind::kList;
+    v.line = Line();
+    ++pos_;
+    const std::string what = std::string("reading a list (no closing '") + close + "')";
+    while (true) {
+      SkipSpace();
+      if (AtEnd()) throw Truncated(what);
+      if (s_[pos_] == close) {
+        ++pos_;
+        return v;
+      }
+      v.items.push_back(ParseValue(depth + 1));
+      SkipSpace();
+      if (AtEnd()) throw Truncated(what);
+      if (s_[pos_] == ',') {
+        ++pos_;
+      } else if (s_[pos_] != close) {
+        throw Error(std::string("expected ',' or '") + close + "' in a list, found " + Found());
+      }
+    }
+  }
+
+  // One or more adjacent string literals (Python concatenates them).
+  PyValue ParseString() {
+    PyValue v;
+    v.kind = PyValue::Kind::kString;
+    v.line = Line();
+    bool first = true;
+    while (true) {
+      SkipSpace();
+      if (AtEnd()) break;
+      size_t p = pos_;
+      bool is_bytes = false, raw = false;
+      auto is_prefix = [](char c) { return c == 'b' || c == 'B' || c == 'r' || c == 'R'; };
+      while (p < s_.size() && is_prefix(s_[p]) && p - pos_ < 2) {
+        if (s_[p] == 'b' || s_[p] == 'B') is_bytes = true;
+        if (s_[p] == 'r' || s_[p] == 'R') raw = true;
+        ++p;
+      }
+      if (p >= s_.size() || (s_[p] != '\'' && s_[p] != '"')) break;
+      if (!first && is_bytes != (v.kind == PyValue::Kind::kBytes)) {
+        throw Error("cannot concatenate a string and a byte string");
+      }
+      if (is_bytes) v.kind = PyValue::Kind::kBytes;
+      first = false;
+      pos_ = p;
+      const char quote = s_[pos_++];
+      while (true) {
+        if (AtEnd()) throw Truncated("reading a string (no closing quote)");
+        const char c = s_[pos_++];
+        if (c == quote) break;
+        if (c == '\n') throw Error("newline inside a string");
+        if (c == '\\' && !raw) {
+          if (AtEnd()) throw Truncated("reading a string (no closing quote)");
+          const char e = s_[pos_++];
+          switch (e) {
+            case 'n':
+              v.text += '\n';
+              break;
+            case 't':
+              v.text += '\t';
+              break;
+            case 'r':
+              v.text += '\r';
+              break;
+            case '\\':
+              v.text += '\\';
+              break;
+            case '\'':
+              v.text += '\'';
+              break;
+            case '"':
+              v.text += '"';
+              break;
+            case '\n':
+              break;
+            default:
+              // Other escapes (\xNN, octal, unicode) only occur in optimization_inputs, which we
+              // do not interpret: keep them verbatim.
+              v.text += '\\';
+              v.text += e;
+          }
+        } else {
+          v.text += c;
+        }
+      }
+    }
+    return v;
+  }
+
+  PyValue ParseNumber() {
+    PyValue v;
+    v.kind = PyValue::Kind::kNumber;
+    v.line = Line();
+    const size_t start = pos_;
+    if (s_[pos_] == '+' || s_[pos_] == '-') {
+      ++pos_;
+      SkipSpace();
+      if (AtEnd()) throw Truncated("reading a number");
+      if (std::isalpha(static_cast<unsigned char>(s_[pos_]))) {
+        // -inf / -nan
+        PyValue name = ParseName();
+        if (name.kind != PyValue::Kind::kNumber) throw Error("expected a number after the sign");
+        if (s_[start] == '-') name.number = -name.number;
+        return name;
+      }
+    }
+    std::string token;
+    for (size_t i = start; i < pos_; ++i)
+      if (s_[i] == '-' || s_[i] == '+') token += s_[i];
+    bool has_digit = false, is_float = false;
+    while (!AtEnd()) {
+      const char c = s_[pos_];
+      if (c >= '0' && c <= '9') {
+        has_digit = true;
+      } else if (c == '.') {
+        is_float = true;
+      } else if (c == 'e' || c == 'E') {
+        is_float = true;
+        token += c;
+        ++pos_;
+        if (!AtEnd() && (s_[pos_] == '+' || s_[pos_] == '-')) token += s_[pos_++];
+        continue;
+      } else if (c == '_') {
+        ++pos_;  // Python digit separator
+        continue;
+      } else {
+        break;
+      }
+      token += c;
+      ++pos_;
+    }
+    if (!has_digit) throw Error("malformed number '" + token + "'");
+    if (!AtEnd() && (std::isalpha(static_cast<unsigned char>(s_[pos_])))) {
+      throw Error("malformed number '" + token + s_[pos_] + "...'");
+    }
+    char* end = nullptr;
+    errno = 0;
+    v.number = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size()) throw Error("malformed number '" + token + "'");
+    v.is_integer = !is_float;
+    v.text = token;
+    return v;
+  }
+
+  PyValue ParseName() {
+    PyValue v;
+    v.line = Line();
+    const size_t start = pos_;
+    while (!AtEnd() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_'))
+      ++pos_;
+    const std::string name = s_.substr(start, pos_ - start);
+    if (name == "None") {
+      v.kind = PyValue::Kind::kNone;
+    } else if (name == "True" || name == "False") {
+      v.kind = PyValue::Kind::kBool;
+      v.number = name == "True";
+    } else if (name == "nan" || name == "NaN" || name == "inf" || name == "Infinity" ||
+               name == "inf" || name == "Inf") {
+      // Not Python literals, but numpy's repr writes them; accept to report "non-finite".
+      v.kind = PyValue::Kind::kNumber;
+      v.number = (name[0] == 'n' || name[0] == 'N') ? NAN : INFINITY;
+      v.text = name;
+    } else {
+      pos_ = start;
+      throw Error("unexpected name '" + name + "' (not a Python literal)");
+    }
+    return v;
+  }
+
+  const std::string& s_;
+  const std::string& path_;
+  size_t pos_ = 0;
+};
+
+std::vector<double> NumberList(const PyValue& v, const std::string& key, const std::string& path) {
+  if (v.kind != PyValue::Kind::kList) {
+    throw FileError(path, "'" + key + "' (line " + std::to_string(v.line) +
+                              ") must be a list, found " + KindName(v.kind));
+  }
+  std::vector<double> out;
+  for (size_t i = 0; i < v.items.size(); ++i) {
+    const PyValue& item = v.items[i];
+    if (item.kind != PyValue::Kind::kNumber) {
+      throw FileError(path, "'" + key + "'[" + std::to_string(i) + "] (line " +
+                                std::to_string(item.line) + ") must be a number, found " +
+                                KindName(item.kind));
+    }
+    if (!std::isfinite(item.number)) {
+      throw FileError(path, "'" + key + "'[" + std::to_string(i) + "] (line " +
+                                std::to_string(item.line) + ") is not finite (" + item.text + ")");
+    }
+    out.push_back(item.number);
+  }
+  return out;
+}
+
+std::string SupportedLensModels() {
+  return "LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5, LENSMODEL_OPENCV8";
+}
+
+}  // namespace
+
+MrcalCameraModel ReadMrcalCameraModel(const std::string& path) {
+  const std::string text = io_internal::ReadTextFile(path);
+  const PyValue root = PyLiteralParser(text, path).ParseDocument();
+  if (root.kind != PyValue::Kind::kDict) {
+    throw FileError(path,
+                    std::string("malformed .cameramodel: the top level must be a dict, found ") +
+                        KindName(root.kind));
+  }
+  auto require = [&](const std::string& key,
+                     std::initializer_list<const char*> legacy = {}) -> const PyValue& {
+    if (const PyValue* v = root.Find(key)) return *v;
+    for (const char* alt : legacy)  // names of older mrcal versions, as mrcal itself accepts
+      if (const PyValue* v = root.Find(alt)) return *v;
+    throw FileError(path, "missing key '" + key + "' in .cameramodel");
+  };
+
+  const PyValue& lens_v = require("lensmodel", {"distortion_model", "lens_model"});
+  if (lens_v.kind != PyValue::Kind::kString) {
+    throw FileError(path,
+                    std::string("'lensmodel' must be a string, found ") + KindName(lens_v.kind));
+  }
+  std::string lens_name = lens_v.text;
+  if (lens_name.rfind("DISTORTION_", 0) == 0) lens_name = "LENSMODEL_" + lens_name.substr(11);
+  const std::optional<LensModel> lens =
+      lens_name.rfind("LENSMODEL_", 0) == 0 ? LensModelFromName(lens_name) : std::nullopt;
+  if (!lens) {
+    throw FileError(path, "unknown or unsupported lens model '" + lens_v.text +
+                              "' (stereocal supports " + SupportedLensModels() + ")");
+  }
+
+  MrcalCameraModel out;
+  out.camera.lens = *lens;
+  out.camera.intrinsics = NumberList(require("intrinsics"), "intrinsics", path);
+  const int n = NumIntrinsics(*lens);
+  if (static_cast<int>(out.camera.intrinsics.size()) != n) {
+    throw FileError(path, LensModelName(*lens) + " has " + std::to_string(n) +
+                              " intrinsics, but 'intrinsics' has " +
+                              std::to_string(out.camera.intrinsics.size()));
+  }
+
+  const std::vector<double> rt = NumberList(require("extrinsics"), "extrinsics", path);
+  if (rt.size() != 6) {
+    throw FileError(
+        path, "'extrinsics' must have 6 values (rt_cam_ref), has " + std::to_string(rt.size()));
+  }
+  out.cam_from_ref = Rigid3::FromRt(rt.data());
+
+  const PyValue& size_v = require("imagersize");
+  const std::vector<double> size = NumberList(size_v, "imagersize", path);
+  if (size.size() != 2) {
+    throw FileError(path, "'imagersize' must have 2 values (width, height), has " +
+                              std::to_string(size.size()));
+  }
+  for (int i = 0; i < 2; ++i) {
+    // mrcal accepts integer-valued floats (1224.0) here.
+    if (!(size[i] >= 1) || size[i] > 1e6 || size[i] != std::floor(size[i])) {
+      throw FileError(
+          path, "'imagersize' must be two positive integers, found '" + size_v.items[i].text + "'");
+    }
+  }
+  out.camera.width = static_cast<int>(size[0]);
+  out.camera.height = static_cast<int>(size[1]);
+  io_internal::CheckCamera(out.camera, path, "the");
+  return out;
+}
+
+void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
+                           const Rigid3& cam_from_ref, bool force) {
+  io_internal::CheckCamera(camera, path, "the");
+  io_internal::WriteTextFileAtomic(
+      path, io_internal::MrcalCameraModelText(camera, cam_from_ref, ""), force);
+}
+
+// --- CALDIR ----------------------------------------------------------------------------------
+
+namespace {
+
+const char* kCalDirFiles[] = {"left.cameramodel", "right.cameramodel", "calibration.json",
+                              "opencv.yml",       "ros/left.yaml",     "ros/right.yaml"};
+
+nlohmann::json CameraJson(const CameraModel& camera) {
+  nlohmann::json names = nlohmann::json::array();
+  for (size_t i = 0; i < camera.intrinsics.size(); ++i)
+    names.push_back(IntrinsicName(static_cast<int>(i)));
+  return {{"lensmodel", LensModelName(camera.lens)},
+          {"intrinsics", camera.intrinsics},
+          {"intrinsic_names", names},
+          {"image_size", {camera.width, camera.height}}};
+}
+
+nlohmann::json CalibrationJson(const Calibration& cal) {
+  nlohmann::json j = cal.info.is_null() ? nlohmann::json::object() : cal.info;
+  if (!j.is_object()) throw std::invalid_argument("Calibration::info must be a JSON object");
+  j["format"] = "stereocal-calibration/1";
+  j["software"] = {{"name", "stereocal"}, {"version", SoftwareVersion()}, {"git", SoftwareGit()}};
+  j["has_right"] = cal.has_right;
+  j["left"] = CameraJson(cal.rig.left);
+  if (cal.has_right) {
+    j["right"] = CameraJson(cal.rig.right);
+    double rt[6];
+    cal.rig.right_from_left.ToRt(rt);
+    const Eigen::Quaterniond& q = cal.rig.right_from_left.rotation;
+    const Eigen::Vector3d& t = cal.rig.right_from_left.translation;
+    j["right_from_left"] = {{"rt", std::vector<double>(rt, rt + 6)},
+                            {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+                            {"translation_m", {t.x(), t.y(), t.z()}},
+                            {"baseline_m", t.norm()}};
+  } else {
+    j.erase("right");
+    j.erase("right_from_left");
+  }
+  return j;
+}
+
+bool IsEmptyDir(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_directory(dir, ec) && fs::directory_iterator(dir, ec) == fs::directory_iterator();
+}
+
+}  // namespace
+
+void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) {
+  const fs::path dir = io_internal::Normalized(dir_in);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw FileError(dir_in, "exists and is not a directory");
+  }
+  const bool existing = fs::exists(dir, ec) && !IsEmptyDir(dir);
+  if (existing && !force) {
+    throw FileError(dir_in, "exists and is not empty; refusing to overwrite it (use --force)");
+  }
+  io_internal::CheckCamera(cal.rig.left, dir_in, "left");
+  if (cal.has_right) io_internal::CheckCamera(cal.rig.right, dir_in, "right");
+
+  // All texts first: a failure here (e.g. stereoRectify) leaves nothing on disk.
+  std::map<std::string, std::string> files;
+  files["left.cameramodel"] = io_internal::MrcalCameraModelText(
+      cal.rig.left, Rigid3(), "left camera (cam0), the rig reference: extrinsics are identity");
+  if (cal.has_right) {
+    files["right.cameramodel"] = io_internal::MrcalCameraModelText(
+        cal.rig.right, cal.rig.right_from_left,
+        "right camera (cam1): extrinsics are rt_right_left (right_from_left, ref = left camera)");
+  }
+  files["calibration.json"] = CalibrationJson(cal).dump(2) + "\n";
+  std::string ros_left, ros_right;
+  try {
+    files["opencv.yml"] = io_internal::OpenCvYamlText(cal);
+    io_internal::RosCameraInfoTexts(cal, &ros_left, &ros_right);
+  } catch (const InputError& e) {
+    throw FileError(dir_in, e.what());
+  }
+  files["ros/left.yaml"] = ros_left;
+  if (cal.has_right) files["ros/right.yaml"] = ros_right;
+
+  if (!dir.parent_path().empty()) {
+    fs::create_directories(dir.parent_path(), ec);
+    if (ec) throw FileError(dir_in, "cannot create the parent folder: " + ec.message());
+  }
+  const fs::path tmp = io_internal::TempSiblingName(dir);
+  auto cleanup = [&] {
+    std::error_code ec2;
+    fs::remove_all(tmp, ec2);
+  };
+  fs::create_directories(tmp / "ros", ec);
+  if (ec) {
+    cleanup();
+    throw FileError(dir_in, "cannot create a temporary folder next to it: " + ec.message());
+  }
+  for (const auto& [name, text] : files) {
+    std::ofstream out(tmp / name, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) {
+      cleanup();
+      throw FileError(dir_in, "cannot write " + name + " (disk full or no permission?)");
+    }
+  }
+
+  if (!existing) {
+    if (fs::exists(dir, ec)) fs::remove(dir, ec);  // an empty folder
+    fs::rename(tmp, dir, ec);
+    if (ec) {
+      cleanup();
+      throw FileError(dir_in, "cannot rename the temporary folder into place: " + ec.message());
+    }
+    return;
+  }
+  // --force on an existing folder: replace our files one by one and keep anything else the user
+  // put there (never delete a folder we did not create). Stale files of ours that the new
+  // calibration does not have (right.cameramodel of an old stereo calibration) are removed so
+  // the folder never mixes two calibrations.
+  fs::create_directories(dir / "ros", ec);
+  for (const char* name : kCalDirFiles) {
+    const fs::path target = dir / name;
+    if (files.count(name)) {
+      fs::rename(tmp / name, target, ec);
+      if (ec) {
+        cleanup();
+        throw FileError(target.string(), "cannot replace: " + ec.message());
+      }
+    } else {
+      fs::remove(target, ec);
+    }
+  }
+  cleanup();
+}
+
+Calibration ReadCalDir(const std::string& dir_in) {
+  const fs::path dir = io_internal::Normalized(dir_in);
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw FileError(dir_in, "does not exist");
+  if (!fs::is_directory(dir, ec))
+    throw FileError(dir_in, "is not a directory (expected a calibration folder)");
+  const fs::path left_path = dir / "left.cameramodel";
+  if (!fs::exists(left_path, ec)) {
+    throw FileError(dir_in, "not a calibration folder: left.cameramodel is missing");
+  }
+  Calibration cal;
+  const MrcalCameraModel left = ReadMrcalCameraModel(left_path.string());
+  cal.rig.left = left.camera;
+  const fs::path right_path = dir / "right.cameramodel";
+  cal.has_right = fs::exists(right_path, ec);
+  if (cal.has_right) {
+    const MrcalCameraModel right = ReadMrcalCameraModel(right_path.string());
+    cal.rig.right = right.camera;
+    // Both extrinsics are cam_from_ref; ours have ref = left, but a pair written by other tools
+    // may share some other reference.
+    cal.rig.right_from_left = right.cam_from_ref * left.cam_from_ref.Inverse();
+  }
+  const fs::path json_path = dir / "calibration.json";
+  if (fs::exists(json_path, ec)) {
+    const std::string text = io_internal::ReadTextFile(json_path.string());
+    try {
+      cal.info = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw FileError(json_path.string(), std::string("malformed JSON: ") + e.what());
+    }
+    if (!cal.info.is_object()) throw FileError(json_path.string(), "must hold a JSON object");
+  }
+  return cal;
+}
+
+// --- format detection --------------------------------------------------------------------------
+
+CalFormat DetectCalFormat(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path, "does not exist");
+  if (fs::is_directory(path, ec)) {
+    if (fs::exists(fs::path(path) / "left.cameramodel", ec)) return CalFormat::kCalDir;
+    if (fs::exists(fs::path(path) / "left.yaml", ec)) return CalFormat::kRos;
+    throw FileError(path,
+                    "is a directory without left.cameramodel (a calibration folder) or "
+                    "left.yaml (ROS camera_info pair)");
+  }
+  const std::string text = io_internal::ReadTextFile(path);
+  // First significant character: mrcal files are a Python dict.
+  size_t i = 0;
+  while (i < text.size()) {
+    if (text[i] == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else if (std::isspace(static_cast<unsigned char>(text[i]))) {
+      ++i;
+    } else {
+      break;
+    }
+  }
+  if (text.compare(0, 9, "%YAML:1.0") == 0 || text.find("!!opencv-matrix") != std::string::npos) {
+    return CalFormat::kOpenCv;
+  }
+  if (i < text.size() && text[i] == '{' && text.find("'lensmodel'") != std::string::npos) {
+    return CalFormat::kMrcal;
+  }
+  auto has_key = [&](const std::string& key) {
+    for (size_t p = text.find(key); p != std::string::npos; p = text.find(key, p + 1)) {
+      const bool line_start = p == 0 || text[p - 1] == '\n' || text[p - 1] == ' ';
+      if (line_start && p + key.size() < text.size() && text[p + key.size()] == ':') return true;
+    }
+    return false;
+  };
+  if (has_key("camera_matrix") && has_key("distortion_coefficients")) return CalFormat::kRos;
+  if (has_key("cam0") && (has_key("intrinsics") || has_key("camera_model")))
+    return CalFormat::kKalibr;
+  if (i < text.size() && text[i] == '{')
+    return CalFormat::kMrcal;  // let the reader say what is missing
+  throw FileError(path,
+                  "unknown calibration format (expected a mrcal .cameramodel, an OpenCV "
+                  "%YAML:1.0 file, a ROS camera_info YAML, a Kalibr camchain or a "
+                  "calibration folder)");
+}
+
+Calibration ReadAnyCalibration(const std::string& path) {
+  switch (DetectCalFormat(path)) {
+    case CalFormat::kCalDir:
+      return ReadCalDir(path);
+    case CalFormat::kMrcal: {
+      Calibration cal;
+      cal.rig.left = ReadMrcalCameraModel(path).camera;
+      cal.has_right = false;
+      return cal;
+    }
+    case CalFormat::kOpenCv:
+      return ReadOpenCvYaml(path);
+    case CalFormat::kRos: {
+      std::error_code ec;
+      if (fs::is_directory(path, ec)) {
+        const fs::path right = fs::path(path) / "right.yaml";
+        const std::string left = (fs::path(path) / "left.yaml").string();
+        if (fs::exists(right, ec)) return ReadRosStereoPair(left, right.string());
+        Calibration cal;
+        cal.rig.left = ReadRosCameraInfo(left);
+        cal.has_right = false;
+        return cal;
+      }
+      Calibration cal;
+      cal.rig.left = ReadRosCameraInfo(path);
+      cal.has_right = false;
+      return cal;
+    }
+    case CalFormat::kKalibr:
+      return ReadKalibrCamchain(path);
+  }
+  throw FileError(path, "unknown calibration format");
+}
+
+}  // namespace stereocal

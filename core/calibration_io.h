@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/camera_model.h"
 
@@ -44,6 +45,9 @@ void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force
 CameraModel ReadRosCameraInfo(const std::string& path);
 void WriteRosCameraInfo(const std::string& left_path, const std::string& right_path,
                         const Calibration& cal, bool force);
+// A stereo pair from two camera_info files written for a rectified pair: right_from_left =
+// (R2^T R1, R2^T K2'^-1 P2[:,3]) from the rectification and projection matrices.
+Calibration ReadRosStereoPair(const std::string& left_path, const std::string& right_path);
 
 // --- Kalibr camchain YAML (read only) --------------------------------------------------------
 // pinhole-radtan cameras; cam1's T_cn_cnm1 is right_from_left.
@@ -58,10 +62,24 @@ Calibration ReadCalDir(const std::string& dir);
 void WriteCalDir(const std::string& dir, const Calibration& cal, bool force);
 
 enum class CalFormat { kCalDir, kMrcal, kOpenCv, kRos, kKalibr };
-// Detects the format of PATH: a directory is a CALDIR; a file by its content
+// Detects the format of PATH: a directory with left.cameramodel is a CALDIR (kCalDir), one with
+// ROS left.yaml a camera_info pair (kRos); a file by its content
 // (.cameramodel python-dict, %YAML:1.0 opencv-matrix, camera_info keys, Kalibr cam0/cam1 keys).
 CalFormat DetectCalFormat(const std::string& path);
-// Reads any of the above into a Calibration.
+// Reads any of the above into a Calibration. A single .cameramodel or camera_info file gives a
+// single-camera calibration; a folder with ros left.yaml/right.yaml gives the stereo pair.
 Calibration ReadAnyCalibration(const std::string& path);
+
+// --- stereocal convert ------------------------------------------------------------------------
+struct ConvertOptions {
+  std::string in;      // CALDIR or a file of any format above
+  std::string out;     // CALDIR, a file, or a folder (mrcal/ros pairs)
+  std::string to;      // "", "caldir", "mrcal", "opencv", "ros"; "" = from the output name
+  std::string camera;  // "", "left", "right": write only that camera
+  bool force = false;  // overwrite existing outputs
+  void Check() const;  // InputError on a bad value
+};
+// Reads options.in and writes options.out; returns the paths written.
+std::vector<std::string> ConvertCalibration(const ConvertOptions& options);
 
 }  // namespace stereocal

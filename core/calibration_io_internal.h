@@ -1,0 +1,55 @@
+// Helpers shared by the calibration-file readers and writers (calibration_io*.cc). Not a public
+// header: other modules use core/calibration_io.h.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "core/calibration_io.h"
+
+namespace stereocal::io_internal {
+
+// "%.17g": the shortest printf format that round-trips every double exactly.
+std::string FormatDouble(double v);
+
+// Whole file as text; InputError "path: cannot open" / "is a directory" / "does not exist".
+std::string ReadTextFile(const std::string& path);
+
+// Throws InputError("path: exists; use --force to overwrite") when `path` exists and !force.
+void CheckOverwrite(const std::string& path, bool force);
+
+// Writes `text` to a temporary sibling of `path`, then renames it over `path`, so a reader never
+// sees a half-written file. Refuses an existing `path` unless `force`.
+void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force);
+
+// CameraModel::Check() with the std::invalid_argument turned into InputError("path: what").
+void CheckCamera(const CameraModel& camera, const std::string& path, const std::string& which);
+
+// The rotation nearest to R (SVD, U V^T). Files store rotations with ~1e-7..1e-16 of
+// non-orthonormality; a quaternion made from a non-orthonormal matrix depends on which elements
+// the conversion looks at, the nearest rotation does not. InputError("path: 'what' is not a
+// rotation") when |R^T R - I| > 1e-5 or det < 0.
+Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& path,
+                                const std::string& what);
+
+// Texts of the single-file formats, so WriteCalDir can write them all into its temporary folder.
+std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
+                                 const std::string& note);
+std::string OpenCvYamlText(const Calibration& cal);
+// ROS camera_info of one camera with rectification R (3x3) and projection P (3x4).
+std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,
+                              const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3, 4>& P);
+// Left and right camera_info texts (stereo: R1/P1, R2/P2 of the rectification; mono: R = I,
+// P = [K | 0]).
+void RosCameraInfoTexts(const Calibration& cal, std::string* left, std::string* right);
+
+// cv::stereoRectify (CALIB_ZERO_DISPARITY, alpha 0) on the rig, in Eigen types so the header stays
+// free of OpenCV.
+struct Rectification {
+  Eigen::Matrix3d R1, R2;
+  Eigen::Matrix<double, 3, 4> P1, P2;
+  Eigen::Matrix4d Q;
+};
+Rectification StereoRectify(const StereoRig& rig);
+
+}  // namespace stereocal::io_internal

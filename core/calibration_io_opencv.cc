@@ -1,0 +1,266 @@
+// OpenCV stereo YAML (the layout of OpenCV's samples/cpp/stereo_calib.cpp, one file) through
+// cv::FileStorage, and the rectification every stereo writer needs (cv::stereoRectify).
+//
+//   M1 D1 [M2 D2 R T E F R1 R2 P1 P2 Q] image_size
+//   R, T: right_from_left (x_right = R x_left + T), T in metres; M: K; D: k1 k2 p1 p2 [k3 [k4 k5
+//   k6]] E = [T]x R;  F = M2^-T E M1^-1 scaled to F(2,2) = 1 as cv::stereoCalibrate does R1 R2 P1
+//   P2 Q: cv::stereoRectify(..., CALIB_ZERO_DISPARITY, alpha = 0)
+// Also written: lensmodel1/lensmodel2 (mrcal names), because an OpenCV D cannot tell PINHOLE
+// from OPENCV4 with zeros; OpenCV's readers ignore unknown keys.
+// Eigen (through our headers) must come before opencv2/core/eigen.hpp.
+#include <Eigen/LU>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include "core/calibration_io.h"
+#include "core/calibration_io_internal.h"
+#include "core/error.h"
+
+namespace stereocal {
+
+namespace {
+
+cv::Mat KMat(const CameraModel& c) {
+  cv::Mat k;
+  cv::eigen2cv(c.K(), k);
+  return k;
+}
+
+// OpenCV's distortion vector; 4 zeros for PINHOLE (OpenCV has no empty-D convention that every
+// reader accepts).
+cv::Mat DMat(const CameraModel& c) {
+  const int n = std::max<int>(4, static_cast<int>(c.intrinsics.size()) - 4);
+  cv::Mat d = cv::Mat::zeros(1, n, CV_64F);
+  for (size_t i = 4; i < c.intrinsics.size(); ++i)
+    d.at<double>(0, static_cast<int>(i - 4)) = c.intrinsics[i];
+  return d;
+}
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& t) {
+  Eigen::Matrix3d s;
+  s << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  return s;
+}
+
+}  // namespace
+
+namespace io_internal {
+
+Rectification StereoRectify(const StereoRig& rig) {
+  cv::Mat R, T, R1, R2, P1, P2, Q;
+  cv::eigen2cv(rig.right_from_left.RotationMatrix(), R);
+  cv::eigen2cv(rig.right_from_left.translation, T);
+  const cv::Mat d1(rig.left.Distortion(), true), d2(rig.right.Distortion(), true);
+  try {
+    cv::stereoRectify(KMat(rig.left), d1.empty() ? cv::Mat() : d1, KMat(rig.right),
+                      d2.empty() ? cv::Mat() : d2, cv::Size(rig.left.width, rig.left.height), R, T,
+                      R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0);
+  } catch (const cv::Exception& e) {
+    throw RuntimeFailure(std::string("cv::stereoRectify failed: ") + e.what());
+  }
+  Rectification r;
+  cv::cv2eigen(R1, r.R1);
+  cv::cv2eigen(R2, r.R2);
+  cv::cv2eigen(P1, r.P1);
+  cv::cv2eigen(P2, r.P2);
+  cv::cv2eigen(Q, r.Q);
+  return r;
+}
+
+std::string OpenCvYamlText(const Calibration& cal) {
+  const StereoRig& rig = cal.rig;
+  if (cal.has_right && !rig.left.SameSize(rig.right)) {
+    throw InputError("opencv.yml has one image_size, but the left camera is " +
+                     std::to_string(rig.left.width) + "x" + std::to_string(rig.left.height) +
+                     " and the right " + std::to_string(rig.right.width) + "x" +
+                     std::to_string(rig.right.height));
+  }
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "image_size" << cv::Size(rig.left.width, rig.left.height);
+  fs << "lensmodel1" << LensModelName(rig.left.lens);
+  fs << "M1" << KMat(rig.left) << "D1" << DMat(rig.left);
+  if (cal.has_right) {
+    fs << "lensmodel2" << LensModelName(rig.right.lens);
+    fs << "M2" << KMat(rig.right) << "D2" << DMat(rig.right);
+    const Eigen::Matrix3d R = rig.right_from_left.RotationMatrix();
+    const Eigen::Vector3d t = rig.right_from_left.translation;
+    const Eigen::Matrix3d E = Skew(t) * R;
+    Eigen::Matrix3d F = rig.right.K().inverse().transpose() * E * rig.left.K().inverse();
+    if (std::abs(F(2, 2)) > 0) F /= F(2, 2);  // cv::stereoCalibrate's normalisation
+    const Rectification rect = StereoRectify(rig);
+    cv::Mat m;
+    auto put = [&](const char* name, const auto& eigen_matrix) {
+      cv::eigen2cv(Eigen::MatrixXd(eigen_matrix), m);
+      fs << name << m;
+    };
+    put("R", R);
+    put("T", t);
+    put("E", E);
+    put("F", F);
+    put("R1", rect.R1);
+    put("R2", rect.R2);
+    put("P1", rect.P1);
+    put("P2", rect.P2);
+    put("Q", rect.Q);
+  }
+  return fs.releaseAndGetString();
+}
+
+}  // namespace io_internal
+
+void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force) {
+  io_internal::CheckCamera(cal.rig.left, path, "left");
+  if (cal.has_right) io_internal::CheckCamera(cal.rig.right, path, "right");
+  std::string text;
+  try {
+    text = io_internal::OpenCvYamlText(cal);
+  } catch (const InputError& e) {
+    throw FileError(path, e.what());
+  }
+  io_internal::WriteTextFileAtomic(path, text, force);
+}
+
+namespace {
+
+cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key,
+                   bool required) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || node.isNone()) {
+    if (required) throw FileError(path, std::string("missing '") + key + "'");
+    return {};
+  }
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    throw FileError(path, std::string("'") + key + "' is not an opencv-matrix: " + e.what());
+  }
+  if (m.empty() && required) {
+    throw FileError(path, std::string("'") + key + "' is not an opencv-matrix (or is empty)");
+  }
+  if (m.empty()) return m;
+  if (m.channels() != 1) throw FileError(path, std::string("'") + key + "' must have one channel");
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c)
+      if (!std::isfinite(d.at<double>(r, c))) {
+        throw FileError(path, std::string("'") + key + "' has a non-finite element at (" +
+                                  std::to_string(r) + ", " + std::to_string(c) + ")");
+      }
+  return d;
+}
+
+CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, int index,
+                       const cv::Size& size) {
+  const std::string M = "M" + std::to_string(index), D = "D" + std::to_string(index);
+  const cv::Mat k = ReadMatrix(fs, path, M.c_str(), true);
+  if (k.rows != 3 || k.cols != 3) {
+    throw FileError(path, "'" + M + "' must be 3x3, is " + std::to_string(k.rows) + "x" +
+                              std::to_string(k.cols));
+  }
+  const double fx = k.at<double>(0, 0), fy = k.at<double>(1, 1);
+  if (std::abs(k.at<double>(0, 1)) > 1e-12 * std::abs(fx)) {
+    throw FileError(path, "'" + M + "' has a skew term; the mrcal/OpenCV lens models have none");
+  }
+  if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 ||
+      k.at<double>(2, 2) != 1) {
+    throw FileError(path, "'" + M + "' is not a camera matrix [fx 0 cx; 0 fy cy; 0 0 1]");
+  }
+  const cv::Mat d = ReadMatrix(fs, path, D.c_str(), true);
+  if (!d.empty() && d.rows != 1 && d.cols != 1) {
+    throw FileError(path, "'" + D + "' must be a vector");
+  }
+  const int n = static_cast<int>(d.total());
+  std::optional<LensModel> lens = LensModelForDistortionCount(n);
+  if (!lens) {
+    std::string why =
+        "'" + D + "' has " + std::to_string(n) + " coefficients; stereocal supports 0, 4, 5 or 8";
+    if (n == 12 || n == 14) why += " (OpenCV's thin-prism/tilted models are not supported)";
+    throw FileError(path, why);
+  }
+  std::vector<double> p = {fx, fy, k.at<double>(0, 2), k.at<double>(1, 2)};
+  for (int i = 0; i < n; ++i) p.push_back(d.at<double>(i));
+  // lensmodelN (written by us) tells PINHOLE from an all-zero OPENCV4.
+  const cv::FileNode model_node = fs["lensmodel" + std::to_string(index)];
+  if (model_node.isString()) {
+    const std::optional<LensModel> named = LensModelFromName(static_cast<std::string>(model_node));
+    if (named == LensModel::kPinhole && n == 4 && p[4] == 0 && p[5] == 0 && p[6] == 0 &&
+        p[7] == 0) {
+      lens = LensModel::kPinhole;
+      p.resize(4);
+    }
+  }
+  CameraModel camera;
+  camera.lens = *lens;
+  camera.intrinsics = p;
+  camera.width = size.width;
+  camera.height = size.height;
+  io_internal::CheckCamera(camera, path, index == 1 ? "left (M1 D1)" : "right (M2 D2)");
+  return camera;
+}
+
+}  // namespace
+
+Calibration ReadOpenCvYaml(const std::string& path) {
+  io_internal::ReadTextFile(path);  // clear errors for missing files and directories
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
+      throw FileError(path, "OpenCV FileStorage cannot open it");
+    }
+  } catch (const cv::Exception& e) {
+    throw FileError(path, std::string("malformed OpenCV YAML: ") + e.err);
+  }
+  try {
+    cv::FileNode size_node = fs["image_size"];
+    if (size_node.empty()) size_node = fs["imageSize"];
+    if (size_node.empty() || size_node.isNone()) {
+      throw FileError(path, "missing 'image_size' ([width, height])");
+    }
+    std::vector<int> wh;
+    if (size_node.isSeq() && size_node.size() == 2 && size_node[0].isInt() &&
+        size_node[1].isInt()) {
+      size_node >> wh;
+    }
+    if (wh.size() != 2 || wh[0] <= 0 || wh[1] <= 0) {
+      throw FileError(path, "'image_size' must be [width, height] with two positive integers");
+    }
+    const cv::Size size(wh[0], wh[1]);
+
+    Calibration cal;
+    cal.rig.left = ReadCamera(fs, path, 1, size);
+    const bool has_m2 = !fs["M2"].empty();
+    const bool has_rt = !fs["R"].empty() || !fs["T"].empty();
+    if (has_m2 != has_rt) {
+      throw FileError(path, has_m2 ? "has M2 but no 'R'/'T' (right_from_left)"
+                                   : "has 'R'/'T' but no M2 D2 (right camera)");
+    }
+    cal.has_right = has_m2;
+    if (cal.has_right) {
+      cal.rig.right = ReadCamera(fs, path, 2, size);
+      const cv::Mat r = ReadMatrix(fs, path, "R", true);
+      const cv::Mat t = ReadMatrix(fs, path, "T", true);
+      if (t.total() != 3) throw FileError(path, "'T' must have 3 elements");
+      Eigen::Matrix3d R;
+      if (r.rows == 3 && r.cols == 3) {
+        cv::cv2eigen(r, R);
+      } else if (r.total() == 3) {
+        cv::Mat rm;
+        cv::Rodrigues(r.reshape(1, 3), rm);
+        cv::cv2eigen(rm, R);
+      } else {
+        throw FileError(path, "'R' must be 3x3 (or a 3-vector Rodrigues rotation)");
+      }
+      R = io_internal::NearestRotation(R, path, "R");
+      cal.rig.right_from_left =
+          Rigid3(R, Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+    }
+    return cal;
+  } catch (const cv::Exception& e) {
+    throw FileError(path, std::string("malformed OpenCV YAML: ") + e.err);
+  }
+}
+
+}  // namespace stereocal
