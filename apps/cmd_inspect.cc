@@ -1,17 +1,47 @@
-// stereocal inspect (placeholder).
+// stereocal inspect --session DIR [--json] [--strict] [--pair-tolerance-ms MS]
+// Validates a whole session folder and prints a summary (logic in core/session_inspect.cc).
+#include <cmath>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "apps/commands.h"
+#include "core/error.h"
+#include "core/session.h"
 
 namespace stereocal::apps {
 
+namespace {
+struct InspectArgs {
+  std::string session;
+  bool json = false;
+  bool strict = false;
+  double pair_tolerance_ms = 2.0;
+};
+}  // namespace
+
 void AddInspectCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand("inspect", "not yet available in this build");
-  cmd->allow_extras();
-  cmd->callback([run] {
-    *run = [] {
-      std::cerr << "stereocal inspect: not implemented in this build\n";
-      return 1;
+  CLI::App* cmd = root.add_subcommand(
+      "inspect", "validate a session folder (session.yaml, frames, images, nav, targets) and summarise it");
+  auto args = std::make_shared<InspectArgs>();
+  cmd->add_option("--session", args->session, "session folder")->required();
+  cmd->add_flag("--json", args->json, "print the summary as JSON on stdout");
+  cmd->add_flag("--strict", args->strict, "treat warnings (e.g. nav not covering every pair) as errors");
+  cmd->add_option("--pair-tolerance-ms", args->pair_tolerance_ms,
+                  "max |t_right - t_left| for a stereo pair (default 2 ms)");
+  cmd->callback([run, args] {
+    *run = [args] {
+      if (!(args->pair_tolerance_ms >= 0) || !std::isfinite(args->pair_tolerance_ms)) {
+        throw InputError("--pair-tolerance-ms: must be >= 0");
+      }
+      const int64_t tol_ns = static_cast<int64_t>(std::llround(args->pair_tolerance_ms * 1e6));
+      const SessionInspection r = InspectSession(args->session, tol_ns);
+      std::cout << (args->json ? r.ToJson() + "\n" : r.ToText());
+      if (args->strict && !r.warnings.empty()) {
+        throw InputError(args->session + ": " + std::to_string(r.warnings.size()) +
+                         " warning(s) with --strict, first: " + r.warnings.front());
+      }
+      return 0;
     };
   });
 }

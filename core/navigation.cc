@@ -1,2 +1,412 @@
-// Implementation pending (issue 2).
+// Navigation: geodesy through GeographicLib, nav/target CSV files, interpolation.
 #include "core/navigation.h"
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace stereocal {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// LocalNed
+
+struct LocalNed::Impl {
+  GeographicLib::LocalCartesian enu;  // WGS84, east-north-up around the reference point
+};
+
+LocalNed::LocalNed(double lat0_deg, double lon0_deg, double alt0_m)
+    : lat0_(lat0_deg), lon0_(lon0_deg), alt0_(alt0_m) {
+  if (!std::isfinite(lat0_deg) || !std::isfinite(lon0_deg) || !std::isfinite(alt0_m) ||
+      std::abs(lat0_deg) > 90.0) {
+    throw InputError("LocalNed: invalid reference point lat " + FormatDouble(lat0_deg) + " lon " +
+                     FormatDouble(lon0_deg) + " alt " + FormatDouble(alt0_m));
+  }
+  impl_ = std::make_unique<Impl>(Impl{GeographicLib::LocalCartesian(lat0_deg, lon0_deg, alt0_m)});
+}
+
+LocalNed::~LocalNed() = default;
+
+LocalNed::LocalNed(const LocalNed& other)
+    : impl_(std::make_unique<Impl>(*other.impl_)),
+      lat0_(other.lat0_),
+      lon0_(other.lon0_),
+      alt0_(other.alt0_) {}
+
+LocalNed& LocalNed::operator=(const LocalNed& other) {
+  if (this != &other) {
+    impl_ = std::make_unique<Impl>(*other.impl_);
+    lat0_ = other.lat0_;
+    lon0_ = other.lon0_;
+    alt0_ = other.alt0_;
+  }
+  return *this;
+}
+
+// The one place where GeographicLib's ENU becomes the suite's NED: n = y_enu, e = x_enu,
+// d = -z_enu.
+Eigen::Vector3d LocalNed::FromGeodetic(double lat_deg, double lon_deg, double alt_m) const {
+  double east = 0, north = 0, up = 0;
+  impl_->enu.Forward(lat_deg, lon_deg, alt_m, east, north, up);
+  return Eigen::Vector3d(north, east, -up);
+}
+
+void LocalNed::ToGeodetic(const Eigen::Vector3d& ned, double* lat_deg, double* lon_deg,
+                          double* alt_m) const {
+  double lat = 0, lon = 0, alt = 0;
+  impl_->enu.Reverse(ned.y(), ned.x(), -ned.z(), lat, lon, alt);
+  if (lat_deg) *lat_deg = lat;
+  if (lon_deg) *lon_deg = lon;
+  if (alt_m) *alt_m = alt;
+}
+
+// ---------------------------------------------------------------------------------------------
+// CSV helpers
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return s.substr(b, e - b);
+}
+
+std::string Where(const std::string& path, int line) { return path + ":" + std::to_string(line); }
+
+std::string TimeText(int64_t t_ns) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%lld ns (%.9f s)", static_cast<long long>(t_ns),
+                static_cast<double>(t_ns) * 1e-9);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<CsvRow> ReadCsvRows(const std::string& path, size_t num_columns) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path, "file does not exist");
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, expected a CSV file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, "cannot open for reading");
+  std::vector<CsvRow> rows;
+  std::string text;
+  int line_no = 0;
+  while (std::getline(in, text)) {
+    ++line_no;
+    const std::string line = Trim(text);
+    if (line.empty() || line[0] == '#') continue;
+    CsvRow row;
+    row.line = line_no;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) row.fields.push_back(Trim(field));
+    if (!line.empty() && line.back() == ',') row.fields.push_back("");
+    if (row.fields.size() != num_columns) {
+      throw InputError(Where(path, line_no) + ": expected " + std::to_string(num_columns) +
+                       " comma-separated columns, found " + std::to_string(row.fields.size()));
+    }
+    rows.push_back(std::move(row));
+  }
+  if (in.bad()) throw FileError(path, "read error");
+  return rows;
+}
+
+double CsvDouble(const std::string& path, const CsvRow& row, size_t column,
+                 const std::string& name) {
+  const std::string& f = row.fields.at(column);
+  const std::string where = Where(path, row.line) + ": column '" + name + "': ";
+  if (f.empty()) throw InputError(where + "empty value");
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(f.c_str(), &end);
+  if (end != f.c_str() + f.size()) throw InputError(where + "'" + f + "' is not a number");
+  if (!std::isfinite(v) || errno == ERANGE) {
+    throw InputError(where + "'" + f + "' is not a finite number (NaN/inf are not allowed)");
+  }
+  return v;
+}
+
+int64_t CsvInt64(const std::string& path, const CsvRow& row, size_t column,
+                 const std::string& name) {
+  const std::string& f = row.fields.at(column);
+  const std::string where = Where(path, row.line) + ": column '" + name + "': ";
+  if (f.empty()) throw InputError(where + "empty value");
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(f.c_str(), &end, 10);
+  if (end != f.c_str() + f.size()) {
+    throw InputError(where + "'" + f + "' is not an integer (nanoseconds)");
+  }
+  if (errno == ERANGE) throw InputError(where + "'" + f + "' is out of the int64 range");
+  return static_cast<int64_t>(v);
+}
+
+std::string FormatDouble(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+// ---------------------------------------------------------------------------------------------
+// NavTrack
+
+namespace {
+
+const char* const kNavHeader =
+    "#timestamp [ns],lat [deg],lon [deg],alt [m],roll [rad],pitch [rad],yaw [rad],"
+    "std_north [m],std_east [m],std_down [m]";
+const char* const kNavColumns[] = {"timestamp [ns]", "lat [deg]",   "lon [deg]",     "alt [m]",
+                                   "roll [rad]",     "pitch [rad]", "yaw [rad]",     "std_north [m]",
+                                   "std_east [m]",   "std_down [m]"};
+
+const char* const kTargetHeader = "#timestamp [ns],lat [deg],lon [deg],alt [m],std_h [m],std_v [m]";
+const char* const kTargetColumns[] = {"timestamp [ns]", "lat [deg]", "lon [deg]",
+                                      "alt [m]",        "std_h [m]", "std_v [m]"};
+
+// Where a sample came from: "file:line" when loaded, "file: sample i" when built in memory.
+std::string SampleWhere(const std::string& source, const std::vector<int>& lines, size_t i) {
+  const std::string src = source.empty() ? std::string("track") : source;
+  if (i < lines.size()) return Where(src, lines[i]);
+  return src + ": sample " + std::to_string(i);
+}
+
+// Checks shared by nav and target tracks; `lines` may be empty (samples built in memory).
+template <typename Sample>
+void CheckTimesAndPositions(const std::vector<Sample>& samples, const std::string& source,
+                            const std::vector<int>& lines) {
+  const std::string src = source.empty() ? std::string("track") : source;
+  if (samples.size() < 2) {
+    throw InputError(src + ": " + std::to_string(samples.size()) +
+                     " sample(s); at least 2 are needed to interpolate");
+  }
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    if (!std::isfinite(s.lat_deg) || !std::isfinite(s.lon_deg) || !std::isfinite(s.alt_m)) {
+      throw InputError(SampleWhere(source, lines, i) + ": position is not finite");
+    }
+    if (std::abs(s.lat_deg) > 90.0) {
+      throw InputError(SampleWhere(source, lines, i) + ": latitude " + FormatDouble(s.lat_deg) +
+                       " deg is outside [-90, 90]");
+    }
+    if (std::abs(s.lon_deg) > 540.0) {
+      throw InputError(SampleWhere(source, lines, i) + ": longitude " + FormatDouble(s.lon_deg) +
+                       " deg is outside [-540, 540]");
+    }
+    if (i > 0 && s.t_ns <= samples[i - 1].t_ns) {
+      throw InputError(SampleWhere(source, lines, i) + ": timestamp " +
+                       std::to_string(s.t_ns) + " is not after the previous one (" +
+                       std::to_string(samples[i - 1].t_ns) +
+                       "); timestamps must be strictly increasing");
+    }
+  }
+}
+
+void CheckNavSamples(const std::vector<NavSample>& samples, const std::string& source,
+                     const std::vector<int>& lines) {
+  CheckTimesAndPositions(samples, source, lines);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const NavSample& s = samples[i];
+    if (!std::isfinite(s.roll) || !std::isfinite(s.pitch) || !std::isfinite(s.yaw)) {
+      throw InputError(SampleWhere(source, lines, i) + ": attitude is not finite");
+    }
+    if (!(s.std_north >= 0) || !(s.std_east >= 0) || !(s.std_down >= 0) ||
+        !std::isfinite(s.std_north + s.std_east + s.std_down)) {
+      throw InputError(SampleWhere(source, lines, i) +
+                       ": standard deviations must be finite and >= 0");
+    }
+  }
+}
+
+void CheckTargetSamples(const std::vector<TargetSample>& samples, const std::string& source,
+                        const std::vector<int>& lines) {
+  CheckTimesAndPositions(samples, source, lines);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const TargetSample& s = samples[i];
+    if (!(s.std_h >= 0) || !(s.std_v >= 0) || !std::isfinite(s.std_h + s.std_v)) {
+      throw InputError(SampleWhere(source, lines, i) +
+                       ": standard deviations must be finite and >= 0");
+    }
+  }
+}
+
+// Opens `path` for writing after the overwrite check; creates parent folders.
+FILE* OpenForWrite(const std::string& path, bool force) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !force) {
+    throw FileError(path, "already exists (use --force to overwrite)");
+  }
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) {
+    fs::create_directories(parent, ec);
+    if (ec) throw FileError(parent.string(), "cannot create folder: " + ec.message());
+  }
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw FileError(path, "cannot open for writing");
+  return f;
+}
+
+void CloseAfterWrite(FILE* f, const std::string& path) {
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw FileError(path, "write error");
+}
+
+// i with t_i <= t <= t_{i+1}; `times` has at least 2 entries and t is inside.
+template <typename Sample>
+size_t BracketOf(const std::vector<Sample>& samples, int64_t t_ns) {
+  auto it = std::upper_bound(samples.begin(), samples.end(), t_ns,
+                             [](int64_t t, const Sample& s) { return t < s.t_ns; });
+  size_t i = static_cast<size_t>(it - samples.begin());
+  i = i == 0 ? 0 : i - 1;
+  return std::min(i, samples.size() - 2);
+}
+
+template <typename Sample>
+double FractionBetween(const Sample& a, const Sample& b, int64_t t_ns) {
+  return static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+}
+
+std::string CoverageError(const std::string& source, int64_t t_ns, int64_t begin, int64_t end) {
+  return (source.empty() ? std::string("track") : source) + ": time " + TimeText(t_ns) +
+         " is outside the covered interval [" + TimeText(begin) + ", " + TimeText(end) + "]";
+}
+
+}  // namespace
+
+NavTrack NavTrack::Load(const std::string& csv_path) {
+  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 10);
+  std::vector<NavSample> samples;
+  std::vector<int> lines;
+  samples.reserve(rows.size());
+  for (const CsvRow& row : rows) {
+    NavSample s;
+    s.t_ns = CsvInt64(csv_path, row, 0, kNavColumns[0]);
+    double* values[] = {&s.lat_deg, &s.lon_deg, &s.alt_m,     &s.roll,     &s.pitch,
+                        &s.yaw,     &s.std_north, &s.std_east, &s.std_down};
+    for (size_t c = 1; c < 10; ++c) *values[c - 1] = CsvDouble(csv_path, row, c, kNavColumns[c]);
+    samples.push_back(s);
+    lines.push_back(row.line);
+  }
+  CheckNavSamples(samples, csv_path, lines);
+  return NavTrack(std::move(samples), csv_path);
+}
+
+void NavTrack::Save(const std::string& csv_path, const std::vector<NavSample>& samples,
+                    bool force) {
+  CheckNavSamples(samples, csv_path + " (being written)", {});
+  FILE* f = OpenForWrite(csv_path, force);
+  std::fprintf(f, "%s\n", kNavHeader);
+  for (const NavSample& s : samples) {
+    // %.17g: every double reads back bit-exactly (lat/lon to ~1e-15 deg, far below 1 mm).
+    std::fprintf(f, "%lld,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", static_cast<long long>(s.t_ns),
+                 FormatDouble(s.lat_deg).c_str(), FormatDouble(s.lon_deg).c_str(),
+                 FormatDouble(s.alt_m).c_str(), FormatDouble(s.roll).c_str(),
+                 FormatDouble(s.pitch).c_str(), FormatDouble(s.yaw).c_str(),
+                 FormatDouble(s.std_north).c_str(), FormatDouble(s.std_east).c_str(),
+                 FormatDouble(s.std_down).c_str());
+  }
+  CloseAfterWrite(f, csv_path);
+}
+
+NavTrack::NavTrack(std::vector<NavSample> samples, const std::string& source)
+    : samples_(std::move(samples)), source_(source) {
+  CheckNavSamples(samples_, source_, {});
+  const NavSample& s0 = samples_.front();
+  SetFrame(LocalNed(s0.lat_deg, s0.lon_deg, s0.alt_m));
+}
+
+void NavTrack::SetFrame(const LocalNed& frame) {
+  frame_ = std::make_shared<LocalNed>(frame);
+  ned_.clear();
+  ned_.reserve(samples_.size());
+  for (const NavSample& s : samples_) ned_.push_back(frame_->FromGeodetic(s.lat_deg, s.lon_deg, s.alt_m));
+}
+
+size_t NavTrack::Bracket(int64_t t_ns) const {
+  if (!Covers(t_ns)) throw InputError(CoverageError(source_, t_ns, begin_ns(), end_ns()));
+  return BracketOf(samples_, t_ns);
+}
+
+Eigen::Vector3d NavTrack::PositionNed(int64_t t_ns) const {
+  const size_t i = Bracket(t_ns);
+  const double a = FractionBetween(samples_[i], samples_[i + 1], t_ns);
+  return (1.0 - a) * ned_[i] + a * ned_[i + 1];
+}
+
+Rigid3 NavTrack::NavFromBody(int64_t t_ns) const {
+  const size_t i = Bracket(t_ns);
+  const NavSample& s0 = samples_[i];
+  const NavSample& s1 = samples_[i + 1];
+  const double a = FractionBetween(s0, s1, t_ns);
+  const Eigen::Quaterniond q0 = Rigid3::FromRollPitchYaw(s0.roll, s0.pitch, s0.yaw).rotation;
+  const Eigen::Quaterniond q1 = Rigid3::FromRollPitchYaw(s1.roll, s1.pitch, s1.yaw).rotation;
+  // Eigen's slerp flips the sign of q1 when needed, so it always takes the short way round
+  // (yaw 359 deg -> 1 deg passes through 0, not 180).
+  const Eigen::Quaterniond q = q0.slerp(a, q1);
+  return Rigid3(q, (1.0 - a) * ned_[i] + a * ned_[i + 1]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// TargetTrack
+
+TargetTrack TargetTrack::Load(const std::string& csv_path) {
+  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 6);
+  std::vector<TargetSample> samples;
+  std::vector<int> lines;
+  samples.reserve(rows.size());
+  for (const CsvRow& row : rows) {
+    TargetSample s;
+    s.t_ns = CsvInt64(csv_path, row, 0, kTargetColumns[0]);
+    double* values[] = {&s.lat_deg, &s.lon_deg, &s.alt_m, &s.std_h, &s.std_v};
+    for (size_t c = 1; c < 6; ++c) *values[c - 1] = CsvDouble(csv_path, row, c, kTargetColumns[c]);
+    samples.push_back(s);
+    lines.push_back(row.line);
+  }
+  CheckTargetSamples(samples, csv_path, lines);
+  return TargetTrack(std::move(samples), csv_path);
+}
+
+void TargetTrack::Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
+                       bool force) {
+  CheckTargetSamples(samples, csv_path + " (being written)", {});
+  FILE* f = OpenForWrite(csv_path, force);
+  std::fprintf(f, "%s\n", kTargetHeader);
+  for (const TargetSample& s : samples) {
+    std::fprintf(f, "%lld,%s,%s,%s,%s,%s\n", static_cast<long long>(s.t_ns),
+                 FormatDouble(s.lat_deg).c_str(), FormatDouble(s.lon_deg).c_str(),
+                 FormatDouble(s.alt_m).c_str(), FormatDouble(s.std_h).c_str(),
+                 FormatDouble(s.std_v).c_str());
+  }
+  CloseAfterWrite(f, csv_path);
+}
+
+TargetTrack::TargetTrack(std::vector<TargetSample> samples, const std::string& source)
+    : samples_(std::move(samples)), source_(source) {
+  CheckTargetSamples(samples_, source_, {});
+}
+
+Eigen::Vector3d TargetTrack::PositionNed(const LocalNed& frame, int64_t t_ns) const {
+  if (!Covers(t_ns)) {
+    throw InputError(CoverageError(source_, t_ns, samples_.front().t_ns, samples_.back().t_ns));
+  }
+  const size_t i = BracketOf(samples_, t_ns);
+  const TargetSample& s0 = samples_[i];
+  const TargetSample& s1 = samples_[i + 1];
+  const double a = FractionBetween(s0, s1, t_ns);
+  // Interpolated in the local Cartesian frame, not in lat/lon (straight line between fixes).
+  const Eigen::Vector3d p0 = frame.FromGeodetic(s0.lat_deg, s0.lon_deg, s0.alt_m);
+  const Eigen::Vector3d p1 = frame.FromGeodetic(s1.lat_deg, s1.lon_deg, s1.alt_m);
+  return (1.0 - a) * p0 + a * p1;
+}
+
+}  // namespace stereocal

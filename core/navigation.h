@@ -95,4 +95,23 @@ class TargetTrack {
   std::string source_;
 };
 
+// --- Small text-file helpers shared by the nav, target, frame-list and tags files. ---
+
+// One data line of a CSV file: its 1-based line number and its fields (trimmed).
+struct CsvRow {
+  int line = 0;
+  std::vector<std::string> fields;
+};
+
+// Reads a comma-separated file: lines starting with '#' are comments/headers, blank lines and
+// CRLF endings are tolerated; every other line must have exactly `num_columns` fields.
+// Throws InputError "path:line: ..." (or "path: cannot open" when missing).
+std::vector<CsvRow> ReadCsvRows(const std::string& path, size_t num_columns);
+// Field `column` of `row` as a finite double / an int64; `name` is the column name for the
+// message ("path:line: column 'lat [deg]': 'abc' is not a number").
+double CsvDouble(const std::string& path, const CsvRow& row, size_t column, const std::string& name);
+int64_t CsvInt64(const std::string& path, const CsvRow& row, size_t column, const std::string& name);
+// Shortest decimal text that reads back to exactly `v` (%.15g when exact, else %.17g).
+std::string FormatDouble(double v);
+
 }  // namespace stereocal

@@ -1,2 +1,722 @@
-// Implementation pending (issue 2).
+// Session folders: session.yaml, frame lists, pairing, the writer, tags.csv and PFM files.
 #include "core/session.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace stereocal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+const char* const kFormat = "stereocal-session/1";
+const char* const kFrameHeader = "#timestamp [ns],filename";
+const char* const kTagsHeader =
+    "#id,family,size [m],lat0 [deg],lon0 [deg],alt0 [m],lat1 [deg],lon1 [deg],alt1 [m],"
+    "lat2 [deg],lon2 [deg],alt2 [m],lat3 [deg],lon3 [deg],alt3 [m]";
+
+// Tag families libapriltag 3.3 provides.
+const std::set<std::string> kTagFamilies = {"tag36h11",         "tag25h9",          "tag16h5",
+                                            "tagCircle21h7",    "tagCircle49h12",   "tagCustom48h12",
+                                            "tagStandard41h12", "tagStandard52h13"};
+
+bool IsTargetName(const std::string& name) {
+  static const std::regex re("target[0-9]{1,6}");
+  return std::regex_match(name, re);
+}
+
+bool IsCameraFolderName(const std::string& name) {
+  static const std::regex re("[A-Za-z0-9_.-]+");
+  return std::regex_match(name, re) && name != "." && name != ".." && name != "nav0" &&
+         name != "truth" && !IsTargetName(name);
+}
+
+// ---- session.yaml reading: every access names the file, the line and the dotted key ----
+
+class YamlReader {
+ public:
+  explicit YamlReader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key,
+                         const std::string& what) const {
+    std::string where = path_;
+    const YAML::Mark mark = node.Mark();
+    if (mark.line >= 0) where += ":" + std::to_string(mark.line + 1);
+    throw InputError(where + ": key '" + key + "': " + what);
+  }
+
+  // Unknown keys are errors: a typo ("baseline" for "baseline_m") must not pass silently.
+  void CheckKeys(const YAML::Node& map, const std::string& prefix,
+                 const std::set<std::string>& allowed) const {
+    std::set<std::string> seen;
+    for (const auto& kv : map) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      if (!seen.insert(key).second) Fail(kv.first, prefix + key, "duplicate key");
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(kv.first, prefix + key, "unknown key (allowed here: " + list + ")");
+      }
+    }
+  }
+
+  void RequireMap(const YAML::Node& node, const std::string& key, const std::string& expected) const {
+    if (!node.IsMap()) Fail(node, key, "expected a map " + expected);
+  }
+
+  std::string String(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, "expected a text value");
+    return node.Scalar();
+  }
+
+  double Double(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, "expected a number");
+    double v = 0;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(node, key, "'" + node.Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(v)) Fail(node, key, "'" + node.Scalar() + "' is not a finite number");
+    return v;
+  }
+
+  int Int(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, "expected an integer");
+    try {
+      return node.as<int>();
+    } catch (const YAML::Exception&) {
+      Fail(node, key, "'" + node.Scalar() + "' is not an integer");
+    }
+  }
+
+  std::vector<double> Doubles(const YAML::Node& node, const std::string& key, size_t n,
+                              const std::string& shape) const {
+    if (!node.IsSequence() || node.size() != n) Fail(node, key, "expected " + shape);
+    std::vector<double> v;
+    for (size_t i = 0; i < n; ++i) v.push_back(Double(node[i], key + "[" + std::to_string(i) + "]"));
+    return v;
+  }
+
+  std::vector<int> Ints(const YAML::Node& node, const std::string& key, size_t n,
+                        const std::string& shape) const {
+    if (!node.IsSequence() || node.size() != n) Fail(node, key, "expected " + shape);
+    std::vector<int> v;
+    for (size_t i = 0; i < n; ++i) v.push_back(Int(node[i], key + "[" + std::to_string(i) + "]"));
+    return v;
+  }
+
+ private:
+  std::string path_;
+};
+
+BoardTarget ReadTarget(const YamlReader& r, const YAML::Node& node) {
+  r.RequireMap(node, "target",
+               "{type: chessboard, inner_corners: [cols, rows], square_m: S} or {type: "
+               "apriltag-grid, tags: [cols, rows], tag_size_m: S, tag_spacing: F, family: NAME}");
+  BoardTarget t;
+  if (!node["type"]) r.Fail(node, "target.type", "missing (chessboard or apriltag-grid)");
+  t.type = r.String(node["type"], "target.type");
+  if (t.type == "chessboard") {
+    r.CheckKeys(node, "target.", {"type", "inner_corners", "square_m"});
+    if (!node["inner_corners"]) r.Fail(node, "target.inner_corners", "missing");
+    if (!node["square_m"]) r.Fail(node, "target.square_m", "missing");
+    const std::vector<int> n =
+        r.Ints(node["inner_corners"], "target.inner_corners", 2, "[cols, rows] (two integers)");
+    t.cols = n[0];
+    t.rows = n[1];
+    t.square_m = r.Double(node["square_m"], "target.square_m");
+    if (t.cols < 2 || t.rows < 2) {
+      r.Fail(node["inner_corners"], "target.inner_corners", "needs at least 2 x 2 inner corners");
+    }
+    if (t.square_m <= 0) r.Fail(node["square_m"], "target.square_m", "must be > 0");
+  } else if (t.type == "apriltag-grid") {
+    r.CheckKeys(node, "target.", {"type", "tags", "tag_size_m", "tag_spacing", "family"});
+    if (!node["tags"]) r.Fail(node, "target.tags", "missing");
+    if (!node["tag_size_m"]) r.Fail(node, "target.tag_size_m", "missing");
+    if (!node["tag_spacing"]) r.Fail(node, "target.tag_spacing", "missing");
+    const std::vector<int> n = r.Ints(node["tags"], "target.tags", 2, "[cols, rows] (two integers)");
+    t.cols = n[0];
+    t.rows = n[1];
+    t.square_m = r.Double(node["tag_size_m"], "target.tag_size_m");
+    t.tag_spacing = r.Double(node["tag_spacing"], "target.tag_spacing");
+    if (node["family"]) t.family = r.String(node["family"], "target.family");
+    if (t.cols < 1 || t.rows < 1) r.Fail(node["tags"], "target.tags", "needs at least 1 x 1 tags");
+    if (t.square_m <= 0) r.Fail(node["tag_size_m"], "target.tag_size_m", "must be > 0");
+    if (t.tag_spacing < 0) r.Fail(node["tag_spacing"], "target.tag_spacing", "must be >= 0");
+    if (!kTagFamilies.count(t.family)) {
+      r.Fail(node["family"], "target.family", "unknown AprilTag family '" + t.family + "'");
+    }
+  } else {
+    r.Fail(node["type"], "target.type",
+           "unknown target type '" + t.type + "' (chessboard or apriltag-grid)");
+  }
+  return t;
+}
+
+// Text for session.yaml: YAML double-quoted scalar.
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", static_cast<unsigned char>(c));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string Vec3Text(const Eigen::Vector3d& v) {
+  return "[" + FormatDouble(v.x()) + ", " + FormatDouble(v.y()) + ", " + FormatDouble(v.z()) + "]";
+}
+
+void WriteTextFile(const std::string& path, const std::string& text, bool force) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !force) throw FileError(path, "already exists (use --force to overwrite)");
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw FileError(path, "cannot open for writing");
+  out << text;
+  out.close();
+  if (!out) throw FileError(path, "write error");
+}
+
+bool IsLittleEndianHost() {
+  const uint16_t one = 1;
+  unsigned char b = 0;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// session.yaml
+
+void CheckSessionInfo(const SessionInfo& info, const std::string& where) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw InputError(where + ": key '" + key + "': " + what);
+  };
+  if (info.format != kFormat) fail("format", "'" + info.format + "' is not " + kFormat);
+  if (info.width <= 0 || info.height <= 0) {
+    fail("image_size", "must be [width, height] with both > 0 (got [" + std::to_string(info.width) +
+                           ", " + std::to_string(info.height) + "])");
+  }
+  if (info.cameras.empty()) fail("cameras", "needs at least one camera");
+  std::set<std::string> seen;
+  for (const std::string& c : info.cameras) {
+    if (!IsCameraFolderName(c)) fail("cameras", "'" + c + "' is not a valid camera folder name");
+    if (!seen.insert(c).second) fail("cameras", "camera '" + c + "' is listed twice");
+  }
+  if (info.baseline_m && !(std::isfinite(*info.baseline_m) && *info.baseline_m > 0)) {
+    fail("baseline_m", "must be > 0");
+  }
+  if (info.body_from_cam0 && !info.body_from_cam0->translation.allFinite()) {
+    fail("body_from_cam0.t_m", "must be finite");
+  }
+  if (info.target) {
+    const BoardTarget& t = *info.target;
+    if (t.type == "chessboard") {
+      if (t.cols < 2 || t.rows < 2) fail("target.inner_corners", "needs at least 2 x 2");
+      if (!(t.square_m > 0)) fail("target.square_m", "must be > 0");
+    } else if (t.type == "apriltag-grid") {
+      if (t.cols < 1 || t.rows < 1) fail("target.tags", "needs at least 1 x 1");
+      if (!(t.square_m > 0)) fail("target.tag_size_m", "must be > 0");
+      if (!(t.tag_spacing >= 0)) fail("target.tag_spacing", "must be >= 0");
+      if (!kTagFamilies.count(t.family)) fail("target.family", "unknown family '" + t.family + "'");
+    } else {
+      fail("target.type", "unknown target type '" + t.type + "'");
+    }
+  }
+  std::set<std::string> boats;
+  for (const TargetBoatSpec& b : info.target_boats) {
+    const std::string key = "target_boats." + b.name;
+    if (!IsTargetName(b.name)) fail(key, "name must be a target folder name (target0, target1, ...)");
+    if (!boats.insert(b.name).second) fail(key, "listed twice");
+    if (!(b.size_m.allFinite() && b.size_m.minCoeff() > 0)) fail(key + ".size_m", "sizes must be > 0");
+    if (!b.antenna_m.allFinite()) fail(key + ".antenna_m", "must be finite");
+  }
+}
+
+SessionInfo ReadSessionInfo(const std::string& yaml_path) {
+  std::error_code ec;
+  if (!fs::exists(yaml_path, ec)) throw FileError(yaml_path, "file does not exist");
+  std::ifstream in(yaml_path, std::ios::binary);
+  if (!in) throw FileError(yaml_path, "cannot open for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::ParserException& e) {
+    throw InputError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  const YamlReader r(yaml_path);
+  if (!root.IsMap()) throw FileError(yaml_path, "expected a YAML map with the session keys");
+  r.CheckKeys(root, "", {"format", "rig", "source", "image_size", "cameras", "baseline_m",
+                         "body_from_cam0", "target", "target_boats"});
+  SessionInfo info;
+  if (!root["format"]) throw FileError(yaml_path, std::string("key 'format': missing (must be ") + kFormat + ")");
+  info.format = r.String(root["format"], "format");
+  if (info.format != kFormat) {
+    r.Fail(root["format"], "format", "'" + info.format + "' is not " + kFormat);
+  }
+  if (root["rig"]) info.rig = r.String(root["rig"], "rig");
+  if (root["source"]) info.source = r.String(root["source"], "source");
+
+  if (!root["image_size"]) throw FileError(yaml_path, "key 'image_size': missing ([width, height])");
+  const std::vector<int> size =
+      r.Ints(root["image_size"], "image_size", 2, "[width, height] (two integers)");
+  info.width = size[0];
+  info.height = size[1];
+  if (info.width <= 0 || info.height <= 0) {
+    r.Fail(root["image_size"], "image_size", "width and height must be > 0");
+  }
+
+  if (!root["cameras"]) throw FileError(yaml_path, "key 'cameras': missing (e.g. [cam0, cam1])");
+  const YAML::Node cams = root["cameras"];
+  if (!cams.IsSequence() || cams.size() == 0) {
+    r.Fail(cams, "cameras", "expected a non-empty list of camera folder names");
+  }
+  info.cameras.clear();
+  for (size_t i = 0; i < cams.size(); ++i) {
+    info.cameras.push_back(r.String(cams[i], "cameras[" + std::to_string(i) + "]"));
+  }
+
+  if (root["baseline_m"]) {
+    info.baseline_m = r.Double(root["baseline_m"], "baseline_m");
+    if (*info.baseline_m <= 0) r.Fail(root["baseline_m"], "baseline_m", "must be > 0");
+  }
+
+  if (root["body_from_cam0"]) {
+    const YAML::Node b = root["body_from_cam0"];
+    r.RequireMap(b, "body_from_cam0", "{t_m: [x, y, z], rpy_deg: [roll, pitch, yaw]}");
+    r.CheckKeys(b, "body_from_cam0.", {"t_m", "rpy_deg"});
+    Eigen::Vector3d t = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+    if (b["t_m"]) {
+      const auto v = r.Doubles(b["t_m"], "body_from_cam0.t_m", 3, "[x, y, z] in metres");
+      t = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    if (b["rpy_deg"]) {
+      const auto v = r.Doubles(b["rpy_deg"], "body_from_cam0.rpy_deg", 3, "[roll, pitch, yaw] in degrees");
+      rpy = Eigen::Vector3d(v[0], v[1], v[2]) * (kPi / 180.0);
+    }
+    info.body_from_cam0 = Rigid3::FromRollPitchYaw(rpy.x(), rpy.y(), rpy.z(), t);
+  }
+
+  if (root["target"]) info.target = ReadTarget(r, root["target"]);
+
+  if (root["target_boats"]) {
+    const YAML::Node boats = root["target_boats"];
+    r.RequireMap(boats, "target_boats", "{target0: {size_m: [L, W, H], antenna_m: [x, y, z]}, ...}");
+    for (const auto& kv : boats) {
+      TargetBoatSpec spec;
+      spec.name = r.String(kv.first, "target_boats");
+      const std::string key = "target_boats." + spec.name;
+      if (!IsTargetName(spec.name)) {
+        r.Fail(kv.first, key, "name must be a target folder name (target0, target1, ...)");
+      }
+      r.RequireMap(kv.second, key, "{size_m: [L, W, H], antenna_m: [x, y, z]}");
+      r.CheckKeys(kv.second, key + ".", {"size_m", "antenna_m"});
+      if (!kv.second["size_m"]) r.Fail(kv.second, key + ".size_m", "missing");
+      const auto s = r.Doubles(kv.second["size_m"], key + ".size_m", 3, "[length, width, height] in metres");
+      spec.size_m = Eigen::Vector3d(s[0], s[1], s[2]);
+      if (spec.size_m.minCoeff() <= 0) r.Fail(kv.second["size_m"], key + ".size_m", "sizes must be > 0");
+      if (kv.second["antenna_m"]) {
+        const auto a = r.Doubles(kv.second["antenna_m"], key + ".antenna_m", 3, "[x, y, z] in metres");
+        spec.antenna_m = Eigen::Vector3d(a[0], a[1], a[2]);
+      }
+      info.target_boats.push_back(spec);
+    }
+  }
+  CheckSessionInfo(info, yaml_path);
+  return info;
+}
+
+void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, bool force) {
+  CheckSessionInfo(info, yaml_path + " (being written)");
+  std::ostringstream o;
+  o << "# stereocal session (docs/session-format.md). Camera x right, y down, z forward; body x bow,\n"
+       "# y starboard, z down; body_from_cam0 rotation = Rz(yaw) Ry(pitch) Rx(roll); time int64 ns.\n";
+  o << "format: " << kFormat << "\n";
+  if (!info.rig.empty()) o << "rig: " << Quoted(info.rig) << "\n";
+  if (!info.source.empty()) o << "source: " << Quoted(info.source) << "\n";
+  o << "image_size: [" << info.width << ", " << info.height << "]\n";
+  o << "cameras: [";
+  for (size_t i = 0; i < info.cameras.size(); ++i) o << (i ? ", " : "") << info.cameras[i];
+  o << "]\n";
+  if (info.baseline_m) o << "baseline_m: " << FormatDouble(*info.baseline_m) << "\n";
+  if (info.body_from_cam0) {
+    const Eigen::Vector3d rpy_deg = info.body_from_cam0->RollPitchYaw() * (180.0 / kPi);
+    o << "body_from_cam0: {t_m: " << Vec3Text(info.body_from_cam0->translation)
+      << ", rpy_deg: " << Vec3Text(rpy_deg) << "}\n";
+  }
+  if (info.target) {
+    const BoardTarget& t = *info.target;
+    if (t.type == "chessboard") {
+      o << "target: {type: chessboard, inner_corners: [" << t.cols << ", " << t.rows
+        << "], square_m: " << FormatDouble(t.square_m) << "}\n";
+    } else {
+      o << "target: {type: apriltag-grid, tags: [" << t.cols << ", " << t.rows
+        << "], tag_size_m: " << FormatDouble(t.square_m)
+        << ", tag_spacing: " << FormatDouble(t.tag_spacing) << ", family: " << t.family << "}\n";
+    }
+  }
+  if (!info.target_boats.empty()) {
+    o << "target_boats:\n";
+    for (const TargetBoatSpec& b : info.target_boats) {
+      o << "  " << b.name << ": {size_m: " << Vec3Text(b.size_m) << ", antenna_m: " << Vec3Text(b.antenna_m)
+        << "}\n";
+    }
+  }
+  WriteTextFile(yaml_path, o.str(), force);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Frame lists and sessions
+
+std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::string& data_dir) {
+  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 2);
+  std::vector<ImageFrame> frames;
+  frames.reserve(rows.size());
+  for (const CsvRow& row : rows) {
+    const std::string where = csv_path + ":" + std::to_string(row.line);
+    ImageFrame f;
+    f.t_ns = CsvInt64(csv_path, row, 0, "timestamp [ns]");
+    const std::string& name = row.fields[1];
+    if (name.empty()) throw InputError(where + ": empty filename");
+    f.path = (!name.empty() && name[0] == '/') ? name : data_dir + "/" + name;
+    if (!frames.empty() && f.t_ns <= frames.back().t_ns) {
+      throw InputError(where + ": timestamp " + std::to_string(f.t_ns) +
+                       " is not after the previous one (" + std::to_string(frames.back().t_ns) +
+                       "); frames must be listed in strictly increasing time");
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(f.path, ec)) {
+      throw InputError(where + ": image file " + f.path + " does not exist");
+    }
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+Session Session::Open(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw FileError(dir, "session folder does not exist");
+  if (!fs::is_directory(dir, ec)) throw FileError(dir, "is not a folder (expected a session folder)");
+  Session s;
+  s.dir_ = dir;
+  s.info_ = ReadSessionInfo(dir + "/session.yaml");
+  for (const std::string& cam : s.info_.cameras) {
+    const std::string csv = dir + "/" + cam + "/data.csv";
+    s.frames_.push_back(ReadFrameList(csv, dir + "/" + cam + "/data"));
+    if (s.frames_.back().empty()) throw FileError(csv, "lists no frames (empty session)");
+  }
+  return s;
+}
+
+std::vector<StereoPairFiles> Session::Pairs(int64_t tolerance_ns) const {
+  if (frames_.size() < 2) {
+    throw FileError(dir_ + "/session.yaml", "key 'cameras': stereo pairs need two cameras, found " +
+                                                std::to_string(frames_.size()));
+  }
+  if (tolerance_ns < 0) throw InputError("pairing tolerance must be >= 0");
+  const std::vector<ImageFrame>& left = frames_[0];
+  const std::vector<ImageFrame>& right = frames_[1];
+  // Index of the frame in `list` nearest to t (lists sorted, non-empty).
+  auto nearest = [](const std::vector<ImageFrame>& list, int64_t t) {
+    auto it = std::lower_bound(list.begin(), list.end(), t,
+                               [](const ImageFrame& f, int64_t v) { return f.t_ns < v; });
+    size_t j = static_cast<size_t>(it - list.begin());
+    if (j == list.size()) return j - 1;
+    if (j > 0 && t - list[j - 1].t_ns <= list[j].t_ns - t) return j - 1;
+    return j;
+  };
+  std::vector<StereoPairFiles> pairs;
+  if (left.empty() || right.empty()) return pairs;
+  for (size_t i = 0; i < left.size(); ++i) {
+    const size_t j = nearest(right, left[i].t_ns);
+    // Mutual nearest neighbours only: a right frame is never used twice.
+    if (nearest(left, right[j].t_ns) != i) continue;
+    const int64_t dt = right[j].t_ns - left[i].t_ns;
+    if (dt > tolerance_ns || -dt > tolerance_ns) continue;
+    pairs.push_back({left[i].t_ns, left[i].path, right[j].path, dt});
+  }
+  return pairs;
+}
+
+bool Session::HasNav() const {
+  std::error_code ec;
+  return fs::exists(dir_ + "/nav0/data.csv", ec);
+}
+
+NavTrack Session::LoadNav() const { return NavTrack::Load(dir_ + "/nav0/data.csv"); }
+
+std::vector<std::string> Session::TargetNames() const {
+  std::vector<std::pair<long long, std::string>> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory(ec) && IsTargetName(name)) found.emplace_back(std::stoll(name.substr(6)), name);
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> names;
+  for (const auto& f : found) names.push_back(f.second);
+  return names;
+}
+
+TargetTrack Session::LoadTarget(const std::string& name) const {
+  return TargetTrack::Load(dir_ + "/" + name + "/data.csv");
+}
+
+const TargetBoatSpec* Session::TargetBoat(const std::string& name) const {
+  for (const TargetBoatSpec& b : info_.target_boats) {
+    if (b.name == name) return &b;
+  }
+  return nullptr;
+}
+
+bool Session::HasTags() const {
+  std::error_code ec;
+  return fs::exists(dir_ + "/tags.csv", ec);
+}
+
+namespace {
+
+std::vector<TagBoard> ReadTags(const std::string& path) {
+  const std::vector<CsvRow> rows = ReadCsvRows(path, 15);
+  std::vector<TagBoard> tags;
+  std::set<std::pair<std::string, int>> seen;
+  for (const CsvRow& row : rows) {
+    const std::string where = path + ":" + std::to_string(row.line);
+    TagBoard t;
+    const int64_t id = CsvInt64(path, row, 0, "id");
+    if (id < 0 || id > 1000000) throw InputError(where + ": column 'id': " + std::to_string(id) + " is not a tag id");
+    t.id = static_cast<int>(id);
+    t.family = row.fields[1];
+    if (!kTagFamilies.count(t.family)) throw InputError(where + ": column 'family': unknown AprilTag family '" + t.family + "'");
+    t.size_m = CsvDouble(path, row, 2, "size [m]");
+    if (t.size_m <= 0) throw InputError(where + ": column 'size [m]': must be > 0");
+    for (int c = 0; c < 4; ++c) {
+      const std::string k = std::to_string(c);
+      t.corners[c][0] = CsvDouble(path, row, 3 + 3 * c, "lat" + k + " [deg]");
+      t.corners[c][1] = CsvDouble(path, row, 4 + 3 * c, "lon" + k + " [deg]");
+      t.corners[c][2] = CsvDouble(path, row, 5 + 3 * c, "alt" + k + " [m]");
+      if (std::abs(t.corners[c][0]) > 90) throw InputError(where + ": column 'lat" + k + " [deg]': outside [-90, 90]");
+    }
+    if (!seen.insert({t.family, t.id}).second) {
+      throw InputError(where + ": tag " + t.family + " id " + std::to_string(t.id) + " is listed twice");
+    }
+    tags.push_back(t);
+  }
+  return tags;
+}
+
+}  // namespace
+
+std::vector<TagBoard> Session::LoadTags() const { return ReadTags(dir_ + "/tags.csv"); }
+
+bool Session::HasTruth() const {
+  std::error_code ec;
+  return fs::is_directory(dir_ + "/truth", ec);
+}
+
+// ---------------------------------------------------------------------------------------------
+// SessionWriter
+
+SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, bool force)
+    : dir_(dir), info_(info) {
+  CheckSessionInfo(info_, dir + "/session.yaml");
+  std::error_code ec;
+  if (fs::exists(dir_, ec)) {
+    if (!fs::is_directory(dir_, ec)) throw FileError(dir_, "exists and is not a folder");
+    if (!fs::is_empty(dir_, ec)) {
+      if (!force) throw FileError(dir_, "exists and is not empty (use --force to overwrite)");
+      // Clear only what a session consists of; anything else the user put there stays.
+      std::set<std::string> known(info_.cameras.begin(), info_.cameras.end());
+      known.insert({"session.yaml", "nav0", "tags.csv", "truth"});
+      static const std::regex cam_re("cam[0-9]+");
+      for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (known.count(name) || IsTargetName(name) || std::regex_match(name, cam_re)) {
+          fs::remove_all(entry.path(), ec);
+          if (ec) throw FileError(entry.path().string(), "cannot remove: " + ec.message());
+        }
+      }
+    }
+  }
+  for (const std::string& cam : info_.cameras) {
+    fs::create_directories(dir_ + "/" + cam + "/data", ec);
+    if (ec) throw FileError(dir_ + "/" + cam + "/data", "cannot create folder: " + ec.message());
+  }
+  frames_.resize(info_.cameras.size());
+}
+
+std::string SessionWriter::AddImage(int camera, int64_t t_ns, const std::string& ext) {
+  if (camera < 0 || camera >= static_cast<int>(frames_.size())) {
+    throw InputError(dir_ + ": camera index " + std::to_string(camera) + " out of range (session has " +
+                     std::to_string(frames_.size()) + " cameras)");
+  }
+  const std::string name = std::to_string(t_ns) + "." + ext;
+  frames_[camera].push_back({t_ns, name});
+  return dir_ + "/" + info_.cameras[camera] + "/data/" + name;
+}
+
+void SessionWriter::WriteNav(const std::vector<NavSample>& samples) {
+  NavTrack::Save(dir_ + "/nav0/data.csv", samples, true);
+}
+
+void SessionWriter::WriteTarget(const std::string& name, const std::vector<TargetSample>& samples) {
+  if (!IsTargetName(name)) {
+    throw InputError(dir_ + ": target folder name '" + name + "' must be target0, target1, ...");
+  }
+  TargetTrack::Save(dir_ + "/" + name + "/data.csv", samples, true);
+}
+
+void SessionWriter::WriteTags(const std::vector<TagBoard>& tags) {
+  std::ostringstream o;
+  o << kTagsHeader << "\n";
+  for (const TagBoard& t : tags) {
+    if (!kTagFamilies.count(t.family)) throw InputError(dir_ + "/tags.csv: unknown AprilTag family '" + t.family + "'");
+    o << t.id << "," << t.family << "," << FormatDouble(t.size_m);
+    for (const auto& c : t.corners) o << "," << FormatDouble(c[0]) << "," << FormatDouble(c[1]) << "," << FormatDouble(c[2]);
+    o << "\n";
+  }
+  WriteTextFile(dir_ + "/tags.csv", o.str(), true);
+}
+
+std::string SessionWriter::TruthDir() {
+  std::error_code ec;
+  fs::create_directories(dir_ + "/truth", ec);
+  if (ec) throw FileError(dir_ + "/truth", "cannot create folder: " + ec.message());
+  return dir_ + "/truth";
+}
+
+void SessionWriter::Finish() {
+  if (finished_) throw InputError(dir_ + ": SessionWriter::Finish called twice");
+  for (size_t c = 0; c < frames_.size(); ++c) {
+    std::vector<ImageFrame>& frames = frames_[c];
+    const std::string csv = dir_ + "/" + info_.cameras[c] + "/data.csv";
+    std::sort(frames.begin(), frames.end(),
+              [](const ImageFrame& a, const ImageFrame& b) { return a.t_ns < b.t_ns; });
+    if (frames.empty()) throw FileError(csv, "no frames were added (an empty session is invalid)");
+    std::ostringstream o;
+    o << kFrameHeader << "\n";
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (i > 0 && frames[i].t_ns == frames[i - 1].t_ns) {
+        throw FileError(csv, "two frames at the same time " + std::to_string(frames[i].t_ns));
+      }
+      const std::string image = dir_ + "/" + info_.cameras[c] + "/data/" + frames[i].path;
+      std::error_code ec;
+      if (!fs::is_regular_file(image, ec)) throw RuntimeFailure(image + ": image was added but not written");
+      o << frames[i].t_ns << "," << frames[i].path << "\n";
+    }
+    WriteTextFile(csv, o.str(), true);
+  }
+  WriteSessionInfo(dir_ + "/session.yaml", info_, true);
+  finished_ = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PFM: "Pf\n<w> <h>\n<scale>\n" then w*h float32, rows bottom-up; scale < 0 = little endian.
+// Written here (a few lines) rather than through OpenCV's PFM codec: the API is std::vector (no
+// cv::Mat in core headers), and a truncated or colour file must give an error naming the problem
+// (OpenCV's imread just returns an empty Mat). The tests check OpenCV reads our files identically.
+
+void WritePfm(const std::string& path, int width, int height, const std::vector<float>& data) {
+  if (width <= 0 || height <= 0 ||
+      data.size() != static_cast<size_t>(width) * static_cast<size_t>(height)) {
+    throw InputError(path + ": PFM of " + std::to_string(width) + " x " + std::to_string(height) +
+                     " needs that many values, got " + std::to_string(data.size()));
+  }
+  std::error_code ec;
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw FileError(path, "cannot open for writing");
+  const bool little = IsLittleEndianHost();
+  std::fprintf(f, "Pf\n%d %d\n%s\n", width, height, little ? "-1.0" : "1.0");
+  for (int y = height - 1; y >= 0; --y) {
+    std::fwrite(data.data() + static_cast<size_t>(y) * width, sizeof(float), width, f);
+  }
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw FileError(path, "write error");
+}
+
+std::vector<float> ReadPfm(const std::string& path, int* width, int* height) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path, "file does not exist");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, "cannot open for reading");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t pos = 0;
+  auto token = [&]() {
+    while (pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[pos]))) ++pos;
+    const size_t b = pos;
+    while (pos < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[pos]))) ++pos;
+    return bytes.substr(b, pos - b);
+  };
+  const std::string magic = token();
+  if (magic == "PF") throw FileError(path, "colour PFM ('PF'); expected one channel ('Pf')");
+  if (magic != "Pf") throw FileError(path, "not a PFM file (expected 'Pf' header)");
+  const std::string ws = token(), hs = token(), ss = token();
+  char* end = nullptr;
+  const long w = std::strtol(ws.c_str(), &end, 10);
+  const bool w_ok = !ws.empty() && *end == '\0';
+  const long h = std::strtol(hs.c_str(), &end, 10);
+  const bool h_ok = !hs.empty() && *end == '\0';
+  const double scale = std::strtod(ss.c_str(), &end);
+  const bool s_ok = !ss.empty() && *end == '\0' && std::isfinite(scale) && scale != 0;
+  if (!w_ok || !h_ok || w <= 0 || h <= 0 || w > (1 << 20) || h > (1 << 20)) {
+    throw FileError(path, "invalid PFM size '" + ws + " " + hs + "'");
+  }
+  if (!s_ok) throw FileError(path, "invalid PFM scale '" + ss + "'");
+  ++pos;  // exactly one whitespace character before the raster
+  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
+  if (pos > bytes.size() || bytes.size() - pos < n * sizeof(float)) {
+    throw FileError(path, "truncated PFM: " + std::to_string(w) + " x " + std::to_string(h) +
+                              " needs " + std::to_string(n * sizeof(float)) + " data bytes");
+  }
+  const bool swap = (scale < 0) != IsLittleEndianHost();
+  std::vector<float> data(n);
+  for (long y = 0; y < h; ++y) {
+    // Disk row y is image row h-1-y (PFM is stored bottom-up).
+    const char* src = bytes.data() + pos + static_cast<size_t>(y) * w * sizeof(float);
+    float* dst = data.data() + static_cast<size_t>(h - 1 - y) * w;
+    for (long x = 0; x < w; ++x) {
+      unsigned char b[4];
+      std::memcpy(b, src + x * sizeof(float), 4);
+      if (swap) {
+        std::swap(b[0], b[3]);
+        std::swap(b[1], b[2]);
+      }
+      std::memcpy(dst + x, b, 4);
+    }
+  }
+  if (width) *width = static_cast<int>(w);
+  if (height) *height = static_cast<int>(h);
+  return data;
+}
+
+}  // namespace stereocal

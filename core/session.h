@@ -133,4 +133,47 @@ std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::st
 void WritePfm(const std::string& path, int width, int height, const std::vector<float>& data);
 std::vector<float> ReadPfm(const std::string& path, int* width, int* height);
 
+// Checks the values of `info` (image size > 0, cameras named and distinct, target and boat sizes
+// positive, format known). Throws InputError "where: key: problem".
+void CheckSessionInfo(const SessionInfo& info, const std::string& where);
+
+// Everything `stereocal inspect` reports about a session folder. InspectSession opens and validates
+// the whole folder (session.yaml, frame lists, image files, nav and target CSVs, tags.csv) and
+// throws InputError on the first invalid file; softer problems (nav not covering every stereo pair,
+// unpaired frames, missing truth parts) become warnings.
+struct SessionInspection {
+  struct CameraStats {
+    std::string name;
+    int frames = 0;
+    int64_t begin_ns = 0, end_ns = 0;
+    double rate_hz = 0;  // (frames - 1) / span
+  };
+  struct TrackStats {
+    std::string name;  // "nav0", "target0", ...
+    int samples = 0;
+    int64_t begin_ns = 0, end_ns = 0;
+    double rate_hz = 0;
+    int pairs_covered = 0;  // stereo pairs whose left time lies inside the track
+  };
+  std::string dir;
+  SessionInfo info;
+  std::vector<CameraStats> cameras;
+  int pairs = 0;
+  int64_t pair_tolerance_ns = 0;
+  int64_t max_abs_pair_dt_ns = 0;  // largest |right - left| among pairs
+  int64_t begin_ns = 0, end_ns = 0;  // over all camera frames
+  std::optional<TrackStats> nav;
+  std::vector<TrackStats> targets;
+  int tags = 0;
+  bool has_truth = false;
+  std::vector<std::string> truth_files;  // top-level entries of truth/ (depth/cam0: count below)
+  int truth_depth_maps = 0;
+  std::vector<std::string> warnings;
+
+  std::string ToText() const;
+  std::string ToJson() const;  // one JSON object (pretty-printed)
+};
+
+SessionInspection InspectSession(const std::string& dir, int64_t pair_tolerance_ns = 2'000'000);
+
 }  // namespace stereocal

@@ -1,0 +1,260 @@
+// InspectSession: validate a whole session folder and summarise it (`stereocal inspect`).
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/session.h"
+
+namespace stereocal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double Seconds(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+double RateHz(int n, int64_t begin_ns, int64_t end_ns) {
+  return (n > 1 && end_ns > begin_ns) ? (n - 1) / Seconds(end_ns - begin_ns) : 0.0;
+}
+
+template <typename Track>
+int CountCovered(const Track& track, const std::vector<StereoPairFiles>& pairs) {
+  int n = 0;
+  for (const StereoPairFiles& p : pairs) n += track.Covers(p.t_ns) ? 1 : 0;
+  return n;
+}
+
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+nlohmann::json TrackJson(const SessionInspection::TrackStats& t) {
+  return {{"name", t.name},
+          {"samples", t.samples},
+          {"begin_ns", t.begin_ns},
+          {"end_ns", t.end_ns},
+          {"rate_hz", t.rate_hz},
+          {"pairs_covered", t.pairs_covered}};
+}
+
+}  // namespace
+
+SessionInspection InspectSession(const std::string& dir, int64_t pair_tolerance_ns) {
+  const Session session = Session::Open(dir);
+  SessionInspection r;
+  r.dir = dir;
+  r.info = session.info();
+  r.pair_tolerance_ns = pair_tolerance_ns;
+  r.begin_ns = session.frames(0).front().t_ns;
+  r.end_ns = session.frames(0).back().t_ns;
+  for (int c = 0; c < session.num_cameras(); ++c) {
+    const std::vector<ImageFrame>& frames = session.frames(c);
+    SessionInspection::CameraStats s;
+    s.name = r.info.cameras[c];
+    s.frames = static_cast<int>(frames.size());
+    s.begin_ns = frames.front().t_ns;
+    s.end_ns = frames.back().t_ns;
+    s.rate_hz = RateHz(s.frames, s.begin_ns, s.end_ns);
+    r.begin_ns = std::min(r.begin_ns, s.begin_ns);
+    r.end_ns = std::max(r.end_ns, s.end_ns);
+    r.cameras.push_back(s);
+  }
+
+  std::vector<StereoPairFiles> pairs;
+  if (session.num_cameras() >= 2) {
+    pairs = session.Pairs(pair_tolerance_ns);
+    r.pairs = static_cast<int>(pairs.size());
+    for (const StereoPairFiles& p : pairs) {
+      r.max_abs_pair_dt_ns = std::max<int64_t>(r.max_abs_pair_dt_ns, std::abs(p.right_minus_left_ns));
+    }
+    if (pairs.empty()) {
+      throw FileError(dir, "no cam0/cam1 frames pair up within " + Fixed(pair_tolerance_ns * 1e-6, 3) +
+                               " ms (check the timestamps in " + r.info.cameras[0] + "/data.csv and " +
+                               r.info.cameras[1] + "/data.csv)");
+    }
+    const int unpaired = std::max(r.cameras[0].frames, r.cameras[1].frames) - r.pairs;
+    if (unpaired > 0) {
+      r.warnings.push_back(std::to_string(unpaired) + " frame(s) have no partner within " +
+                           Fixed(pair_tolerance_ns * 1e-6, 3) + " ms and are not used as pairs");
+    }
+  } else {
+    r.warnings.push_back("only one camera: no stereo pairs");
+  }
+
+  if (session.HasNav()) {
+    const NavTrack nav = session.LoadNav();
+    SessionInspection::TrackStats t;
+    t.name = "nav0";
+    t.samples = static_cast<int>(nav.samples().size());
+    t.begin_ns = nav.begin_ns();
+    t.end_ns = nav.end_ns();
+    t.rate_hz = RateHz(t.samples, t.begin_ns, t.end_ns);
+    t.pairs_covered = CountCovered(nav, pairs);
+    if (!pairs.empty() && t.pairs_covered == 0) {
+      throw FileError(dir + "/nav0/data.csv",
+                      "covers none of the " + std::to_string(pairs.size()) + " stereo pairs (nav " +
+                          Fixed(Seconds(t.begin_ns), 3) + " .. " + Fixed(Seconds(t.end_ns), 3) +
+                          " s, images " + Fixed(Seconds(r.begin_ns), 3) + " .. " +
+                          Fixed(Seconds(r.end_ns), 3) + " s)");
+    }
+    if (t.pairs_covered < static_cast<int>(pairs.size())) {
+      r.warnings.push_back("nav0/data.csv covers only " + std::to_string(t.pairs_covered) + " of " +
+                           std::to_string(pairs.size()) + " stereo pairs");
+    }
+    r.nav = t;
+  }
+  for (const std::string& name : session.TargetNames()) {
+    const std::string csv = dir + "/" + name + "/data.csv";
+    std::error_code ec;
+    if (!fs::exists(csv, ec)) throw FileError(csv, "file does not exist (folder " + name + " has no data.csv)");
+    const TargetTrack target = session.LoadTarget(name);
+    SessionInspection::TrackStats t;
+    t.name = name;
+    t.samples = static_cast<int>(target.samples().size());
+    t.begin_ns = target.samples().front().t_ns;
+    t.end_ns = target.samples().back().t_ns;
+    t.rate_hz = RateHz(t.samples, t.begin_ns, t.end_ns);
+    t.pairs_covered = CountCovered(target, pairs);
+    if (t.pairs_covered < static_cast<int>(pairs.size())) {
+      r.warnings.push_back(name + "/data.csv covers only " + std::to_string(t.pairs_covered) + " of " +
+                           std::to_string(pairs.size()) + " stereo pairs");
+    }
+    if (!session.TargetBoat(name)) {
+      r.warnings.push_back(name + " has no entry in session.yaml target_boats (hull size and antenna unknown)");
+    }
+    if (!session.HasNav()) r.warnings.push_back(name + " present but no nav0: target depth cannot be evaluated");
+    r.targets.push_back(t);
+  }
+  for (const TargetBoatSpec& b : r.info.target_boats) {
+    std::error_code ec;
+    if (!fs::is_directory(dir + "/" + b.name, ec)) {
+      r.warnings.push_back("session.yaml lists target_boats." + b.name + " but there is no folder " + b.name);
+    }
+  }
+  if (session.HasTags()) r.tags = static_cast<int>(session.LoadTags().size());
+
+  r.has_truth = session.HasTruth();
+  if (r.has_truth) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(session.TruthDir(), ec)) {
+      r.truth_files.push_back(e.path().filename().string());
+    }
+    std::sort(r.truth_files.begin(), r.truth_files.end());
+    const std::string depth = session.TruthDir() + "/depth/" + r.info.cameras[0];
+    if (fs::is_directory(depth, ec)) {
+      for (const auto& e : fs::directory_iterator(depth, ec)) {
+        if (e.path().extension() == ".pfm") ++r.truth_depth_maps;
+      }
+    }
+    for (const char* f : {"left.cameramodel", "right.cameramodel"}) {
+      if (!fs::exists(session.TruthDir() + "/" + f, ec)) r.warnings.push_back(std::string("truth/") + f + " missing");
+    }
+  }
+  return r;
+}
+
+std::string SessionInspection::ToText() const {
+  std::ostringstream o;
+  o << "session " << dir << "\n";
+  o << "  format " << info.format << ", image " << info.width << " x " << info.height;
+  if (!info.rig.empty()) o << ", rig " << info.rig;
+  if (!info.source.empty()) o << ", source " << info.source;
+  o << "\n";
+  if (info.baseline_m) o << "  nominal baseline " << Fixed(*info.baseline_m, 3) << " m\n";
+  if (info.body_from_cam0) {
+    const Eigen::Vector3d t = info.body_from_cam0->translation;
+    const Eigen::Vector3d rpy = info.body_from_cam0->RollPitchYaw() * (180.0 / 3.14159265358979323846);
+    o << "  body_from_cam0 t [" << Fixed(t.x(), 3) << ", " << Fixed(t.y(), 3) << ", " << Fixed(t.z(), 3)
+      << "] m, rpy [" << Fixed(rpy.x(), 3) << ", " << Fixed(rpy.y(), 3) << ", " << Fixed(rpy.z(), 3)
+      << "] deg\n";
+  }
+  if (info.target) {
+    const BoardTarget& t = *info.target;
+    if (t.type == "chessboard") {
+      o << "  target chessboard " << t.cols << " x " << t.rows << " inner corners, square "
+        << Fixed(t.square_m, 4) << " m\n";
+    } else {
+      o << "  target apriltag-grid " << t.cols << " x " << t.rows << " " << t.family << ", tag "
+        << Fixed(t.square_m, 4) << " m, spacing " << Fixed(t.tag_spacing, 3) << "\n";
+    }
+  }
+  for (const CameraStats& c : cameras) {
+    o << "  " << c.name << ": " << c.frames << " frames, " << Fixed(Seconds(c.begin_ns), 3) << " .. "
+      << Fixed(Seconds(c.end_ns), 3) << " s, " << Fixed(c.rate_hz, 2) << " Hz\n";
+  }
+  o << "  stereo pairs: " << pairs << " (tolerance " << Fixed(pair_tolerance_ns * 1e-6, 3)
+    << " ms, max |dt| " << Fixed(max_abs_pair_dt_ns * 1e-6, 3) << " ms)\n";
+  o << "  time span: " << Fixed(Seconds(end_ns - begin_ns), 3) << " s\n";
+  auto track = [&](const TrackStats& t) {
+    o << "  " << t.name << ": " << t.samples << " samples, " << Fixed(t.rate_hz, 2) << " Hz, "
+      << Fixed(Seconds(t.begin_ns), 3) << " .. " << Fixed(Seconds(t.end_ns), 3) << " s, covers "
+      << t.pairs_covered << "/" << pairs << " pairs\n";
+  };
+  if (nav) {
+    track(*nav);
+  } else {
+    o << "  nav0: none\n";
+  }
+  for (const TrackStats& t : targets) track(t);
+  if (targets.empty()) o << "  targets: none\n";
+  if (tags > 0) o << "  tags.csv: " << tags << " tags\n";
+  if (has_truth) {
+    o << "  truth: present (";
+    for (size_t i = 0; i < truth_files.size(); ++i) o << (i ? ", " : "") << truth_files[i];
+    o << "), " << truth_depth_maps << " depth maps\n";
+  } else {
+    o << "  truth: none\n";
+  }
+  for (const std::string& w : warnings) o << "  warning: " << w << "\n";
+  return o.str();
+}
+
+std::string SessionInspection::ToJson() const {
+  nlohmann::json j;
+  j["dir"] = dir;
+  j["format"] = info.format;
+  j["rig"] = info.rig;
+  j["source"] = info.source;
+  j["image_size"] = {info.width, info.height};
+  j["cameras"] = nlohmann::json::array();
+  for (const CameraStats& c : cameras) {
+    j["cameras"].push_back({{"name", c.name},
+                            {"frames", c.frames},
+                            {"begin_ns", c.begin_ns},
+                            {"end_ns", c.end_ns},
+                            {"rate_hz", c.rate_hz}});
+  }
+  j["baseline_m"] = info.baseline_m ? nlohmann::json(*info.baseline_m) : nlohmann::json(nullptr);
+  j["has_body_from_cam0"] = info.body_from_cam0.has_value();
+  if (info.target) {
+    j["target"] = {{"type", info.target->type},
+                   {"cols", info.target->cols},
+                   {"rows", info.target->rows},
+                   {"size_m", info.target->square_m}};
+  } else {
+    j["target"] = nullptr;
+  }
+  j["pairs"] = pairs;
+  j["pair_tolerance_ns"] = pair_tolerance_ns;
+  j["max_abs_pair_dt_ns"] = max_abs_pair_dt_ns;
+  j["begin_ns"] = begin_ns;
+  j["end_ns"] = end_ns;
+  j["span_s"] = Seconds(end_ns - begin_ns);
+  j["nav"] = nav ? TrackJson(*nav) : nlohmann::json(nullptr);
+  j["targets"] = nlohmann::json::array();
+  for (const TrackStats& t : targets) j["targets"].push_back(TrackJson(t));
+  j["tags"] = tags;
+  j["has_truth"] = has_truth;
+  j["truth_files"] = truth_files;
+  j["truth_depth_maps"] = truth_depth_maps;
+  j["warnings"] = warnings;
+  return j.dump(2);
+}
+
+}  // namespace stereocal
