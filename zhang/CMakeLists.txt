@@ -1,3 +1,10 @@
-# stereocal_zhang: see design.md. (Placeholder until the module's issue lands.)
-add_library(stereocal_zhang INTERFACE)
-target_link_libraries(stereocal_zhang INTERFACE stereocal_core)
+# stereocal_zhang: reference calibration (board detection, Zhang's closed form, mrcal and OpenCV
+# refinement). See docs/reference-calibration.md.
+add_library(stereocal_zhang STATIC
+  board.cc detection.cc zhang_init.cc problem.cc backend_mrcal.cc backend_opencv.cc
+  reference_calibrator.cc)
+target_include_directories(stereocal_zhang PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(stereocal_zhang PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(stereocal_zhang
+  PUBLIC stereocal_core
+  PRIVATE ${OpenCV_LIBS} mrcal::mrcal apriltag::apriltag Threads::Threads stereocal_warnings)

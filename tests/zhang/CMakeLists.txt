@@ -1,0 +1,17 @@
+# zhang/ tests. unit: closed form, board specs, backends on synthetic corners (seconds).
+# data: real images in tests/data (OpenCV's and BoofCV's published answers, mrcal's own tool).
+# integration: the CLI on bad input and on a short simulated onshore session.
+stereocal_test(zhang_unit_tests LABEL unit
+  SOURCES zhang_init_test.cc backend_test.cc
+  LIBS stereocal_zhang stereocal_core ${OpenCV_LIBS})
+target_include_directories(zhang_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+stereocal_test(zhang_data_tests LABEL data
+  SOURCES real_data_test.cc
+  LIBS stereocal_zhang stereocal_core ${OpenCV_LIBS})
+target_include_directories(zhang_data_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+stereocal_test(zhang_integration_tests LABEL integration
+  SOURCES cli_test.cc
+  LIBS stereocal_zhang stereocal_core ${OpenCV_LIBS})
+target_include_directories(zhang_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})

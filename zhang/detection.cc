@@ -1,0 +1,253 @@
+#include "zhang/detection.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagStandard41h12.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "core/error.h"
+
+namespace stereocal::zhang {
+
+Detector DetectorFromName(const std::string& name) {
+  if (name == "sb") return Detector::kSectorBased;
+  if (name == "classic") return Detector::kClassic;
+  throw InputError("--detector " + name + ": expected sb or classic");
+}
+
+std::string DetectorName(Detector d) { return d == Detector::kSectorBased ? "sb" : "classic"; }
+
+void DetectionOptions::Check() const {
+  if (threads < 0) throw InputError("detection: threads must be >= 0");
+  if (subpix_half_window < 1 || subpix_iterations < 1 || !(subpix_eps > 0))
+    throw InputError("detection: bad cornerSubPix settings");
+  if (apriltag_min_tags < 1) throw InputError("detection: apriltag_min_tags must be >= 1");
+}
+
+namespace {
+
+// The detectors may report a chessboard's corners in either of two orders 180 degrees apart.
+// We put the first corner on the upper-left side (first-to-last diagonal pointing down-right)
+// so a camera's views look alike; stereo pairs are made consistent with each other later
+// (reference_calibrator.cc), where both images of a pair are known.
+void CanonicalChessboardOrder(std::vector<cv::Point2f>* corners) {
+  const cv::Point2f d = corners->back() - corners->front();
+  if (d.x + d.y < 0) std::reverse(corners->begin(), corners->end());
+}
+
+// cornerSubPix window half-size: the configured one, but at most 0.4 of the smallest corner
+// spacing in the image, so the window never reaches a neighbouring corner of a small board.
+int SubPixHalfWindow(const std::vector<cv::Point2f>& c, const BoardSpec& board, int configured) {
+  double spacing = 1e9;
+  for (int i = 0; i < board.rows; ++i)
+    for (int j = 0; j < board.cols; ++j) {
+      const cv::Point2f& p = c[i * board.cols + j];
+      if (j + 1 < board.cols) spacing = std::min(spacing, cv::norm(p - c[i * board.cols + j + 1]));
+      if (i + 1 < board.rows) spacing = std::min(spacing, cv::norm(p - c[(i + 1) * board.cols + j]));
+    }
+  return std::max(2, std::min(configured, static_cast<int>(0.4 * spacing)));
+}
+
+bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const DetectionOptions& opt,
+                      std::vector<cv::Point2f>* corners) {
+  const cv::Size pattern(board.cols, board.rows);
+  bool found = false;
+  if (opt.detector == Detector::kSectorBased) {
+    // Default flags: on the OpenCV and BoofCV sets NORMALIZE_IMAGE gave larger residuals and
+    // EXHAUSTIVE found fewer boards; ACCURACY is 3x slower and still biased (below).
+    found = cv::findChessboardCornersSB(gray, pattern, *corners, 0);
+  } else {
+    found = cv::findChessboardCorners(
+        gray, pattern, *corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+  }
+  if (found && static_cast<int>(corners->size()) != board.NumPoints()) found = false;
+  if (found) {
+    // Both detectors' corners are refined by cornerSubPix. For the classic detector this is
+    // OpenCV's own recipe; for SB it removes a bias: on the simulated onshore session SB's
+    // corners were off the true projections by 0.135 px RMS (mean +0.04 px in x and y; with
+    // CALIB_CB_ACCURACY 0.085 px), SB + cornerSubPix by 0.075 px with no mean, like the classic
+    // detector (0.078 px), while SB still finds boards the classic detector misses.
+    const int half = SubPixHalfWindow(*corners, board, opt.subpix_half_window);
+    cv::cornerSubPix(gray, *corners, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
+                                      opt.subpix_iterations, opt.subpix_eps));
+    CanonicalChessboardOrder(corners);
+  }
+  return found;
+}
+
+// libapriltag detector for one worker thread.
+class AprilTagDetector {
+ public:
+  explicit AprilTagDetector(const std::string& family) {
+    if (family == "tag36h11") {
+      family_ = tag36h11_create();
+      destroy_ = tag36h11_destroy;
+    } else if (family == "tag25h9") {
+      family_ = tag25h9_create();
+      destroy_ = tag25h9_destroy;
+    } else if (family == "tag16h5") {
+      family_ = tag16h5_create();
+      destroy_ = tag16h5_destroy;
+    } else {
+      family_ = tagStandard41h12_create();
+      destroy_ = tagStandard41h12_destroy;
+    }
+    detector_ = apriltag_detector_create();
+    apriltag_detector_add_family(detector_, family_);
+    detector_->nthreads = 1;
+    detector_->quad_decimate = 1.0f;  // full resolution: corners are measurements here
+    detector_->refine_edges = 1;
+  }
+  ~AprilTagDetector() {
+    apriltag_detector_destroy(detector_);
+    destroy_(family_);
+  }
+  AprilTagDetector(const AprilTagDetector&) = delete;
+  AprilTagDetector& operator=(const AprilTagDetector&) = delete;
+
+  // Returns (tag id, corners) for every decoded tag.
+  std::vector<std::pair<int, std::array<cv::Point2d, 4>>> Detect(const cv::Mat& gray) {
+    image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]),
+                  const_cast<uint8_t*>(gray.ptr<uint8_t>(0))};
+    zarray_t* detections = apriltag_detector_detect(detector_, &im);
+    std::vector<std::pair<int, std::array<cv::Point2d, 4>>> out;
+    for (int i = 0; i < zarray_size(detections); ++i) {
+      apriltag_detection_t* det = nullptr;
+      zarray_get(detections, i, &det);
+      if (det->hamming > 1) continue;
+      std::array<cv::Point2d, 4> p;
+      for (int k = 0; k < 4; ++k) p[k] = cv::Point2d(det->p[k][0], det->p[k][1]);
+      out.emplace_back(det->id, p);
+    }
+    apriltag_detections_destroy(detections);
+    return out;
+  }
+
+ private:
+  apriltag_family_t* family_ = nullptr;
+  void (*destroy_)(apriltag_family_t*) = nullptr;
+  apriltag_detector_t* detector_ = nullptr;
+};
+
+}  // namespace
+
+std::vector<ImageDetection> DetectBoards(const std::vector<ImageInput>& images,
+                                         const BoardSpec& board,
+                                         const DetectionOptions& options) {
+  options.Check();
+  board.Check();
+  std::vector<ImageDetection> out(images.size());
+  std::atomic<size_t> next{0};
+  std::mutex error_mutex;
+  std::string error;
+  const int num_threads = std::max(
+      1, std::min<int>(options.threads > 0 ? options.threads
+                                           : static_cast<int>(std::thread::hardware_concurrency()),
+                       static_cast<int>(images.size())));
+  auto worker = [&] {
+    std::unique_ptr<AprilTagDetector> tags;
+    if (board.type == BoardSpec::Type::kAprilTagGrid)
+      tags = std::make_unique<AprilTagDetector>(board.family);
+    for (size_t i = next++; i < images.size(); i = next++) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ImageDetection& det = out[i];
+      det.path = images[i].path;
+      det.t_ns = images[i].t_ns;
+      const cv::Mat gray = cv::imread(images[i].path, cv::IMREAD_GRAYSCALE);
+      if (gray.empty()) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = images[i].path + ": cannot read the image";
+        continue;
+      }
+      det.width = gray.cols;
+      det.height = gray.rows;
+      if (board.type == BoardSpec::Type::kChessboard) {
+        std::vector<cv::Point2f> corners;
+        det.found = DetectChessboard(gray, board, options, &corners);
+        if (det.found) {
+          for (size_t k = 0; k < corners.size(); ++k) {
+            det.ids.push_back(static_cast<int>(k));
+            det.corners.emplace_back(corners[k].x, corners[k].y);
+          }
+        }
+      } else {
+        int num_tags = 0;
+        for (const auto& [id, p] : tags->Detect(gray)) {
+          if (id < 0 || id >= board.cols * board.rows) continue;  // another board's tag
+          ++num_tags;
+          for (int k = 0; k < 4; ++k) {
+            det.ids.push_back(4 * id + k);
+            det.corners.emplace_back(p[k].x, p[k].y);
+          }
+        }
+        det.found = num_tags >= options.apriltag_min_tags;
+        if (!det.found) {
+          det.ids.clear();
+          det.corners.clear();
+        }
+      }
+      det.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
+  // OpenCV's own parallel loops inside the detector would compete with ours.
+  const int cv_threads = cv::getNumThreads();
+  if (num_threads > 1) cv::setNumThreads(1);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < num_threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  cv::setNumThreads(cv_threads);
+  if (!error.empty()) throw InputError(error);
+  return out;
+}
+
+void WriteCornersVnl(const std::string& path, const BoardSpec& board,
+                     const std::vector<ImageDetection>& detections, const std::string& comment) {
+  std::ofstream f(path);
+  if (!f) throw InputError(path + ": cannot write");
+  f << "# filename x y level\n";
+  f << "## written by stereocal calibrate: " << comment << "\n";
+  f << "## board " << board.ToString() << ", grid " << board.GridWidth() << "x"
+    << board.GridHeight() << " points spacing " << board.GridSpacing() << "\n";
+  if (!board.IsRegularGrid())
+    f << "## not a regular grid: points in the board's own order, not usable by mrcal\n";
+  char buf[128];
+  const int n = board.IsRegularGrid() ? board.GridWidth() * board.GridHeight() : board.NumPoints();
+  for (const ImageDetection& det : detections) {
+    if (!det.found) {
+      f << det.path << " - - -\n";
+      continue;
+    }
+    std::vector<const Eigen::Vector2d*> grid(n, nullptr);
+    for (size_t k = 0; k < det.ids.size(); ++k) {
+      const int g = board.IsRegularGrid() ? board.GridIndex(det.ids[k]) : det.ids[k];
+      if (g >= 0 && g < n) grid[g] = &det.corners[k];
+    }
+    for (int g = 0; g < n; ++g) {
+      if (grid[g]) {
+        std::snprintf(buf, sizeof(buf), " %.6f %.6f 0\n", grid[g]->x(), grid[g]->y());
+        f << det.path << buf;
+      } else {
+        f << det.path << " - - -\n";
+      }
+    }
+  }
+  if (!f) throw InputError(path + ": write failed");
+}
+
+}  // namespace stereocal::zhang
