@@ -1,17 +1,23 @@
-// stereocal report (placeholder until its issue lands: says so and exits 1).
+// stereocal report --eval DIR --out report.html [--force]
 #include <iostream>
+#include <memory>
 
 #include "apps/commands.h"
+#include "eval/report_demo.h"
 
 namespace stereocal::apps {
 
 void AddReportCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand("report", "not yet available in this build");
-  cmd->allow_extras();
-  cmd->callback([run] {
-    *run = [] {
-      std::cerr << "stereocal report: not implemented in this build\n";
-      return 1;
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* cmd = root.add_subcommand("report", "self-contained HTML report from an eval folder (report/make_report.py)");
+  cmd->add_option("--eval", o->eval_dir, "folder written by stereocal eval")->required();
+  cmd->add_option("--out", o->out, "report.html to write")->required();
+  cmd->add_flag("--force", o->force, "overwrite an existing --out");
+  cmd->callback([run, o] {
+    *run = [o] {
+      RunReport(*o);
+      std::cout << "report: " << o->out << "\n";
+      return 0;
     };
   });
 }

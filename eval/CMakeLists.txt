@@ -1,3 +1,13 @@
-# stereocal_eval: see design.md. (Placeholder until the module's issue lands.)
-add_library(stereocal_eval INTERFACE)
-target_link_libraries(stereocal_eval INTERFACE stereocal_core)
+# stereocal_eval: projection difference between calibrations (mrcal's method), rectification and
+# its quality, SGBM disparity and metrics, target depth against GNSS, summary.json, the report
+# driver and the demo chain (design.md, docs/evaluation-notes.md).
+file(GLOB STEREOCAL_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(stereocal_eval STATIC ${STEREOCAL_EVAL_SOURCES})
+target_link_libraries(stereocal_eval
+  PUBLIC stereocal_core
+  PRIVATE ${OpenCV_LIBS} Ceres::ceres Threads::Threads stereocal_warnings)
+# Public headers (rectification.h, disparity.h) use cv::Mat.
+target_include_directories(stereocal_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# report/ is found relative to the source tree (env STEREOCAL_REPORT_DIR overrides).
+target_compile_definitions(stereocal_eval PRIVATE
+  STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEREOCAL_PYTHON="${STEREOCAL_PYTHON}")

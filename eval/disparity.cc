@@ -1,0 +1,139 @@
+#include "eval/disparity.h"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace stereocal {
+
+void SgbmOptions::Check() const {
+  if (num_disparities <= 0 || num_disparities % 16 != 0) throw InputError("sgbm: num_disparities must be a positive multiple of 16");
+  if (block_size < 1 || block_size % 2 == 0) throw InputError("sgbm: block_size must be odd");
+}
+
+cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, const SgbmOptions& o) {
+  o.Check();
+  const int channels = left_rect.channels();
+  const int bs2 = o.block_size * o.block_size;
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
+      o.min_disparity, o.num_disparities, o.block_size, 8 * channels * bs2, 32 * channels * bs2,
+      o.disp12_max_diff, 0, o.uniqueness, o.speckle_window, o.speckle_range,
+      o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+  cv::Mat fixed;  // CV_16S, disparity * 16; invalid = (min_disparity - 1) * 16
+  sgbm->compute(left_rect, right_rect, fixed);
+  cv::Mat d(fixed.size(), CV_32F);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < fixed.rows; ++y) {
+    const int16_t* s = fixed.ptr<int16_t>(y);
+    float* t = d.ptr<float>(y);
+    for (int x = 0; x < fixed.cols; ++x) t[x] = s[x] < o.min_disparity * 16 ? nan : s[x] / 16.0f;
+  }
+  return d;
+}
+
+void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, const StereoRig& truth,
+                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy) {
+  CV_Assert(truth_depth.type() == CV_32F);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  disparity->create(rect.size, CV_32F);
+  dy->create(rect.size, CV_32F);
+  disparity->setTo(nan);
+  dy->setTo(nan);
+  Eigen::Matrix3d R2;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R2(i, j) = rect.R2.at<double>(i, j);
+  const double f = rect.P2.at<double>(0, 0), fy = rect.P2.at<double>(1, 1);
+  const double cx2 = rect.P2.at<double>(0, 2), cy2 = rect.P2.at<double>(1, 2);
+  const Eigen::Matrix3d R_true = truth.right_from_left.RotationMatrix();
+  const Eigen::Vector3d t_true = truth.right_from_left.translation;
+  cv::parallel_for_(cv::Range(0, rect.size.height), [&](const cv::Range& range) {
+    for (int v = range.start; v < range.end; ++v) {
+      float* dp = disparity->ptr<float>(v);
+      float* dyp = dy->ptr<float>(v);
+      for (int u = 0; u < rect.size.width; ++u) {
+        const Eigen::Vector2d q(rect.map1x.at<float>(v, u), rect.map1y.at<float>(v, u));
+        const int qi = static_cast<int>(std::lround(q.x())), qj = static_cast<int>(std::lround(q.y()));
+        if (qi < 0 || qj < 0 || qi >= truth_depth.cols || qj >= truth_depth.rows) continue;
+        const double z = truth_depth.at<float>(qj, qi);
+        if (!std::isfinite(z) || z <= 0) continue;
+        Eigen::Vector3d ray;
+        if (!truth.left.Unproject(q, &ray)) continue;
+        const Eigen::Vector3d p_right = R_true * (z * ray) + t_true;
+        Eigen::Vector2d qr;
+        if (!truth.right.Project(p_right, &qr)) continue;
+        Eigen::Vector3d ray_r;
+        if (!test.right.Unproject(qr, &ray_r)) continue;
+        const Eigen::Vector3d rr = R2 * ray_r;
+        if (rr.z() <= 0) continue;
+        const double ur = f * rr.x() / rr.z() + cx2, vr = fy * rr.y() / rr.z() + cy2;
+        dp[u] = static_cast<float>(u - ur);
+        dyp[u] = static_cast<float>(v - vr);
+      }
+    }
+  });
+}
+
+void DisparityMetrics::Add(const cv::Mat& disparity, const cv::Mat& gt) {
+  CV_Assert(disparity.type() == CV_32F && gt.type() == CV_32F && disparity.size() == gt.size());
+  for (int y = 0; y < gt.rows; ++y) {
+    const float* g = gt.ptr<float>(y);
+    const float* d = disparity.ptr<float>(y);
+    for (int x = 0; x < gt.cols; ++x) {
+      if (!std::isfinite(g[x])) continue;
+      ++gt_pixels;
+      if (!std::isfinite(d[x])) {
+        ++bad1; ++bad2; ++bad3; ++d1;
+        continue;
+      }
+      ++est_valid;
+      const double e = std::abs(static_cast<double>(d[x]) - g[x]);
+      sum_abs += e;
+      sum_sq += e * e;
+      if (e > 1) ++bad1;
+      if (e > 2) ++bad2;
+      if (e > 3) ++bad3;
+      if (e > 3 && e > 0.05 * std::abs(g[x])) ++d1;
+    }
+  }
+}
+
+void DisparityMetrics::Finish() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double n = static_cast<double>(gt_pixels);
+  bad1_pct = n > 0 ? 100.0 * bad1 / n : nan;
+  bad2_pct = n > 0 ? 100.0 * bad2 / n : nan;
+  bad3_pct = n > 0 ? 100.0 * bad3 / n : nan;
+  d1_pct = n > 0 ? 100.0 * d1 / n : nan;
+  density_pct = n > 0 ? 100.0 * est_valid / n : nan;
+  avgerr_px = est_valid > 0 ? sum_abs / est_valid : nan;
+  rms_px = est_valid > 0 ? std::sqrt(sum_sq / est_valid) : nan;
+}
+
+DisparityMetrics ComputeDisparityMetrics(const cv::Mat& disparity, const cv::Mat& gt) {
+  DisparityMetrics m;
+  m.Add(disparity, gt);
+  m.Finish();
+  return m;
+}
+
+cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity) {
+  cv::Mat grey(disparity.size(), CV_8U), invalid(disparity.size(), CV_8U);
+  for (int y = 0; y < disparity.rows; ++y) {
+    for (int x = 0; x < disparity.cols; ++x) {
+      const float d = disparity.at<float>(y, x);
+      const bool ok = std::isfinite(d);
+      invalid.at<uint8_t>(y, x) = ok ? 0 : 255;
+      grey.at<uint8_t>(y, x) = static_cast<uint8_t>(ok ? std::clamp(d / max_disparity * 255.0, 0.0, 255.0) : 0);
+    }
+  }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), invalid);
+  return colour;
+}
+
+}  // namespace stereocal

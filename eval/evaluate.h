@@ -1,0 +1,47 @@
+// `stereocal eval`: every calibration of a session side by side (evaluation.md): projection
+// difference to truth, rectification quality, SGBM disparity against truth, target depth against
+// GNSS. Writes OUT/summary.json (schema "stereocal-summary/1", stable keys), CSVs and PNGs that
+// report/make_report.py turns into report.html.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "eval/depth_gnss.h"
+#include "eval/disparity.h"
+#include "eval/projection_diff.h"
+#include "eval/rectification.h"
+
+namespace stereocal {
+
+struct EvalThresholds {
+  double rect_median_abs_dy_px = 0.05;   // issue 6, truth calibration
+  double depth_abs_error_sigmas = 2.0;   // per-bin median |error| <= 2 sqrt(sigma_Z^2 + sigma_GNSS^2)
+  double depth_bias_sigmas = 1.0;        // per-bin |bias| <= 1 sqrt(sigma_Z^2 + sigma_GNSS^2)
+};
+
+struct EvalOptions {
+  std::string session;
+  std::vector<std::pair<std::string, std::string>> calibrations;  // name, CALDIR
+  std::string out;
+  int frames = 0;          // 0: every stereo pair; else this many, evenly spaced
+  bool force = false;
+  bool include_truth = true;  // add `truth` when SESSION/truth/ exists
+  double alpha = 0.0;      // rectification alpha
+  ProjectionDiffOptions diff;
+  RectificationQualityOptions rect;
+  SgbmOptions sgbm;        // num_disparities 0 here would be invalid; default 256
+  DepthVsGnssOptions depth;
+  EvalThresholds thresholds;
+  void Check() const;
+};
+
+// Parses "NAME=CALDIR" (InputError when malformed).
+std::pair<std::string, std::string> ParseNamedCal(const std::string& arg);
+
+// Runs the evaluation; returns summary.json's contents (also written).
+nlohmann::json RunEval(const EvalOptions& options);
+
+}  // namespace stereocal

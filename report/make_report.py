@@ -1,0 +1,477 @@
+#!/usr/bin/python3
+"""Self-contained HTML report from a `stereocal eval` folder (summary.json, CSVs, PFM/PNG files).
+
+Runs under Debian's /usr/bin/python3 with numpy and matplotlib only. Every plot carries its units
+and thresholds. Exit codes: 0 ok, 2 input missing or invalid (no summary.json), 1 other failure.
+
+    make_report.py --eval EVAL_DIR --out report.html
+"""
+import argparse
+import base64
+import html
+import io
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ORDER = ["reference", "selfcal", "truth"]
+
+
+def read_pfm(path):
+    """PFM (Pf, one channel), returned with row 0 = top image row."""
+    with open(path, "rb") as f:
+        kind = f.readline().strip()
+        if kind != b"Pf":
+            raise ValueError(f"{path}: not a one-channel PFM")
+        line = f.readline()
+        while line.startswith(b"#"):
+            line = f.readline()
+        w, h = (int(v) for v in line.split())
+        scale = float(f.readline())
+        dtype = "<f4" if scale < 0 else ">f4"
+        data = np.frombuffer(f.read(w * h * 4), dtype=dtype).reshape(h, w)
+    return np.flipud(data).astype(np.float64)
+
+
+def read_csv(path):
+    """CSV with a '#' header line; returns (column names, list of rows as strings)."""
+    with open(path) as f:
+        lines = [ln.rstrip("\n") for ln in f if ln.strip()]
+    if not lines:
+        return [], []
+    header = [c.strip() for c in lines[0].lstrip("#").split(",")]
+    rows = [ln.split(",") for ln in lines[1:]]
+    return header, rows
+
+
+def numeric(rows, col):
+    out = []
+    for r in rows:
+        try:
+            out.append(float(r[col]))
+        except (ValueError, IndexError):
+            out.append(float("nan"))
+    return np.array(out, dtype=float)
+
+
+def fig_to_img(fig, alt):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    b64 = base64.b64encode(buf.getvalue()).decode("ascii")
+    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{b64}"/>'
+
+
+def fmt(v, unit="", prec=3):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, float)):
+        return f"{v:.{prec}f}{unit}"
+    return html.escape(str(v))
+
+
+def cal_names(summary):
+    names = list(summary.get("calibrations", {}).keys())
+    return sorted(names, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
+
+
+def section_summary(summary, names):
+    th = summary.get("thresholds", {})
+    rows = []
+    for n in names:
+        c = summary["calibrations"][n]
+        pd = c.get("projection_diff_to_truth") or {}
+        rect = c.get("rectification") or {}
+        disp = c.get("disparity") or {}
+        dep = c.get("depth_vs_gnss") or {}
+        rows.append(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+            "<td>{}</td><td>{}</td><td class='{}'>{}</td></tr>".format(
+                html.escape(n),
+                fmt((pd.get("left") or {}).get("median_px"), " px", 4),
+                fmt((pd.get("right") or {}).get("median_px"), " px", 4),
+                fmt(rect.get("median_abs_dy_px"), " px", 4),
+                fmt(rect.get("signed_median_dy_px"), " px", 4),
+                fmt(rect.get("true_median_abs_dy_px"), " px", 4),
+                fmt(rect.get("matches"), "", 0),
+                fmt(disp.get("bad2_pct"), " %", 2),
+                fmt(disp.get("avgerr_px"), " px", 3),
+                fmt(dep.get("frames"), "", 0),
+                "pass" if c.get("pass") else "fail",
+                "pass" if c.get("pass") else "FAIL",
+            )
+        )
+    return (
+        "<h2>Summary</h2><table><tr><th>calibration</th><th>proj. diff to truth, left median</th>"
+        "<th>right median</th><th>rect. median |dy| (threshold {})</th><th>signed median dy</th>"
+        "<th>true median |dy| (geometry)</th><th>matches</th><th>bad-2 (all)</th><th>avgerr</th>"
+        "<th>depth frames</th><th>result</th></tr>{}</table>".format(
+            fmt(th.get("rect_median_abs_dy_px"), " px", 3), "".join(rows)
+        )
+    )
+
+
+def section_parameters(eval_dir, names):
+    path = os.path.join(eval_dir, "parameters.json")
+    if not os.path.exists(path):
+        return "<h2>Parameters</h2><p>parameters.json missing.</p>"
+    with open(path) as f:
+        params = json.load(f)
+    order = []
+    for n in names:
+        for r in params.get(n, []):
+            if r["name"] not in order:
+                order.append(r["name"])
+    table = {n: {r["name"]: r for r in params.get(n, [])} for n in names}
+    head = "".join(f"<th>{html.escape(n)} (value &plusmn; 1-sigma)</th>" for n in names)
+    if "truth" in names:
+        head += "".join(f"<th>{html.escape(n)} &minus; truth</th>" for n in names if n != "truth")
+    body = []
+    for p in order:
+        cells = []
+        for n in names:
+            r = table[n].get(p)
+            if r is None:
+                cells.append("<td>-</td>")
+            else:
+                s = r.get("sigma")
+                cells.append(f"<td>{r['value']:.6g}" + (f" &plusmn; {s:.2g}" if s is not None else "") + "</td>")
+        if "truth" in names:
+            t = table["truth"].get(p)
+            for n in names:
+                if n == "truth":
+                    continue
+                r = table[n].get(p)
+                if r is None or t is None:
+                    cells.append("<td>-</td>")
+                else:
+                    d = r["value"] - t["value"]
+                    s = r.get("sigma")
+                    flag = " class='fail'" if s and abs(d) > 3 * s else ""
+                    cells.append(f"<td{flag}>{d:+.4g}" + (f" ({d / s:+.1f} sigma)" if s else "") + "</td>")
+        body.append(f"<tr><td>{html.escape(p)}</td>{''.join(cells)}</tr>")
+    return (
+        "<h2>Parameters</h2><p>Intrinsics in mrcal order (px for fx fy cx cy, unitless distortion); "
+        "extrinsics right_from_left as a rotation vector (deg) and translation (m). 1-sigma from "
+        "calibration.json where the calibration reports it; differences beyond 3 sigma in red.</p>"
+        f"<table><tr><th>parameter</th>{head}</tr>{''.join(body)}</table>"
+    )
+
+
+def section_projection_diff(eval_dir, names):
+    cells = []
+    for n in names:
+        for side in ("left", "right"):
+            path = os.path.join(eval_dir, f"projdiff_{n}_{side}.csv")
+            if not os.path.exists(path) or n == "truth":
+                continue
+            _, rows = read_csv(path)
+            u, v, d = numeric(rows, 0), numeric(rows, 1), numeric(rows, 2)
+            gw = len(np.unique(u))
+            gh = len(np.unique(v))
+            grid = d.reshape(gh, gw)
+            fig, ax = plt.subplots(figsize=(5.2, 4.0))
+            vmax = max(np.nanpercentile(d, 95) if np.isfinite(d).any() else 0.01, 0.01)
+            cmap = plt.get_cmap("turbo").copy()
+            cmap.set_bad("black")
+            im = ax.imshow(np.ma.masked_invalid(grid), extent=[u.min(), u.max(), v.max(), v.min()],
+                           cmap=cmap, vmin=0, vmax=vmax, aspect="equal")
+            fig.colorbar(im, ax=ax, label="|dq| [px]")
+            ax.set_xlabel("u [px]")
+            ax.set_ylabel("v [px]")
+            ax.set_title(f"{n} {side} vs truth: median {np.nanmedian(d):.4f} px, "
+                         f"p95 {np.nanpercentile(d, 95):.4f} px\n(implied rotation fitted; colour 0..p95)",
+                         fontsize=9)
+            cells.append(fig_to_img(fig, f"projection difference {n} {side}"))
+    if not cells:
+        return "<h2>Projection difference to truth</h2><p>No truth calibration in this session.</p>"
+    return ("<h2>Projection difference to truth</h2><p>mrcal's method: grid unprojected with the "
+            "truth model, implied rotation fitted over the whole imager, projected with the "
+            "calibration; |dq| in pixels.</p><div class='row'>" + "".join(cells) + "</div>")
+
+
+def section_rectification(eval_dir, names, summary):
+    th = summary.get("thresholds", {}).get("rect_median_abs_dy_px", 0.05)
+    data = {}
+    for n in names:
+        path = os.path.join(eval_dir, f"rect_dy_{n}.csv")
+        if os.path.exists(path):
+            _, rows = read_csv(path)
+            data[n] = (numeric(rows, 0), numeric(rows, 1), numeric(rows, 3))
+    if not data:
+        return "<h2>Rectification</h2><p>No match data.</p>"
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
+    bins = np.linspace(-1.0, 1.0, 81)
+    for n, (_, _, dy) in data.items():
+        med = np.nanmedian(np.abs(dy)) if len(dy) else float("nan")
+        axes[0].hist(np.clip(dy, -1, 1), bins=bins, histtype="step", linewidth=1.5,
+                     label=f"{n}: median |dy| {med:.4f} px (n={len(dy)})")
+        axes[1].scatter(data[n][1], np.clip(dy, -1, 1), s=3, alpha=0.4, label=n)
+    axes[0].axvline(-th, color="k", linestyle="--", linewidth=0.8)
+    axes[0].axvline(th, color="k", linestyle="--", linewidth=0.8, label=f"+-{th} px threshold (median |dy|)")
+    axes[0].set_xlabel("vertical disparity dy = y_left - y_right [px] (clipped to +-1)")
+    axes[0].set_ylabel("matches")
+    axes[0].set_title("dy of sub-pixel refined SIFT matches in the rectified pair", fontsize=10)
+    axes[0].legend(fontsize=8)
+    axes[1].axhline(th, color="k", linestyle="--", linewidth=0.8)
+    axes[1].axhline(-th, color="k", linestyle="--", linewidth=0.8)
+    axes[1].set_ylim(-1, 1)
+    axes[1].set_xlabel("image row y [px]")
+    axes[1].set_ylabel("dy [px]")
+    axes[1].set_title(f"dy vs row (a trend = tilt or scale error); dashed: +-{th} px", fontsize=10)
+    axes[1].legend(fontsize=8, markerscale=4)
+    img = fig_to_img(fig, "rectification dy")
+    polys = []
+    for n in names:
+        r = (summary["calibrations"][n].get("rectification") or {})
+        p = r.get("poly_dy") or []
+        if p:
+            polys.append(f"<tr><td>{html.escape(n)}</td>" + "".join(f"<td>{c:+.4f}</td>" for c in p) +
+                         f"<td>{fmt(r.get('poly_rms_px'), ' px', 4)}</td><td>{fmt(r.get('rms_dy_px'), ' px', 4)}</td>"
+                         f"<td>{fmt(r.get('frac_dy_ge_1px'), '', 4)}</td></tr>")
+    table = ("<table><tr><th>calibration</th><th>c0</th><th>c1 x</th><th>c2 y</th><th>c3 xy</th><th>c4 x^2</th>"
+             "<th>c5 y^2</th><th>systematic RMS</th><th>RMS dy (|dy|&lt;5 px)</th><th>fraction |dy| &ge; 1 px</th></tr>"
+             + "".join(polys) + "</table>") if polys else ""
+    return ("<h2>Rectification</h2><p>OpenCV stereoRectify with each calibration; SIFT matches (ratio "
+            "test, coarse |dy| bound only) refined by Lucas-Kanade in the rectified pair. Polynomial fit "
+            "of dy over the image (x, y normalised to [-1, 1]) in px.</p>" + img + table)
+
+
+def section_disparity(eval_dir, names):
+    maps = []
+    for n in names:
+        p = os.path.join(eval_dir, f"disparity_{n}.pfm")
+        if os.path.exists(p):
+            maps.append((n, read_pfm(p)))
+    gt = None
+    for n in names:
+        p = os.path.join(eval_dir, f"disparity_gt_{n}.pfm")
+        if os.path.exists(p):
+            gt = (n, read_pfm(p))
+            break
+    if not maps:
+        return "<h2>Disparity</h2><p>No disparity maps.</p>"
+    panels = maps + ([("ground truth (" + gt[0] + " rectification)", gt[1])] if gt else [])
+    ref = [gt[1]] if gt else [m for _, m in maps]
+    vals = np.concatenate([m[np.isfinite(m)] for m in ref if np.isfinite(m).any()] or [np.array([1.0])])
+    vmax = max(float(np.percentile(vals, 99)), 1.0)  # ground truth's range, not SGBM outliers
+    cmap = plt.get_cmap("turbo").copy()
+    cmap.set_bad("black")
+    ncol = len(panels)
+    fig, axes = plt.subplots(1, ncol, figsize=(5.0 * ncol, 4.4))
+    axes = np.atleast_1d(axes)
+    im = None
+    for ax, (n, m) in zip(axes, panels):
+        im = ax.imshow(np.ma.masked_invalid(m), cmap=cmap, vmin=0, vmax=vmax)
+        dens = 100.0 * np.isfinite(m).mean()
+        ax.set_title(f"{n}\n(valid {dens:.1f} % of pixels; invalid black)", fontsize=9)
+        ax.set_xlabel("u [px]")
+        ax.set_ylabel("v [px]")
+    fig.colorbar(im, ax=list(axes), label="disparity [px]", shrink=0.8)
+    return ("<h2>Disparity</h2><p>OpenCV StereoSGBM on each calibration's rectified pair (same frame); "
+            "turbo colour map, invalid black.</p>" + fig_to_img(fig, "disparity maps") + disparity_table(eval_dir, names))
+
+
+def disparity_table(eval_dir, names):
+    with open(os.path.join(eval_dir, "summary.json")) as f:
+        s = json.load(f)
+    rows = []
+    for n in names:
+        d = s["calibrations"][n].get("disparity")
+        if not d:
+            continue
+        rows.append(f"<tr><td>{html.escape(n)}</td>" + "".join(
+            f"<td>{fmt(d.get(k), u, p)}</td>" for k, u, p in
+            [("bad1_pct", " %", 2), ("bad2_pct", " %", 2), ("bad3_pct", " %", 2), ("d1_pct", " %", 2),
+             ("avgerr_px", " px", 3), ("rms_px", " px", 3), ("density_pct", " %", 2), ("frames", "", 0)]) + "</tr>")
+    if not rows:
+        return "<p>No ground-truth disparity (no truth depth in this session).</p>"
+    return ("<table><tr><th>calibration</th><th>bad-1</th><th>bad-2</th><th>bad-3</th><th>D1</th><th>avgerr</th>"
+            "<th>rms</th><th>density</th><th>frames</th></tr>" + "".join(rows) +
+            "</table><p>bad-N, D1: percent of ground-truth pixels with |d - d_gt| &gt; N px (D1: &gt; 3 px and "
+            "&gt; 5 %), invalid estimates counted as bad; avgerr and rms over pixels valid in both.</p>")
+
+
+def section_depth(eval_dir, names, summary):
+    if not summary.get("depth_available", False):
+        return ("<h2>Depth against the target's GNSS</h2><p class='fail'>Not evaluated: "
+                + html.escape(summary.get("depth_note", "no target data")) + ".</p>")
+    sigma_d = summary.get("thresholds", {}).get("sigma_d_px", 0.25)
+    fig, ax = plt.subplots(figsize=(10, 4.6))
+    any_pts = False
+    zmax = 10.0
+    gnss = []
+    for n in names:
+        for prefix, marker, what in (("depth_", "o", "vs GNSS"), ("depth_truthpose_", "x", "vs true hull pose")):
+            path = os.path.join(eval_dir, f"{prefix}{n}.csv")
+            if not os.path.exists(path):
+                continue
+            header, rows = read_csv(path)
+            rows = [r for r in rows if len(r) >= 16 and r[15].strip() == ""]
+            if not rows:
+                continue
+            z, e, sg = numeric(rows, 2), numeric(rows, 4), numeric(rows, 7)
+            ax.plot(z, e, marker, markersize=5, label=f"{n} {what} ({len(z)} frames)")
+            zmax = max(zmax, float(np.nanmax(z)))
+            if prefix == "depth_":
+                gnss.extend(list(sg))
+            any_pts = True
+    if not any_pts:
+        plt.close(fig)
+        return ("<h2>Depth against the target's GNSS</h2><p>The target was not measured in any evaluated "
+                "frame (see the depth CSV notes).</p>" + depth_table(names, summary))
+    c = next(iter(summary["calibrations"].values()))
+    f_px = c.get("rectified", {}).get("f_px", 1238.0)
+    b_m = c.get("rectified", {}).get("baseline_m", 1.8)
+    xmax = zmax * 1.3
+    zz = np.linspace(0, xmax, 200)
+    sz = zz ** 2 / (f_px * b_m) * sigma_d
+    sgn = float(np.nanmedian(gnss)) if gnss else 0.0
+    band = np.hypot(sz, sgn)
+    ax.fill_between(zz, -band, band, color="grey", alpha=0.25,
+                    label=f"1 sigma: sigma_Z = Z^2/(fB) sigma_d (sigma_d {sigma_d} px) + GNSS {sgn:.2f} m")
+    ax.plot(zz, sz, color="tab:red", linewidth=0.8, label="+-sigma_Z alone (true-pose points)")
+    ax.plot(zz, -sz, color="tab:red", linewidth=0.8)
+    ax.plot(zz, 2 * band, "k--", linewidth=0.8, label="2 sigma")
+    ax.plot(zz, -2 * band, "k--", linewidth=0.8)
+    ax.axhline(0, color="k", linewidth=0.5)
+    for edge in (25, 50, 100, 200):
+        if edge < xmax:
+            ax.axvline(edge, color="grey", linewidth=0.5, linestyle=":")
+    ax.set_xlim(0, xmax)
+    ax.set_xlabel("range to the hull (GNSS + hull model) [m]")
+    ax.set_ylabel("stereo depth - GNSS depth [m]")
+    ax.set_title("Target boat depth error vs range (bins 0-25-50-100-200 m dotted)", fontsize=10)
+    lim = max(float(np.nanmax(2.5 * band)), 0.5, *(abs(v) * 1.2 for line in ax.get_lines() for v in np.atleast_1d(line.get_ydata()) if np.isfinite(v)))
+    ax.set_ylim(-lim, lim)
+    ax.legend(fontsize=8)
+    return ("<h2>Depth against the target's GNSS</h2><p>Median of per-pixel stereo depth minus the depth of "
+            "the hull box (placed from the antenna position, antenna offset and course over ground) over the "
+            "target's region; docs/evaluation-notes.md.</p>" + fig_to_img(fig, "depth error vs range")
+            + depth_table(names, summary))
+
+
+def depth_table(names, summary):
+    rows = []
+    for n in names:
+      for key, what in (("depth_vs_gnss", "GNSS"), ("depth_vs_truth_target", "true hull pose")):
+        d = summary["calibrations"][n].get(key) or {}
+        for b in d.get("bins", []):
+            if not b.get("count"):
+                continue
+            ok = b.get("within_2sigma") and b.get("unbiased_1sigma")
+            rows.append(
+                f"<tr><td>{html.escape(n)} vs {what}</td><td>{b['range_min_m']:.0f}-{b['range_max_m']:.0f} m</td>"
+                f"<td>{b['count']}</td><td>{fmt(b.get('bias_m'), ' m')}</td><td>{fmt(b.get('median_abs_error_m'), ' m')}</td>"
+                f"<td>{fmt(b.get('p95_abs_error_m'), ' m')}</td><td>{fmt(b.get('sigma_z_m'), ' m')}</td>"
+                f"<td>{fmt(b.get('sigma_gnss_m'), ' m')}</td><td class='{'pass' if ok else 'fail'}'>{'pass' if ok else 'FAIL'}</td></tr>")
+    if not rows:
+        return ""
+    return ("<table><tr><th>calibration</th><th>range bin</th><th>frames</th><th>bias</th><th>median |error|</th>"
+            "<th>p95 |error|</th><th>sigma_Z at bin median</th><th>GNSS sigma</th>"
+            "<th>median |e| &le; 2 sigma and |bias| &le; 1 sigma</th></tr>" + "".join(rows) + "</table>")
+
+
+def section_convergence(eval_dir, names):
+    cells = []
+    for n in names:
+        path = os.path.join(eval_dir, f"epochs_{n}.csv")
+        if not os.path.exists(path):
+            continue
+        header, rows = read_csv(path)
+        if len(header) < 2 or not rows:
+            continue
+        x = numeric(rows, 0)
+        fig, ax = plt.subplots(figsize=(10, 4))
+        for k in range(1, min(len(header), 12)):
+            y = numeric(rows, k)
+            if np.isfinite(y).any():
+                y0 = y[np.isfinite(y)][-1]
+                ax.plot(x, y - y0, label=f"{header[k]} (final {y0:.5g})")
+        ax.set_xlabel(header[0])
+        ax.set_ylabel("value - final value (parameter units)")
+        ax.set_title(f"{n}: self-calibration per epoch (incremental mode)", fontsize=10)
+        ax.legend(fontsize=7, ncol=2)
+        cells.append(fig_to_img(fig, f"convergence {n}"))
+    if not cells:
+        return "<h2>Self-calibration convergence</h2><p>No epochs.csv (batch mode or no self-calibration).</p>"
+    return "<h2>Self-calibration convergence</h2>" + "".join(cells)
+
+
+def section_timings(summary):
+    t = summary.get("timings", {})
+    rows = []
+    for n, v in t.items():
+        if isinstance(v, dict):
+            rows.append(f"<tr><td>{html.escape(n)}</td>" + "".join(
+                f"<td>{fmt(v.get(k), ' s', 1)}</td>" for k in
+                ("rectification_quality_s", "sgbm_s", "ground_truth_s", "depth_s", "total_s")) + "</tr>")
+    calt = []
+    for n, c in summary.get("calibrations", {}).items():
+        if "calibration_timings" in c:
+            calt.append(f"<li>{html.escape(n)}: {html.escape(json.dumps(c['calibration_timings']))}</li>")
+    return ("<h2>Timings</h2><table><tr><th>calibration</th><th>rectification + matching</th><th>SGBM</th>"
+            "<th>ground truth</th><th>depth vs GNSS</th><th>total</th></tr>" + "".join(rows) +
+            f"</table><p>eval total {fmt(t.get('total_s'), ' s', 1)}.</p>" +
+            ("<ul>" + "".join(calt) + "</ul>" if calt else ""))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--eval", required=True, dest="eval_dir")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    spath = os.path.join(a.eval_dir, "summary.json")
+    if not os.path.exists(spath):
+        print(f"make_report: {spath}: missing", file=sys.stderr)
+        return 2
+    try:
+        with open(spath) as f:
+            summary = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"make_report: {spath}: {e}", file=sys.stderr)
+        return 2
+    if summary.get("schema") != "stereocal-summary/1" or "calibrations" not in summary:
+        print(f"make_report: {spath}: not a stereocal-summary/1 file", file=sys.stderr)
+        return 2
+    names = cal_names(summary)
+    sw = summary.get("software", {})
+    parts = [
+        f"<h1>stereocal evaluation: {html.escape(str(summary.get('session')))}</h1>",
+        f"<p>stereocal {html.escape(str(sw.get('version')))} ({html.escape(str(sw.get('git')))}); "
+        f"{summary.get('frames_selected')} of {summary.get('frames_total')} stereo pairs evaluated; "
+        f"image {summary.get('image_size')}; overall: <b class='{'pass' if summary.get('pass') else 'fail'}'>"
+        f"{'pass' if summary.get('pass') else 'FAIL'}</b></p>",
+        section_summary(summary, names),
+        section_parameters(a.eval_dir, names),
+        section_projection_diff(a.eval_dir, names),
+        section_rectification(a.eval_dir, names, summary),
+        section_disparity(a.eval_dir, names),
+        section_depth(a.eval_dir, names, summary),
+        section_convergence(a.eval_dir, names),
+        section_timings(summary),
+    ]
+    style = ("body{font-family:sans-serif;margin:20px;max-width:1350px} table{border-collapse:collapse;margin:8px 0}"
+             "td,th{border:1px solid #bbb;padding:3px 6px;font-size:12px;text-align:right}"
+             "th{background:#eee} td:first-child{text-align:left} .fail{color:#c00;font-weight:bold}"
+             ".pass{color:#070} .row{display:flex;flex-wrap:wrap;gap:8px} img{max-width:100%}")
+    doc = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>stereocal report</title>"
+           f"<style>{style}</style></head><body>{''.join(parts)}</body></html>")
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(doc)
+    os.replace(tmp, a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
