@@ -1,0 +1,10 @@
+# Simulator tests. Unit: scenario parsing and validation, noise model statistics, geometry helpers.
+# Integration (render through the CLI, a few frames each): chessboard/AprilTag detection against
+# truth, calibrateCamera focal length, depth maps vs geometry, invalid files, determinism.
+stereocal_test(sim_unit_tests LABEL unit
+  SOURCES sim_unit_test.cc
+  LIBS stereocal_sim stereocal_core)
+stereocal_test(sim_render_tests LABEL integration
+  SOURCES sim_render_test.cc
+  LIBS stereocal_sim stereocal_core yaml-cpp apriltag::apriltag ${OpenCV_LIBS})
+target_include_directories(sim_render_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
