@@ -1,17 +1,81 @@
-// stereocal selfcal (placeholder until its issue lands: says so and exits 1).
+// stereocal selfcal: SRE self-calibration of a sea session (selfcal/self_calibrator.h).
+#include <iomanip>
 #include <iostream>
 
 #include "apps/commands.h"
+#include "selfcal/self_calibrator.h"
 
 namespace stereocal::apps {
 
 void AddSelfcalCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand("selfcal", "not yet available in this build");
-  cmd->allow_extras();
-  cmd->callback([run] {
-    *run = [] {
-      std::cerr << "stereocal selfcal: not implemented in this build\n";
-      return 1;
+  CLI::App* cmd = root.add_subcommand("selfcal",
+                                      "rig-free stereo self-calibration (Scale Restraint "
+                                      "Equations) from a sea session and its navigation");
+  auto opt = std::make_shared<selfcal::SelfCalibrationOptions>();
+  auto json = std::make_shared<bool>(false);
+  auto no_ransac = std::make_shared<bool>(false);
+  auto no_whitening = std::make_shared<bool>(false);
+  cmd->add_option("--session", opt->session, "session folder (images, nav0, session.yaml)")
+      ->required();
+  cmd->add_option("--init", opt->init, "initial CALDIR, e.g. the onshore reference")->required();
+  cmd->add_option("--out", opt->out, "output CALDIR")->required();
+  cmd->add_option("--features", opt->matching.features, "sift | orb | akaze")
+      ->capture_default_str();
+  cmd->add_option("--mode", opt->mode,
+                  "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
+      ->capture_default_str();
+  cmd->add_option("--constellations", opt->constellations, "sre1,sre2 or one of them")
+      ->capture_default_str();
+  cmd->add_option("--free", opt->free,
+                  "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
+                  "left.fx, yaw, ty, "
+                  "...; -NAME removes")
+      ->capture_default_str();
+  cmd->add_option(
+      "--prior", opt->prior,
+      "CALDIR whose values and sigmas are the Gaussian prior (default: --init), or none");
+  cmd->add_option("--robust", opt->robust, "cauchy:S | huber:S | none (S in sigmas)")
+      ->capture_default_str();
+  cmd->add_flag("--no-ransac", *no_ransac,
+                "skip the fundamental-matrix RANSAC and the epipolar check");
+  cmd->add_flag("--no-whitening", *no_whitening,
+                "equal weights for all residuals of a kind (thesis-like)");
+  cmd->add_option("--temporal-gap", opt->temporal_gap,
+                  "epochs between temporal partners, or auto (>= 5 m motion)")
+      ->capture_default_str();
+  cmd->add_option("--frames", opt->frames, "use only the first N stereo pairs (0: all)");
+  cmd->add_option("--pixel-sigma", opt->solve.pixel_sigma, "keypoint noise, px")
+      ->capture_default_str();
+  cmd->add_option("--per-cell", opt->matching.per_cell, "bucketing: triplets per 64 px cell")
+      ->capture_default_str();
+  cmd->add_option("--threads", opt->matching.num_threads, "threads")->capture_default_str();
+  cmd->add_flag("--force", opt->force, "overwrite a non-empty --out");
+  cmd->add_flag("--json", *json, "print calibration.json to stdout");
+  cmd->add_flag("-v,--verbose", opt->verbose, "progress on stderr");
+  cmd->callback([run, opt, json, no_ransac, no_whitening] {
+    *run = [opt, json, no_ransac, no_whitening] {
+      opt->matching.ransac = !*no_ransac;
+      opt->whiten = !*no_whitening;
+      const selfcal::SelfCalibrationResult r = selfcal::RunSelfCalibration(*opt);
+      if (*json) {
+        std::cout << r.info.dump(2) << "\n";
+        return 0;
+      }
+      const auto& s = r.solution.state;
+      std::cout << std::fixed << std::setprecision(4) << "selfcal: wrote " << opt->out << "\n"
+                << "  left  fx fy cx cy = " << s.left[0] << " " << s.left[1] << " " << s.left[2]
+                << " " << s.left[3] << "\n  right fx fy cx cy = " << s.right[0] << " " << s.right[1]
+                << " " << s.right[2] << " " << s.right[3]
+                << "\n  relative roll pitch yaw [deg] = " << s.rotation[0] * selfcal::kRadToDeg
+                << " " << s.rotation[1] * selfcal::kRadToDeg << " "
+                << s.rotation[2] * selfcal::kRadToDeg << "\n";
+      const auto& t = r.info["triplets"];
+      for (const char* c : {"sre1", "sre2"})
+        if (t.contains(c)) std::cout << "  " << c << " triplets: " << t[c].dump() << "\n";
+      std::cout << "  timings [s]: " << r.info["timings_s"].dump() << "\n";
+      for (const auto& w : r.info["observability"]["weakest"])
+        std::cout << "  weak: " << w["summary"].get<std::string>() << "\n";
+      return 0;
     };
   });
 }

@@ -75,7 +75,7 @@ inline bool UndistortNewton(int n_dist, const double* d, double mx, double my, d
 template <typename T>
 bool UndistortNormalized(int num_intrinsics, const T* params, const T* q, T* x_out, T* y_out) {
   const int n_dist = NumDistortion(num_intrinsics);
-  double pd[kMaxIntrinsics];
+  double pd[kMaxIntrinsics] = {};
   for (int i = 0; i < num_intrinsics; ++i) pd[i] = ValueOf(params[i]);
   if (!(pd[0] != 0.0 && pd[1] != 0.0)) return false;
   const double mx = (ValueOf(q[0]) - pd[2]) / pd[0];

@@ -131,7 +131,10 @@ class AprilTagDetector {
       zarray_get(detections, i, &det);
       if (det->hamming > 1) continue;
       std::array<cv::Point2d, 4> p;
-      for (int k = 0; k < 4; ++k) p[k] = cv::Point2d(det->p[k][0], det->p[k][1]);
+      // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5; the
+      // simulator's tests measure a (0.506, 0.500) px mean offset against truth). The session
+      // convention, OpenCV's and mrcal's put pixel centres at integers: shift by half a pixel.
+      for (int k = 0; k < 4; ++k) p[k] = cv::Point2d(det->p[k][0] - 0.5, det->p[k][1] - 0.5);
       out.emplace_back(det->id, p);
     }
     apriltag_detections_destroy(detections);

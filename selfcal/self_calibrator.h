@@ -1,0 +1,53 @@
+// SRE self-calibration of a sea session: session folder + initial CALDIR -> CALDIR
+// (selfcal-sre.md, issue 5). Reads through core (Session, NavTrack, ReadCalDir), builds triplets
+// (triplets.h), solves (sre_solver.h), writes a CALDIR (WriteCalDir) whose calibration.json holds
+// values, 1-sigma, residual statistics, triplet counts per constellation and stage, timings and
+// the observability report.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "selfcal/triplets.h"
+
+namespace stereocal::selfcal {
+
+struct SelfCalibrationOptions {
+  std::string session;         // session folder
+  std::string init;            // initial CALDIR (e.g. the onshore reference)
+  std::string out;             // output CALDIR
+  std::string prior = "";      // CALDIR of the prior ("" = init), or "none"
+  std::string mode = "batch";  // batch | incremental
+  std::string constellations = "sre1,sre2";
+  std::string free = "default";       // ParseFreeParams syntax
+  std::string robust = "cauchy:2";    // RobustLoss::Parse syntax
+  std::string temporal_gap = "auto";  // N or auto (motion >= min_motion_m)
+  double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
+  int max_auto_gap = 8;
+  int frames = 0;      // use the first N stereo pairs (0 = all)
+  bool whiten = true;  // false: thesis-like equal weights (ablation)
+  bool force = false;
+  bool verbose = false;
+  MatchingOptions matching;
+  SreSolveOptions solve;  // free_params and prior are filled from the fields above
+  void Check() const;     // throws InputError
+};
+
+struct SelfCalibrationResult {
+  nlohmann::json info;  // calibration.json contents written
+  SreSolution solution;
+};
+
+// Runs the whole pipeline and writes options.out. Errors: InputError (bad session/nav/init,
+// exit 2), RuntimeFailure (too few triplets in a named constellation, divergence: exit 1; the
+// last state then goes to OUT.failed/last_state.json, never to OUT).
+SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
+
+// Prior sigmas for the free parameters: the prior CALDIR's calibration.json 'state' (names/sigma,
+// as stereocal calibrate and selfcal write) added in quadrature to DefaultDriftSigma; parameters
+// it lacks get DefaultDriftSigma alone. The reference's right_from_left rt sigmas map to
+// pitch (rx), yaw (ry), roll (rz), ty, tz to first order.
+PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& mean,
+                                   const std::vector<std::string>& free_params);
+
+}  // namespace stereocal::selfcal

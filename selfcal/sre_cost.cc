@@ -1,0 +1,95 @@
+// GCC 12 flags core's lens::UndistortNormalized (a fixed-size array filled for the first
+// num_intrinsics entries) as maybe-uninitialized when instantiated with Jets at -O3; it is not
+// (num_intrinsics >= 4 always). Silenced here rather than editing the core header.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "selfcal/sre_cost.h"
+
+namespace stereocal::selfcal {
+
+namespace {
+template <template <int> class F, int... Extra, typename... Args>
+ceres::CostFunction* MakeCost(int n, Args&&... args) {
+  switch (n) {
+    case 4:
+      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, Extra...>(new F<4>(args...));
+    case 8:
+      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, Extra...>(new F<8>(args...));
+    case 9:
+      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, Extra...>(new F<9>(args...));
+    case 12:
+      return new ceres::AutoDiffCostFunction<F<12>, 1, 12, 12, 3, 2, Extra...>(new F<12>(args...));
+  }
+  return nullptr;
+}
+}  // namespace
+
+ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
+  return MakeCost<SreCost, 6, 6>(s.num_intrinsics(), obs, inv_sigma, s.baseline_length,
+                                 s.baseline_sign);
+}
+
+ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
+                                         const Eigen::Vector2d& qr, double inv_sigma) {
+  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, inv_sigma, s.baseline_length,
+                                   s.baseline_sign);
+}
+
+bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
+              double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
+              double* sigma, double* range) {
+  using J = ceres::Jet<double, 9>;
+  const int n = s.num_intrinsics();
+  J il[kMaxIntrinsics], ir[kMaxIntrinsics], rot[3], tyz[2], q[6], dc[3];
+  for (int i = 0; i < n; ++i) {
+    il[i] = J(s.left[i]);
+    ir[i] = J(s.right[i]);
+  }
+  for (int i = 0; i < 3; ++i) rot[i] = J(s.rotation[i]);
+  for (int i = 0; i < 2; ++i) tyz[i] = J(s.baseline_dir[i]);
+  for (int i = 0; i < 3; ++i) {
+    q[2 * i] = J(obs[i].q.x(), 2 * i);
+    q[2 * i + 1] = J(obs[i].q.y(), 2 * i + 1);
+    dc[i] = J(0.0, 6 + i);
+  }
+  J cab[6], cc[6];
+  for (int i = 0; i < 6; ++i) {
+    cab[i] = J(corr_ab ? corr_ab[i] : 0.0);
+    cc[i] = J(corr_c ? corr_c[i] : 0.0);
+  }
+  J rj, lab[2];
+  if (!SreResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, obs, q, dc, cab, cc,
+                   &rj, lab))
+    return false;
+  double var = 0;
+  for (int i = 0; i < 6; ++i) var += pixel_sigma * pixel_sigma * rj.v[i] * rj.v[i];
+  for (int i = 6; i < 9; ++i) var += motion_sigma * motion_sigma * rj.v[i] * rj.v[i];
+  *r = rj.a;
+  *sigma = std::sqrt(var);
+  if (range) {
+    range[0] = lab[0].a;
+    range[1] = lab[1].a;
+  }
+  return std::isfinite(*r) && std::isfinite(*sigma) && *sigma > 0;
+}
+
+bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+                      double pixel_sigma, double* r, double* sigma) {
+  using J = ceres::Jet<double, 4>;
+  const int n = s.num_intrinsics();
+  J il[kMaxIntrinsics], ir[kMaxIntrinsics], rot[3], tyz[2];
+  for (int i = 0; i < n; ++i) {
+    il[i] = J(s.left[i]);
+    ir[i] = J(s.right[i]);
+  }
+  for (int i = 0; i < 3; ++i) rot[i] = J(s.rotation[i]);
+  for (int i = 0; i < 2; ++i) tyz[i] = J(s.baseline_dir[i]);
+  const J q[4] = {J(ql.x(), 0), J(ql.y(), 1), J(qr.x(), 2), J(qr.y(), 3)};
+  J rj;
+  if (!CoplanarityResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, &rj))
+    return false;
+  *r = rj.a;
+  *sigma = pixel_sigma * rj.v.norm();
+  return std::isfinite(*r) && std::isfinite(*sigma) && *sigma > 0;
+}
+
+}  // namespace stereocal::selfcal

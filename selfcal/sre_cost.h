@@ -1,0 +1,250 @@
+// Residuals of SRE self-calibration: templated on the scalar so doubles and ceres::Jets flow
+// through the same code (values, autodiff Jacobians and first-order sigmas from pixel noise).
+#pragma once
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "core/lens_model.h"
+#include "selfcal/sre_state.h"
+
+namespace stereocal::selfcal {
+
+namespace detail {
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+// left_from_right rotation Ry(yaw) Rx(pitch) Rz(roll) (sre_state.h).
+template <typename T>
+Mat3<T> LeftFromRightRotation(const T* rpy) {
+  using std::cos;
+  using std::sin;
+  const T cr = cos(rpy[kRoll]), sr = sin(rpy[kRoll]);
+  const T cp = cos(rpy[kPitch]), sp = sin(rpy[kPitch]);
+  const T cy = cos(rpy[kYaw]), sy = sin(rpy[kYaw]);
+  Mat3<T> Ry, Rx, Rz;
+  Ry << cy, T(0), sy, T(0), T(1), T(0), -sy, T(0), cy;
+  Rx << T(1), T(0), T(0), T(0), cp, -sp, T(0), sp, cp;
+  Rz << cr, -sr, T(0), sr, cr, T(0), T(0), T(0), T(1);
+  return Ry * Rx * Rz;
+}
+
+// Right camera centre in the left frame, baseline length B held fixed.
+template <typename T>
+Vec3<T> RightCentreInLeft(const T* tyz, double length, double sign) {
+  using std::sqrt;
+  const T x2 = T(length * length) - tyz[kTy] * tyz[kTy] - tyz[kTz] * tyz[kTz];
+  return Vec3<T>(T(sign) * sqrt(x2), tyz[kTy], tyz[kTz]);
+}
+
+// Unit ray of pixel q in its camera frame (undistortion through lens::UndistortNormalized, whose
+// one Newton step in T carries the implicit derivative).
+template <typename T>
+bool UnitRay(int n, const T* intr, const T* q, Vec3<T>* ray) {
+  T x, y;
+  if (!lens::UndistortNormalized(n, intr, q, &x, &y)) return false;
+  Vec3<T> v(x, y, T(1));
+  *ray = v / v.norm();
+  return true;
+}
+
+// Ray direction and centre in the navigation frame, with the epoch's navigation correction
+// corr = (omega, delta) (rotation vector in the nav frame, position offset, may be null):
+//   R_nl' = Exp(omega) R_nav_left,  C_l' = C_left + delta
+//   left:  v = R_nl' ray,            C = C_l'
+//   right: v = R_nl' R_lr ray,       C = C_l' + R_nl' c_r
+template <typename T>
+bool RayInNav(int n, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T>& c_r,
+              const ObsGeometry& o, const T* q, const T* corr, Vec3<T>* v, Vec3<T>* C) {
+  Vec3<T> ray;
+  if (!UnitRay(n, o.camera == 0 ? il : ir, q, &ray)) return false;
+  Mat3<T> R_nl = o.pose.nav_from_left_rot.cast<T>();
+  Vec3<T> C_l = o.pose.left_in_nav.cast<T>();
+  if (corr) {
+    Mat3<T> dR;
+    ceres::AngleAxisToRotationMatrix(corr, ceres::ColumnMajorAdapter3x3(dR.data()));
+    R_nl = dR * R_nl;
+    C_l += Vec3<T>(corr[3], corr[4], corr[5]);
+  }
+  if (o.camera == 0) {
+    *v = R_nl * ray;
+    *C = C_l;
+  } else {
+    *v = R_nl * (R_lr * ray);
+    *C = C_l + R_nl * c_r;
+  }
+  return true;
+}
+
+// Range along ray b to the landmark, triangulated inside the epipolar plane of the pair: with
+// d = C_a - C_b and the plane normal m = d x v_b, ray a is first projected into the plane,
+// v_a' = v_a - (v_a . m) m / |m|^2, then C_b + lambda v_b = C_a + mu v_a' gives
+//   lambda = ((d x v_a') . (v_b x v_a')) / |v_b x v_a'|^2
+// For intersecting rays this equals the closest-point range of selfcal-sre.md
+// (lambda = (d . n) / (v_b . n), n = v_a x (v_a x v_b)). Off-plane pixel noise, however, enters the
+// closest-point range to first order (through the skew of the rays) and biases the focal lengths
+// and the relative yaw (a 2 % fy bias at 0.3 px noise in the synthetic test); in-plane it enters
+// only to second order. The off-plane part is the coplanarity residual's job.
+template <typename T>
+T RangeAlongB(const Vec3<T>& Ca, const Vec3<T>& va, const Vec3<T>& Cb, const Vec3<T>& vb) {
+  const Vec3<T> d = Ca - Cb;
+  const Vec3<T> m = d.cross(vb);
+  const Vec3<T> va_in = va - m * (va.dot(m) / m.squaredNorm());
+  const Vec3<T> s = vb.cross(va_in);
+  return d.cross(va_in).dot(s) / s.squaredNorm();
+}
+
+}  // namespace detail
+
+// The scale restraint of a triplet (a, b, c) with b the common image, (a, b) the stereo pair and
+// (c, b) the temporal pair: both pairs must put the landmark at the same range along ray b,
+//   r = log(lambda_ab / lambda_cb)     (dimensionless, ~ relative range difference)
+// where lambda_xb is the range along ray b triangulated with ray x (in their epipolar plane).
+// Why the log ratio and not lambda_ab - lambda_cb (selfcal-sre.md): triangulated ranges scale
+// with the focal length (lambda ~ B f / disparity), so the noise of a range difference does too
+// and, with weights held fixed in a solve, the solver lowers its cost by shrinking f (the
+// "-0.1 % common focal-length bias" of the feasibility study; -0.2 % in our synthetic test). The
+// ratio is invariant to that scale, so a fixed weight stays right. Zero at truth either way.
+// `dc` (3 values, may be null) perturbs C_c: it carries the navigation's relative-motion error
+// into the sigma. Returns false outside the lens model's domain or when a range is not positive;
+// lambda_ab and lambda_cb are returned in range[0..1] (if non-null).
+// corr_ab, corr_c: navigation corrections (6 each, may be null) of the stereo pair's epoch and of
+// the temporal partner's epoch.
+template <typename T>
+bool SreResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
+                 double sign, const ObsGeometry* obs /*a,b,c*/, const T* q /*6*/, const T* dc,
+                 const T* corr_ab, const T* corr_c, T* r, T* range = nullptr) {
+  using namespace detail;
+  using std::log;
+  const Mat3<T> R_lr = LeftFromRightRotation(rot);
+  const Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
+  Vec3<T> v[3], C[3];
+  for (int i = 0; i < 3; ++i)
+    if (!RayInNav(n, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, &v[i], &C[i]))
+      return false;
+  if (dc) C[2] += Vec3<T>(dc[0], dc[1], dc[2]);
+  const T lab = RangeAlongB(C[0], v[0], C[1], v[1]);
+  const T lcb = RangeAlongB(C[2], v[2], C[1], v[1]);
+  if (range) {
+    range[0] = lab;
+    range[1] = lcb;
+  }
+  if (!(lab > T(0) && lcb > T(0))) return false;
+  *r = log(lab / lcb);
+  return true;
+}
+
+// Coplanarity (epipolar) condition of a stereo match, in the left camera frame, scaled to pixels:
+//   r = c_r . (v_l x R_lr v_r) * f / B,   f = (fy_left + fy_right) / 2,  v unit rays
+// which is, to first order, the vertical disparity in pixels. Scale restraints alone barely see
+// a rotation about the baseline; this does (selfcal-sre.md). The factor f/B matters for the same
+// reason as the log ratio above: an angular residual with a fixed weight lets the solver inflate
+// fy to shrink the noise (a 2 % fy bias at 0.3 px in the synthetic test); in pixels it cannot.
+template <typename T>
+bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
+                         double sign, const T* q /*ql, qr*/, T* r) {
+  using namespace detail;
+  const Mat3<T> R_lr = LeftFromRightRotation(rot);
+  const Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
+  Vec3<T> vl, vr;
+  if (!UnitRay(n, il, q, &vl) || !UnitRay(n, ir, q + 2, &vr)) return false;
+  *r = c_r.dot(vl.cross(R_lr * vr)) * (T(0.5) * (il[1] + ir[1]) / T(length));
+  return true;
+}
+
+// Whitened scale restraint: residual = log(lambda_ab / lambda_cb) / sigma, sigma fixed at
+// construction (first-order, from pixel and motion noise at the estimate of that solve).
+template <int N>
+struct SreCost {
+  SreCost(const ObsGeometry (&o)[3], double inv_sigma_in, double length_in, double sign_in)
+      : obs{o[0], o[1], o[2]}, inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
+  template <typename T>
+  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* corr_ab,
+                  const T* corr_c, T* residual) const {
+    T q[6];
+    for (int i = 0; i < 3; ++i) {
+      q[2 * i] = T(obs[i].q.x());
+      q[2 * i + 1] = T(obs[i].q.y());
+    }
+    T r;
+    if (!SreResidual(N, il, ir, rot, tyz, length, sign, obs, q, static_cast<const T*>(nullptr),
+                     corr_ab, corr_c, &r))
+      return false;
+    residual[0] = r * inv_sigma;
+    return true;
+  }
+  ObsGeometry obs[3];
+  double inv_sigma, length, sign;
+};
+
+// Whitened coplanarity: residual = c_r . (v_l x R_lr v_r) f / B / sigma.
+template <int N>
+struct CoplanarityCost {
+  CoplanarityCost(const Eigen::Vector2d& ql_in, const Eigen::Vector2d& qr_in, double inv_sigma_in,
+                  double length_in, double sign_in)
+      : ql(ql_in), qr(qr_in), inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
+  template <typename T>
+  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, T* residual) const {
+    const T q[4] = {T(ql.x()), T(ql.y()), T(qr.x()), T(qr.y())};
+    T r;
+    if (!CoplanarityResidual(N, il, ir, rot, tyz, length, sign, q, &r)) return false;
+    residual[0] = r * inv_sigma;
+    return true;
+  }
+  Eigen::Vector2d ql, qr;
+  double inv_sigma, length, sign;
+};
+
+// Gaussian prior on some coordinates of one parameter block, quadratic (never under a robust
+// loss: selfcal-sre.md):  residual_j = (x[index_j] - mean_j) / sigma_j.
+class PriorCost : public ceres::CostFunction {
+ public:
+  PriorCost(int block_size, std::vector<int> index, std::vector<double> mean,
+            std::vector<double> sigma)
+      : index_(std::move(index)), mean_(std::move(mean)), sigma_(std::move(sigma)) {
+    set_num_residuals(static_cast<int>(index_.size()));
+    mutable_parameter_block_sizes()->push_back(block_size);
+    block_size_ = block_size;
+  }
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    for (size_t j = 0; j < index_.size(); ++j)
+      residuals[j] = (x[0][index_[j]] - mean_[j]) / sigma_[j];
+    if (jacobians && jacobians[0]) {
+      std::fill(jacobians[0], jacobians[0] + index_.size() * block_size_, 0.0);
+      for (size_t j = 0; j < index_.size(); ++j)
+        jacobians[0][j * block_size_ + index_[j]] = 1.0 / sigma_[j];
+    }
+    return true;
+  }
+
+ private:
+  std::vector<int> index_;
+  std::vector<double> mean_, sigma_;
+  int block_size_ = 0;
+};
+
+// First-order standard deviations of the raw residuals: derivatives with respect to the pixels
+// (and the temporal partner's position) by Jets, at the given state.
+//   sigma^2 = sigma_px^2 |dr/dq|^2 + sigma_motion^2 |dr/dC_c|^2
+// Returns false outside the domain; range[0..1] get lambda_ab, lambda_cb.
+// corr_ab, corr_c: navigation corrections (6 each) or null.
+bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
+              double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
+              double* sigma, double* range);
+bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+                      double pixel_sigma, double* r, double* sigma);
+
+// Cost functions for a lens model (dispatch on the number of intrinsics, the one switch).
+// SRE parameter blocks: left, right intrinsics, rotation, baseline direction, nav correction of
+// the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first four.
+ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma);
+ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
+                                         const Eigen::Vector2d& qr, double inv_sigma);
+
+}  // namespace stereocal::selfcal

@@ -1,0 +1,568 @@
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // see sre_cost.cc
+#include "selfcal/sre_solver.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "selfcal/sre_cost.h"
+
+namespace stereocal::selfcal {
+
+const char* ConstellationName(Constellation c) {
+  return c == Constellation::kSre1 ? "sre1" : "sre2";
+}
+
+RobustLoss RobustLoss::Parse(const std::string& spec) {
+  RobustLoss l;
+  if (spec == "none") {
+    l.kind = Kind::kNone;
+    return l;
+  }
+  const auto colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon);
+  if (kind == "cauchy")
+    l.kind = Kind::kCauchy;
+  else if (kind == "huber")
+    l.kind = Kind::kHuber;
+  else
+    throw InputError("--robust: '" + spec + "' is not cauchy:S, huber:S or none");
+  if (colon != std::string::npos) {
+    try {
+      size_t used = 0;
+      l.scale = std::stod(spec.substr(colon + 1), &used);
+      if (used != spec.size() - colon - 1) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw InputError("--robust: scale in '" + spec + "' is not a number");
+    }
+  }
+  if (!(l.scale > 0)) throw InputError("--robust: scale must be positive in '" + spec + "'");
+  return l;
+}
+
+std::string RobustLoss::ToString() const {
+  if (kind == Kind::kNone) return "none";
+  std::ostringstream s;
+  s << (kind == Kind::kCauchy ? "cauchy:" : "huber:") << scale;
+  return s.str();
+}
+
+void SreSolveOptions::Check() const {
+  if (!(pixel_sigma > 0)) throw InputError("selfcal: pixel sigma must be positive");
+  if (!(motion_sigma >= 0)) throw InputError("selfcal: motion sigma must be >= 0");
+  if (!(min_range > 0 && max_range > min_range)) throw InputError("selfcal: bad range gates");
+  if (outer_iterations < 1 || max_iterations < 1)
+    throw InputError("selfcal: iterations must be >= 1");
+  if (free_params.empty()) throw InputError("selfcal: no free parameter");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+// A data residual with its weight for one solve.
+struct Weighted {
+  int index = 0;     // triplet or stereo-match index
+  double sigma = 1;  // raw units
+  double raw = 0;    // residual at the state the weight was computed from
+};
+
+struct Selection {
+  std::vector<Weighted> sre, cop;
+  int used[kNumConstellations] = {0, 0};
+};
+
+// Gates and weights at state s. Triplets outside the domain, behind the cameras, out of the range
+// window or with near-parallel rays (sigma large against the range) are dropped.
+using Corrections = std::vector<std::array<double, 6>>;
+
+int NumEpochs(const SreData& data) {
+  int n = 0;
+  for (const Triplet& t : data.triplets)
+    for (const ObsGeometry& g : t.obs) n = std::max(n, g.epoch + 1);
+  return n;
+}
+
+// reject > 0: residuals beyond that many sigmas at state s are left out (gross outliers after a
+// first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
+// pixel-scaled coplanarity residual).
+Selection Select(const SreData& data, const SreState& s, const Corrections& corr,
+                 const SreSolveOptions& o, int max_epoch = 1 << 30, double reject = 0) {
+  Selection sel;
+  for (size_t i = 0; i < data.triplets.size(); ++i) {
+    const Triplet& t = data.triplets[i];
+    if (t.epoch > max_epoch) continue;
+    double r, sigma, range[2];
+    if (!SreSigma(s, t.obs, o.pixel_sigma, o.motion_sigma, corr[t.obs[1].epoch].data(),
+                  corr[t.obs[2].epoch].data(), &r, &sigma, range))
+      continue;
+    if (!(range[0] > o.min_range && range[0] < o.max_range)) continue;
+    if (!(range[1] > o.min_range && range[1] < o.max_range)) continue;
+    // sigma is that of a log ratio, i.e. a relative range error: large for near-parallel rays.
+    if (sigma > o.max_relative_sigma) continue;
+    if (reject > 0 && std::abs(r) > reject * sigma) continue;
+    sel.sre.push_back({static_cast<int>(i), sigma, r});
+    ++sel.used[static_cast<int>(t.constellation)];
+  }
+  if (o.use_coplanarity) {
+    for (size_t i = 0; i < data.stereo_matches.size(); ++i) {
+      const StereoMatch& m = data.stereo_matches[i];
+      if (m.epoch > max_epoch) continue;
+      double r, sigma;
+      if (!CoplanaritySigma(s, m.ql, m.qr, o.pixel_sigma, &r, &sigma)) continue;
+      if (reject > 0 && std::abs(r) > reject * sigma) continue;
+      sel.cop.push_back({static_cast<int>(i), sigma, r});
+    }
+  }
+  if (!o.whiten) {
+    // Thesis-like: all residuals of a kind weigh the same (the median sigma keeps the scale of
+    // the robust loss and of the priors comparable with the whitened run).
+    for (auto* v : {&sel.sre, &sel.cop}) {
+      std::vector<double> sig;
+      for (const Weighted& w : *v) sig.push_back(w.sigma);
+      const double med = Median(sig);
+      for (Weighted& w : *v) w.sigma = med;
+    }
+  }
+  return sel;
+}
+
+ResidualStats Stats(const std::vector<Weighted>& w) {
+  ResidualStats st;
+  st.count = static_cast<int>(w.size());
+  if (w.empty()) return st;
+  std::vector<double> aw, ar;
+  double sw = 0, sr = 0;
+  for (const Weighted& x : w) {
+    const double wh = x.raw / x.sigma;
+    sw += wh * wh;
+    sr += x.raw * x.raw;
+    aw.push_back(std::abs(wh));
+    ar.push_back(std::abs(x.raw));
+  }
+  st.rms_whitened = std::sqrt(sw / w.size());
+  st.rms_raw = std::sqrt(sr / w.size());
+  st.median_abs_whitened = Median(aw);
+  st.median_abs_raw = Median(ar);
+  return st;
+}
+
+// Free coordinates of each block, from the parameter names.
+struct FreeLayout {
+  std::vector<int> free_index[kNumBlocks];
+  std::vector<std::string> names;  // tangent-space order: blocks in order, offsets ascending
+};
+
+FreeLayout Layout(const SreState& s, const std::vector<std::string>& free_params) {
+  FreeLayout l;
+  for (const ParamRef& p : AllParams(s.lens)) {
+    if (std::find(free_params.begin(), free_params.end(), p.name) == free_params.end()) continue;
+    l.free_index[p.block].push_back(p.offset);
+    l.names.push_back(p.name);
+  }
+  for (const std::string& n : free_params)
+    if (!FindParam(s.lens, n)) throw InputError("selfcal: unknown parameter '" + n + "'");
+  return l;
+}
+
+struct Built {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<ceres::ResidualBlockId> data_ids;
+  std::vector<double*> free_blocks;  // non-constant rig blocks, in block order
+  std::vector<double*> nav_blocks;   // estimated navigation corrections
+};
+
+Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
+            const FreeLayout& layout, const SreSolveOptions& o) {
+  Built b;
+  ceres::Problem::Options po;
+  b.problem = std::make_unique<ceres::Problem>(po);
+  ceres::Problem& P = *b.problem;
+  ceres::LossFunction* loss = nullptr;
+  if (o.robust.kind == RobustLoss::Kind::kCauchy) loss = new ceres::CauchyLoss(o.robust.scale);
+  if (o.robust.kind == RobustLoss::Kind::kHuber) loss = new ceres::HuberLoss(o.robust.scale);
+  double* blocks[kNumBlocks];
+  for (int k = 0; k < kNumBlocks; ++k) blocks[k] = s->BlockData(k);
+  std::vector<bool> nav_used(corr->size(), false);
+  for (const Weighted& w : sel.sre) {
+    const Triplet& t = data.triplets[w.index];
+    double* cab = (*corr)[t.obs[1].epoch].data();
+    double* cc = (*corr)[t.obs[2].epoch].data();
+    nav_used[t.obs[1].epoch] = nav_used[t.obs[2].epoch] = true;
+    b.data_ids.push_back(P.AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss, blocks[0],
+                                            blocks[1], blocks[2], blocks[3], cab, cc));
+  }
+  const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
+  for (size_t e = 0; e < corr->size(); ++e) {
+    if (!nav_used[e]) continue;
+    double* c = (*corr)[e].data();
+    if (!o.estimate_nav) {
+      P.SetParameterBlockConstant(c);
+      continue;
+    }
+    b.nav_blocks.push_back(c);
+    P.AddResidualBlock(
+        new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, {sa, sa, sa, sp, sp, sp}), nullptr,
+        c);
+  }
+  for (const Weighted& w : sel.cop) {
+    const StereoMatch& m = data.stereo_matches[w.index];
+    b.data_ids.push_back(P.AddResidualBlock(MakeCoplanarityCost(*s, m.ql, m.qr, 1.0 / w.sigma),
+                                            loss, blocks[0], blocks[1], blocks[2], blocks[3]));
+  }
+  if (b.data_ids.empty() && !loss) {
+    // nothing to own the loss
+  } else if (b.data_ids.empty()) {
+    delete loss;
+  }
+  for (int k = 0; k < kNumBlocks; ++k) {
+    if (!P.HasParameterBlock(blocks[k])) P.AddParameterBlock(blocks[k], s->BlockSize(k));
+    const std::vector<int>& fi = layout.free_index[k];
+    const int size = s->BlockSize(k);
+    if (fi.empty()) {
+      P.SetParameterBlockConstant(blocks[k]);
+      continue;
+    }
+    b.free_blocks.push_back(blocks[k]);
+    if (static_cast<int>(fi.size()) < size) {
+      std::vector<int> constant;
+      for (int i = 0; i < size; ++i)
+        if (std::find(fi.begin(), fi.end(), i) == fi.end()) constant.push_back(i);
+      P.SetManifold(blocks[k], new ceres::SubsetManifold(size, constant));
+    }
+    if (o.prior.enabled) {
+      std::vector<double> mean, sigma;
+      for (int i : fi) {
+        const ParamRef* ref = nullptr;
+        std::vector<ParamRef> all = AllParams(s->lens);
+        for (const ParamRef& p : all)
+          if (p.block == k && p.offset == i) ref = &p;
+        auto it = o.prior.sigma.find(ref->name);
+        if (it == o.prior.sigma.end() || !(it->second > 0))
+          throw InputError("selfcal: no prior sigma for free parameter '" + ref->name + "'");
+        mean.push_back(GetParam(o.prior.mean, *ref));
+        sigma.push_back(it->second);
+      }
+      // Quadratic: no loss function (a robust loss would let the data overrule the prior).
+      P.AddResidualBlock(new PriorCost(size, fi, mean, sigma), nullptr, blocks[k]);
+    }
+  }
+  return b;
+}
+
+bool StateSane(const SreState& s, const SreState& init) {
+  for (int k = 0; k < kNumBlocks; ++k)
+    for (int i = 0; i < s.BlockSize(k); ++i)
+      if (!std::isfinite(s.BlockData(k)[i])) return false;
+  for (int c = 0; c < 2; ++c) {
+    const std::vector<double>& a = c == 0 ? s.left : s.right;
+    const std::vector<double>& b = c == 0 ? init.left : init.right;
+    if (std::abs(a[0] / b[0] - 1) > 0.2 || std::abs(a[1] / b[1] - 1) > 0.2) return false;
+    if (std::abs(a[2] - b[2]) > 0.25 * s.width || std::abs(a[3] - b[3]) > 0.25 * s.height)
+      return false;
+  }
+  const double t2 = s.baseline_dir[0] * s.baseline_dir[0] + s.baseline_dir[1] * s.baseline_dir[1];
+  if (t2 >= s.baseline_length * s.baseline_length) return false;
+  for (double a : s.rotation)
+    if (std::abs(a) > 0.5) return false;  // > 28 deg relative rotation: not a stereo rig
+  return true;
+}
+
+// Observability: eigen-analysis of the data-only whitened information matrix J^T J in units of
+// the prior sigmas.
+// Navigation corrections are nuisance parameters: their (data + prior) information is
+// marginalised out by a Schur complement, so the report is about the rig alone.
+std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
+                                         const FreeLayout& layout, const SreState& s,
+                                         const SreSolveOptions& o) {
+  std::vector<WeakDirection> out;
+  if (b.data_ids.empty()) return out;
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = b.data_ids;
+  eo.parameter_blocks = b.free_blocks;
+  eo.parameter_blocks.insert(eo.parameter_blocks.end(), b.nav_blocks.begin(), b.nav_blocks.end());
+  eo.apply_loss_function = true;
+  eo.num_threads = o.num_threads;
+  ceres::CRSMatrix J;
+  if (!P.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return out;
+  const int n = static_cast<int>(layout.names.size());
+  const int m = J.num_cols;
+  if (m != n + 6 * static_cast<int>(b.nav_blocks.size())) return out;
+  Eigen::MatrixXd Hf = Eigen::MatrixXd::Zero(m, m);
+  for (int r = 0; r < J.num_rows; ++r) {
+    for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
+      for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
+        Hf(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
+  }
+  Eigen::MatrixXd H = Hf.topLeftCorner(n, n);
+  if (m > n) {
+    const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
+    Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
+    for (int i = 0; i < m - n; ++i) Hcc(i, i) += 1.0 / ((i % 6) < 3 ? sa * sa : sp * sp);
+    const Eigen::MatrixXd Hrc = Hf.topRightCorner(n, m - n);
+    H -= Hrc * Hcc.ldlt().solve(Hrc.transpose());
+  }
+  Eigen::VectorXd scale(n);
+  for (int i = 0; i < n; ++i) {
+    auto it = o.prior.sigma.find(layout.names[i]);
+    scale[i] = it != o.prior.sigma.end() ? it->second : DefaultDriftSigma(layout.names[i], s);
+  }
+  const Eigen::MatrixXd Hs = scale.asDiagonal() * H * scale.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
+  for (int k = 0; k < std::min(n, 4); ++k) {
+    WeakDirection w;
+    const double ev = std::max(es.eigenvalues()[k], 1e-30);
+    w.data_sigma_in_prior_sigmas = 1.0 / std::sqrt(ev);
+    Eigen::VectorXd v = es.eigenvectors().col(k);
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int c) { return std::abs(v[a]) > std::abs(v[c]); });
+    if (v[order[0]] < 0) v = -v;
+    std::ostringstream words;
+    std::vector<std::string> with, against;
+    for (int i = 0; i < n; ++i) {
+      const int j = order[i];
+      if (i >= 4 || (i > 0 && std::abs(v[j]) < 0.3)) break;
+      w.components.push_back({layout.names[j], v[j]});
+      (v[j] > 0 ? with : against).push_back(DisplayName(layout.names[j]));
+    }
+    for (size_t i = 0; i < with.size(); ++i) words << (i ? " with " : "") << with[i];
+    for (size_t i = 0; i < against.size(); ++i) words << (i ? " and " : " against ") << against[i];
+    if (with.size() + against.size() == 1) words << " alone";
+    w.words = words.str();
+    out.push_back(w);
+  }
+  return out;
+}
+
+// One weighted solve (weights fixed within it). Returns the Ceres summary.
+ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* corr,
+                                 const Selection& sel, const FreeLayout& layout,
+                                 const SreSolveOptions& o, Built* built) {
+  *built = Build(data, s, corr, sel, layout, o);
+  ceres::Solver::Options so;
+  // Rig blocks are dense (every residual), the nav corrections sparse: sparse Cholesky.
+  so.linear_solver_type =
+      built->nav_blocks.empty() ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = o.num_threads;
+  so.function_tolerance = 1e-7;  // cost changes below this are noise; tighter only adds iterations
+  so.parameter_tolerance = 1e-8;
+  so.gradient_tolerance = 1e-12;
+  so.minimizer_progress_to_stdout = o.verbose;
+  so.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, built->problem.get(), &summary);
+  return summary;
+}
+
+void Finish(const SreData& data, const SreState& init, const Selection& sel_before,
+            const FreeLayout& layout, const SreSolveOptions& o, Corrections corr,
+            SreSolution* sol) {
+  // Final weights and statistics at the solution.
+  const Selection after = Select(data, sol->state, corr, o);
+  sol->nav_corrections = corr;
+  double sp = 0, sa = 0;
+  int ne = 0;
+  for (const auto& c : corr) {
+    if (c == std::array<double, 6>{0, 0, 0, 0, 0, 0}) continue;
+    sa += c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    sp += c[3] * c[3] + c[4] * c[4] + c[5] * c[5];
+    ++ne;
+  }
+  if (ne > 0) {
+    sol->nav_position_correction_rms = std::sqrt(sp / (3 * ne));
+    sol->nav_attitude_correction_rms_deg = std::sqrt(sa / (3 * ne)) * kRadToDeg;
+  }
+  sol->sre_before = Stats(sel_before.sre);
+  sol->coplanarity_before = Stats(sel_before.cop);
+  sol->sre_after = Stats(after.sre);
+  sol->coplanarity_after = Stats(after.cop);
+  for (int c = 0; c < kNumConstellations; ++c) {
+    sol->used[c] = after.used[c];
+    sol->inliers[c] = 0;
+  }
+  for (const Weighted& w : after.sre)
+    if (std::abs(w.raw / w.sigma) < o.inlier_threshold)
+      ++sol->inliers[static_cast<int>(data.triplets[w.index].constellation)];
+  sol->coplanarity_used = static_cast<int>(after.cop.size());
+  sol->coplanarity_inliers = 0;
+  for (const Weighted& w : after.cop)
+    if (std::abs(w.raw / w.sigma) < o.inlier_threshold) ++sol->coplanarity_inliers;
+
+  // Covariance and observability on the final problem (weights of the final state).
+  SreState s = sol->state;
+  Built b = Build(data, &s, &corr, after, layout, o);
+  sol->free_params = layout.names;
+  sol->weakest = Observability(*b.problem, b, layout, s, o);
+  // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
+  double chi2 = 0;
+  int m = 0;
+  for (const auto* v : {&after.sre, &after.cop})
+    for (const Weighted& w : *v) {
+      const double wh = w.raw / w.sigma;
+      if (std::abs(wh) < o.inlier_threshold) {
+        chi2 += wh * wh;
+        ++m;
+      }
+    }
+  const int n = static_cast<int>(layout.names.size());
+  sol->variance_factor = m > n ? chi2 / (m - n) : 1.0;
+  if (o.compute_covariance && !b.free_blocks.empty()) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = b.nav_blocks.empty() ? ceres::DENSE_SVD : ceres::SPARSE_QR;
+    co.num_threads = o.num_threads;
+    if (b.nav_blocks.empty()) co.null_space_rank = -1;
+    ceres::Covariance cov(co);
+    std::vector<const double*> blocks(b.free_blocks.begin(), b.free_blocks.end());
+    if (cov.Compute(blocks, b.problem.get())) {
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
+      if (cov.GetCovarianceMatrixInTangentSpace(blocks, C.data())) {
+        sol->covariance = C * std::max(1.0, sol->variance_factor);
+        for (int i = 0; i < n; ++i)
+          sol->sigma[layout.names[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
+      }
+    }
+  }
+  (void)init;
+}
+
+void CheckCounts(const Selection& sel, const SreData& data) {
+  int present[kNumConstellations] = {0, 0};
+  for (const Triplet& t : data.triplets) ++present[static_cast<int>(t.constellation)];
+  for (int c = 0; c < kNumConstellations; ++c) {
+    if (present[c] > 0 && sel.used[c] < 10) {
+      std::ostringstream s;
+      s << "selfcal: too few usable triplets in constellation "
+        << ConstellationName(static_cast<Constellation>(c)) << " (" << sel.used[c] << " of "
+        << present[c] << " pass the range and parallax gates; need >= 10)";
+      throw RuntimeFailure(s.str());
+    }
+  }
+  if (sel.sre.empty()) throw RuntimeFailure("selfcal: no usable triplet");
+}
+
+}  // namespace
+
+SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& o) {
+  o.Check();
+  const auto t0 = Clock::now();
+  const FreeLayout layout = Layout(init, o.free_params);
+  SreSolution sol;
+  sol.state = init;
+  Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
+  const Selection first = Select(data, init, corr, o);
+  CheckCounts(first, data);
+  Selection sel = first;
+  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+    // Refreshed weights (fixed within the solve) and gross outliers out.
+    if (outer > 0) sel = Select(data, sol.state, corr, o, 1 << 30, o.reject_threshold);
+    CheckCounts(sel, data);
+    Built built;
+    SreState s = sol.state;
+    Corrections c = corr;
+    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
+    sol.iterations += static_cast<int>(summary.iterations.size());
+    sol.termination = ceres::TerminationTypeToString(summary.termination_type);
+    if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
+      throw SolveFailure("selfcal: the solve diverged (" + sol.termination + ", " +
+                             summary.message + "); last state not saved as a calibration",
+                         s);
+    }
+    sol.state = s;
+    corr = c;
+    if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.BriefReport() << "\n";
+  }
+  Finish(data, init, first, layout, o, corr, &sol);
+  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return sol;
+}
+
+SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const SreSolveOptions& o,
+                                const std::function<void(const EpochEstimate&)>& on_epoch) {
+  o.Check();
+  const auto t0 = Clock::now();
+  const FreeLayout layout = Layout(init, o.free_params);
+  SreSolution sol;
+  sol.state = init;
+  std::vector<int> epochs;
+  for (const Triplet& t : data.triplets) epochs.push_back(t.epoch);
+  std::sort(epochs.begin(), epochs.end());
+  epochs.erase(std::unique(epochs.begin(), epochs.end()), epochs.end());
+  Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
+  const Selection first = Select(data, init, corr, o);
+  CheckCounts(first, data);
+  for (int k : epochs) {
+    const Selection sel =
+        Select(data, sol.state, corr, o, k, k == epochs.front() ? 0.0 : o.reject_threshold);
+    if (sel.sre.empty()) continue;
+    Built built;
+    SreState s = sol.state;
+    Corrections c = corr;
+    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
+    sol.iterations += static_cast<int>(summary.iterations.size());
+    sol.termination = ceres::TerminationTypeToString(summary.termination_type);
+    if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
+      std::ostringstream m;
+      m << "selfcal: the incremental solve diverged at epoch " << k << " (" << sol.termination
+        << ")";
+      throw SolveFailure(m.str(), s);
+    }
+    sol.state = s;
+    corr = c;
+    if (on_epoch) on_epoch({k, static_cast<int>(sel.sre.size()), s});
+  }
+  Finish(data, init, first, layout, o, corr, &sol);
+  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return sol;
+}
+
+std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
+  std::vector<double> out;
+  const int n = s.num_intrinsics();
+  for (const Triplet& t : data.triplets) {
+    double q[6];
+    for (int i = 0; i < 3; ++i) {
+      q[2 * i] = t.obs[i].q.x();
+      q[2 * i + 1] = t.obs[i].q.y();
+    }
+    double r;
+    const double* none = nullptr;
+    if (!SreResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+                     s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, &r))
+      r = std::nan("");
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s) {
+  std::vector<double> out;
+  const int n = s.num_intrinsics();
+  for (const StereoMatch& m : data.stereo_matches) {
+    const double q[4] = {m.ql.x(), m.ql.y(), m.qr.x(), m.qr.y()};
+    double r;
+    if (!CoplanarityResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+                             s.baseline_length, s.baseline_sign, q, &r))
+      r = std::nan("");
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace stereocal::selfcal

@@ -1,0 +1,152 @@
+// SRE problem and its Ceres solve (selfcal-sre.md): one whitened scale-restraint residual per
+// triplet plus one whitened coplanarity residual per stereo match, robust loss on these data
+// residuals, quadratic Gaussian priors in their own residual blocks, fixed parameters through
+// SubsetManifold (named in SreSolveOptions::free_params). Weights (first-order sigmas) are computed
+// from the current estimate, held fixed within a solve and refreshed between solves.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "selfcal/sre_state.h"
+
+namespace stereocal::selfcal {
+
+enum class Constellation : int { kSre1 = 0, kSre2 = 1 };
+constexpr int kNumConstellations = 2;
+const char* ConstellationName(Constellation c);  // "sre1", "sre2"
+
+// Three observations of one landmark: obs[0] = a, obs[1] = b (common image), obs[2] = c.
+// (a, b) is a stereo pair (same epoch), (c, b) a temporal pair of the same camera.
+//   SRE1 at epoch k: (R_k, L_k, L_k-gap);   SRE2: (L_k-gap, R_k-gap, R_k).
+struct Triplet {
+  Constellation constellation = Constellation::kSre1;
+  int epoch = 0;  // k, the later epoch
+  ObsGeometry obs[3];
+};
+
+struct StereoMatch {
+  int epoch = 0;
+  Eigen::Vector2d ql = Eigen::Vector2d::Zero(), qr = Eigen::Vector2d::Zero();
+};
+
+struct SreData {
+  std::vector<Triplet> triplets;
+  std::vector<StereoMatch> stereo_matches;  // coplanarity residuals
+};
+
+struct RobustLoss {
+  enum class Kind { kNone, kCauchy, kHuber };
+  Kind kind = Kind::kCauchy;
+  double scale = 2.0;  // in whitened units (sigmas)
+  // "cauchy:2", "huber:1.5", "none"; throws InputError.
+  static RobustLoss Parse(const std::string& spec);
+  std::string ToString() const;
+};
+
+struct PriorSpec {
+  bool enabled = true;
+  SreState mean;
+  std::map<std::string, double> sigma;  // per parameter name; every free parameter needs one
+};
+
+struct SreSolveOptions {
+  std::vector<std::string> free_params;  // names (sre_state.h); default: ParseFreeParams("default")
+  PriorSpec prior;
+  RobustLoss robust;
+  bool whiten = true;  // false: one constant sigma per residual kind (the median), thesis-like
+  // Per-epoch navigation corrections (rotation vector + position offset of each epoch's pose),
+  // estimated with a Gaussian prior: the relative-motion error of GNSS/INS between epochs
+  // (decimetres in the simulator's Gauss-Markov model) is common to all triplets of an epoch
+  // pair, so it does not average out over triplets and otherwise biases fx and yaw.
+  bool estimate_nav = true;
+  double nav_position_sigma = 0.15;      // m per axis
+  double nav_attitude_sigma_deg = 0.01;  // deg per axis
+  bool use_coplanarity = true;
+  double pixel_sigma = 0.5;    // px, keypoint noise
+  double motion_sigma = 0.01;  // m per axis, white relative-motion error left after the corrections
+  double min_range = 2.0;      // m: triplets closer than this (or behind) are dropped
+  double max_range = 2000.0;   // m
+  double max_relative_sigma =
+      0.2;                   // sigma of the log range ratio above this: near-parallel rays, dropped
+  int outer_iterations = 2;  // solves with refreshed weights
+  int max_iterations = 100;  // LM iterations per solve
+  int num_threads = 2;
+  double inlier_threshold = 3.0;  // |whitened residual| below this after the solve: inlier
+  double reject_threshold =
+      5.0;  // from the second solve on, residuals beyond this many sigmas are left out
+  bool compute_covariance = true;
+  bool verbose = false;
+  void Check() const;  // throws InputError
+};
+
+struct ResidualStats {
+  int count = 0;
+  double rms_whitened = 0, median_abs_whitened = 0;
+  double rms_raw = 0, median_abs_raw = 0;  // SRE: log range ratio; coplanarity: px
+};
+
+// One weakly observed direction of the parameter space (eigenvector of the data-only whitened
+// J^T J, in units of each parameter's prior sigma).
+struct WeakDirection {
+  double data_sigma_in_prior_sigmas =
+      0;              // 1/sqrt(eigenvalue): > 1 means the data see it less than the prior
+  std::string words;  // e.g. "right cx against relative yaw"
+  std::vector<std::pair<std::string, double>> components;  // the largest, signed
+};
+
+struct SreSolution {
+  SreState state;
+  std::vector<std::string> free_params;
+  std::map<std::string, double> sigma;  // 1-sigma of the free parameters
+  Eigen::MatrixXd covariance;           // free_params order
+  double variance_factor = 1;  // a posteriori sigma0^2 (covariance is scaled by max(1, it))
+  ResidualStats sre_before, sre_after, coplanarity_before, coplanarity_after;
+  int used[kNumConstellations] = {0, 0};     // triplets that passed the geometric gates
+  int inliers[kNumConstellations] = {0, 0};  // |whitened| < inlier_threshold after the solve
+  int coplanarity_used = 0, coplanarity_inliers = 0;
+  int iterations = 0;
+  std::string termination;
+  std::vector<WeakDirection> weakest;  // ascending data information
+  std::vector<std::array<double, 6>>
+      nav_corrections;  // per epoch: rotation vector (rad), offset (m)
+  double nav_position_correction_rms = 0, nav_attitude_correction_rms_deg = 0;
+  double seconds = 0;
+};
+
+// A solve that failed (divergence, unusable solution): carries the last state so a caller may
+// save it beside the output, never as a valid result.
+class SolveFailure : public RuntimeFailure {
+ public:
+  SolveFailure(const std::string& what, SreState last)
+      : RuntimeFailure(what), last_state(std::move(last)) {}
+  SreState last_state;
+};
+
+// Batch solve. Throws SolveFailure on divergence, RuntimeFailure when a constellation in use has
+// no triplet left after the gates (named), InputError on bad options.
+SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& options);
+
+// Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last
+// with at most options.max_iterations iterations and weights refreshed per epoch. `on_epoch` gets
+// every epoch's estimate. Returns the final solution (covariance etc. from the last epoch).
+struct EpochEstimate {
+  int epoch = 0;
+  int num_triplets = 0;
+  SreState state;
+};
+SreSolution SolveSreIncremental(const SreData& data, const SreState& init,
+                                const SreSolveOptions& options,
+                                const std::function<void(const EpochEstimate&)>& on_epoch);
+
+// Raw residuals of the data at a state (for tests and reports): SRE per triplet, coplanarity per
+// stereo match; NaN where outside the domain.
+std::vector<double> SreResiduals(const SreData& data, const SreState& s);
+std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s);
+
+}  // namespace stereocal::selfcal

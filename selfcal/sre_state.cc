@@ -1,0 +1,205 @@
+#include "selfcal/sre_state.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace stereocal::selfcal {
+
+namespace {
+Eigen::Matrix3d LeftFromRight(const double* rpy) {
+  using Eigen::AngleAxisd;
+  using Eigen::Vector3d;
+  return (AngleAxisd(rpy[kYaw], Vector3d::UnitY()) * AngleAxisd(rpy[kPitch], Vector3d::UnitX()) *
+          AngleAxisd(rpy[kRoll], Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+}  // namespace
+
+SreState SreState::FromRig(const StereoRig& rig) {
+  SreState s;
+  s.lens = rig.left.lens;
+  if (rig.right.lens != rig.left.lens) {
+    throw InputError("selfcal: left and right cameras use different lens models (" +
+                     LensModelName(rig.left.lens) + ", " + LensModelName(rig.right.lens) + ")");
+  }
+  s.width = rig.left.width;
+  s.height = rig.left.height;
+  s.left = rig.left.intrinsics;
+  s.right = rig.right.intrinsics;
+  const Eigen::Matrix3d R_lr = rig.right_from_left.RotationMatrix().transpose();
+  const Eigen::Vector3d c_r = -(R_lr * rig.right_from_left.translation);
+  // R = Ry(yaw) Rx(pitch) Rz(roll): R(1,2) = -sin(pitch), R(1,0)/R(1,1) = tan(roll),
+  // R(0,2)/R(2,2) = tan(yaw).
+  s.rotation[kPitch] = std::asin(std::clamp(-R_lr(1, 2), -1.0, 1.0));
+  s.rotation[kRoll] = std::atan2(R_lr(1, 0), R_lr(1, 1));
+  s.rotation[kYaw] = std::atan2(R_lr(0, 2), R_lr(2, 2));
+  s.baseline_length = c_r.norm();
+  s.baseline_sign = c_r.x() >= 0 ? 1.0 : -1.0;
+  s.baseline_dir[kTy] = c_r.y();
+  s.baseline_dir[kTz] = c_r.z();
+  return s;
+}
+
+StereoRig SreState::ToRig() const {
+  StereoRig rig;
+  rig.left = CameraModel(lens, left, width, height);
+  rig.right = CameraModel(lens, right, width, height);
+  const Eigen::Matrix3d R_lr = LeftFromRight(rotation);
+  const double ty = baseline_dir[kTy], tz = baseline_dir[kTz];
+  const double x2 = baseline_length * baseline_length - ty * ty - tz * tz;
+  const Eigen::Vector3d c_r(baseline_sign * std::sqrt(std::max(0.0, x2)), ty, tz);
+  rig.right_from_left =
+      Rigid3(Eigen::Matrix3d(R_lr.transpose()), Eigen::Vector3d(-(R_lr.transpose() * c_r)));
+  return rig;
+}
+
+int SreState::BlockSize(int block) const {
+  switch (block) {
+    case kLeftIntrinsics:
+    case kRightIntrinsics:
+      return num_intrinsics();
+    case kRotation:
+      return 3;
+    case kBaselineDir:
+      return 2;
+  }
+  return 0;
+}
+
+double* SreState::BlockData(int block) {
+  switch (block) {
+    case kLeftIntrinsics:
+      return left.data();
+    case kRightIntrinsics:
+      return right.data();
+    case kRotation:
+      return rotation;
+    case kBaselineDir:
+      return baseline_dir;
+  }
+  return nullptr;
+}
+
+const double* SreState::BlockData(int block) const {
+  return const_cast<SreState*>(this)->BlockData(block);
+}
+
+std::vector<ParamRef> AllParams(LensModel lens) {
+  std::vector<ParamRef> out;
+  const int n = NumIntrinsics(lens);
+  for (int cam = 0; cam < 2; ++cam) {
+    for (int i = 0; i < n; ++i) {
+      out.push_back({std::string(cam == 0 ? "left." : "right.") + IntrinsicName(i),
+                     cam == 0 ? kLeftIntrinsics : kRightIntrinsics, i});
+    }
+  }
+  out.push_back({"roll", kRotation, kRoll});
+  out.push_back({"pitch", kRotation, kPitch});
+  out.push_back({"yaw", kRotation, kYaw});
+  out.push_back({"ty", kBaselineDir, kTy});
+  out.push_back({"tz", kBaselineDir, kTz});
+  return out;
+}
+
+std::optional<ParamRef> FindParam(LensModel lens, const std::string& name) {
+  for (const ParamRef& p : AllParams(lens))
+    if (p.name == name) return p;
+  return std::nullopt;
+}
+
+double GetParam(const SreState& s, const ParamRef& p) { return s.BlockData(p.block)[p.offset]; }
+void SetParam(SreState* s, const ParamRef& p, double v) { s->BlockData(p.block)[p.offset] = v; }
+
+std::string DisplayName(const std::string& name) {
+  if (name == "roll" || name == "pitch" || name == "yaw") return "relative " + name;
+  if (name == "ty") return "baseline y";
+  if (name == "tz") return "baseline z";
+  std::string s = name;
+  std::replace(s.begin(), s.end(), '.', ' ');
+  return s;
+}
+
+std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec) {
+  const std::vector<ParamRef> all = AllParams(lens);
+  auto intrinsic_of = [](const std::string& name) { return name.substr(name.find('.') + 1); };
+  auto is_intrinsic = [](const std::string& name) { return name.find('.') != std::string::npos; };
+  auto select = [&](const std::string& tok) {
+    std::vector<std::string> out;
+    for (const ParamRef& p : all) {
+      const bool intr = is_intrinsic(p.name);
+      const std::string base = intr ? intrinsic_of(p.name) : p.name;
+      bool take = false;
+      if (tok == "all")
+        take = true;
+      else if (tok == "default")
+        take = !intr || base == "fx" || base == "fy" || base == "cx" || base == "cy" ||
+               base == "k1" || base == "k2" || base == "k3";
+      else if (tok == "intrinsics")
+        take = intr;
+      else if (tok == "extrinsics")
+        take = !intr;
+      else if (tok == "distortion")
+        take = intr && base[0] == 'k';
+      else if (tok == "left" || tok == "right")
+        take = p.name.rfind(tok + ".", 0) == 0;
+      else if (tok == "rotation")
+        take = p.block == kRotation;
+      else if (tok == "baseline")
+        take = p.block == kBaselineDir;
+      else
+        take = p.name == tok || (intr && base == tok);
+      if (take) out.push_back(p.name);
+    }
+    return out;
+  };
+  std::vector<std::string> free;
+  std::stringstream ss(spec);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    tok.erase(0, tok.find_first_not_of(" \t"));
+    tok.erase(tok.find_last_not_of(" \t") + 1);
+    if (tok.empty()) continue;
+    const bool remove = tok[0] == '-';
+    if (remove) tok = tok.substr(1);
+    const std::vector<std::string> names = select(tok);
+    if (names.empty()) {
+      throw InputError("--free: unknown parameter or group '" + tok + "' for " +
+                       LensModelName(lens) +
+                       " (use e.g. default, all, intrinsics, extrinsics, left.fx, yaw, ty)");
+    }
+    for (const std::string& n : names) {
+      auto it = std::find(free.begin(), free.end(), n);
+      if (remove && it != free.end()) free.erase(it);
+      if (!remove && it == free.end()) free.push_back(n);
+    }
+  }
+  // Keep block order so reports are stable.
+  std::vector<std::string> ordered;
+  for (const ParamRef& p : all)
+    if (std::find(free.begin(), free.end(), p.name) != free.end()) ordered.push_back(p.name);
+  return ordered;
+}
+
+double DefaultDriftSigma(const std::string& name, const SreState& ref) {
+  const std::string base =
+      name.find('.') != std::string::npos ? name.substr(name.find('.') + 1) : name;
+  const std::vector<double>& intr = name.rfind("right.", 0) == 0 ? ref.right : ref.left;
+  if (base == "fx") return 0.005 * intr[0];
+  if (base == "fy") return 0.005 * intr[1];
+  if (base == "cx" || base == "cy") return 0.1;
+  if (base == "k1") return 0.002;
+  if (base == "k2") return 0.005;
+  if (base == "k3") return 0.01;
+  if (base == "p1" || base == "p2") return 0.002;
+  if (base == "k4" || base == "k5" || base == "k6") return 0.1;
+  if (base == "roll" || base == "pitch" || base == "yaw") return 0.2 / kRadToDeg;
+  if (base == "ty" || base == "tz") return 0.01;
+  return 1.0;
+}
+
+}  // namespace stereocal::selfcal

@@ -1,0 +1,101 @@
+// The state vector of SRE self-calibration (selfcal-sre.md): both cameras' intrinsics, the right
+// camera's rotation relative to the left one, and the direction of the baseline with its length
+// held at the measured value. Parameters are addressed by name ("left.fx", "yaw", "ty"), never by
+// bare index; parameter blocks and offsets are named below.
+//
+// Rotation: left_from_right rotation R_lr = Ry(yaw) Rx(pitch) Rz(roll) in the left camera frame
+// (x right, y down, z forward): yaw turns the right camera's optical axis about the vertical
+// (image y) axis (the toe-in, "relative yaw"), pitch about the baseline (image x) axis, roll about
+// the optical axis. Radians.
+// Baseline: centre of the right camera in the left camera frame c_r = (s sqrt(B^2 - ty^2 - tz^2),
+// ty, tz) with B the fixed baseline length and s the sign of its x component (+1 for a right
+// camera on the right). ty, tz in metres. right_from_left = (R_lr^T, -R_lr^T c_r).
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera_model.h"
+
+namespace stereocal::selfcal {
+
+// Parameter blocks, in the order the solver passes them to Ceres.
+enum Block : int { kLeftIntrinsics = 0, kRightIntrinsics = 1, kRotation = 2, kBaselineDir = 3 };
+constexpr int kNumBlocks = 4;
+// Offsets inside kRotation and kBaselineDir.
+enum RotationOffset : int { kRoll = 0, kPitch = 1, kYaw = 2 };
+enum BaselineOffset : int { kTy = 0, kTz = 1 };
+
+struct SreState {
+  LensModel lens = LensModel::kOpenCV5;
+  int width = 0, height = 0;
+  std::vector<double> left, right;  // NumIntrinsics(lens) each, mrcal order
+  double rotation[3] = {0, 0, 0};   // roll pitch yaw, radians
+  double baseline_dir[2] = {0, 0};  // ty tz, metres
+  double baseline_length = 0;       // B, metres (held fixed)
+  double baseline_sign = -1;        // s
+
+  static SreState FromRig(const StereoRig& rig);
+  StereoRig ToRig() const;
+
+  int num_intrinsics() const { return NumIntrinsics(lens); }
+  int BlockSize(int block) const;
+  double* BlockData(int block);
+  const double* BlockData(int block) const;
+};
+
+// One named scalar parameter: its block and offset.
+struct ParamRef {
+  std::string name;  // "left.fx", "right.k3", "roll", "pitch", "yaw", "ty", "tz"
+  int block = 0;
+  int offset = 0;
+};
+
+// All parameters of a state's lens model, in block order.
+std::vector<ParamRef> AllParams(LensModel lens);
+std::optional<ParamRef> FindParam(LensModel lens, const std::string& name);
+double GetParam(const SreState& s, const ParamRef& p);
+void SetParam(SreState* s, const ParamRef& p, double v);
+// "left fx", "relative yaw", "baseline y" for reports.
+std::string DisplayName(const std::string& name);
+
+// The free parameters, from a comma-separated list of tokens (applied left to right):
+//   default      the thesis's set: fx fy cx cy k1 k2 k3 of each camera (those the lens model has),
+//                roll pitch yaw ty tz
+//   all          every parameter (incl. p1 p2 and k4..k6)
+//   intrinsics, extrinsics, distortion, left, right: groups
+//   left.fx, yaw, ...   one parameter;  fx (no camera) both cameras' fx
+//   -TOKEN       removes what TOKEN names (e.g. "default,-right.k3")
+// Throws InputError naming an unknown token.
+std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec);
+
+// Documented default prior sigmas (docs/selfcal.md): how far a sea rig may plausibly drift from
+// its onshore reference. Remounting moves the extrinsics (0.2 deg, 1 cm), temperature the focal
+// length (0.5 %); principal point (0.1 px) and distortion (k1 0.002, k2 0.005, k3 0.01) belong to
+// the lens-sensor assembly and barely move. The right principal point is degenerate with the
+// relative yaw to first order (both shift the disparity), so its prior decides how well yaw is
+// separated. They are added in quadrature to the reference's own 1-sigma.
+double DefaultDriftSigma(const std::string& name, const SreState& reference);
+
+// Where a camera was when it took an image: the left camera's pose in the navigation frame
+// (from the own-ship navigation and body_from_cam0). The right camera follows through the rig.
+struct EpochPose {
+  Eigen::Matrix3d nav_from_left_rot = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d left_in_nav = Eigen::Vector3d::Zero();  // camera centre, metres (local NED)
+};
+
+// One image observation of a landmark.
+struct ObsGeometry {
+  int camera = 0;  // 0 left, 1 right
+  int epoch = 0;   // index of the stereo epoch (its navigation correction block)
+  EpochPose pose;
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();  // pixel
+};
+
+// rad <-> deg helpers for reports.
+constexpr double kRadToDeg = 57.29577951308232;
+
+}  // namespace stereocal::selfcal

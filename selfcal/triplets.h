@@ -1,0 +1,54 @@
+// Image side of SRE self-calibration: features once per image (SIFT default, ORB, AKAZE; OpenCV),
+// pairwise matching (ratio test + mutual check), geometric verification on every image pair of a
+// triplet (fundamental matrix, USAC MAGSAC; the stereo pair also against the current calibration's
+// epipolar geometry), triplets for SRE1 (R_k, L_k, L_k-gap) and SRE2 (L_k-gap, R_k-gap, R_k) and
+// spatial bucketing with a per-cell cap. OpenCV stays inside the .cc.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/camera_model.h"
+#include "selfcal/sre_solver.h"
+
+namespace stereocal::selfcal {
+
+struct MatchingOptions {
+  std::string features = "sift";  // sift | orb | akaze
+  int max_features = 3000;        // per image (sift, orb)
+  double ratio = 0.8;             // Lowe's ratio test
+  bool ransac = true;             // fundamental-matrix RANSAC on every pair
+  double ransac_threshold_px = 1.0;
+  double epipolar_threshold_px = 2.0;  // stereo matches vs the current calibration (undistorted px)
+  int bucket_px = 64;                  // cell size of the spatial bucketing (common image)
+  int per_cell = 1;                    // triplets kept per cell and constellation and epoch
+  int num_threads = 2;
+  void Check() const;  // throws InputError
+};
+
+// One stereo epoch: the two images and where the left camera was.
+struct StereoEpoch {
+  std::string left_path, right_path;
+  EpochPose pose;
+};
+
+struct StageCounts {
+  long matched = 0;   // joined from ratio-tested, mutually checked pair matches
+  long verified = 0;  // after RANSAC on every pair (= matched with --no-ransac)
+  long bucketed = 0;  // after the per-cell cap
+};
+
+struct TripletBuild {
+  SreData data;
+  StageCounts counts[kNumConstellations];
+  long features_total = 0;
+  double features_seconds = 0, matching_seconds = 0;
+};
+
+// Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable images or images
+// whose size differs from the rig's.
+TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
+                           const bool (&constellations)[kNumConstellations],
+                           const MatchingOptions& options);
+
+}  // namespace stereocal::selfcal

@@ -1,0 +1,10 @@
+stereocal_test(selfcal_unit_tests LABEL unit
+  SOURCES sre_test.cc
+  LIBS stereocal_selfcal stereocal_core Ceres::ceres)
+target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
+
+# CLI errors (bad session, nav, sizes, options): runs the stereocal binary.
+stereocal_test(selfcal_integration_tests LABEL integration
+  SOURCES cli_test.cc e2e_test.cc
+  LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
+target_include_directories(selfcal_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,97 @@
+// stereocal selfcal bad-input errors through the CLI (exit codes and messages).
+#include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/calibration_io.h"
+#include "core/navigation.h"
+#include "core/session.h"
+#include "tests/selfcal/synthetic.h"
+#include "tests/test_util.h"
+
+using namespace stereocal;
+using stereocal::test::RunCli;
+using stereocal::test::TempDir;
+
+namespace {
+// A tiny session: 3 grey stereo pairs of `w` x `h`, nav optional (covering `nav_seconds`).
+void WriteSession(const std::string& dir, int w, int h, double nav_seconds) {
+  SessionInfo info;
+  info.width = w;
+  info.height = h;
+  info.baseline_m = 1.8;
+  info.body_from_cam0 = selfcal::test::BodyFromCam0();
+  SessionWriter sw(dir, info, true);
+  const cv::Mat img(h, w, CV_8UC1, cv::Scalar(90));
+  const int64_t t0 = 1'700'000'000'000'000'000;
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 2; ++c) cv::imwrite(sw.AddImage(c, t0 + k * 1'000'000'000LL), img);
+  if (nav_seconds > 0) {
+    std::vector<NavSample> nav;
+    for (int i = 0; i <= static_cast<int>(nav_seconds * 10); ++i) {
+      NavSample s;
+      s.t_ns = t0 - 500'000'000 + i * 100'000'000LL;
+      s.lat_deg = 63.43;
+      s.lon_deg = 10.39 + i * 1e-6;
+      s.std_north = s.std_east = s.std_down = 0.3;
+      nav.push_back(s);
+    }
+    sw.WriteNav(nav);
+  }
+  sw.Finish();
+}
+}  // namespace
+
+TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]") {
+  TempDir tmp("selfcal-cli");
+  Calibration cal;
+  cal.rig = selfcal::test::TrueRig();
+  WriteCalDir(tmp / "init", cal, true);
+
+  SECTION("missing session") {
+    const auto r = RunCli("selfcal --session " + tmp / "nope" + " --init " + tmp / "init" +
+                          " --out " + tmp / "out");
+    CHECK(r.exit_code == 2);
+  }
+  SECTION("no navigation") {
+    WriteSession(tmp / "s", 1224, 1024, 0);
+    const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                          tmp / "out");
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("nav") != std::string::npos);
+  }
+  SECTION("navigation not covering the images") {
+    WriteSession(tmp / "s", 1224, 1024, 1.2);
+    const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                          tmp / "out");
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("covers") != std::string::npos);
+  }
+  SECTION("init calibration of another image size") {
+    WriteSession(tmp / "s", 640, 512, 5);
+    const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                          tmp / "out");
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("1224x1024") != std::string::npos);
+  }
+  SECTION("featureless images: too few triplets, constellation named, no CALDIR") {
+    WriteSession(tmp / "s", 1224, 1024, 5);
+    const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                          tmp / "out" + " --temporal-gap 1");
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("sre1") != std::string::npos);
+    CHECK(!std::filesystem::exists(tmp / "out/left.cameramodel"));
+  }
+  SECTION("bad options") {
+    WriteSession(tmp / "s", 1224, 1024, 5);
+    CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                 tmp / "out" + " --robust tukey:1")
+              .exit_code == 2);
+    CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                 tmp / "out" + " --free default,nonsense")
+              .exit_code == 2);
+    CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                 tmp / "out" + " --features surf")
+              .exit_code == 2);
+  }
+}
