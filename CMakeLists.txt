@@ -23,6 +23,9 @@ endif()
 if(STEREOCAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12's -Wmaybe-uninitialized gives false positives inside libstdc++ (std::regex,
+  # std::function) once the sanitizers instrument the code; the Release build keeps the warning.
+  target_compile_options(stereocal_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
 find_package(Threads REQUIRED)
