@@ -9,8 +9,9 @@ WORK=${2:-/tmp/stereocal-bench-selfcal}
 CLI="$BUILD/bin/stereocal"
 mkdir -p "$WORK"
 [ -d "$WORK/s1" ] || "$CLI" simulate --preset s1-apriltags --out "$WORK/s1" --quiet
-# Initial calibration: the onshore reference if given in REF, else the session's truth rig
-# (the speed does not depend on it).
+# Initial calibration: the onshore reference if given in REF (issue 5: REF from
+# `stereocal calibrate --session ONSHORE --out REF` on `stereocal simulate --preset onshore`), else
+# the session's truth rig (the solve converges in fewer iterations from it).
 INIT=${REF:-$WORK/s1/truth}
 for feat in sift orb; do
   "$CLI" selfcal --session "$WORK/s1" --init "$INIT" --out "$WORK/out-$feat" --features "$feat" \

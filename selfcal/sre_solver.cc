@@ -353,7 +353,8 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
 // One weighted solve (weights fixed within it). Returns the Ceres summary.
 ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* corr,
                                  const Selection& sel, const FreeLayout& layout,
-                                 const SreSolveOptions& o, Built* built) {
+                                 const SreSolveOptions& o, Built* built,
+                                 double function_tolerance = 1e-7) {
   *built = Build(data, s, corr, sel, layout, o);
   ceres::Solver::Options so;
   // Rig blocks are dense (every residual), the nav corrections sparse: sparse Cholesky.
@@ -361,7 +362,7 @@ ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* 
       built->nav_blocks.empty() ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = o.num_threads;
-  so.function_tolerance = 1e-7;  // cost changes below this are noise; tighter only adds iterations
+  so.function_tolerance = function_tolerance;
   so.parameter_tolerance = 1e-8;
   so.gradient_tolerance = 1e-12;
   so.minimizer_progress_to_stdout = o.verbose;
@@ -406,10 +407,12 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
     if (std::abs(w.raw / w.sigma) < o.inlier_threshold) ++sol->coplanarity_inliers;
 
   // Covariance and observability on the final problem (weights of the final state).
+  const auto t_obs = Clock::now();
   SreState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
   sol->free_params = layout.names;
   sol->weakest = Observability(*b.problem, b, layout, s, o);
+  const auto t_cov = Clock::now();
   // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
   double chi2 = 0;
   int m = 0;
@@ -439,6 +442,10 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
       }
     }
   }
+  if (o.verbose)
+    std::cerr << "selfcal: observability " << std::chrono::duration<double>(t_cov - t_obs).count()
+              << " s, covariance " << std::chrono::duration<double>(Clock::now() - t_cov).count()
+              << " s\n";
   (void)init;
 }
 
@@ -476,7 +483,14 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
     Built built;
     SreState s = sol.state;
     Corrections c = corr;
-    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
+    // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
+    // tolerance of 1e-7 LM crawled 20 more iterations after the first 3-5 (rho 0.01-0.3, cost
+    // -2e-4 relative, mostly navigation corrections) and the rig moved by < 0.03 of its sigma
+    // (s1-apriltags, SIFT; docs/selfcal.md "Speed"). Every solve but the last only sets the
+    // weights and the outlier gate of the next: 1e-4; the last: 1e-5.
+    const double ftol = outer + 1 < o.outer_iterations ? 1e-4 : 1e-5;
+    const ceres::Solver::Summary summary =
+        SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
     sol.iterations += static_cast<int>(summary.iterations.size());
     sol.termination = ceres::TerminationTypeToString(summary.termination_type);
     if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
@@ -486,7 +500,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
     }
     sol.state = s;
     corr = c;
-    if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.BriefReport() << "\n";
+    if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.FullReport() << "\n";
   }
   Finish(data, init, first, layout, o, corr, &sol);
   sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

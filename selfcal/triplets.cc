@@ -80,7 +80,7 @@ struct Match {
 
 // Ratio test in both directions and the mutual check. SIFT: FLANN kd-trees (exact brute force
 // over 3000 x 3000 x 128 floats per pair would dominate the time budget); binary descriptors:
-// brute-force Hamming (popcount is fast).
+// FLANN multi-probe LSH (see below).
 std::vector<Match> MatchPair(const Features& a, const Features& b, const MatchingOptions& o) {
   std::vector<Match> out;
   if (a.desc.rows < 2 || b.desc.rows < 2) return out;
@@ -89,7 +89,12 @@ std::vector<Match> MatchPair(const Features& a, const Features& b, const Matchin
     m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(4),
                                            cv::makePtr<cv::flann::SearchParams>(32));
   else
-    m = cv::BFMatcher::create(cv::NORM_HAMMING);
+    // Multi-probe LSH (FLANN; 6 tables, 20-bit keys, probe level 1): brute-force Hamming over
+    // 3000 x 3000 ORB descriptors took 80 ms per direction and pair, 68 s of matching on
+    // s1-apriltags (126 pairs), against the 15 s budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 %
+    // fewer triplets. The ratio test and the mutual check still apply.
+    m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::LshIndexParams>(6, 20, 1),
+                                           cv::makePtr<cv::flann::SearchParams>(32));
   std::vector<std::vector<cv::DMatch>> ab, ba;
   m->knnMatch(a.desc, b.desc, ab, 2);
   m->clear();
