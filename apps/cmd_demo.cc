@@ -12,7 +12,7 @@ void AddDemoCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--force", o->force, "reuse a non-empty --out (its demo outputs are replaced)");
   cmd->add_option("--onshore-frames", o->onshore_frames, "onshore stereo pairs to simulate (0: preset default)");
-  cmd->add_option("--sea-frames", o->sea_frames, "s2-facade stereo pairs to simulate (default 30; 0: all 147)");
+  cmd->add_option("--sea-frames", o->sea_frames, "s2-facade stereo pairs to simulate (default 0: all 147 of the preset; fewer is faster but a short session leaves a common focal bias)");
   cmd->add_option("--eval-frames", o->eval_frames, "stereo pairs evaluated (SGBM + ground truth)");
   cmd->callback([run, o] {
     *run = [o] { return RunDemo(*o); };

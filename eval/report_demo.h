@@ -30,7 +30,7 @@ struct DemoOptions {
   std::string out;
   bool force = false;
   int onshore_frames = 0;   // 0: preset default
-  int sea_frames = 30;      // s2-facade pairs (the first N; 0: all 147 of the preset)
+  int sea_frames = 0;       // s2-facade pairs (the first N; 0: all 147 of the preset)
   int eval_frames = 6;      // frames evaluated (SGBM + ground truth per frame and calibration)
   std::string self_exe;     // the stereocal binary; default /proc/self/exe
   void Check() const;
