@@ -225,28 +225,34 @@ Rigid3 PoseTrack::At(int64_t t) const {
                 (1 - a) * nav_from_x[i].translation + a * nav_from_x[i + 1].translation);
 }
 
-PoseTrack ReadTruthNav(const std::string& path) {
+namespace {
+// A truth pose CSV: timestamp in column 0, NED position at `ned_col`..+2 and roll pitch yaw at
+// `rpy_col`..+2; `names` are the six column names used in error messages.
+PoseTrack ReadPoseCsv(const std::string& path, size_t columns, size_t ned_col, size_t rpy_col,
+                      const char* const (&names)[6]) {
   PoseTrack p;
-  for (const CsvRow& r : ReadCsvRows(path, 10)) {
+  for (const CsvRow& r : ReadCsvRows(path, columns)) {
     p.t_ns.push_back(CsvInt64(path, r, 0, "timestamp"));
-    const Eigen::Vector3d ned(CsvDouble(path, r, 7, "north"), CsvDouble(path, r, 8, "east"), CsvDouble(path, r, 9, "down"));
-    p.nav_from_x.push_back(Rigid3::FromRollPitchYaw(CsvDouble(path, r, 4, "roll"), CsvDouble(path, r, 5, "pitch"),
-                                                    CsvDouble(path, r, 6, "yaw"), ned));
+    const Eigen::Vector3d ned(CsvDouble(path, r, ned_col, names[0]),
+                              CsvDouble(path, r, ned_col + 1, names[1]),
+                              CsvDouble(path, r, ned_col + 2, names[2]));
+    p.nav_from_x.push_back(Rigid3::FromRollPitchYaw(CsvDouble(path, r, rpy_col, names[3]),
+                                                    CsvDouble(path, r, rpy_col + 1, names[4]),
+                                                    CsvDouble(path, r, rpy_col + 2, names[5]), ned));
   }
   if (p.t_ns.size() < 2) throw FileError(path, "fewer than 2 samples");
   return p;
 }
+}  // namespace
+
+PoseTrack ReadTruthNav(const std::string& path) {
+  static const char* const kNames[6] = {"north", "east", "down", "roll", "pitch", "yaw"};
+  return ReadPoseCsv(path, 10, 7, 4, kNames);
+}
 
 PoseTrack ReadTruthTarget(const std::string& path) {
-  PoseTrack p;
-  for (const CsvRow& r : ReadCsvRows(path, 13)) {
-    p.t_ns.push_back(CsvInt64(path, r, 0, "timestamp"));
-    const Eigen::Vector3d ned(CsvDouble(path, r, 7, "hull north"), CsvDouble(path, r, 8, "hull east"), CsvDouble(path, r, 9, "hull down"));
-    p.nav_from_x.push_back(Rigid3::FromRollPitchYaw(CsvDouble(path, r, 10, "roll"), CsvDouble(path, r, 11, "pitch"),
-                                                    CsvDouble(path, r, 12, "yaw"), ned));
-  }
-  if (p.t_ns.size() < 2) throw FileError(path, "fewer than 2 samples");
-  return p;
+  static const char* const kNames[6] = {"hull north", "hull east", "hull down", "roll", "pitch", "yaw"};
+  return ReadPoseCsv(path, 13, 7, 10, kNames);
 }
 
 DepthFrame MeasureTargetDepthTruth(const PoseTrack& nav_from_body, const PoseTrack& nav_from_boat,
