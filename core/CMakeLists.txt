@@ -7,5 +7,6 @@ target_link_libraries(stereocal_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Ceres::ceres ${OpenCV_LIBS} yaml-cpp GeographicLib::GeographicLib stereocal_warnings)
 target_include_directories(stereocal_core PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(stereocal_core PRIVATE
-  STEREOCAL_VERSION="${PROJECT_VERSION}" STEREOCAL_GIT="${STEREOCAL_GIT}")
+# Only version.cc sees the revision, so a new commit recompiles one file, not all of core.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/version.cc PROPERTIES COMPILE_DEFINITIONS
+  "STEREOCAL_VERSION=\"${PROJECT_VERSION}\";STEREOCAL_GIT=\"${STEREOCAL_GIT}\"")
