@@ -11,7 +11,7 @@ namespace stereocal::apps {
 namespace {
 struct CalibrateArgs {
   std::string session, out, backend = "mrcal", lensmodel = "LENSMODEL_OPENCV5", board,
-                            detector = "sb";
+                            detector = "sb", refine = "auto";
   bool single = false, force = false, json = false, no_outliers = false, no_warp = false,
        fix_intrinsics = false, quiet = false, radial_only = false;
   int threads = 0;
@@ -37,6 +37,9 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--detector", args->detector,
                   "chessboard detector: sb (findChessboardCornersSB, default) or classic "
                   "(findChessboardCorners); both refined by cornerSubPix");
+  cmd->add_option("--refine", args->refine,
+                  "chessboard corner refinement after cornerSubPix: auto (saddle after sb, none "
+                  "after classic), cornersubpix (none), saddle (blurred-corner model fit)");
   cmd->add_flag("--single", args->single, "calibrate cam0 only (automatic for one camera)");
   cmd->add_flag("--force", args->force, "replace an existing CALDIR");
   cmd->add_flag("--json", args->json, "print calibration.json's summary as JSON on stdout");
@@ -60,6 +63,7 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
       opt.lens = *lens;
       if (!args->board.empty()) opt.board = BoardSpec::Parse(args->board);
       opt.detection.detector = DetectorFromName(args->detector);
+      opt.detection.refinement = RefinementFromName(args->refine);
       opt.detection.threads = args->threads;
       opt.single = args->single;
       opt.max_rms_px = args->max_rms;

@@ -48,6 +48,11 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
       ->capture_default_str();
   cmd->add_option("--per-cell", opt->matching.per_cell, "bucketing: triplets per 64 px cell")
       ->capture_default_str();
+  cmd->add_option("--inject-outliers", opt->inject_outliers,
+                  "robustness test: replace this fraction of the triplets and stereo matches by "
+                  "random pixels after matching (e.g. 0.2)");
+  cmd->add_option("--inject-seed", opt->inject_seed, "random seed of --inject-outliers")
+      ->capture_default_str();
   cmd->add_option("--threads", opt->matching.num_threads, "threads")->capture_default_str();
   cmd->add_flag("--force", opt->force, "overwrite a non-empty --out");
   cmd->add_flag("--json", *json, "print calibration.json to stdout");

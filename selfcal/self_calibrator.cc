@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <random>
+#include <utility>
 #include <sstream>
 
 #include "core/calibration_io.h"
@@ -34,6 +36,8 @@ void SelfCalibrationOptions::Check() const {
       throw InputError("--temporal-gap: '" + temporal_gap + "' is not a positive integer or auto");
     }
   }
+  if (!(inject_outliers >= 0 && inject_outliers < 1))
+    throw InputError("--inject-outliers: fraction must be in [0, 1)");
   matching.Check();
 }
 
@@ -102,6 +106,27 @@ void SaveFailed(const std::string& out, const SreState& last, const std::string&
   for (const ParamRef& p : AllParams(last.lens)) j["values"][p.name] = GetParam(last, p);
   std::ofstream f(dir + "/last_state.json");
   f << j.dump(2) << "\n";
+}
+
+// Replaces a fraction of the triplets and stereo matches by gross outliers (one observation at a
+// uniform random pixel); returns how many of each were replaced.
+std::pair<int, int> InjectOutliers(SreData* data, double fraction, unsigned seed, int width,
+                                   int height) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0, 1);
+  auto random_pixel = [&] { return Eigen::Vector2d(uni(rng) * (width - 1), uni(rng) * (height - 1)); };
+  int nt = 0, ns = 0;
+  for (Triplet& t : data->triplets) {
+    if (uni(rng) >= fraction) continue;
+    t.obs[std::min(2, static_cast<int>(uni(rng) * 3))].q = random_pixel();
+    ++nt;
+  }
+  for (StereoMatch& m : data->stereo_matches) {
+    if (uni(rng) >= fraction) continue;
+    (uni(rng) < 0.5 ? m.ql : m.qr) = random_pixel();
+    ++ns;
+  }
+  return {nt, ns};
 }
 
 std::vector<bool> ParseConstellations(const std::string& spec, bool (*out)[kNumConstellations]) {
@@ -212,7 +237,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
   // Triplets.
   if (opt.verbose)
     std::cerr << "selfcal: " << epochs.size() << " stereo pairs, temporal gap " << gap << "\n";
-  const TripletBuild tb = BuildTriplets(epochs, init.rig, gap, use, opt.matching);
+  TripletBuild tb = BuildTriplets(epochs, init.rig, gap, use, opt.matching);
   for (int c = 0; c < kNumConstellations; ++c) {
     if (use[c] && tb.counts[c].bucketed < 10) {
       std::ostringstream s;
@@ -230,6 +255,15 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                 << tb.counts[c].bucketed << " bucketed\n";
     std::cerr << "selfcal: features " << tb.features_seconds << " s, matching "
               << tb.matching_seconds << " s\n";
+  }
+
+  std::pair<int, int> injected{0, 0};
+  if (opt.inject_outliers > 0) {
+    injected = InjectOutliers(&tb.data, opt.inject_outliers, opt.inject_seed, init.rig.left.width,
+                              init.rig.left.height);
+    if (opt.verbose)
+      std::cerr << "selfcal: injected outliers into " << injected.first << " triplets and "
+                << injected.second << " stereo matches\n";
   }
 
   // Solve.
@@ -277,6 +311,11 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                   {"motion_sigma_m", so.motion_sigma},
                   {"bucket_px", opt.matching.bucket_px},
                   {"per_cell", opt.matching.per_cell}};
+  if (opt.inject_outliers > 0)
+    j["options"]["injected_outliers"] = {{"fraction", opt.inject_outliers},
+                                         {"seed", opt.inject_seed},
+                                         {"triplets", injected.first},
+                                         {"stereo_matches", injected.second}};
   nlohmann::json state;
   std::vector<std::string> names;
   std::vector<double> values, sigma;

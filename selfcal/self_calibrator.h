@@ -26,6 +26,11 @@ struct SelfCalibrationOptions {
   int max_auto_gap = 8;
   int frames = 0;      // use the first N stereo pairs (0 = all)
   bool whiten = true;  // false: thesis-like equal weights (ablation)
+  // Robustness test (issue 5): after matching, RANSAC and bucketing, replace this fraction of the
+  // triplets (one of their three observations) and of the stereo matches (one side) by a uniform
+  // random pixel, as the synthetic outlier test does. 0 in normal use.
+  double inject_outliers = 0.0;
+  unsigned inject_seed = 1;
   bool force = false;
   bool verbose = false;
   MatchingOptions matching;

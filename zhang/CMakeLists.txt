@@ -1,10 +1,10 @@
 # stereocal_zhang: reference calibration (board detection, Zhang's closed form, mrcal and OpenCV
 # refinement). See docs/reference-calibration.md.
 add_library(stereocal_zhang STATIC
-  board.cc detection.cc zhang_init.cc problem.cc backend_mrcal.cc backend_opencv.cc
+  board.cc detection.cc saddle_refine.cc zhang_init.cc problem.cc backend_mrcal.cc backend_opencv.cc
   reference_calibrator.cc)
 target_include_directories(stereocal_zhang PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stereocal_zhang PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal_zhang
   PUBLIC stereocal_core
-  PRIVATE ${OpenCV_LIBS} mrcal::mrcal apriltag::apriltag Threads::Threads stereocal_warnings)
+  PRIVATE ${OpenCV_LIBS} Ceres::ceres mrcal::mrcal apriltag::apriltag Threads::Threads stereocal_warnings)

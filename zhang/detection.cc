@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "zhang/saddle_refine.h"
 
 namespace stereocal::zhang {
 
@@ -30,6 +31,22 @@ Detector DetectorFromName(const std::string& name) {
 }
 
 std::string DetectorName(Detector d) { return d == Detector::kSectorBased ? "sb" : "classic"; }
+
+Refinement RefinementFromName(const std::string& name) {
+  if (name == "auto") return Refinement::kAuto;
+  if (name == "cornersubpix") return Refinement::kCornerSubPix;
+  if (name == "saddle") return Refinement::kSaddle;
+  throw InputError("--refine " + name + ": expected auto, cornersubpix or saddle");
+}
+
+std::string RefinementName(Refinement r) {
+  return r == Refinement::kAuto ? "auto" : r == Refinement::kSaddle ? "saddle" : "cornersubpix";
+}
+
+Refinement EffectiveRefinement(Detector d, Refinement r) {
+  if (r != Refinement::kAuto) return r;
+  return d == Detector::kSectorBased ? Refinement::kSaddle : Refinement::kCornerSubPix;
+}
 
 void DetectionOptions::Check() const {
   if (threads < 0) throw InputError("detection: threads must be >= 0");
@@ -85,6 +102,10 @@ bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const Detecti
     cv::cornerSubPix(gray, *corners, cv::Size(half, half), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
                                       opt.subpix_iterations, opt.subpix_eps));
+    // Then the model fit (saddle_refine.h: 0.02 px instead of 0.07 px RMS on the simulated
+    // onshore session), in the same window, on the grid order the detectors report.
+    if (EffectiveRefinement(opt.detector, opt.refinement) == Refinement::kSaddle)
+      RefineCornersSaddle(gray, board.rows, board.cols, half, corners);
     CanonicalChessboardOrder(corners);
   }
   return found;

@@ -27,8 +27,18 @@ enum class Detector { kSectorBased, kClassic };  // chessboard detectors ("sb", 
 Detector DetectorFromName(const std::string& name);  // throws InputError
 std::string DetectorName(Detector d);
 
+// Sub-pixel refinement of chessboard corners after cv::cornerSubPix: none ("cornersubpix") or the
+// blurred-corner model fit of saddle_refine.h ("saddle"). "auto": saddle after the SB detector,
+// cornerSubPix alone after the classic one (OpenCV's own recipe, whose published answers the
+// classic detector reproduces).
+enum class Refinement { kAuto, kCornerSubPix, kSaddle };
+Refinement RefinementFromName(const std::string& name);  // throws InputError
+std::string RefinementName(Refinement r);
+Refinement EffectiveRefinement(Detector d, Refinement r);  // resolves kAuto
+
 struct DetectionOptions {
   Detector detector = Detector::kSectorBased;
+  Refinement refinement = Refinement::kAuto;
   int threads = 0;  // 0: std::thread::hardware_concurrency()
   // Classic detector's cornerSubPix settings (OpenCV's calibration test).
   int subpix_half_window = 5;  // cv::cornerSubPix winSize (5,5): a (2*5+1)^2 window

@@ -429,10 +429,14 @@ ReferenceCalibration ReferenceCalibrator::CalibrateDetections(
   j["cameras"] = ncam;
   j["board"] = board.ToString();
   j["detector"] = board.type == BoardSpec::Type::kChessboard
-                      ? (options_.detection.detector == Detector::kSectorBased
-                             ? "opencv findChessboardCornersSB"
-                             : "opencv findChessboardCorners + cornerSubPix")
-                      : "libapriltag";
+                      ? std::string(options_.detection.detector == Detector::kSectorBased
+                                        ? "opencv findChessboardCornersSB + cornerSubPix"
+                                        : "opencv findChessboardCorners + cornerSubPix") +
+                            (EffectiveRefinement(options_.detection.detector,
+                                                 options_.detection.refinement) == Refinement::kSaddle
+                                 ? " + saddle model fit"
+                                 : "")
+                      : std::string("libapriltag");
   j["session"] = source;
   j["software_version"] = SoftwareVersion();
   j["software_git"] = SoftwareGit();
