@@ -114,7 +114,9 @@ std::pair<int, int> InjectOutliers(SreData* data, double fraction, unsigned seed
                                    int height) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uni(0, 1);
-  auto random_pixel = [&] { return Eigen::Vector2d(uni(rng) * (width - 1), uni(rng) * (height - 1)); };
+  auto random_pixel = [&] {
+    return Eigen::Vector2d(uni(rng) * (width - 1), uni(rng) * (height - 1));
+  };
   int nt = 0, ns = 0;
   for (Triplet& t : data->triplets) {
     if (uni(rng) >= fraction) continue;

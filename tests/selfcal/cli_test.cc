@@ -93,5 +93,9 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
     CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
                  tmp / "out" + " --features surf")
               .exit_code == 2);
+    const auto bad_fraction = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" +
+                                     " --out " + tmp / "out" + " --inject-outliers 1.5");
+    CHECK(bad_fraction.exit_code == 2);
+    CHECK(bad_fraction.output.find("--inject-outliers") != std::string::npos);
   }
 }

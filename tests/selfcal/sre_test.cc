@@ -31,9 +31,7 @@ SreSolveOptions DefaultOptions(const SreState& reference) {
 }
 
 // The figures of issue 5 (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3 px).
-// fy_tolerance: see the outlier test.
-void CheckWithinThresholds(const SreState& est, const SreState& truth,
-                           double fy_tolerance = 0.002) {
+void CheckWithinThresholds(const SreState& est, const SreState& truth) {
   CHECK(std::abs(est.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.01);
   CHECK(std::abs(est.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg < 0.02);
   CHECK(std::abs(est.rotation[kRoll] - truth.rotation[kRoll]) * kRadToDeg < 0.02);
@@ -41,7 +39,7 @@ void CheckWithinThresholds(const SreState& est, const SreState& truth,
     const auto& e = c == 0 ? est.left : est.right;
     const auto& t = c == 0 ? truth.left : truth.right;
     CHECK(std::abs(e[0] / t[0] - 1) < 0.002);
-    CHECK(std::abs(e[1] / t[1] - 1) < fy_tolerance);
+    CHECK(std::abs(e[1] / t[1] - 1) < 0.002);
     CHECK(std::abs(e[2] - t[2]) < 3);
     CHECK(std::abs(e[3] - t[3]) < 3);
   }
@@ -223,10 +221,27 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
                       << " pitch err deg "
                       << (sol.state.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg
                       << " left fx " << sol.state.left[0]);
-  // KNOWN WEAKNESS: with 20 % outliers the common fy (weakly observed in this synthetic
-  // geometry: 1-sigma about 0.2 %) ends 0.2-0.45 % off; everything else holds the issue's
-  // thresholds. fy is therefore checked at 0.5 % here.
-  CheckWithinThresholds(sol.state, truth, 0.005);
+  // The same landmarks and noise without the outliers (synthetic.h draws the outliers from a
+  // second generator): the robust solve must land where the clean one does, well inside the
+  // reported 1-sigma, and within the issue's thresholds.
+  SyntheticOptions clean_options = so;
+  clean_options.outlier_fraction = 0;
+  const SreSolution clean = SolveSre(MakeSynthetic(rig, clean_options).data, init, o);
+  CheckWithinThresholds(sol.state, truth);
+  CheckWithinThresholds(clean.state, truth);
+  double worst = 0;
+  std::string worst_name;
+  for (const ParamRef& p : AllParams(truth.lens)) {
+    const auto it = sol.sigma.find(p.name);
+    if (it == sol.sigma.end() || !(it->second > 0)) continue;
+    const double k = std::abs(GetParam(sol.state, p) - GetParam(clean.state, p)) / it->second;
+    if (k > worst) {
+      worst = k;
+      worst_name = p.name;
+    }
+  }
+  INFO("largest outlier-induced shift: " << worst << " sigma (" << worst_name << ")");
+  CHECK(worst < 0.5);
   // Without the robust loss the same data break at least one threshold (the test can fail).
   SreSolveOptions plain = o;
   plain.robust = RobustLoss::Parse("none");

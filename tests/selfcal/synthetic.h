@@ -86,6 +86,7 @@ inline Rigid3 BodyFromCam0() {
 
 inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) {
   std::mt19937 rng(o.seed);
+  std::mt19937 outlier_rng(o.seed + 1000003u);
   std::normal_distribution<double> gauss(0, 1);
   std::uniform_real_distribution<double> uni(0, 1);
   Synthetic syn;
@@ -150,10 +151,12 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
               Eigen::Vector2d(o.pixel_noise * gauss(rng),
                               (o.pixel_noise_y < 0 ? o.pixel_noise : o.pixel_noise_y) * gauss(rng));
         }
+        // The outliers' own draws come from a second generator, so a data set with outliers
+        // has the same landmarks and noise as the one without: the tests compare the two.
         const bool out = uni(rng) < o.outlier_fraction;
         if (out) {
-          const int which = static_cast<int>(uni(rng) * 3) % 3;
-          qs[which] = Eigen::Vector2d(uni(rng) * 1200 + 10, uni(rng) * 1000 + 10);
+          const int which = static_cast<int>(uni(outlier_rng) * 3) % 3;
+          qs[which] = Eigen::Vector2d(uni(outlier_rng) * 1200 + 10, uni(outlier_rng) * 1000 + 10);
         }
         for (int i = 0; i < 3; ++i) {
           t.obs[i].camera = cams[i];
