@@ -4,6 +4,9 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "selfcal/sre_cost.h"
 
+#include <algorithm>
+#include <limits>
+
 namespace stereocal::selfcal {
 
 namespace {
@@ -70,6 +73,32 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
     range[1] = lab[1].a;
   }
   return std::isfinite(*r) && std::isfinite(*sigma) && *sigma > 0;
+}
+
+bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
+                       const double* corr_c, double* ab_px, double* cb_px) {
+  using namespace detail;
+  const int n = s.num_intrinsics();
+  const Mat3<double> R_lr = LeftFromRightRotation(s.rotation);
+  const Vec3<double> c_r =
+      RightCentreInLeft(s.baseline_dir, s.baseline_length, s.baseline_sign);
+  Vec3<double> v[3], C[3];
+  for (int i = 0; i < 3; ++i) {
+    const double q[2] = {obs[i].q.x(), obs[i].q.y()};
+    if (!RayInNav(n, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q,
+                  i < 2 ? corr_ab : corr_c, &v[i], &C[i]))
+      return false;
+  }
+  const double f = 0.5 * (s.left[1] + s.right[1]);
+  auto off_plane_px = [&](int x) {
+    const Vec3<double> m = (C[x] - C[1]).cross(v[1]);
+    const double mn = m.norm();
+    if (!(mn > 0)) return std::numeric_limits<double>::infinity();
+    return std::asin(std::min(1.0, std::abs(v[x].dot(m) / (mn * v[x].norm())))) * f;
+  };
+  *ab_px = off_plane_px(0);
+  *cb_px = off_plane_px(2);
+  return std::isfinite(*ab_px) && std::isfinite(*cb_px);
 }
 
 bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,

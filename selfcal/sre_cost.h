@@ -271,6 +271,14 @@ class PriorCost : public ceres::CostFunction {
 bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
               double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
               double* sigma, double* range);
+// Epipolar consistency of a triplet's two pairs: the distance of ray a (stereo partner) and of
+// ray c (temporal partner) from their epipolar planes with ray b, as angles times the mean fy
+// (pixels), at the given state and navigation corrections. The scale restraint itself
+// triangulates inside the epipolar plane and so does not see an observation that is off it (a
+// wrong match far from the epipolar line can still give a plausible range ratio): the solver
+// gates triplets on these. Returns false outside the domain.
+bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
+                       const double* corr_c, double* ab_px, double* cb_px);
 bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                       double pixel_sigma, double* r, double* sigma);
 

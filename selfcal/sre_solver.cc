@@ -61,6 +61,8 @@ void SreSolveOptions::Check() const {
   if (outer_iterations < 1 || max_iterations < 1)
     throw InputError("selfcal: iterations must be >= 1");
   if (free_params.empty()) throw InputError("selfcal: no free parameter");
+  if (!(initial_epipolar_gate_px > 0 && temporal_epipolar_gate_px > 0))
+    throw InputError("selfcal: epipolar gates must be positive");
 }
 
 namespace {
@@ -100,8 +102,12 @@ int NumEpochs(const SreData& data) {
 // reject > 0: residuals beyond that many sigmas at state s are left out (gross outliers after a
 // first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
 // pixel-scaled coplanarity residual).
+// epipolar_gate_px > 0: triplets whose stereo pair is farther than that from its epipolar plane,
+// or whose temporal pair is farther than temporal_epipolar_gate_px, are left out
+// (TripletEpipolarPx: the scale restraint does not see an off-plane observation).
 Selection Select(const SreData& data, const SreState& s, const Corrections& corr,
-                 const SreSolveOptions& o, int max_epoch = 1 << 30, double reject = 0) {
+                 const SreSolveOptions& o, int max_epoch = 1 << 30, double reject = 0,
+                 double epipolar_gate_px = 0) {
   Selection sel;
   for (size_t i = 0; i < data.triplets.size(); ++i) {
     const Triplet& t = data.triplets[i];
@@ -115,6 +121,13 @@ Selection Select(const SreData& data, const SreState& s, const Corrections& corr
     // sigma is that of a log ratio, i.e. a relative range error: large for near-parallel rays.
     if (sigma > o.max_relative_sigma) continue;
     if (reject > 0 && std::abs(r) > reject * sigma) continue;
+    if (epipolar_gate_px > 0) {
+      double ab_px, cb_px;
+      if (!TripletEpipolarPx(s, t.obs, corr[t.obs[1].epoch].data(), corr[t.obs[2].epoch].data(),
+                             &ab_px, &cb_px))
+        continue;
+      if (ab_px > epipolar_gate_px || cb_px > o.temporal_epipolar_gate_px) continue;
+    }
     sel.sre.push_back({static_cast<int>(i), sigma, r});
     ++sel.used[static_cast<int>(t.constellation)];
   }
@@ -139,6 +152,16 @@ Selection Select(const SreData& data, const SreState& s, const Corrections& corr
     }
   }
   return sel;
+}
+
+// The triplets' epipolar gates (SreSolveOptions::epipolar_gate): before the first solve, at the
+// initial rig and the raw navigation, loose; later, with the navigation corrections estimated,
+// as tight as the coplanarity residuals' gate (reject_threshold sigmas of a pixel difference).
+double InitialEpipolarGatePx(const SreSolveOptions& o) {
+  return o.epipolar_gate ? o.initial_epipolar_gate_px : 0.0;
+}
+double EpipolarGatePx(const SreSolveOptions& o) {
+  return o.epipolar_gate ? o.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0;
 }
 
 ResidualStats Stats(const std::vector<Weighted>& w) {
@@ -473,12 +496,13 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
   SreSolution sol;
   sol.state = init;
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o);
+  const Selection first = Select(data, init, corr, o, 1 << 30, 0, InitialEpipolarGatePx(o));
   CheckCounts(first, data);
   Selection sel = first;
   for (int outer = 0; outer < o.outer_iterations; ++outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
-    if (outer > 0) sel = Select(data, sol.state, corr, o, 1 << 30, o.reject_threshold);
+    if (outer > 0)
+      sel = Select(data, sol.state, corr, o, 1 << 30, o.reject_threshold, EpipolarGatePx(o));
     CheckCounts(sel, data);
     Built built;
     SreState s = sol.state;
@@ -519,11 +543,13 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
   std::sort(epochs.begin(), epochs.end());
   epochs.erase(std::unique(epochs.begin(), epochs.end()), epochs.end());
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o);
+  const Selection first = Select(data, init, corr, o, 1 << 30, 0, InitialEpipolarGatePx(o));
   CheckCounts(first, data);
   for (int k : epochs) {
     const Selection sel =
-        Select(data, sol.state, corr, o, k, k == epochs.front() ? 0.0 : o.reject_threshold);
+        k == epochs.front()
+            ? Select(data, sol.state, corr, o, k, 0.0, InitialEpipolarGatePx(o))
+            : Select(data, sol.state, corr, o, k, o.reject_threshold, EpipolarGatePx(o));
     if (sel.sre.empty()) continue;
     Built built;
     SreState s = sol.state;

@@ -80,6 +80,18 @@ struct SreSolveOptions {
   double inlier_threshold = 3.0;  // |whitened residual| below this after the solve: inlier
   double reject_threshold =
       5.0;  // from the second solve on, residuals beyond this many sigmas are left out
+  // Triplets whose pairs are off their epipolar planes are left out (sre_cost.h
+  // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
+  // observation). The stereo pair: more than initial_epipolar_gate_px before the first solve, more
+  // than reject_threshold x pixel_sigma x sqrt(2) pixels (the coplanarity gate) after it; clean
+  // s2-facade stereo pairs are 0.04 px median, 0.8 px at the 99.9th percentile. The temporal pair:
+  // more than temporal_epipolar_gate_px always, because its epipolar geometry rests on the
+  // navigation, which nothing in the solve makes coplanar (clean s2-facade triplets after the
+  // corrections: 3.8 px median, 17.5 px at the 99th, 23 px at the 99.9th percentile). Without the
+  // gates, 20 % injected outliers on s2-facade moved fy by -0.23 %.
+  bool epipolar_gate = true;
+  double initial_epipolar_gate_px = 10.0;
+  double temporal_epipolar_gate_px = 30.0;
   bool compute_covariance = true;
   bool verbose = false;
   void Check() const;  // throws InputError

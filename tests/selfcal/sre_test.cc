@@ -96,6 +96,53 @@ TEST_CASE("SRE and coplanarity residuals are zero at truth on noise-free data", 
   CHECK(sum_sre / syn.data.triplets.size() > 1e-4);
 }
 
+TEST_CASE("A triplet's epipolar distances are zero at truth and see an off-line observation",
+          "[selfcal]") {
+  const StereoRig rig = TrueRig();
+  SyntheticOptions so;
+  so.epochs = 8;
+  so.gap = 3;
+  so.per_epoch = 20;
+  const Synthetic syn = MakeSynthetic(rig, so);
+  const SreState truth = SreState::FromRig(rig);
+  double worst = 0;
+  for (const Triplet& t : syn.data.triplets) {
+    double ab, cb;
+    REQUIRE(TripletEpipolarPx(truth, t.obs, nullptr, nullptr, &ab, &cb));
+    worst = std::max({worst, ab, cb});
+  }
+  CHECK(worst < 1e-6);
+  // Moving the temporal partner's pixel 8 px across its epipolar line (the line's normal in the
+  // image, from two points on it) shows as about 8 px; along the line as nothing.
+  Triplet t = syn.data.triplets[5];
+  double ab0, cb0;
+  REQUIRE(TripletEpipolarPx(truth, t.obs, nullptr, nullptr, &ab0, &cb0));
+  // Points on c's epipolar line: the projections of two points on ray b at different ranges.
+  const Rigid3 nav_from_b = Rigid3(t.obs[1].pose.nav_from_left_rot, t.obs[1].pose.left_in_nav) *
+                            (t.obs[1].camera == 0 ? Rigid3() : rig.right_from_left.Inverse());
+  const Rigid3 nav_from_c = Rigid3(t.obs[2].pose.nav_from_left_rot, t.obs[2].pose.left_in_nav) *
+                            (t.obs[2].camera == 0 ? Rigid3() : rig.right_from_left.Inverse());
+  const CameraModel& cam_b = t.obs[1].camera == 0 ? rig.left : rig.right;
+  const CameraModel& cam_c = t.obs[2].camera == 0 ? rig.left : rig.right;
+  Eigen::Vector3d ray;
+  REQUIRE(cam_b.Unproject(t.obs[1].q, &ray));
+  Eigen::Vector2d q1, q2;
+  REQUIRE(cam_c.Project(nav_from_c.Inverse() * (nav_from_b * (ray.normalized() * 30.0)), &q1));
+  REQUIRE(cam_c.Project(nav_from_c.Inverse() * (nav_from_b * (ray.normalized() * 90.0)), &q2));
+  const Eigen::Vector2d along = (q2 - q1).normalized();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  Triplet moved = t;
+  moved.obs[2].q += 8.0 * across;
+  double ab1, cb1;
+  REQUIRE(TripletEpipolarPx(truth, moved.obs, nullptr, nullptr, &ab1, &cb1));
+  CHECK(ab1 == Approx(ab0).margin(1e-9));
+  CHECK(cb1 == Approx(8.0).margin(1.0));  // distortion and the angle-to-pixel scale: ~10 %
+  moved = t;
+  moved.obs[2].q += 3.0 * along;
+  REQUIRE(TripletEpipolarPx(truth, moved.obs, nullptr, nullptr, &ab1, &cb1));
+  CHECK(cb1 < 0.1);
+}
+
 TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[selfcal]") {
   const StereoRig rig = TrueRig();
   SyntheticOptions so;
@@ -242,9 +289,11 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   }
   INFO("largest outlier-induced shift: " << worst << " sigma (" << worst_name << ")");
   CHECK(worst < 0.5);
-  // Without the robust loss the same data break at least one threshold (the test can fail).
+  // Without the robust loss and the triplets' epipolar gate the same data break at least one
+  // threshold (the test can fail).
   SreSolveOptions plain = o;
   plain.robust = RobustLoss::Parse("none");
+  plain.epipolar_gate = false;
   bool broke = false;
   try {
     const SreSolution bad = SolveSre(syn.data, init, plain);
