@@ -30,6 +30,15 @@ SreSolveOptions DefaultOptions(const SreState& reference) {
   return o;
 }
 
+// Noise-free synthetic data of the given size.
+SyntheticOptions NoiseFree(int epochs, int gap, int per_epoch) {
+  SyntheticOptions so;
+  so.epochs = epochs;
+  so.gap = gap;
+  so.per_epoch = per_epoch;
+  return so;
+}
+
 // The figures of issue 5 (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3 px).
 void CheckWithinThresholds(const SreState& est, const SreState& truth) {
   CHECK(std::abs(est.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.01);
@@ -77,11 +86,7 @@ TEST_CASE("Free-parameter lists are parsed by name", "[selfcal]") {
 
 TEST_CASE("SRE and coplanarity residuals are zero at truth on noise-free data", "[selfcal]") {
   const StereoRig rig = TrueRig();
-  SyntheticOptions so;
-  so.epochs = 10;
-  so.gap = 3;
-  so.per_epoch = 30;
-  const Synthetic syn = MakeSynthetic(rig, so);
+  const Synthetic syn = MakeSynthetic(rig, NoiseFree(10, 3, 30));
   REQUIRE(syn.data.triplets.size() > 300);
   const SreState truth = SreState::FromRig(rig);
   double max_sre = 0, max_cop = 0;
@@ -99,11 +104,7 @@ TEST_CASE("SRE and coplanarity residuals are zero at truth on noise-free data", 
 TEST_CASE("A triplet's epipolar distances are zero at truth and see an off-line observation",
           "[selfcal]") {
   const StereoRig rig = TrueRig();
-  SyntheticOptions so;
-  so.epochs = 8;
-  so.gap = 3;
-  so.per_epoch = 20;
-  const Synthetic syn = MakeSynthetic(rig, so);
+  const Synthetic syn = MakeSynthetic(rig, NoiseFree(8, 3, 20));
   const SreState truth = SreState::FromRig(rig);
   double worst = 0;
   for (const Triplet& t : syn.data.triplets) {
@@ -311,11 +312,7 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
 
 TEST_CASE("Too few triplets in a constellation is an error naming it", "[selfcal]") {
   const StereoRig rig = TrueRig();
-  SyntheticOptions so;
-  so.epochs = 8;
-  so.gap = 2;
-  so.per_epoch = 20;
-  Synthetic syn = MakeSynthetic(rig, so);
+  const Synthetic syn = MakeSynthetic(rig, NoiseFree(8, 2, 20));
   // Keep only 5 SRE2 triplets.
   SreData d;
   int sre2 = 0;
