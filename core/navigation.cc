@@ -348,12 +348,8 @@ Rigid3 NavTrack::NavFromBody(int64_t t_ns) const {
   const NavSample& s0 = samples_[i];
   const NavSample& s1 = samples_[i + 1];
   const double a = FractionBetween(s0, s1, t_ns);
-  const Eigen::Quaterniond q0 = Rigid3::FromRollPitchYaw(s0.roll, s0.pitch, s0.yaw).rotation;
-  const Eigen::Quaterniond q1 = Rigid3::FromRollPitchYaw(s1.roll, s1.pitch, s1.yaw).rotation;
-  // Eigen's slerp flips the sign of q1 when needed, so it always takes the short way round
-  // (yaw 359 deg -> 1 deg passes through 0, not 180).
-  const Eigen::Quaterniond q = q0.slerp(a, q1);
-  return Rigid3(q, (1.0 - a) * ned_[i] + a * ned_[i + 1]);
+  return InterpolatePose(Rigid3::FromRollPitchYaw(s0.roll, s0.pitch, s0.yaw, ned_[i]),
+                         Rigid3::FromRollPitchYaw(s1.roll, s1.pitch, s1.yaw, ned_[i + 1]), a);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -54,6 +54,11 @@ Rigid3 Rigid3::FromRollPitchYaw(double roll, double pitch, double yaw, const Eig
   return Rigid3(q, t);
 }
 
+Rigid3 InterpolatePose(const Rigid3& a, const Rigid3& b, double alpha) {
+  return Rigid3(a.rotation.slerp(alpha, b.rotation),
+                (1.0 - alpha) * a.translation + alpha * b.translation);
+}
+
 Eigen::Vector3d Rigid3::RollPitchYaw() const {
   // R = Rz(y) Ry(p) Rx(r): R20 = -sin p, R21 = cos p sin r, R22 = cos p cos r,
   // R10 = sin y cos p, R00 = cos y cos p.

@@ -43,6 +43,11 @@ struct Rigid3 {
 Eigen::Quaterniond QuaternionFromRotationVector(const Eigen::Vector3d& r);
 Eigen::Vector3d RotationVectorFromQuaternion(const Eigen::Quaterniond& q);
 
+// Pose between a (alpha = 0) and b (alpha = 1): linear in translation, SLERP in rotation (Eigen's
+// slerp takes the short way round: yaw 359 deg -> 1 deg passes through 0, not 180). The one
+// interpolation of the navigation tracks (core NavTrack, eval's truth pose tracks).
+Rigid3 InterpolatePose(const Rigid3& a, const Rigid3& b, double alpha);
+
 // Rotation angle of a, relative to b, in radians: |log(a^-1 b)|.
 double RotationAngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 

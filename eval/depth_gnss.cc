@@ -221,8 +221,7 @@ Rigid3 PoseTrack::At(int64_t t) const {
   if (it == t_ns.end()) return nav_from_x.back();
   const size_t i = static_cast<size_t>(it - t_ns.begin()) - 1;
   const double a = static_cast<double>(t - t_ns[i]) / static_cast<double>(t_ns[i + 1] - t_ns[i]);
-  return Rigid3(nav_from_x[i].rotation.slerp(a, nav_from_x[i + 1].rotation),
-                (1 - a) * nav_from_x[i].translation + a * nav_from_x[i + 1].translation);
+  return InterpolatePose(nav_from_x[i], nav_from_x[i + 1], a);
 }
 
 namespace {

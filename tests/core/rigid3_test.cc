@@ -64,3 +64,15 @@ TEST_CASE("Roll/pitch/yaw convention: nav_from_body = Rz(yaw) Ry(pitch) Rx(roll)
     CHECK(rpy.z() == Approx(y).margin(1e-12));
   }
 }
+
+TEST_CASE("InterpolatePose: endpoints, linear translation, SLERP the short way", "[unit][core]") {
+  const Rigid3 a = Rigid3::FromRollPitchYaw(0.01, -0.02, 359.0 * M_PI / 180, {1, 2, 3});
+  const Rigid3 b = Rigid3::FromRollPitchYaw(0.01, -0.02, 1.0 * M_PI / 180, {3, 2, -1});
+  CHECK(RotationAngleBetween(InterpolatePose(a, b, 0).rotation, a.rotation) < 1e-12);
+  CHECK(RotationAngleBetween(InterpolatePose(a, b, 1).rotation, b.rotation) < 1e-12);
+  const Rigid3 mid = InterpolatePose(a, b, 0.5);
+  CHECK((mid.translation - Eigen::Vector3d(2, 2, 1)).norm() < 1e-12);
+  // Half-way between yaw 359 and 1 deg is yaw 0 (roll and pitch unchanged), not 180.
+  const Rigid3 expected = Rigid3::FromRollPitchYaw(0.01, -0.02, 0.0);
+  CHECK(RotationAngleBetween(mid.rotation, expected.rotation) < 1e-6);
+}
