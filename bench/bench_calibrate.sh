@@ -6,6 +6,9 @@
 #   e.g. bench/bench_calibrate.sh build /tmp/bench-cal --backend opencv
 #
 # The session is simulated once (kept in WORK_DIR/onshore); the calibration is redone each run.
+# SEED=N simulates with another seed (use another WORK_DIR per seed), e.g.
+#   SEED=2 bench/bench_calibrate.sh build /tmp/bench-cal-seed2
+#   bench/bench_calibrate.sh build /tmp/bench-cal --refine cornersubpix   # without the saddle fit
 set -euo pipefail
 BUILD=${1:-build}
 WORK=${2:-/tmp/stereocal-bench-calibrate}
@@ -15,7 +18,7 @@ PY=/usr/bin/python3
 mkdir -p "$WORK"
 if [ ! -f "$WORK/onshore/session.yaml" ]; then
   echo "simulating the onshore preset into $WORK/onshore (once)" >&2
-  "$CLI" simulate --preset onshore --out "$WORK/onshore" --force --quiet
+  "$CLI" simulate --preset onshore --seed "${SEED:-1}" --out "$WORK/onshore" --force --quiet
 fi
 echo "cores: $(nproc), load: $(cut -d' ' -f1-3 /proc/loadavg)"
 start=$(date +%s.%N)
@@ -37,3 +40,5 @@ EOF
 # <= 0.5 px, median projection difference <= 0.05 px, relative rotation <= 0.005 deg, baseline
 # <= 2 mm.
 "$PY" "$(dirname "$0")/caldir_errors.py" "$WORK/cal" "$WORK/onshore/truth"
+# The detected corners against their true projections.
+"$PY" "$(dirname "$0")/corner_errors.py" "$WORK/onshore" "$WORK/cal"

@@ -65,6 +65,9 @@ if preset == "s1-apriltags":
 n = j["triplets"]
 print(f"  timings: features {t['features']:.1f} s, matching {t['matching']:.1f} s, solve {t['solve']:.1f} s;"
       f" triplets used sre1 {n['sre1']['used']} sre2 {n['sre2']['used']}, coplanarity {n['coplanarity']['used']}")
+ep = j["residuals"]["epipolar_px"]
+print(f"  epipolar distances of the used triplets: stereo median {ep['stereo_median']:.2f} px, 99 % "
+      f"{ep['stereo_p99']:.2f}; temporal median {ep['temporal_median']:.2f}, 99 % {ep['temporal_p99']:.2f}")
 inj = j["options"].get("injected_outliers")
 if inj:
     print(f"  injected outliers: {inj['triplets']} triplets, {inj['stereo_matches']} stereo matches")

@@ -356,6 +356,13 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                     {"sre_after", StatsJson(sol.sre_after)},
                     {"coplanarity_before", StatsJson(sol.coplanarity_before)},
                     {"coplanarity_after", StatsJson(sol.coplanarity_after)},
+                    {"epipolar_px",
+                     {{"stereo_median", sol.epipolar_stereo_px[0]},
+                      {"stereo_p99", sol.epipolar_stereo_px[1]},
+                      {"temporal_median", sol.epipolar_temporal_px[0]},
+                      {"temporal_p99", sol.epipolar_temporal_px[1]},
+                      {"note", "distance of the used triplets' stereo / temporal pairs from their "
+                               "epipolar planes at the solution (the epipolar gates)"}}},
                     {"units", "whitened: sigmas; raw: log range ratio (sre), px (coplanarity)"}};
   nlohmann::json trip;
   for (int c = 0; c < kNumConstellations; ++c) {

@@ -417,6 +417,26 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
   sol->coplanarity_before = Stats(sel_before.cop);
   sol->sre_after = Stats(after.sre);
   sol->coplanarity_after = Stats(after.cop);
+  {
+    std::vector<double> ab, cb;
+    for (const Weighted& w : after.sre) {
+      const Triplet& t = data.triplets[w.index];
+      double a, c;
+      if (TripletEpipolarPx(sol->state, t.obs, corr[t.obs[1].epoch].data(),
+                            corr[t.obs[2].epoch].data(), &a, &c)) {
+        ab.push_back(a);
+        cb.push_back(c);
+      }
+    }
+    auto quantiles = [](std::vector<double> v, double* out) {
+      if (v.empty()) return;
+      std::sort(v.begin(), v.end());
+      out[0] = v[v.size() / 2];
+      out[1] = v[std::min(v.size() - 1, static_cast<size_t>(0.99 * v.size()))];
+    };
+    quantiles(std::move(ab), sol->epipolar_stereo_px);
+    quantiles(std::move(cb), sol->epipolar_temporal_px);
+  }
   for (int c = 0; c < kNumConstellations; ++c) {
     sol->used[c] = after.used[c];
     sol->inliers[c] = 0;

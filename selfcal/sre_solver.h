@@ -84,11 +84,12 @@ struct SreSolveOptions {
   // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
   // observation). The stereo pair: more than initial_epipolar_gate_px before the first solve, more
   // than reject_threshold x pixel_sigma x sqrt(2) pixels (the coplanarity gate) after it; clean
-  // s2-facade stereo pairs are 0.04 px median, 0.8 px at the 99.9th percentile. The temporal pair:
+  // s2-facade stereo pairs are 0.04 px median, 0.5 px at the 99th percentile. The temporal pair:
   // more than temporal_epipolar_gate_px always, because its epipolar geometry rests on the
   // navigation, which nothing in the solve makes coplanar (clean s2-facade triplets after the
-  // corrections: 3.8 px median, 17.5 px at the 99th, 23 px at the 99.9th percentile). Without the
-  // gates, 20 % injected outliers on s2-facade moved fy by -0.23 %.
+  // corrections: 3.6 px median, 17.3 px at the 99th percentile; calibration.json
+  // residuals.epipolar_px). Without the gates, 20 % injected outliers on s2-facade moved fy by
+  // -0.23 %.
   bool epipolar_gate = true;
   double initial_epipolar_gate_px = 10.0;
   double temporal_epipolar_gate_px = 30.0;
@@ -119,6 +120,9 @@ struct SreSolution {
   Eigen::MatrixXd covariance;           // free_params order
   double variance_factor = 1;  // a posteriori sigma0^2 (covariance is scaled by max(1, it))
   ResidualStats sre_before, sre_after, coplanarity_before, coplanarity_after;
+  // Epipolar distances (TripletEpipolarPx, px) of the used triplets' stereo and temporal pairs at
+  // the solution: median and 99th percentile (what the epipolar gates are set against).
+  double epipolar_stereo_px[2] = {0, 0}, epipolar_temporal_px[2] = {0, 0};
   int used[kNumConstellations] = {0, 0};     // triplets that passed the geometric gates
   int inliers[kNumConstellations] = {0, 0};  // |whitened| < inlier_threshold after the solve
   int coplanarity_used = 0, coplanarity_inliers = 0;

@@ -39,6 +39,22 @@ SyntheticOptions NoiseFree(int epochs, int gap, int per_epoch) {
   return so;
 }
 
+// The noisy synthetic geometry of the recovery tests (0.3 px, 1 cm / 0.003 deg navigation noise)
+// and the solve options that match its noise.
+SyntheticOptions Noisy(int per_epoch) {
+  SyntheticOptions so = NoiseFree(24, 4, per_epoch);
+  so.pixel_noise = 0.3;
+  so.nav_position_noise = 0.01;
+  so.nav_attitude_noise_deg = 0.003;
+  return so;
+}
+SreSolveOptions NoisyOptions(const SreState& reference) {
+  SreSolveOptions o = DefaultOptions(reference);
+  o.pixel_sigma = 0.3;
+  o.motion_sigma = 0.015;
+  return o;
+}
+
 // The figures of issue 5 (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3 px).
 void CheckWithinThresholds(const SreState& est, const SreState& truth) {
   CHECK(std::abs(est.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.01);
@@ -214,19 +230,11 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
 
 TEST_CASE("A perturbed rig is recovered from noisy synthetic observations", "[selfcal]") {
   const StereoRig rig = TrueRig();
-  SyntheticOptions so;
-  so.epochs = 24;
-  so.gap = 4;
-  so.per_epoch = 60;
-  so.pixel_noise = 0.3;
-  so.nav_position_noise = 0.01;
-  so.nav_attitude_noise_deg = 0.003;
+  SyntheticOptions so = Noisy(60);
   const Synthetic syn = MakeSynthetic(rig, so);
   const SreState truth = SreState::FromRig(rig);
   const SreState init = SreState::FromRig(PerturbedRig(rig));
-  SreSolveOptions o = DefaultOptions(init);
-  o.pixel_sigma = 0.3;
-  o.motion_sigma = 0.015;
+  SreSolveOptions o = NoisyOptions(init);
   const SreSolution sol = SolveSre(syn.data, init, o);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
                       << " pitch err deg "
@@ -249,21 +257,13 @@ TEST_CASE("A perturbed rig is recovered from noisy synthetic observations", "[se
 
 TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]") {
   const StereoRig rig = TrueRig();
-  SyntheticOptions so;
-  so.epochs = 24;
-  so.gap = 4;
-  so.per_epoch = 90;
-  so.pixel_noise = 0.3;
-  so.nav_position_noise = 0.01;
-  so.nav_attitude_noise_deg = 0.003;
+  SyntheticOptions so = Noisy(90);
   so.outlier_fraction = 0.2;
   so.seed = 7;
   const Synthetic syn = MakeSynthetic(rig, so);
   const SreState truth = SreState::FromRig(rig);
   const SreState init = SreState::FromRig(PerturbedRig(rig));
-  SreSolveOptions o = DefaultOptions(init);
-  o.pixel_sigma = 0.3;
-  o.motion_sigma = 0.015;
+  SreSolveOptions o = NoisyOptions(init);
   const SreSolution sol = SolveSre(syn.data, init, o);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
                       << " pitch err deg "
