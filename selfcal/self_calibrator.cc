@@ -7,8 +7,8 @@
 #include <iomanip>
 #include <iostream>
 #include <random>
-#include <utility>
 #include <sstream>
+#include <utility>
 
 #include "core/calibration_io.h"
 #include "core/error.h"

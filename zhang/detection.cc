@@ -39,10 +39,6 @@ Refinement RefinementFromName(const std::string& name) {
   throw InputError("--refine " + name + ": expected auto, cornersubpix or saddle");
 }
 
-std::string RefinementName(Refinement r) {
-  return r == Refinement::kAuto ? "auto" : r == Refinement::kSaddle ? "saddle" : "cornersubpix";
-}
-
 Refinement EffectiveRefinement(Detector d, Refinement r) {
   if (r != Refinement::kAuto) return r;
   return d == Detector::kSectorBased ? Refinement::kSaddle : Refinement::kCornerSubPix;

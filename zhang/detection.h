@@ -33,7 +33,6 @@ std::string DetectorName(Detector d);
 // classic detector reproduces).
 enum class Refinement { kAuto, kCornerSubPix, kSaddle };
 Refinement RefinementFromName(const std::string& name);  // throws InputError
-std::string RefinementName(Refinement r);
 Refinement EffectiveRefinement(Detector d, Refinement r);  // resolves kAuto
 
 struct DetectionOptions {
