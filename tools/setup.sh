@@ -18,8 +18,7 @@ for p in $PKGS; do
 done
 if [ -z "$missing" ]; then
   echo "setup: all packages present"
-  exit 0
-fi
+else
 echo "setup: installing:$missing"
 SUDO=""
 if [ "$(id -u)" != "0" ]; then
@@ -30,3 +29,33 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 # shellcheck disable=SC2086
 $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+
+# Python venvs from PyPI (pinned). STEREOCAL_NO_VENV=1 skips them (a box without PyPI access; the
+# bag and nightly commands then say what to run). Each venv is rebuilt only when its requirements
+# file changed (a stamp holds the file's checksum), so a second run costs milliseconds.
+if [ "${STEREOCAL_NO_VENV:-0}" != "1" ]; then
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  make_venv() {  # make_venv DIR REQUIREMENTS SYSTEM_SITE(yes|no) [CONSTRAINTS]
+    dir="$1"; req="$2"; site="$3"; cons="${4:-}"
+    want="$(cat "$req" $cons | sha256sum | cut -d' ' -f1)"
+    if [ -x "$dir/bin/python" ] && [ "$(cat "$dir/.stamp" 2>/dev/null)" = "$want" ]; then
+      echo "setup: $(basename "$dir") up to date"; return 0
+    fi
+    echo "setup: making $(basename "$dir") from $req"
+    rm -rf "$dir"
+    if [ "$site" = yes ]; then /usr/bin/python3 -m venv --system-site-packages "$dir"
+    else /usr/bin/python3 -m venv "$dir"; fi
+    if [ -n "$cons" ]; then
+      "$dir/bin/pip" install -q --disable-pip-version-check -r "$req" -c "$cons"
+    else
+      "$dir/bin/pip" install -q --disable-pip-version-check -r "$req"
+    fi
+    echo "$want" > "$dir/.stamp"
+  }
+  make_venv "$root/.venv" "$root/tools/requirements.txt" yes "$root/tools/constraints.txt"
+  make_venv "$root/.venv-workflow" "$root/tools/requirements-workflow.txt" no
+  # The guard that matters: .venv must still import Debian's numpy (and mrcal through it).
+  "$root/.venv/bin/python" -c "import numpy, sys; sys.exit(0 if numpy.__version__.startswith('1.24') else 1)" \
+    || { echo "setup: .venv has a numpy other than Debian's 1.24" >&2; exit 2; }
+fi
