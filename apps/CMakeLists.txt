@@ -4,3 +4,6 @@ target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCL
 target_link_libraries(stereocal PRIVATE
   stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval
   CLI11::CLI11 ${OpenCV_LIBS} Threads::Threads stereocal_warnings)
+# regress: the default suite and baseline live in the source tree, its session cache in the build tree.
+target_compile_definitions(stereocal PRIVATE
+  STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEREOCAL_BUILD_DIR="${CMAKE_BINARY_DIR}")

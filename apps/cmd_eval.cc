@@ -1,8 +1,10 @@
 // stereocal eval --session SESSION --cal NAME=CALDIR [--cal ...] --out DIR [--frames N] [--force]
+//               [--thresholds FILE]   exit 3 when a calibration fails its thresholds
 #include <iostream>
 #include <memory>
 
 #include "apps/commands.h"
+#include "core/error.h"
 #include "eval/evaluate.h"
 
 namespace stereocal::apps {
@@ -10,6 +12,7 @@ namespace stereocal::apps {
 void AddEvalCommand(CLI::App& root, Runner* run) {
   auto o = std::make_shared<EvalOptions>();
   auto cals = std::make_shared<std::vector<std::string>>();
+  auto thresholds = std::make_shared<std::string>();
   CLI::App* cmd = root.add_subcommand("eval", "evaluate calibrations on a session: projection difference, rectification, disparity, depth vs GNSS");
   cmd->add_option("--session", o->session, "session folder")->required();
   cmd->add_option("--cal", *cals, "NAME=CALDIR (repeatable); `truth` is added when the session has truth/");
@@ -17,9 +20,13 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--frames", o->frames, "evaluate this many stereo pairs, evenly spaced (0: all)");
   cmd->add_option("--num-disparities", o->sgbm.num_disparities, "SGBM numDisparities (multiple of 16)");
   cmd->add_flag("--force", o->force, "overwrite a non-empty --out");
-  cmd->callback([run, o, cals] {
-    *run = [o, cals] {
+  cmd->add_option("--thresholds", *thresholds,
+                  "YAML thresholds (rect_median_abs_dy_px 0.05, depth_abs_error_sigmas 2, depth_bias_sigmas 1 by default); "
+                  "exit 3 when a calibration fails them");
+  cmd->callback([run, o, cals, thresholds] {
+    *run = [o, cals, thresholds] {
       for (const auto& c : *cals) o->calibrations.push_back(ParseNamedCal(c));
+      if (!thresholds->empty()) o->thresholds = LoadEvalThresholds(*thresholds);
       const nlohmann::json s = RunEval(*o);
       for (const auto& [name, c] : s["calibrations"].items()) {
         std::cout << name << ": rectification median |dy| " << c["rectification"]["median_abs_dy_px"] << " px ("
@@ -29,6 +36,8 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
       }
       if (s.contains("depth_note")) std::cout << "depth vs GNSS: " << s["depth_note"].get<std::string>() << "\n";
       std::cout << "written: " << o->out << "/summary.json\n";
+      const std::string failures = EvalFailures(s);
+      if (!failures.empty()) throw QualityFailure("eval: thresholds failed (summary.json written):\n" + failures);
       return 0;
     };
   });

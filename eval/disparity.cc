@@ -7,12 +7,27 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/session.h"
 
 namespace stereocal {
+
+namespace {
+int SgbmMode(const std::string& mode) {
+  if (mode == "sgbm") return cv::StereoSGBM::MODE_SGBM;
+  if (mode == "sgbm_3way") return cv::StereoSGBM::MODE_SGBM_3WAY;
+  if (mode == "hh") return cv::StereoSGBM::MODE_HH;
+  if (mode == "hh4") return cv::StereoSGBM::MODE_HH4;
+  throw InputError("sgbm: mode '" + mode + "' is not one of sgbm, sgbm_3way, hh, hh4");
+}
+}  // namespace
 
 void SgbmOptions::Check() const {
   if (num_disparities <= 0 || num_disparities % 16 != 0) throw InputError("sgbm: num_disparities must be a positive multiple of 16");
   if (block_size < 1 || block_size % 2 == 0) throw InputError("sgbm: block_size must be odd");
+  if (p1 < 0 || p2 < 0 || (p2 > 0 && p2 <= p1)) throw InputError("sgbm: p1 and p2 must be >= 0 with p2 > p1 (0: the defaults)");
+  if (uniqueness < 0 || speckle_window < 0 || speckle_range < 0 || pre_filter_cap < 0)
+    throw InputError("sgbm: uniqueness_ratio, speckle_window, speckle_range and pre_filter_cap must be >= 0");
+  SgbmMode(mode);
 }
 
 cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, const SgbmOptions& o) {
@@ -20,9 +35,9 @@ cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, co
   const int channels = left_rect.channels();
   const int bs2 = o.block_size * o.block_size;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
-      o.min_disparity, o.num_disparities, o.block_size, 8 * channels * bs2, 32 * channels * bs2,
-      o.disp12_max_diff, 0, o.uniqueness, o.speckle_window, o.speckle_range,
-      o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+      o.min_disparity, o.num_disparities, o.block_size, o.p1 > 0 ? o.p1 : 8 * channels * bs2,
+      o.p2 > 0 ? o.p2 : 32 * channels * bs2, o.disp12_max_diff, o.pre_filter_cap, o.uniqueness,
+      o.speckle_window, o.speckle_range, SgbmMode(o.mode));
   cv::Mat fixed;  // CV_16S, disparity * 16; invalid = (min_disparity - 1) * 16
   sgbm->compute(left_rect, right_rect, fixed);
   cv::Mat d(fixed.size(), CV_32F);
@@ -36,13 +51,17 @@ cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, co
 }
 
 void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, const StereoRig& truth,
-                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy) {
+                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy, cv::Mat* points) {
   CV_Assert(truth_depth.type() == CV_32F);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   disparity->create(rect.size, CV_32F);
   dy->create(rect.size, CV_32F);
   disparity->setTo(nan);
   dy->setTo(nan);
+  if (points) {
+    points->create(rect.size, CV_32FC3);
+    points->setTo(cv::Scalar::all(nan));
+  }
   Eigen::Matrix3d R2;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) R2(i, j) = rect.R2.at<double>(i, j);
@@ -62,7 +81,9 @@ void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, cons
         if (!std::isfinite(z) || z <= 0) continue;
         Eigen::Vector3d ray;
         if (!truth.left.Unproject(q, &ray)) continue;
-        const Eigen::Vector3d p_right = R_true * (z * ray) + t_true;
+        const Eigen::Vector3d p_left = z * ray;
+        if (points) points->at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(p_left.x()), static_cast<float>(p_left.y()), static_cast<float>(p_left.z()));
+        const Eigen::Vector3d p_right = R_true * p_left + t_true;
         Eigen::Vector2d qr;
         if (!truth.right.Project(p_right, &qr)) continue;
         Eigen::Vector3d ray_r;
@@ -77,47 +98,11 @@ void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, cons
   });
 }
 
-void DisparityMetrics::Add(const cv::Mat& disparity, const cv::Mat& gt) {
-  CV_Assert(disparity.type() == CV_32F && gt.type() == CV_32F && disparity.size() == gt.size());
-  for (int y = 0; y < gt.rows; ++y) {
-    const float* g = gt.ptr<float>(y);
-    const float* d = disparity.ptr<float>(y);
-    for (int x = 0; x < gt.cols; ++x) {
-      if (!std::isfinite(g[x])) continue;
-      ++gt_pixels;
-      if (!std::isfinite(d[x])) {
-        ++bad1; ++bad2; ++bad3; ++d1;
-        continue;
-      }
-      ++est_valid;
-      const double e = std::abs(static_cast<double>(d[x]) - g[x]);
-      sum_abs += e;
-      sum_sq += e * e;
-      if (e > 1) ++bad1;
-      if (e > 2) ++bad2;
-      if (e > 3) ++bad3;
-      if (e > 3 && e > 0.05 * std::abs(g[x])) ++d1;
-    }
-  }
-}
-
-void DisparityMetrics::Finish() {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double n = static_cast<double>(gt_pixels);
-  bad1_pct = n > 0 ? 100.0 * bad1 / n : nan;
-  bad2_pct = n > 0 ? 100.0 * bad2 / n : nan;
-  bad3_pct = n > 0 ? 100.0 * bad3 / n : nan;
-  d1_pct = n > 0 ? 100.0 * d1 / n : nan;
-  density_pct = n > 0 ? 100.0 * est_valid / n : nan;
-  avgerr_px = est_valid > 0 ? sum_abs / est_valid : nan;
-  rms_px = est_valid > 0 ? std::sqrt(sum_sq / est_valid) : nan;
-}
-
-DisparityMetrics ComputeDisparityMetrics(const cv::Mat& disparity, const cv::Mat& gt) {
-  DisparityMetrics m;
-  m.Add(disparity, gt);
-  m.Finish();
-  return m;
+void WritePfmMat(const std::string& path, const cv::Mat& m) {
+  CV_Assert(m.type() == CV_32F);
+  std::vector<float> data(m.total());
+  for (int y = 0; y < m.rows; ++y) std::copy(m.ptr<float>(y), m.ptr<float>(y) + m.cols, data.begin() + static_cast<long>(y) * m.cols);
+  WritePfm(path, m.cols, m.rows, data);
 }
 
 cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity) {

@@ -1,11 +1,12 @@
 // SGBM disparity on rectified pairs, ground-truth disparity from truth depth reprojected into the
-// rectification under test, and disparity metrics (Middlebury / KITTI definitions).
+// rectification under test (metrics: eval/disparity_metrics.h).
 #pragma once
 
 #include <opencv2/core.hpp>
 #include <string>
 
 #include "core/camera_model.h"
+#include "eval/disparity_metrics.h"  // the metrics of these maps (ComputeDisparityMetrics)
 #include "eval/rectification.h"
 
 namespace stereocal {
@@ -20,8 +21,10 @@ struct SgbmOptions {
   int speckle_window = 100;
   int speckle_range = 2;
   int disp12_max_diff = 1;
-  bool three_way = false;     // cv::StereoSGBM::MODE_SGBM_3WAY (faster, about the same quality)
-  void Check() const;
+  int p1 = 0, p2 = 0;         // 0: 8 and 32 x channels x block_size^2 (OpenCV's recommendation)
+  int pre_filter_cap = 0;     // OpenCV's default
+  std::string mode = "sgbm";  // sgbm | sgbm_3way | hh | hh4 (cv::StereoSGBM::MODE_*)
+  void Check() const;         // InputError naming the sgbm key
 };
 
 // Disparity in pixels (CV_32F), NaN where SGBM gives no estimate.
@@ -33,23 +36,15 @@ cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, co
 // depth gives the 3D point (true left model), the true rig projects it into the right image, and
 // the calibration under test maps that pixel into its rectified right image. Outputs CV_32F maps:
 // disparity x_l - x_r and vertical disparity y_l - y_r (the true rectification error), NaN where
-// unknown.
+// unknown. `points` (optional, CV_32FC3): the true 3D point of each pixel in the true left camera
+// frame (NaN where unknown), e.g. to find the pixels that see a known object.
 void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, const StereoRig& truth,
-                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy);
+                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy,
+                          cv::Mat* points = nullptr);
 
-struct DisparityMetrics {
-  // Counts, so several frames can be summed before Finish().
-  long long gt_pixels = 0, est_valid = 0, bad1 = 0, bad2 = 0, bad3 = 0, d1 = 0;
-  double sum_abs = 0, sum_sq = 0;
-  // "all" variant (evaluation.md, issue 6): bad-N and D1 count an invalid estimate on a
-  // ground-truth pixel as bad; avgerr and rms are over pixels valid in both; density is the valid
-  // fraction of ground-truth pixels.
-  double bad1_pct = 0, bad2_pct = 0, bad3_pct = 0, avgerr_px = 0, rms_px = 0, density_pct = 0, d1_pct = 0;
-  void Add(const cv::Mat& disparity, const cv::Mat& gt);  // both CV_32F, NaN = invalid/unknown
-  void Finish();
-};
 
-DisparityMetrics ComputeDisparityMetrics(const cv::Mat& disparity, const cv::Mat& gt);
+// A CV_32F map as PFM (core's WritePfm: little endian, rows bottom-up).
+void WritePfmMat(const std::string& path, const cv::Mat& m);
 
 // Colour image of a disparity map (turbo, 0..max_disparity, invalid black).
 cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity);

@@ -7,12 +7,15 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <yaml-cpp/yaml.h>
 
 #include "core/calibration_io.h"
 #include "core/error.h"
 #include "core/session.h"
 #include "core/version.h"
 #include "eval/compare.h"
+#include "eval/session_disparity.h"
 
 namespace stereocal {
 
@@ -42,19 +45,60 @@ std::pair<std::string, std::string> ParseNamedCal(const std::string& arg) {
   return {name, arg.substr(eq + 1)};
 }
 
+EvalThresholds LoadEvalThresholds(const std::string& path) {
+  EvalThresholds t;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw FileError(path, std::string("cannot read the thresholds: ") + e.what());
+  }
+  if (!root.IsMap()) throw FileError(path, "expected a mapping of thresholds");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    double* field = key == "rect_median_abs_dy_px" ? &t.rect_median_abs_dy_px
+                    : key == "depth_abs_error_sigmas" ? &t.depth_abs_error_sigmas
+                    : key == "depth_bias_sigmas" ? &t.depth_bias_sigmas : nullptr;
+    if (!field) throw FileError(path, key + ": unknown key (rect_median_abs_dy_px, depth_abs_error_sigmas, depth_bias_sigmas)");
+    try {
+      *field = kv.second.as<double>();
+    } catch (const YAML::Exception&) {
+      throw FileError(path, key + ": not a number");
+    }
+    if (!(*field > 0)) throw FileError(path, key + ": must be > 0");
+  }
+  return t;
+}
+
+std::string EvalFailures(const nlohmann::json& s) {
+  std::ostringstream out;
+  const nlohmann::json& th = s["thresholds"];
+  for (const auto& [name, c] : s["calibrations"].items()) {
+    if (c.value("pass", true)) continue;
+    out << name << ":";
+    const nlohmann::json& dy = c["rectification"]["median_abs_dy_px"];
+    if (!c["checks"].value("rect_median_abs_dy", true))
+      out << " rectification median |dy| " << (dy.is_number() ? dy.dump() : "n/a") << " px > "
+          << th["rect_median_abs_dy_px"].get<double>() << " px;";
+    if (!c["checks"].value("depth_bins", true))
+      for (const auto& b : c["depth_vs_gnss"]["bins"]) {
+        if (b.value("pass", true)) continue;
+        out << " depth vs GNSS " << b["range_min_m"].get<double>() << "-" << b["range_max_m"].get<double>()
+            << " m: median |error| " << b["median_abs_error_m"].dump() << " m, bias " << b["bias_m"].dump() << " m (band "
+            << std::hypot(b["sigma_z_m"].get<double>(), b["sigma_gnss_m"].get<double>()) << " m; limits "
+            << th["depth_abs_error_sigmas"].get<double>() << " and " << th["depth_bias_sigmas"].get<double>() << " bands);";
+      }
+    out << "\n";
+  }
+  return out.str();
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-void WriteFloatPfm(const std::string& path, const cv::Mat& m) {
-  CV_Assert(m.type() == CV_32F);
-  std::vector<float> data(m.total());
-  for (int y = 0; y < m.rows; ++y) std::copy(m.ptr<float>(y), m.ptr<float>(y) + m.cols, data.begin() + static_cast<long>(y) * m.cols);
-  WritePfm(path, m.cols, m.rows, data);
-}
 
 struct NamedCal {
   std::string name, dir;
@@ -95,15 +139,7 @@ nlohmann::json RunEval(const EvalOptions& o) {
 
   std::vector<StereoPairFiles> pairs = session.Pairs();
   if (pairs.empty()) throw FileError(o.session, "no stereo pairs (cam0/cam1 timestamps do not pair)");
-  std::vector<StereoPairFiles> selected;
-  if (o.frames > 0 && o.frames < static_cast<int>(pairs.size())) {
-    for (int i = 0; i < o.frames; ++i) {
-      const size_t k = o.frames == 1 ? pairs.size() / 2 : static_cast<size_t>(std::lround(static_cast<double>(i) * (pairs.size() - 1) / (o.frames - 1)));
-      selected.push_back(pairs[k]);
-    }
-  } else {
-    selected = pairs;
-  }
+  const std::vector<StereoPairFiles> selected = SelectEvenly(pairs, o.frames);
   PrepareOutputDir(o.out, o.force);
 
   // Depth against GNSS: needs own-ship nav, a target track, its spec and the mounting.
@@ -129,19 +165,7 @@ nlohmann::json RunEval(const EvalOptions& o) {
   }
 
   // Simulated sessions: true own-ship and hull poses for the stereo-only depth check.
-  std::optional<PoseTrack> truth_nav;
-  std::vector<std::pair<std::string, PoseTrack>> truth_targets;
-  std::vector<Eigen::Vector3d> truth_sizes;
-  if (session.HasTruth() && info.body_from_cam0 && fs::exists(session.TruthDir() + "/nav_truth.csv")) {
-    truth_nav = ReadTruthNav(session.TruthDir() + "/nav_truth.csv");
-    for (const auto& name : session.TargetNames()) {
-      const std::string path = session.TruthDir() + "/" + name + "_truth.csv";
-      const TargetBoatSpec* spec = session.TargetBoat(name);
-      if (!spec || !fs::exists(path)) continue;
-      truth_targets.emplace_back(name, ReadTruthTarget(path));
-      truth_sizes.push_back(spec->size_m);
-    }
-  }
+  const SessionTruthTracks tracks = LoadSessionTruthTracks(session);
 
   nlohmann::json summary;
   summary["schema"] = "stereocal-summary/1";
@@ -193,7 +217,7 @@ nlohmann::json RunEval(const EvalOptions& o) {
     const Rectification rect = Rectify(nc.cal.rig, o.alpha);
     cj["rectified"] = {{"f_px", rect.f_px}, {"baseline_m", rect.baseline_m}, {"cx", rect.cx1}, {"cy", rect.cy}};
     RectificationQualityMeter meter(o.rect);
-    DisparityMetrics dm;
+    MaskedDisparityMetrics dm;
     std::vector<double> true_abs_dy;
     std::vector<DepthFrame> depth_frames, truth_depth_frames;
     std::vector<std::string> depth_target, truth_depth_target;
@@ -222,15 +246,14 @@ nlohmann::json RunEval(const EvalOptions& o) {
       const cv::Mat disp = ComputeDisparity(lr, rr, o.sgbm);
       t_sgbm += Seconds(t0);
       cv::Mat gt, gt_dy;
-      const std::string depth_path = session.TruthDir() + "/depth/cam0/" + std::to_string(pair.t_ns) + ".pfm";
-      if (truth && fs::exists(depth_path)) {
+      const std::optional<cv::Mat> truth_depth = truth ? ReadTruthDepth(session, pair.t_ns, W, H) : std::nullopt;
+      if (truth_depth) {
         t0 = Clock::now();
-        int w = 0, h = 0;
-        std::vector<float> z = ReadPfm(depth_path, &w, &h);
-        if (w != W || h != H) throw FileError(depth_path, "depth map size differs from the images");
-        cv::Mat zm(h, w, CV_32F, z.data());
-        GroundTruthDisparity(rect, nc.cal.rig, truth->rig, zm, &gt, &gt_dy);
-        dm.Add(disp, gt);
+        const SessionFrameTruth frame_truth =
+            SessionFrameGroundTruth(rect, nc.cal.rig, truth->rig, *truth_depth, lr, pair.t_ns, tracks, o.sgbm);
+        AddSessionFrame(&dm, disp, frame_truth);
+        gt = frame_truth.gt;
+        gt_dy = frame_truth.gt_dy;
         for (int y = 0; y < gt_dy.rows; y += 4)
           for (int x = 0; x < gt_dy.cols; x += 4) {
             const float v = gt_dy.at<float>(y, x);
@@ -251,13 +274,13 @@ nlohmann::json RunEval(const EvalOptions& o) {
         }
         t_depth += Seconds(t0);
       }
-      if (truth_nav) {
-        for (size_t k = 0; k < truth_targets.size(); ++k) {
-          DepthFrame f = MeasureTargetDepthTruth(*truth_nav, truth_targets[k].second, *info.body_from_cam0,
-                                                 truth_sizes[k], rect, disp, pair.t_ns, o.depth);
+      if (tracks.nav) {
+        for (size_t k = 0; k < tracks.targets.size(); ++k) {
+          DepthFrame f = MeasureTargetDepthTruth(*tracks.nav, tracks.targets[k], tracks.body_from_cam0,
+                                                 tracks.sizes_m[k], rect, disp, pair.t_ns, o.depth);
           if (f.in_view || !f.reason.empty()) {
             truth_depth_frames.push_back(f);
-            truth_depth_target.push_back(truth_targets[k].first);
+            truth_depth_target.push_back(tracks.target_names[k]);
           }
         }
       }
@@ -269,9 +292,9 @@ nlohmann::json RunEval(const EvalOptions& o) {
             const float v = ref.at<float>(y, x);
             if (std::isfinite(v)) max_d = std::max(max_d, static_cast<double>(v));
           }
-        WriteFloatPfm(o.out + "/disparity_" + nc.name + ".pfm", disp);
+        WritePfmMat(o.out + "/disparity_" + nc.name + ".pfm", disp);
         cv::imwrite(o.out + "/disparity_" + nc.name + ".png", ColourDisparity(disp, std::max(max_d, 1.0)));
-        if (!gt.empty()) WriteFloatPfm(o.out + "/disparity_gt_" + nc.name + ".pfm", gt);
+        if (!gt.empty()) WritePfmMat(o.out + "/disparity_gt_" + nc.name + ".pfm", gt);
         cv::imwrite(o.out + "/rectified_" + nc.name + "_left.png", lr);
         cj["representative_frame_ns"] = pair.t_ns;
       }
@@ -296,11 +319,13 @@ nlohmann::json RunEval(const EvalOptions& o) {
                            {"true_p95_abs_dy_px", Num(Percentile(true_abs_dy, 95))}};
     // Disparity.
     if (frames_with_gt > 0) {
-      dm.Finish();
-      cj["disparity"] = {{"bad1_pct", Num(dm.bad1_pct)}, {"bad2_pct", Num(dm.bad2_pct)}, {"bad3_pct", Num(dm.bad3_pct)},
-                         {"avgerr_px", Num(dm.avgerr_px)}, {"rms_px", Num(dm.rms_px)}, {"density_pct", Num(dm.density_pct)},
-                         {"d1_pct", Num(dm.d1_pct)}, {"frames", frames_with_gt}, {"gt_pixels", dm.gt_pixels},
-                         {"variant", "all: invalid estimates on ground-truth pixels count as bad"}};
+      const auto masks = dm.Finish();
+      const DisparityMetrics& all = masks.front().second;  // "all" is added first
+      cj["disparity"] = {{"bad1_pct", Num(all.bad1_pct)}, {"bad2_pct", Num(all.bad2_pct)}, {"bad3_pct", Num(all.bad3_pct)},
+                         {"avgerr_px", Num(all.avgerr_px)}, {"rms_px", Num(all.rms_px)}, {"density_pct", Num(all.density_pct)},
+                         {"d1_pct", Num(all.d1_pct)}, {"frames", frames_with_gt}, {"gt_pixels", all.gt_pixels},
+                         {"variant", "all: invalid estimates on ground-truth pixels count as bad"},
+                         {"masks", MaskedMetricsJson(masks, true)}};
     } else {
       cj["disparity"] = nullptr;
     }
@@ -321,12 +346,15 @@ nlohmann::json RunEval(const EvalOptions& o) {
       }
       nlohmann::json bins = nlohmann::json::array();
       for (const auto& b : BinDepthFrames(frames, o.depth)) {
-        bins.push_back({{"range_min_m", b.range_min_m}, {"range_max_m", b.range_max_m}, {"count", b.count},
+        const double band = std::hypot(b.sigma_z_m, b.sigma_gnss_m);
+        const bool bin_ok = b.count == 0 || (b.median_abs_error_m <= o.thresholds.depth_abs_error_sigmas * band &&
+                                             std::abs(b.bias_m) <= o.thresholds.depth_bias_sigmas * band);
+        bins.push_back({{"pass", bin_ok}, {"range_min_m", b.range_min_m}, {"range_max_m", b.range_max_m}, {"count", b.count},
                         {"bias_m", Num(b.bias_m)}, {"median_abs_error_m", Num(b.median_abs_error_m)},
                         {"p95_abs_error_m", Num(b.p95_abs_error_m)}, {"median_range_m", Num(b.median_range_m)},
                         {"sigma_z_m", Num(b.sigma_z_m)}, {"sigma_gnss_m", Num(b.sigma_gnss_m)},
                         {"within_2sigma", b.within_2sigma}, {"unbiased_1sigma", b.unbiased_1sigma}});
-        if (b.count > 0 && ok) *ok = *ok && b.within_2sigma && b.unbiased_1sigma;
+        if (ok) *ok = *ok && bin_ok;
       }
       nlohmann::json j = {{"frames", measured}, {"bins", bins}};
       if (measured == 0) j["note"] = "target never measured in the selected frames (see the depth CSV notes)";
@@ -338,7 +366,7 @@ nlohmann::json RunEval(const EvalOptions& o) {
     } else {
       cj["depth_vs_gnss"] = {{"frames", 0}, {"bins", nlohmann::json::array()}, {"note", depth_reason}};
     }
-    if (truth_nav && !truth_targets.empty()) {
+    if (tracks.nav && !tracks.targets.empty()) {
       bool truth_ok = true;
       cj["depth_vs_truth_target"] = depth_section(truth_depth_frames, truth_depth_target,
                                                   o.out + "/depth_truthpose_" + nc.name + ".csv", &truth_ok);

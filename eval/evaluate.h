@@ -16,8 +16,9 @@
 
 namespace stereocal {
 
+// The documented defaults (docs/evaluation-notes.md, "Thresholds"); `--thresholds FILE` overrides.
 struct EvalThresholds {
-  double rect_median_abs_dy_px = 0.05;   // issue 6, truth calibration
+  double rect_median_abs_dy_px = 0.05;   // truth calibration level
   double depth_abs_error_sigmas = 2.0;   // per-bin median |error| <= 2 sqrt(sigma_Z^2 + sigma_GNSS^2)
   double depth_bias_sigmas = 1.0;        // per-bin |bias| <= 1 sqrt(sigma_Z^2 + sigma_GNSS^2)
 };
@@ -40,6 +41,14 @@ struct EvalOptions {
 
 // Parses "NAME=CALDIR" (InputError when malformed).
 std::pair<std::string, std::string> ParseNamedCal(const std::string& arg);
+
+// Thresholds file (YAML mapping with any of rect_median_abs_dy_px, depth_abs_error_sigmas,
+// depth_bias_sigmas; missing keys keep the defaults). InputError "FILE: KEY: problem".
+EvalThresholds LoadEvalThresholds(const std::string& path);
+
+// One line per failing calibration of a summary, naming it and each failed figure against its
+// limit; empty when every calibration passes.
+std::string EvalFailures(const nlohmann::json& summary);
 
 // Runs the evaluation; returns summary.json's contents (also written).
 nlohmann::json RunEval(const EvalOptions& options);

@@ -122,7 +122,9 @@ int RunDemo(const DemoOptions& o) {
   std::vector<std::string> eval_args = {"eval", "--session", out + "/s2-facade", "--cal", "reference=" + out + "/reference"};
   if (have_selfcal) eval_args.insert(eval_args.end(), {"--cal", "selfcal=" + out + "/selfcal"});
   eval_args.insert(eval_args.end(), {"--out", out + "/eval"});
-  if ((rc = step("eval", with(eval_args, frames(o.eval_frames)))) != 0) return finish(rc);
+  // eval exits 3 when a calibration fails its thresholds; at sea the onshore reference is expected
+  // to (the sea rig's relative yaw differs from the onshore one), so the demo goes on.
+  if ((rc = step("eval", with(eval_args, frames(o.eval_frames)))) != 0 && rc != 3) return finish(rc);
   if ((rc = step("report", {"report", "--eval", out + "/eval", "--out", out + "/report.html"})) != 0) return finish(rc);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -153,6 +155,8 @@ int RunDemo(const DemoOptions& o) {
       std::cout << (c.value("pass", false) ? "  [pass]" : "  [FAIL]") << "\n";
     }
   }
+  std::cout << "expected: truth and selfcal pass their thresholds; the reference fails at sea (calibrated onshore, "
+               "the sea rig differs by 0.05 deg relative yaw)\n";
   steps.push_back({{"step", "total"}, {"seconds", total}});
   return finish(0);
 }

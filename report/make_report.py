@@ -285,20 +285,27 @@ def disparity_table(eval_dir, names):
     with open(os.path.join(eval_dir, "summary.json")) as f:
         s = json.load(f)
     rows = []
+    cols = [("bad0_5_pct", " %", 2), ("bad1_pct", " %", 2), ("bad2_pct", " %", 2), ("bad4_pct", " %", 2),
+            ("d1_pct", " %", 2), ("avgerr_px", " px", 3), ("rms_px", " px", 3), ("a90_px", " px", 2),
+            ("density_pct", " %", 2), ("gt_pixels", "", 0)]
     for n in names:
         d = s["calibrations"][n].get("disparity")
         if not d:
             continue
-        rows.append(f"<tr><td>{html.escape(n)}</td>" + "".join(
-            f"<td>{fmt(d.get(k), u, p)}</td>" for k, u, p in
-            [("bad1_pct", " %", 2), ("bad2_pct", " %", 2), ("bad3_pct", " %", 2), ("d1_pct", " %", 2),
-             ("avgerr_px", " px", 3), ("rms_px", " px", 3), ("density_pct", " %", 2), ("frames", "", 0)]) + "</tr>")
+        # One row per mask (all, textured, target); older summaries have only the `all` keys.
+        masks = d.get("masks") or {"all": d}
+        for mask, m in masks.items():
+            rows.append(f"<tr><td>{html.escape(n)}</td><td>{html.escape(mask)}</td>" + "".join(
+                f"<td>{fmt(m.get(k), u, p)}</td>" for k, u, p in cols) + f"<td>{fmt(d.get('frames'), '', 0)}</td></tr>")
     if not rows:
         return "<p>No ground-truth disparity (no truth depth in this session).</p>"
-    return ("<table><tr><th>calibration</th><th>bad-1</th><th>bad-2</th><th>bad-3</th><th>D1</th><th>avgerr</th>"
-            "<th>rms</th><th>density</th><th>frames</th></tr>" + "".join(rows) +
+    return ("<table><tr><th>calibration</th><th>mask</th><th>bad-0.5</th><th>bad-1</th><th>bad-2</th><th>bad-4</th>"
+            "<th>D1</th><th>avgerr</th><th>rms</th><th>A90</th><th>density</th><th>gt pixels</th><th>frames</th></tr>"
+            + "".join(rows) +
             "</table><p>bad-N, D1: percent of ground-truth pixels with |d - d_gt| &gt; N px (D1: &gt; 3 px and "
-            "&gt; 5 %), invalid estimates counted as bad; avgerr and rms over pixels valid in both.</p>")
+            "&gt; 5 %), invalid estimates counted as bad; avgerr, rms and A90 over pixels with an estimate. Masks: "
+            "all = every ground-truth pixel (sea included); textured = ground truth with local texture in the "
+            "columns SGBM searches; target = the target boat's pixels (docs/evaluation-notes.md).</p>")
 
 
 def section_depth(eval_dir, names, summary):

@@ -1,5 +1,6 @@
 # eval/ tests: unit (seconds), integration (CLI: compare vs mrcal, eval on a synthetic session,
-# bad input), data (Middlebury metrics vs numpy), browser (report in headless Chromium).
+# bad input), data (Middlebury metrics vs numpy), browser (report in headless Chromium),
+# regression (the disparity-quality gate).
 stereocal_test(eval_unit_tests LABEL unit
   SOURCES eval_unit_test.cc
   LIBS stereocal_eval stereocal_core ${OpenCV_LIBS})
@@ -19,3 +20,9 @@ stereocal_test(eval_browser_tests LABEL browser
   SOURCES eval_browser_test.cc
   LIBS stereocal_eval stereocal_core ${OpenCV_LIBS})
 target_include_directories(eval_browser_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The disparity-quality gate: stereocal regress against tests/baselines/, eval --thresholds.
+stereocal_test(eval_regression_tests LABEL regression
+  SOURCES regress_test.cc
+  LIBS stereocal_eval stereocal_core ${OpenCV_LIBS})
+target_include_directories(eval_regression_tests PRIVATE ${OpenCV_INCLUDE_DIRS})

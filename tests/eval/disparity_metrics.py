@@ -44,21 +44,26 @@ def read_pgm(path):
     return np.frombuffer(raw[pos:], dtype=dtype, count=w * h).reshape(h, w).astype(np.float64)
 
 
-d = read_pfm(sys.argv[1])
-g = read_pgm(sys.argv[2]) / float(sys.argv[3])
-gt_mask = g > 0
-valid = np.isfinite(d) & gt_mask
-n = gt_mask.sum()
-err = np.where(valid, np.abs(np.where(np.isfinite(d), d, 0) - g), 0.0)
-invalid_on_gt = gt_mask & ~np.isfinite(d)
-out = {
-    "gt_pixels": int(n),
-    "bad1_pct": 100.0 * ((valid & (err > 1)).sum() + invalid_on_gt.sum()) / n,
-    "bad2_pct": 100.0 * ((valid & (err > 2)).sum() + invalid_on_gt.sum()) / n,
-    "bad3_pct": 100.0 * ((valid & (err > 3)).sum() + invalid_on_gt.sum()) / n,
-    "d1_pct": 100.0 * ((valid & (err > 3) & (err > 0.05 * g)).sum() + invalid_on_gt.sum()) / n,
-    "avgerr_px": float(err[valid].mean()),
-    "rms_px": float(np.sqrt((err[valid] ** 2).mean())),
-    "density_pct": 100.0 * valid.sum() / n,
-}
-print(json.dumps(out))
+def main():
+    d = read_pfm(sys.argv[1])
+    g = read_pgm(sys.argv[2]) / float(sys.argv[3])
+    gt_mask = g > 0
+    valid = np.isfinite(d) & gt_mask
+    n = gt_mask.sum()
+    err = np.where(valid, np.abs(np.where(np.isfinite(d), d, 0) - g), 0.0)
+    invalid_on_gt = gt_mask & ~np.isfinite(d)
+    out = {
+        "gt_pixels": int(n),
+        "bad1_pct": 100.0 * ((valid & (err > 1)).sum() + invalid_on_gt.sum()) / n,
+        "bad2_pct": 100.0 * ((valid & (err > 2)).sum() + invalid_on_gt.sum()) / n,
+        "bad3_pct": 100.0 * ((valid & (err > 3)).sum() + invalid_on_gt.sum()) / n,
+        "d1_pct": 100.0 * ((valid & (err > 3) & (err > 0.05 * g)).sum() + invalid_on_gt.sum()) / n,
+        "avgerr_px": float(err[valid].mean()),
+        "rms_px": float(np.sqrt((err[valid] ** 2).mean())),
+        "density_pct": 100.0 * valid.sum() / n,
+    }
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
