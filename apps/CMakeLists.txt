@@ -4,3 +4,5 @@ target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCL
 target_link_libraries(stereocal PRIVATE
   stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval
   CLI11::CLI11 ${OpenCV_LIBS} Threads::Threads stereocal_warnings)
+# import-bag/export-bag run tools/bagio with the venv made by tools/setup.sh in the source tree.
+target_compile_definitions(stereocal PRIVATE STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "zhang/reference_calibrator.h"
 
@@ -16,6 +17,7 @@ struct CalibrateArgs {
        fix_intrinsics = false, quiet = false, radial_only = false;
   int threads = 0;
   double max_rms = 5.0;
+  std::optional<double> pair_tolerance_ms;
 };
 }  // namespace
 
@@ -53,6 +55,7 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
   cmd->add_flag("--radial-only", args->radial_only,
                 "opencv: hold p1 p2 k3 at 0 (radial k1 k2 only, e.g. to compare with BoofCV)");
   cmd->add_flag("--quiet", args->quiet, "no progress on stderr");
+  AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
   cmd->callback([run, args] {
     *run = [args] {
       using namespace stereocal::zhang;
@@ -66,6 +69,7 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
       opt.detection.refinement = RefinementFromName(args->refine);
       opt.detection.threads = args->threads;
       opt.single = args->single;
+      opt.pair_tolerance_ms = args->pair_tolerance_ms;
       opt.max_rms_px = args->max_rms;
       opt.outlier_rejection = !args->no_outliers;
       opt.optimize_board_warp = !args->no_warp;

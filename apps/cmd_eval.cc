@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/pair_tolerance.h"
 #include "eval/evaluate.h"
 
 namespace stereocal::apps {
@@ -17,6 +18,7 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--frames", o->frames, "evaluate this many stereo pairs, evenly spaced (0: all)");
   cmd->add_option("--num-disparities", o->sgbm.num_disparities, "SGBM numDisparities (multiple of 16)");
   cmd->add_flag("--force", o->force, "overwrite a non-empty --out");
+  AddPairToleranceOption(cmd, &o->pair_tolerance_ms);
   cmd->callback([run, o, cals] {
     *run = [o, cals] {
       for (const auto& c : *cals) o->calibrations.push_back(ParseNamedCal(c));

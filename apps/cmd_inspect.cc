@@ -6,6 +6,7 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "core/session.h"
 
@@ -16,7 +17,7 @@ struct InspectArgs {
   std::string session;
   bool json = false;
   bool strict = false;
-  double pair_tolerance_ms = 2.0;
+  std::optional<double> pair_tolerance_ms;
 };
 }  // namespace
 
@@ -27,15 +28,10 @@ void AddInspectCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--session", args->session, "session folder")->required();
   cmd->add_flag("--json", args->json, "print the summary as JSON on stdout");
   cmd->add_flag("--strict", args->strict, "treat warnings (e.g. nav not covering every pair) as errors");
-  cmd->add_option("--pair-tolerance-ms", args->pair_tolerance_ms,
-                  "max |t_right - t_left| for a stereo pair (default 2 ms)");
+  AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
   cmd->callback([run, args] {
     *run = [args] {
-      if (!(args->pair_tolerance_ms >= 0) || !std::isfinite(args->pair_tolerance_ms)) {
-        throw InputError("--pair-tolerance-ms: must be >= 0");
-      }
-      const int64_t tol_ns = static_cast<int64_t>(std::llround(args->pair_tolerance_ms * 1e6));
-      const SessionInspection r = InspectSession(args->session, tol_ns);
+      const SessionInspection r = InspectSession(args->session, args->pair_tolerance_ms);
       std::cout << (args->json ? r.ToJson() + "\n" : r.ToText());
       if (args->strict && !r.warnings.empty()) {
         throw InputError(args->session + ": " + std::to_string(r.warnings.size()) +

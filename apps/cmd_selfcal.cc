@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/pair_tolerance.h"
 #include "selfcal/self_calibrator.h"
 
 namespace stereocal::apps {
@@ -44,6 +45,7 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
                   "epochs between temporal partners, or auto (>= 5 m motion)")
       ->capture_default_str();
   cmd->add_option("--frames", opt->frames, "use only the first N stereo pairs (0: all)");
+  AddPairToleranceOption(cmd, &opt->pair_tolerance_ms);
   cmd->add_option("--pixel-sigma", opt->solve.pixel_sigma, "keypoint noise, px")
       ->capture_default_str();
   cmd->add_option("--per-cell", opt->matching.per_cell, "bucketing: triplets per 64 px cell")

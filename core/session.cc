@@ -168,6 +168,41 @@ BoardTarget ReadTarget(const YamlReader& r, const YAML::Node& node) {
   return t;
 }
 
+// source_bag: {name, size_bytes, sha256_first_mib, converter, topics: {..}, pairing: {..}}
+SourceBag ReadSourceBag(const YamlReader& r, const YAML::Node& node) {
+  r.RequireMap(node, "source_bag", "{name: ..., size_bytes: N, sha256_first_mib: ..., ...}");
+  r.CheckKeys(node, "source_bag.",
+              {"name", "size_bytes", "sha256_first_mib", "converter", "topics", "pairing"});
+  SourceBag b;
+  if (node["name"]) b.name = r.String(node["name"], "source_bag.name");
+  if (node["size_bytes"]) {
+    const double v = r.Double(node["size_bytes"], "source_bag.size_bytes");
+    if (v < 0 || v != std::floor(v)) {
+      r.Fail(node["size_bytes"], "source_bag.size_bytes", "must be an integer >= 0");
+    }
+    b.size_bytes = static_cast<int64_t>(v);
+  }
+  if (node["sha256_first_mib"]) {
+    b.sha256_first_mib = r.String(node["sha256_first_mib"], "source_bag.sha256_first_mib");
+  }
+  if (node["converter"]) b.converter = r.String(node["converter"], "source_bag.converter");
+  if (node["topics"]) {
+    r.RequireMap(node["topics"], "source_bag.topics", "{role: topic, ...}");
+    for (const auto& kv : node["topics"]) {
+      const std::string role = r.String(kv.first, "source_bag.topics");
+      b.topics.emplace_back(role, r.String(kv.second, "source_bag.topics." + role));
+    }
+  }
+  if (node["pairing"]) {
+    r.RequireMap(node["pairing"], "source_bag.pairing", "{pairs: N, ...}");
+    for (const auto& kv : node["pairing"]) {
+      const std::string key = r.String(kv.first, "source_bag.pairing");
+      b.pairing.emplace_back(key, r.Double(kv.second, "source_bag.pairing." + key));
+    }
+  }
+  return b;
+}
+
 // Text for session.yaml: YAML double-quoted scalar.
 std::string Quoted(const std::string& s) {
   std::string out = "\"";
@@ -257,6 +292,10 @@ void CheckSessionInfo(const SessionInfo& info, const std::string& where) {
     if (!(b.size_m.allFinite() && b.size_m.minCoeff() > 0)) fail(key + ".size_m", "sizes must be > 0");
     if (!b.antenna_m.allFinite()) fail(key + ".antenna_m", "must be finite");
   }
+  if (info.pair_tolerance_ms &&
+      !(std::isfinite(*info.pair_tolerance_ms) && *info.pair_tolerance_ms >= 0)) {
+    fail("pair_tolerance_ms", "must be a finite number >= 0");
+  }
 }
 
 SessionInfo ReadSessionInfo(const std::string& yaml_path) {
@@ -274,8 +313,9 @@ SessionInfo ReadSessionInfo(const std::string& yaml_path) {
   }
   const YamlReader r(yaml_path);
   if (!root.IsMap()) throw FileError(yaml_path, "expected a YAML map with the session keys");
-  r.CheckKeys(root, "", {"format", "rig", "source", "image_size", "cameras", "baseline_m",
-                         "body_from_cam0", "target", "target_boats"});
+  r.CheckKeys(root, "",
+              {"format", "rig", "source", "image_size", "cameras", "baseline_m", "body_from_cam0",
+               "target", "target_boats", "pair_tolerance_ms", "source_bag"});
   SessionInfo info;
   if (!root["format"]) throw FileError(yaml_path, std::string("key 'format': missing (must be ") + kFormat + ")");
   info.format = r.String(root["format"], "format");
@@ -350,6 +390,12 @@ SessionInfo ReadSessionInfo(const std::string& yaml_path) {
       info.target_boats.push_back(spec);
     }
   }
+  if (root["pair_tolerance_ms"]) {
+    info.pair_tolerance_ms = r.Double(root["pair_tolerance_ms"], "pair_tolerance_ms");
+    if (*info.pair_tolerance_ms < 0)
+      r.Fail(root["pair_tolerance_ms"], "pair_tolerance_ms", "must be >= 0");
+  }
+  if (root["source_bag"]) info.source_bag = ReadSourceBag(r, root["source_bag"]);
   CheckSessionInfo(info, yaml_path);
   return info;
 }
@@ -390,6 +436,22 @@ void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, boo
         << "}\n";
     }
   }
+  if (info.pair_tolerance_ms)
+    o << "pair_tolerance_ms: " << FormatDouble(*info.pair_tolerance_ms) << "\n";
+  if (info.source_bag) {
+    const SourceBag& b = *info.source_bag;
+    o << "source_bag:\n  name: " << Quoted(b.name) << "\n  size_bytes: " << b.size_bytes
+      << "\n  sha256_first_mib: " << Quoted(b.sha256_first_mib)
+      << "\n  converter: " << Quoted(b.converter) << "\n  topics: {";
+    for (size_t i = 0; i < b.topics.size(); ++i) {
+      o << (i ? ", " : "") << b.topics[i].first << ": " << Quoted(b.topics[i].second);
+    }
+    o << "}\n  pairing: {";
+    for (size_t i = 0; i < b.pairing.size(); ++i) {
+      o << (i ? ", " : "") << b.pairing[i].first << ": " << FormatDouble(b.pairing[i].second);
+    }
+    o << "}\n";
+  }
   WriteTextFile(yaml_path, o.str(), force);
 }
 
@@ -421,7 +483,12 @@ std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::st
   return frames;
 }
 
-Session Session::Open(const std::string& dir) {
+Session Session::Open(const std::string& dir, std::optional<double> pair_tolerance_ms_override) {
+  if (pair_tolerance_ms_override &&
+      !(std::isfinite(*pair_tolerance_ms_override) && *pair_tolerance_ms_override >= 0)) {
+    throw InputError("--pair-tolerance-ms " + FormatDouble(*pair_tolerance_ms_override) +
+                     ": must be a finite number >= 0");
+  }
   std::error_code ec;
   if (!fs::exists(dir, ec)) throw FileError(dir, "session folder does not exist");
   if (!fs::is_directory(dir, ec)) throw FileError(dir, "is not a folder (expected a session folder)");
@@ -433,10 +500,25 @@ Session Session::Open(const std::string& dir) {
     s.frames_.push_back(ReadFrameList(csv, dir + "/" + cam + "/data"));
     if (s.frames_.back().empty()) throw FileError(csv, "lists no frames (empty session)");
   }
+  s.pair_tolerance_override_ms_ = pair_tolerance_ms_override;
   return s;
 }
 
-std::vector<StereoPairFiles> Session::Pairs(int64_t tolerance_ns) const {
+int64_t Session::PairToleranceNs() const {
+  const double ms = pair_tolerance_override_ms_.value_or(
+      info_.pair_tolerance_ms.value_or(kDefaultPairToleranceMs));
+  return static_cast<int64_t>(std::llround(ms * 1e6));
+}
+
+std::string Session::PairToleranceText() const {
+  const char* from = pair_tolerance_override_ms_ ? "--pair-tolerance-ms"
+                     : info_.pair_tolerance_ms   ? "session.yaml pair_tolerance_ms"
+                                                 : "default";
+  return FormatDouble(PairToleranceNs() * 1e-6) + " ms (" + from + ")";
+}
+
+std::vector<StereoPairFiles> Session::Pairs(std::optional<int64_t> tolerance) const {
+  const int64_t tolerance_ns = tolerance.value_or(PairToleranceNs());
   if (frames_.size() < 2) {
     throw FileError(dir_ + "/session.yaml", "key 'cameras': stereo pairs need two cameras, found " +
                                                 std::to_string(frames_.size()));

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/navigation.h"
@@ -35,6 +36,18 @@ struct TargetBoatSpec {
   Eigen::Vector3d antenna_m = Eigen::Vector3d::Zero();
 };
 
+// Where an imported session came from (`source_bag` in session.yaml, written by import-bag).
+struct SourceBag {
+  std::string name;              // file or folder name of the bag
+  int64_t size_bytes = 0;        // bag size (a ROS2 folder: all its files)
+  std::string sha256_first_mib;  // hex SHA-256 of the first MiB (of the first storage file)
+  std::string converter;         // converter and version
+  // role (cam0, cam1, nav0_position, nav0_attitude, targetN) -> topic
+  std::vector<std::pair<std::string, std::string>> topics;
+  // import pairing statistics (pairs, unpaired_cam0, unpaired_cam1, max_abs_dt_ms, ...)
+  std::vector<std::pair<std::string, double>> pairing;
+};
+
 struct SessionInfo {
   std::string format = "stereocal-session/1";
   std::string rig;     // optional rig name
@@ -45,7 +58,13 @@ struct SessionInfo {
   std::optional<Rigid3> body_from_cam0;  // {t_m: [x,y,z], rpy_deg: [r,p,y]}
   std::optional<BoardTarget> target;
   std::vector<TargetBoatSpec> target_boats;
+  // Stereo pairing tolerance of every reader of this session; absent: kDefaultPairToleranceMs.
+  std::optional<double> pair_tolerance_ms;
+  std::optional<SourceBag> source_bag;
 };
+
+// Pairing tolerance of a session without `pair_tolerance_ms` in session.yaml.
+constexpr double kDefaultPairToleranceMs = 2.0;
 
 // Reads/writes session.yaml. Unknown top-level keys are an error (typos must not pass silently);
 // messages name the file and the key.
@@ -77,15 +96,25 @@ class Session {
  public:
   // Opens and validates a session folder: session.yaml, every camera's data.csv (timestamps
   // strictly increasing, each listed image file exists). Throws InputError naming the file.
-  static Session Open(const std::string& dir);
+  // `pair_tolerance_ms_override` (a --pair-tolerance-ms option) replaces session.yaml's
+  // pair_tolerance_ms for Pairs(); it must be finite and >= 0.
+  static Session Open(const std::string& dir,
+                      std::optional<double> pair_tolerance_ms_override = std::nullopt);
 
   const std::string& dir() const { return dir_; }
   const SessionInfo& info() const { return info_; }
   const std::vector<ImageFrame>& frames(int camera) const { return frames_.at(camera); }
   int num_cameras() const { return static_cast<int>(frames_.size()); }
 
-  // cam0/cam1 frames paired by nearest timestamp within `tolerance_ns`; unpaired frames dropped.
-  std::vector<StereoPairFiles> Pairs(int64_t tolerance_ns = 2'000'000) const;
+  // cam0/cam1 frames paired by nearest timestamp within `tolerance_ns` (default: the session's,
+  // PairToleranceNs()); unpaired frames dropped.
+  std::vector<StereoPairFiles> Pairs(std::optional<int64_t> tolerance_ns = std::nullopt) const;
+  // The tolerance Pairs() uses: the override given to Open, else session.yaml's
+  // pair_tolerance_ms, else kDefaultPairToleranceMs.
+  int64_t PairToleranceNs() const;
+  // "5 ms (session.yaml pair_tolerance_ms)", "3 ms (--pair-tolerance-ms)" or "2 ms (default)",
+  // for messages that say which tolerance left too few pairs.
+  std::string PairToleranceText() const;
 
   bool HasNav() const;
   NavTrack LoadNav() const;  // nav0/data.csv; throws InputError when absent or invalid
@@ -101,6 +130,7 @@ class Session {
   std::string dir_;
   SessionInfo info_;
   std::vector<std::vector<ImageFrame>> frames_;
+  std::optional<double> pair_tolerance_override_ms_;
 };
 
 // Writes a session folder: the simulator and converters use it.
@@ -160,6 +190,7 @@ struct SessionInspection {
   std::vector<CameraStats> cameras;
   int pairs = 0;
   int64_t pair_tolerance_ns = 0;
+  std::string pair_tolerance_text;  // value and where it came from (Session::PairToleranceText)
   int64_t max_abs_pair_dt_ns = 0;  // largest |right - left| among pairs
   int64_t begin_ns = 0, end_ns = 0;  // over all camera frames
   std::optional<TrackStats> nav;
@@ -174,6 +205,8 @@ struct SessionInspection {
   std::string ToJson() const;  // one JSON object (pretty-printed)
 };
 
-SessionInspection InspectSession(const std::string& dir, int64_t pair_tolerance_ns = 2'000'000);
+// `pair_tolerance_ms_override`: as Session::Open (default: session.yaml's, else 2 ms).
+SessionInspection InspectSession(const std::string& dir,
+                                 std::optional<double> pair_tolerance_ms_override = std::nullopt);
 
 }  // namespace stereocal

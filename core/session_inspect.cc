@@ -45,12 +45,15 @@ nlohmann::json TrackJson(const SessionInspection::TrackStats& t) {
 
 }  // namespace
 
-SessionInspection InspectSession(const std::string& dir, int64_t pair_tolerance_ns) {
-  const Session session = Session::Open(dir);
+SessionInspection InspectSession(const std::string& dir,
+                                 std::optional<double> pair_tolerance_ms_override) {
+  const Session session = Session::Open(dir, pair_tolerance_ms_override);
   SessionInspection r;
   r.dir = dir;
   r.info = session.info();
+  const int64_t pair_tolerance_ns = session.PairToleranceNs();
   r.pair_tolerance_ns = pair_tolerance_ns;
+  r.pair_tolerance_text = session.PairToleranceText();
   r.begin_ns = session.frames(0).front().t_ns;
   r.end_ns = session.frames(0).back().t_ns;
   for (int c = 0; c < session.num_cameras(); ++c) {
@@ -74,8 +77,8 @@ SessionInspection InspectSession(const std::string& dir, int64_t pair_tolerance_
       r.max_abs_pair_dt_ns = std::max<int64_t>(r.max_abs_pair_dt_ns, std::abs(p.right_minus_left_ns));
     }
     if (pairs.empty()) {
-      throw FileError(dir, "no cam0/cam1 frames pair up within " + Fixed(pair_tolerance_ns * 1e-6, 3) +
-                               " ms (check the timestamps in " + r.info.cameras[0] + "/data.csv and " +
+      throw FileError(dir, "no cam0/cam1 frames pair up within " + r.pair_tolerance_text +
+                               " (check the timestamps in " + r.info.cameras[0] + "/data.csv and " +
                                r.info.cameras[1] + "/data.csv)");
     }
     const int unpaired = std::max(r.cameras[0].frames, r.cameras[1].frames) - r.pairs;
@@ -188,8 +191,17 @@ std::string SessionInspection::ToText() const {
     o << "  " << c.name << ": " << c.frames << " frames, " << Fixed(Seconds(c.begin_ns), 3) << " .. "
       << Fixed(Seconds(c.end_ns), 3) << " s, " << Fixed(c.rate_hz, 2) << " Hz\n";
   }
-  o << "  stereo pairs: " << pairs << " (tolerance " << Fixed(pair_tolerance_ns * 1e-6, 3)
-    << " ms, max |dt| " << Fixed(max_abs_pair_dt_ns * 1e-6, 3) << " ms)\n";
+  o << "  stereo pairs: " << pairs << " (tolerance " << pair_tolerance_text << ", max |dt| "
+    << Fixed(max_abs_pair_dt_ns * 1e-6, 3) << " ms)\n";
+  if (info.source_bag) {
+    const SourceBag& b = *info.source_bag;
+    o << "  source bag: " << b.name << ", " << b.size_bytes << " bytes, sha256 of the first MiB "
+      << b.sha256_first_mib << "\n  converter: " << b.converter << "\n  topics:";
+    for (const auto& [role, topic] : b.topics) o << " " << role << "=" << topic;
+    o << "\n  import pairing:";
+    for (const auto& [key, value] : b.pairing) o << " " << key << "=" << FormatDouble(value);
+    o << "\n";
+  }
   o << "  time span: " << Fixed(Seconds(end_ns - begin_ns), 3) << " s\n";
   auto track = [&](const TrackStats& t) {
     o << "  " << t.name << ": " << t.samples << " samples, " << Fixed(t.rate_hz, 2) << " Hz, "
@@ -242,6 +254,21 @@ std::string SessionInspection::ToJson() const {
   }
   j["pairs"] = pairs;
   j["pair_tolerance_ns"] = pair_tolerance_ns;
+  j["pair_tolerance"] = pair_tolerance_text;
+  if (info.source_bag) {
+    const SourceBag& b = *info.source_bag;
+    nlohmann::json topics = nlohmann::json::object(), stats = nlohmann::json::object();
+    for (const auto& [role, topic] : b.topics) topics[role] = topic;
+    for (const auto& [key, value] : b.pairing) stats[key] = value;
+    j["source_bag"] = {{"name", b.name},
+                       {"size_bytes", b.size_bytes},
+                       {"sha256_first_mib", b.sha256_first_mib},
+                       {"converter", b.converter},
+                       {"topics", topics},
+                       {"pairing", stats}};
+  } else {
+    j["source_bag"] = nullptr;
+  }
   j["max_abs_pair_dt_ns"] = max_abs_pair_dt_ns;
   j["begin_ns"] = begin_ns;
   j["end_ns"] = end_ns;

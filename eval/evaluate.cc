@@ -66,7 +66,7 @@ struct NamedCal {
 nlohmann::json RunEval(const EvalOptions& o) {
   o.Check();
   const auto t_all = Clock::now();
-  const Session session = Session::Open(o.session);
+  const Session session = Session::Open(o.session, o.pair_tolerance_ms);
   const SessionInfo& info = session.info();
 
   std::vector<NamedCal> cals;
@@ -94,7 +94,10 @@ nlohmann::json RunEval(const EvalOptions& o) {
   }
 
   std::vector<StereoPairFiles> pairs = session.Pairs();
-  if (pairs.empty()) throw FileError(o.session, "no stereo pairs (cam0/cam1 timestamps do not pair)");
+  if (pairs.empty()) {
+    throw FileError(o.session, "no stereo pairs (cam0/cam1 timestamps do not pair within " +
+                                   session.PairToleranceText() + ")");
+  }
   std::vector<StereoPairFiles> selected;
   if (o.frames > 0 && o.frames < static_cast<int>(pairs.size())) {
     for (int i = 0; i < o.frames; ++i) {

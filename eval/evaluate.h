@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,7 @@ struct EvalOptions {
   std::vector<std::pair<std::string, std::string>> calibrations;  // name, CALDIR
   std::string out;
   int frames = 0;          // 0: every stereo pair; else this many, evenly spaced
+  std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
   bool force = false;
   bool include_truth = true;  // add `truth` when SESSION/truth/ exists
   double alpha = 0.0;      // rectification alpha

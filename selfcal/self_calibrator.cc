@@ -159,7 +159,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
   ParseConstellations(opt.constellations, &use);
 
   // Inputs through core.
-  const Session session = Session::Open(opt.session);
+  const Session session = Session::Open(opt.session, opt.pair_tolerance_ms);
   const Calibration init = ReadCalDir(opt.init);
   if (!init.has_right)
     throw FileError(opt.init, "is a single-camera calibration; selfcal needs a stereo rig");
@@ -180,7 +180,12 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
   const NavTrack nav = session.LoadNav();
   std::vector<StereoPairFiles> pairs = session.Pairs();
   if (opt.frames > 0 && static_cast<int>(pairs.size()) > opt.frames) pairs.resize(opt.frames);
-  if (pairs.size() < 2) throw FileError(opt.session, "needs at least 2 stereo pairs");
+  if (pairs.size() < 2) {
+    throw FileError(opt.session, "needs at least 2 stereo pairs, found " +
+                                     std::to_string(pairs.size()) + " with pairing tolerance " +
+                                     session.PairToleranceText() +
+                                     " (a larger --pair-tolerance-ms may pair more frames)");
+  }
   for (const StereoPairFiles& p : pairs) {
     if (!nav.Covers(p.t_ns)) {
       std::ostringstream s;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "selfcal/triplets.h"
@@ -25,6 +26,7 @@ struct SelfCalibrationOptions {
   double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
   int max_auto_gap = 8;
   int frames = 0;      // use the first N stereo pairs (0 = all)
+  std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
   bool whiten = true;  // false: thesis-like equal weights (ablation)
   // Robustness test (issue 5): after matching, RANSAC and bucketing, replace this fraction of the
   // triplets (one of their three observations) and of the stereo matches (one side) by a uniform

@@ -131,7 +131,7 @@ ReferenceCalibrator::ReferenceCalibrator(ReferenceCalibrationOptions options)
 }
 
 ReferenceCalibration ReferenceCalibrator::CalibrateSession(const std::string& session_dir) const {
-  const Session session = Session::Open(session_dir);
+  const Session session = Session::Open(session_dir, options_.pair_tolerance_ms);
   const SessionInfo& info = session.info();
   BoardSpec board;
   if (options_.board) {
@@ -159,7 +159,10 @@ ReferenceCalibration ReferenceCalibrator::CalibrateSession(const std::string& se
       cameras[1].images.push_back({p.right_path, p.t_ns});
     }
     if (cameras[0].images.empty())
-      throw InputError(session_dir + ": cam0 and cam1 have no images with matching time stamps");
+      throw InputError(session_dir +
+                       ": cam0 and cam1 have no images with matching time stamps "
+                       "(pairing tolerance " +
+                       session.PairToleranceText() + ")");
   } else {
     for (const ImageFrame& f : session.frames(0)) cameras[0].images.push_back({f.path, f.t_ns});
     if (cameras[0].images.empty()) throw InputError(session_dir + "/cam0/data.csv: no images");

@@ -29,6 +29,7 @@ struct ReferenceCalibrationOptions {
   std::optional<BoardSpec> board;  // default: session.yaml `target`
   DetectionOptions detection;
   bool single = false;             // calibrate cam0 only, even in a stereo session
+  std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
   int min_views = 3;               // per camera, images showing the board
   // A solve whose RMS exceeds this did not converge to a calibration (RuntimeFailure).
   double max_rms_px = 5.0;

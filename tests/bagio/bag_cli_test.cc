@@ -1,5 +1,5 @@
-// `stereocal import-bag` / `export-bag`: round trips through ROS1, ROS2 and MCAP bags, a bag from an
-// independent writer (rosbags' Writer in bag_fixtures.py), selfcal on an imported session, the
+// `stereocal import-bag` / `export-bag`: round trips through ROS1, ROS2 and MCAP bags, a bag from
+// an independent writer (rosbags' Writer in bag_fixtures.py), selfcal on an imported session, the
 // pairing tolerance in session.yaml, and every bad input (exit 2, nothing written to --out).
 #include <sys/stat.h>
 
@@ -11,8 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "core/calibration_io.h"
+#include "core/error.h"
 #include "core/navigation.h"
 #include "core/session.h"
 #include "tests/test_util.h"
@@ -51,8 +53,8 @@ std::string SimSession() {
   if (fs::exists(session / "session.yaml")) return session.string();
   fs::create_directories(dir);
   const fs::path tmp = dir / ("making-" + std::to_string(::getpid()));
-  const auto r = RunCli("simulate --preset s2-facade --frames 4 --threads 2 --quiet --out " +
-                        tmp.string());
+  const auto r =
+      RunCli("simulate --preset s2-facade --frames 4 --threads 2 --quiet --out " + tmp.string());
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   std::error_code ec;
@@ -88,41 +90,48 @@ TEST_CASE("export-bag then import-bag gives the session back (ros1, ros2, mcap; 
           "[integration][bagio]") {
   const std::string sim = SimSession();
   const nlohmann::json original = InspectJson(sim);
+  TempDir tmp("bagio-rt");
+  std::string imported_list;
   for (const std::string format : {"ros1", "ros2", "mcap"}) {
     for (const bool compressed : {false, true}) {
-      DYNAMIC_SECTION(format << (compressed ? " compressed" : " raw")) {
-        TempDir tmp("bagio-rt");
-        const std::string bag = tmp / BagName(format);
-        const auto e = RunCli("export-bag --quiet --session " + sim + " --out " + bag +
-                              " --format " + format + (compressed ? " --compressed" : ""));
-        INFO(e.output);
-        REQUIRE(e.exit_code == 0);
-        REQUIRE(fs::exists(bag + ".mapping.yaml"));
-        CHECK(fs::is_directory(bag) == (format == "ros2"));  // bare .mcap and .bag are files
-        // Exporting again without --force is refused and leaves the bag alone.
-        const auto again = RunCli("export-bag --quiet --session " + sim + " --out " + bag +
-                                  " --format " + format);
-        CHECK(again.exit_code == 2);
-        CHECK_THAT(again.output, Catch::Contains("already exists"));
-
-        const auto i = RunCli("import-bag --quiet --bag " + bag + " --mapping " + bag +
-                              ".mapping.yaml --out " + tmp / "imported");
-        INFO(i.output);
-        REQUIRE(i.exit_code == 0);
-        const auto cmp = Fixtures("compare " + sim + " " + tmp / "imported");
-        INFO(cmp.output);
-        CHECK(cmp.exit_code == 0);
-        const nlohmann::json back = InspectJson(tmp / "imported");
-        CHECK(back["pairs"] == original["pairs"]);
-        CHECK(back["max_abs_pair_dt_ns"] == original["max_abs_pair_dt_ns"]);
-        CHECK(back["pair_tolerance_ns"] == original["pair_tolerance_ns"]);
-        CHECK(back["source_bag"]["name"] == BagName(format));
-        CHECK(back["source_bag"]["topics"]["cam0"].get<std::string>().find("/stereocal/cam0/") == 0);
-        CHECK(back["nav"]["samples"] == original["nav"]["samples"]);
-        CHECK(back["baseline_m"] == original["baseline_m"]);
-      }
+      const std::string variant = format + (compressed ? "-compressed" : "-raw");
+      INFO(variant);
+      fs::create_directories(tmp / variant);
+      const std::string bag = tmp / (variant + "/" + BagName(format));
+      const auto e = RunCli("export-bag --quiet --session " + sim + " --out " + bag + " --format " +
+                            format + (compressed ? " --compressed" : ""));
+      INFO(e.output);
+      REQUIRE(e.exit_code == 0);
+      REQUIRE(fs::exists(bag + ".mapping.yaml"));
+      CHECK(fs::is_directory(bag) == (format == "ros2"));  // bare .mcap and .bag are files
+      const std::string imported = tmp / (variant + "/imported");
+      const auto i = RunCli("import-bag --quiet --bag " + bag + " --mapping " + bag +
+                            ".mapping.yaml --out " + imported);
+      INFO(i.output);
+      REQUIRE(i.exit_code == 0);
+      imported_list += " " + imported;
+      const nlohmann::json back = InspectJson(imported);
+      CHECK(back["pairs"] == original["pairs"]);
+      CHECK(back["max_abs_pair_dt_ns"] == original["max_abs_pair_dt_ns"]);
+      CHECK(back["pair_tolerance_ns"] == original["pair_tolerance_ns"]);
+      CHECK(back["source_bag"]["name"] == BagName(format));
+      CHECK(back["source_bag"]["topics"]["cam0"].get<std::string>().find("/stereocal/cam0/") == 0);
+      CHECK(back["nav"]["samples"] == original["nav"]["samples"]);
+      CHECK(back["targets"].size() == original["targets"].size());
+      CHECK(back["baseline_m"] == original["baseline_m"]);
     }
   }
+  // Identical pixels (PNG decoded), identical frame lists, nav/target values to 15 digits.
+  const auto cmp = Fixtures("compare " + sim + imported_list);
+  INFO(cmp.output);
+  CHECK(cmp.exit_code == 0);
+  // Exporting again without --force is refused and leaves the bag alone.
+  const std::string bag = tmp / "ros1-raw/bag.bag";
+  const auto size = fs::file_size(bag);
+  const auto again = RunCli("export-bag --quiet --session " + sim + " --out " + bag);
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.output, Catch::Contains("already exists"));
+  CHECK(fs::file_size(bag) == size);
 }
 
 TEST_CASE("a bag from an independent writer (ENU/FLU, bayer, 3 ms offset, dropped frame) imports",
@@ -146,7 +155,8 @@ TEST_CASE("a bag from an independent writer (ENU/FLU, bayer, 3 ms offset, droppe
   CHECK(s.PairToleranceText() == "5 ms (session.yaml pair_tolerance_ms)");
   // The dropped right frame's partner is listed in the report.
   const std::string report = Contents(tmp / "s/import_report.yaml");
-  CHECK_THAT(report, Catch::Contains("[cam0, " + std::to_string(expected["unpaired_left"][0].get<int64_t>())));
+  CHECK_THAT(report, Catch::Contains("[cam0, " +
+                                     std::to_string(expected["unpaired_left"][0].get<int64_t>())));
 
   // bayer_rggb8 of a uniform (R, G, B) scene: grey 0.299 R + 0.587 G + 0.114 B. A wrong
   // pattern table would give R and B swapped (96.5).
@@ -180,7 +190,8 @@ TEST_CASE("a bag from an independent writer (ENU/FLU, bayer, 3 ms offset, droppe
   const auto text = RunCli("inspect --session " + tmp / "s");
   INFO(text.output);
   CHECK(text.exit_code == 0);
-  CHECK_THAT(text.output, Catch::Contains("stereo pairs: 5 (tolerance 5 ms (session.yaml pair_tolerance_ms)"));
+  CHECK_THAT(text.output,
+             Catch::Contains("stereo pairs: 5 (tolerance 5 ms (session.yaml pair_tolerance_ms)"));
   CHECK_THAT(text.output, Catch::Contains("source bag: independent.bag"));
   CHECK_THAT(text.output, Catch::Contains("cam1=/right/image_raw"));
   CHECK_THAT(text.output, Catch::Contains("unpaired_cam0=1"));
@@ -205,8 +216,10 @@ TEST_CASE("commands that read a session pair with session.yaml's pair_tolerance_
     fs::create_directories(s + "/" + cam);
     std::ofstream out(s + "/" + cam + "/data.csv");
     out << "#timestamp [ns],filename\n";
-    for (const ImageFrame& f : ReadFrameList(sim + "/" + cam + "/data.csv", sim + "/" + cam + "/data")) {
-      out << f.t_ns + (cam == "cam1" ? 3'000'000 : 0) << "," << fs::absolute(f.path).string() << "\n";
+    for (const ImageFrame& f :
+         ReadFrameList(sim + "/" + cam + "/data.csv", sim + "/" + cam + "/data")) {
+      out << f.t_ns + (cam == "cam1" ? 3'000'000 : 0) << "," << fs::absolute(f.path).string()
+          << "\n";
     }
   }
   const std::string init = sim + "/truth";
@@ -217,8 +230,8 @@ TEST_CASE("commands that read a session pair with session.yaml's pair_tolerance_
   const auto ev = RunCli("eval --session " + s + " --cal truth=" + init + " --out " + tmp / "e");
   CHECK(ev.exit_code == 2);
   CHECK_THAT(ev.output, Catch::Contains("1 ms (session.yaml pair_tolerance_ms)"));
-  const auto cal = RunCli("calibrate --quiet --board chessboard:9x6:0.1 --session " + s +
-                          " --out " + tmp / "c");
+  const auto cal =
+      RunCli("calibrate --quiet --board chessboard:9x6:0.1 --session " + s + " --out " + tmp / "c");
   CHECK(cal.exit_code == 2);
   CHECK_THAT(cal.output, Catch::Contains("1 ms (session.yaml pair_tolerance_ms)"));
   // The override reaches the reader: at 5 ms all 4 pairs are back.
@@ -246,7 +259,8 @@ TEST_CASE("selfcal on an imported round-trip session equals selfcal on the origi
   REQUIRE(a.rig.left.intrinsics.size() == b.rig.left.intrinsics.size());
   for (size_t k = 0; k < a.rig.left.intrinsics.size(); ++k) {
     CHECK(b.rig.left.intrinsics[k] == Approx(a.rig.left.intrinsics[k]).epsilon(1e-9).margin(1e-12));
-    CHECK(b.rig.right.intrinsics[k] == Approx(a.rig.right.intrinsics[k]).epsilon(1e-9).margin(1e-12));
+    CHECK(b.rig.right.intrinsics[k] ==
+          Approx(a.rig.right.intrinsics[k]).epsilon(1e-9).margin(1e-12));
   }
   double ra[6], rb[6];
   a.rig.right_from_left.ToRt(ra);
@@ -256,14 +270,17 @@ TEST_CASE("selfcal on an imported round-trip session equals selfcal on the origi
 
 TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing written",
           "[integration][bagio]") {
-  TempDir tmp("bagio-bad");
-  REQUIRE(Fixtures("bad " + tmp / "b").exit_code == 0);
+  // Made once per process: the sections below rerun this test case from the top.
+  static TempDir tmp("bagio-bad");
+  static const bool made = Fixtures("bad " + tmp / "b").exit_code == 0;
+  REQUIRE(made);
   struct Case {
     std::string name;
     std::vector<std::string> parts;
   };
   const std::vector<Case> cases = {
-      {"missing_topic", {"in.bag", "'/right/image_rect'", "cam1", "topics present", "/right/image_raw"}},
+      {"missing_topic",
+       {"in.bag", "'/right/image_rect'", "cam1", "topics present", "/right/image_raw"}},
       {"wrong_type", {"'/gps/fix'", "sensor_msgs/msg/NavSatFix", "expected sensor_msgs/msg/Image"}},
       {"empty", {"in.bag", "no messages"}},
       {"unindexed", {"in.bag", "not indexed", "rosbag reindex"}},
@@ -285,7 +302,7 @@ TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing w
     }
   }
   SECTION("a non-empty --out needs --force") {
-    const std::string dir = tmp / "b/typo";
+    const std::string dir = tmp / "b/missing_topic";
     fs::create_directories(tmp / "full");
     std::ofstream(tmp / "full/mine.txt") << "x";
     const auto r = RunCli("import-bag --bag " + tmp / "b/missing_topic/in.bag" + " --mapping " +
@@ -296,7 +313,7 @@ TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing w
   }
   SECTION("a missing bag and a missing mapping file") {
     const auto r = RunCli("import-bag --bag " + tmp / "nope.bag" + " --mapping " +
-                          tmp / "b/typo/mapping.yaml" + " --out " + tmp / "o");
+                          tmp / "b/missing_topic/mapping.yaml" + " --out " + tmp / "o");
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Catch::Contains("nope.bag: bag does not exist"));
     const auto m = RunCli("import-bag --bag " + tmp / "b/typo/in.bag" + " --mapping " +
@@ -311,5 +328,50 @@ TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing w
     CHECK(r.exit_code == 1);
     CHECK_THAT(r.output, Catch::Contains("tools/setup.sh"));
     CHECK_THAT(r.output, Catch::Contains(tmp / "novenv/bin/python"));
+  }
+}
+
+TEST_CASE("session.yaml keeps pair_tolerance_ms and source_bag; bad values name the key",
+          "[integration][bagio]") {
+  TempDir tmp("bagio-yaml");
+  SessionInfo info;
+  info.width = 64;
+  info.height = 48;
+  info.pair_tolerance_ms = 3.5;
+  SourceBag bag;
+  bag.name = "ferry.bag";
+  bag.size_bytes = 4183265213LL;  // > 2^31: must not pass through an int
+  bag.sha256_first_mib = "ab12";
+  bag.converter = "stereocal import-bag (bagio 0.1.0)";
+  bag.topics = {{"cam0", "/left"}, {"cam1", "/right"}};
+  bag.pairing = {{"pairs", 10}, {"max_abs_dt_ms", 3.25}};
+  info.source_bag = bag;
+  const std::string yaml = tmp / "session.yaml";
+  WriteSessionInfo(yaml, info, false);
+  const SessionInfo back = ReadSessionInfo(yaml);
+  REQUIRE(back.pair_tolerance_ms);
+  CHECK(*back.pair_tolerance_ms == 3.5);
+  REQUIRE(back.source_bag);
+  CHECK(back.source_bag->size_bytes == 4183265213LL);
+  CHECK(back.source_bag->topics == bag.topics);
+  CHECK(back.source_bag->pairing == bag.pairing);
+  CHECK(back.source_bag->converter == bag.converter);
+
+  const std::string text = Contents(yaml);
+  for (const auto& [from, to, key] :
+       {std::tuple<std::string, std::string, std::string>{"pair_tolerance_ms: 3.5",
+                                                          "pair_tolerance_ms: -1",
+                                                          "key 'pair_tolerance_ms': must be >= 0"},
+        {"  size_bytes: 4183265213", "  size_bytes: 1.5", "key 'source_bag.size_bytes'"},
+        {"  converter:", "  convertr:", "key 'source_bag.convertr': unknown key"}}) {
+    std::string bad = text;
+    bad.replace(bad.find(from), from.size(), to);
+    std::ofstream(yaml, std::ios::trunc) << bad;
+    try {
+      ReadSessionInfo(yaml);
+      FAIL("no error for " << to);
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Catch::Contains(yaml) && Catch::Contains(key));
+    }
   }
 }

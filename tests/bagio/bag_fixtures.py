@@ -5,8 +5,9 @@
                                     one right frame dropped, lz4 chunks; plus DIR/mapping.yaml and
                                     DIR/expected.json (the values the session must contain).
   bag_fixtures.py bad DIR           one bag + mapping per bad-input case (DIR/<case>/...).
-  bag_fixtures.py compare A B       exit 0 when sessions A and B have the same frames, identical
-                                    image pixels and the same nav/target values; else print why.
+  bag_fixtures.py compare A B...    exit 0 when session A and each B have the same frames,
+                                    identical image pixels and the same nav/target values; else
+                                    print why.
 
 The expected attitude is computed by quaternion products (axis rotations composed as quaternions,
 then the fixed NED->ENU and FRD->FLU quaternions), independently of bagio's matrix route.
@@ -231,7 +232,7 @@ def compare(a, b):
             i, j = np.argwhere(bad)[0]
             problems.append(f"{track}: row {i} column {j + 1}: {va[i, j + 1]!r} vs {vb[i, j + 1]!r}")
     for p in problems:
-        print(p)
+        print(f"{b}: {p}")
     return 1 if problems else 0
 
 
@@ -242,4 +243,4 @@ if __name__ == "__main__":
     elif cmd == "bad":
         make_bad(sys.argv[2])
     elif cmd == "compare":
-        sys.exit(compare(sys.argv[2], sys.argv[3]))
+        sys.exit(max(compare(sys.argv[2], b) for b in sys.argv[3:]))

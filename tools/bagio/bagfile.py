@@ -36,8 +36,8 @@ def open_bag(path):
     if p.is_dir() and not (p / "metadata.yaml").exists():
         raise BagInputError(f"{path}: ROS2 bag folder without metadata.yaml; recreate it with "
                             f"`ros2 bag reindex {path}` (ROS2 tools), or pass the .mcap/.db3 file")
-    reader = AnyReader([p], default_typestore=typestore_for(path))
     try:
+        reader = AnyReader([p], default_typestore=typestore_for(path))
         reader.open()
     except AnyReaderError as e:
         text = " ".join(str(a) for a in e.args)
