@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "eval/evaluate.h"
 
@@ -23,6 +24,7 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--thresholds", *thresholds,
                   "YAML thresholds (rect_median_abs_dy_px 0.05, depth_abs_error_sigmas 2, depth_bias_sigmas 1 by default); "
                   "exit 3 when a calibration fails them");
+  AddPairToleranceOption(cmd, &o->pair_tolerance_ms);
   cmd->callback([run, o, cals, thresholds] {
     *run = [o, cals, thresholds] {
       for (const auto& c : *cals) o->calibrations.push_back(ParseNamedCal(c));

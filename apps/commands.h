@@ -20,5 +20,6 @@ void AddEvalCommand(CLI::App& root, Runner* run);
 void AddReportCommand(CLI::App& root, Runner* run);
 void AddDemoCommand(CLI::App& root, Runner* run);
 void AddRegressCommand(CLI::App& root, Runner* run);
+void AddBagCommands(CLI::App& root, Runner* run);  // import-bag, export-bag
 
 }  // namespace stereocal::apps

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   apps::AddReportCommand(app, &run);
   apps::AddDemoCommand(app, &run);
   apps::AddRegressCommand(app, &run);
+  apps::AddBagCommands(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

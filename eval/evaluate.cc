@@ -110,7 +110,7 @@ struct NamedCal {
 nlohmann::json RunEval(const EvalOptions& o) {
   o.Check();
   const auto t_all = Clock::now();
-  const Session session = Session::Open(o.session);
+  const Session session = Session::Open(o.session, o.pair_tolerance_ms);
   const SessionInfo& info = session.info();
 
   std::vector<NamedCal> cals;
@@ -138,7 +138,10 @@ nlohmann::json RunEval(const EvalOptions& o) {
   }
 
   std::vector<StereoPairFiles> pairs = session.Pairs();
-  if (pairs.empty()) throw FileError(o.session, "no stereo pairs (cam0/cam1 timestamps do not pair)");
+  if (pairs.empty()) {
+    throw FileError(o.session, "no stereo pairs (cam0/cam1 timestamps do not pair within " +
+                                   session.PairToleranceText() + ")");
+  }
   const std::vector<StereoPairFiles> selected = SelectEvenly(pairs, o.frames);
   PrepareOutputDir(o.out, o.force);
 
