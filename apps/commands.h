@@ -19,5 +19,6 @@ void AddCompareCommand(CLI::App& root, Runner* run);
 void AddEvalCommand(CLI::App& root, Runner* run);
 void AddReportCommand(CLI::App& root, Runner* run);
 void AddDemoCommand(CLI::App& root, Runner* run);
+void AddNightlyCommand(CLI::App& root, Runner* run);
 
 }  // namespace stereocal::apps

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   apps::AddEvalCommand(app, &run);
   apps::AddReportCommand(app, &run);
   apps::AddDemoCommand(app, &run);
+  apps::AddNightlyCommand(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

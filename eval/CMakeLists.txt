@@ -5,7 +5,7 @@ file(GLOB STEREOCAL_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(stereocal_eval STATIC ${STEREOCAL_EVAL_SOURCES})
 target_link_libraries(stereocal_eval
   PUBLIC stereocal_core
-  PRIVATE ${OpenCV_LIBS} Ceres::ceres Threads::Threads stereocal_warnings)
+  PRIVATE ${OpenCV_LIBS} Ceres::ceres Threads::Threads yaml-cpp stereocal_warnings)
 # Public headers (rectification.h, disparity.h) use cv::Mat.
 target_include_directories(stereocal_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # report/ is found relative to the source tree (env STEREOCAL_REPORT_DIR overrides).

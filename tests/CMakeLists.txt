@@ -27,7 +27,7 @@ function(stereocal_test name)
   endif()
 endfunction()
 
-foreach(module core sim zhang selfcal eval)
+foreach(module core sim zhang selfcal eval nightly)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

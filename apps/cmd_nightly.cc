@@ -1,0 +1,36 @@
+// stereocal nightly --sessions DIR --reference CALDIR --out DIR [--jobs N] [--thresholds FILE]
+//   [--night YYYY-MM-DD] [--profile NAME|DIR] [--config KEY=VALUE ...] [--dry-run] [--force]
+#include <memory>
+
+#include "apps/commands.h"
+#include "eval/nightly.h"
+
+namespace stereocal::apps {
+
+void AddNightlyCommand(CLI::App& root, Runner* run) {
+  auto o = std::make_shared<NightlyOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "nightly",
+      "self-calibrate, evaluate and report the day's sessions on Snakemake "
+      "(workflows/nightly), then index, trends and alerts (docs/nightly.md). Exit 1: a session "
+      "failed; 3: an alert");
+  cmd->add_option("--sessions", o->sessions, "folder of the day's session folders")->required();
+  cmd->add_option("--reference", o->reference, "onshore reference CALDIR")->required();
+  cmd->add_option("--out", o->out, "nightly output folder (nights/, history.jsonl, index.html)")
+      ->required();
+  cmd->add_option("--jobs", o->jobs, "local run: cores (default: all); with --profile: parallel jobs");
+  cmd->add_option("--thresholds", o->thresholds,
+                  "alert thresholds (default workflows/nightly/thresholds.yaml)");
+  cmd->add_option("--night", o->night, "the night, YYYY-MM-DD (default: today, UTC)");
+  cmd->add_option("--profile", o->profile,
+                  "Snakemake profile: slurm, kubernetes (workflows/profiles/NAME) or a folder");
+  cmd->add_option("--config", o->config,
+                  "KEY=VALUE workflow setting (workflows/nightly/config.yaml), repeatable");
+  cmd->add_flag("--dry-run", o->dry_run, "list the jobs Snakemake would run; run nothing");
+  cmd->add_flag("--force", o->force, "redo every step of the night; accept a non-empty --out");
+  cmd->callback([run, o] {
+    *run = [o] { return RunNightly(*o); };
+  });
+}
+
+}  // namespace stereocal::apps

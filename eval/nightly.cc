@@ -1,0 +1,284 @@
+#include "eval/nightly.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+#include <yaml-cpp/yaml.h>
+
+#include "core/calibration_io.h"
+#include "core/error.h"
+#include "eval/report_demo.h"
+
+namespace stereocal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Settings the command derives from its own options; --config may not set them.
+const char* const kOwnKeys[] = {"sessions_dir", "sessions", "reference", "night",
+                                "stereocal",    "python",   "thresholds"};
+
+std::string TodayUtc() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[16];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d", &tm);
+  return buf;
+}
+
+bool ValidNight(const std::string& s) {
+  static const std::regex re(R"(^(\d{4})-(\d{2})-(\d{2})$)");
+  std::smatch m;
+  if (!std::regex_match(s, m, re)) return false;
+  const int y = std::stoi(m[1]), mo = std::stoi(m[2]), d = std::stoi(m[3]);
+  static const int days[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (mo < 1 || mo > 12 || d < 1 || d > days[mo - 1]) return false;
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  return !(mo == 2 && d == 29 && !leap);
+}
+
+// Non-hidden subfolders of DIR, sorted. At least one must hold session.yaml.
+std::vector<std::string> ListSessions(const std::string& dir) {
+  if (!fs::exists(dir)) throw FileError(dir, "does not exist");
+  if (!fs::is_directory(dir)) throw FileError(dir, "is not a folder (expected a folder of sessions)");
+  std::vector<std::string> names;
+  bool any_session = false;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || !e.is_directory()) continue;
+    names.push_back(name);
+    any_session = any_session || fs::exists(e.path() / "session.yaml");
+  }
+  if (ec) throw FileError(dir, "cannot list: " + ec.message());
+  if (names.empty()) throw FileError(dir, "is empty (no session folders)");
+  if (!any_session)
+    throw FileError(dir, "is not a folder of sessions (no subfolder has a session.yaml)");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void CheckReference(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw FileError(dir, "reference CALDIR is not a folder");
+  for (const char* f : {"left.cameramodel", "right.cameramodel"})
+    if (!fs::exists(fs::path(dir) / f))
+      throw FileError((fs::path(dir) / f).string(), "missing (the reference must be a stereo CALDIR)");
+  if (!ReadCalDir(dir).has_right) throw FileError(dir, "reference is not a stereo calibration");
+}
+
+// OUT accumulates nights; a non-empty folder that is not a nightly output is refused without
+// --force, and OUT must be writable before hours of work start.
+void PrepareOut(const std::string& out, bool force) {
+  const fs::path marker = fs::path(out) / "nightly.json";
+  if (fs::exists(out)) {
+    if (!fs::is_directory(out)) throw FileError(out, "exists and is not a folder");
+    if (!fs::is_empty(out) && !fs::exists(marker) && !force)
+      throw FileError(out, "exists, is not empty and is not a nightly output folder (no nightly.json); use --force");
+  }
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw FileError(out, "cannot create: " + ec.message());
+  const fs::path probe = fs::path(out) / (".write-test-" + std::to_string(getpid()));
+  {
+    std::ofstream f(probe);
+    f << "x";
+    if (!f) throw FileError(out, "is not writable");
+  }
+  fs::remove(probe, ec);
+  if (!fs::exists(marker)) {
+    const fs::path tmp = marker.string() + ".tmp";
+    std::ofstream(tmp) << nlohmann::json{{"format", "stereocal-nightly/1"}}.dump() << "\n";
+    fs::rename(tmp, marker, ec);
+    if (ec) throw FileError(marker.string(), "cannot write: " + ec.message());
+  }
+}
+
+std::string ResolveProfile(const std::string& p) {
+  const fs::path named = fs::path(WorkflowDir()) / "profiles" / p;
+  const bool is_name = p.find('/') == std::string::npos && fs::exists(named / "config.yaml");
+  const fs::path dir = is_name ? named : fs::path(p);
+  if (!fs::exists(dir / "config.yaml"))
+    throw FileError(p, "not a Snakemake profile (neither workflows/profiles/" + p +
+                           "/config.yaml nor " + (dir / "config.yaml").string() + " exists)");
+  return fs::absolute(dir).string();
+}
+
+// A profile with a default storage provider (the Kubernetes one) makes Snakemake ask the bucket
+// even in a dry run; the offline dry run plans against the local OUT instead.
+bool ProfileUsesStorage(const std::string& dir) {
+  try {
+    const YAML::Node y = YAML::LoadFile(dir + "/config.yaml");
+    const YAML::Node p = y["default-storage-provider"];
+    return p && p.IsScalar() && p.as<std::string>() != "none";
+  } catch (const YAML::Exception& e) {
+    throw FileError(dir + "/config.yaml", std::string("not valid YAML: ") + e.what());
+  }
+}
+
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  {
+    std::ofstream f(tmp);
+    f << j.dump(2) << "\n";
+    if (!f) throw FileError(tmp, "write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw FileError(path, "cannot write: " + ec.message());
+}
+
+nlohmann::json ParseConfigValue(const std::string& v) {
+  const nlohmann::json j = nlohmann::json::parse(v, nullptr, false);
+  return j.is_discarded() ? nlohmann::json(v) : j;
+}
+
+// Reads OUT/nights/NIGHT/night.json (written by the index rule) and prints the night's result.
+int Summarize(const std::string& night_json, int snakemake_rc) {
+  std::ifstream f(night_json);
+  const nlohmann::json n = nlohmann::json::parse(f, nullptr, false);
+  if (!f.is_open() || n.is_discarded() || !n.contains("sessions")) {
+    std::cerr << "nightly: snakemake exited with " << snakemake_rc << " and " << night_json
+              << " was not written (see the Snakemake log above)\n";
+    return 1;
+  }
+  int failed = 0;
+  for (const auto& s : n["sessions"]) {
+    if (s.value("status", "") == "ok") continue;
+    ++failed;
+    std::cout << "nightly: FAILED " << s.value("session", "") << " ("
+              << s.value("failed_step", std::string("?")) << "): " << s.value("error", "") << "\n";
+  }
+  for (const auto& a : n["alerts"])
+    std::cout << "nightly: ALERT " << a.value("session", "") << ": " << a.value("message", "") << "\n";
+  std::cout << "nightly: " << n["sessions"].size() << " sessions, " << failed << " failed, "
+            << n["alerts"].size() << " alerts\n";
+  if (snakemake_rc != 0) {
+    std::cerr << "nightly: snakemake exited with " << snakemake_rc << "\n";
+    return 1;
+  }
+  if (failed > 0) return 1;
+  return n["alerts"].empty() ? 0 : 3;
+}
+
+}  // namespace
+
+std::string WorkflowDir() {
+  const char* env = std::getenv("STEREOCAL_WORKFLOW_DIR");
+  return env && *env ? env : std::string(STEREOCAL_SOURCE_DIR) + "/workflows";
+}
+
+std::string SnakemakePath() {
+  const char* env = std::getenv("STEREOCAL_SNAKEMAKE");
+  return env && *env ? env : std::string(STEREOCAL_SOURCE_DIR) + "/.venv-workflow/bin/snakemake";
+}
+
+void NightlyOptions::Check() const {
+  if (sessions.empty()) throw InputError("nightly: --sessions is required");
+  if (reference.empty()) throw InputError("nightly: --reference is required");
+  if (out.empty()) throw InputError("nightly: --out is required");
+  if (jobs < 0) throw InputError("nightly: --jobs must be >= 1");
+  if (!night.empty() && !ValidNight(night))
+    throw InputError("--night '" + night + "': expected a date YYYY-MM-DD");
+  for (const auto& kv : config) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--config '" + kv + "': expected KEY=VALUE");
+    for (const char* k : kOwnKeys)
+      if (kv.substr(0, eq) == k)
+        throw InputError("--config '" + kv + "': " + k + " is set by nightly's own options");
+  }
+}
+
+int RunNightly(const NightlyOptions& o_in) {
+  NightlyOptions o = o_in;
+  o.Check();
+  if (o.night.empty()) o.night = TodayUtc();
+  const std::string wf = WorkflowDir();
+  const std::string snakefile = wf + "/nightly/Snakefile";
+  if (!fs::exists(snakefile)) throw FileError(snakefile, "not found (set STEREOCAL_WORKFLOW_DIR)");
+  const std::string snakemake = SnakemakePath();
+  if (access(snakemake.c_str(), X_OK) != 0)
+    throw FileError(snakemake, "not found: the workflow venv is missing; run tools/setup.sh");
+  const std::vector<std::string> sessions = ListSessions(o.sessions);
+  CheckReference(o.reference);
+  const std::string thresholds =
+      fs::absolute(o.thresholds.empty() ? wf + "/nightly/thresholds.yaml" : o.thresholds).string();
+  if (!fs::is_regular_file(thresholds)) throw FileError(thresholds, "thresholds file not found");
+  const std::string index_py = ReportDir() + "/make_index.py";
+  if (RunProcess({STEREOCAL_PYTHON, index_py, "check-thresholds", thresholds}) != 0)
+    throw FileError(thresholds, "thresholds rejected (see the message above)");
+  const std::string profile = o.profile.empty() ? "" : ResolveProfile(o.profile);
+  PrepareOut(o.out, o.force);
+
+  const std::string out = fs::absolute(o.out).string();
+  const std::string night_dir = out + "/nights/" + o.night;
+  fs::create_directories(night_dir);
+  // With a storage profile every workflow path becomes a key under the bucket prefix, so the
+  // inputs must lie inside OUT (the local mirror of the bucket) and are given relative to it.
+  const bool storage = !profile.empty() && ProfileUsesStorage(profile);
+  auto path_for_workflow = [&](const std::string& p) {
+    const fs::path abs = fs::absolute(p).lexically_normal();
+    if (!storage) return abs.string();
+    const fs::path rel = abs.lexically_relative(fs::path(out).lexically_normal());
+    if (rel.empty() || *rel.begin() == "..")
+      throw FileError(p, "must lie inside --out " + out + " with a storage profile (docs/nightly.md)");
+    return rel.string();
+  };
+  nlohmann::json cfg = {
+      {"sessions_dir", path_for_workflow(o.sessions)},
+      {"sessions", sessions},
+      {"reference", path_for_workflow(o.reference)},
+      {"night", o.night},
+      {"stereocal", o.self_exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.self_exe},
+      {"python", STEREOCAL_PYTHON},
+      {"report_dir", ReportDir()},
+      {"thresholds", thresholds}};
+  for (const auto& kv : o.config) {
+    const size_t eq = kv.find('=');
+    cfg[kv.substr(0, eq)] = ParseConfigValue(kv.substr(eq + 1));
+  }
+  // A config file rather than --config KEY=VALUE: session folder names may hold any character.
+  const std::string cfg_path = night_dir + "/run-config.json";
+  WriteJsonAtomic(cfg_path, cfg);
+
+  std::vector<std::string> argv = {snakemake, "--snakefile", snakefile, "--directory", out,
+                                   "--configfile", cfg_path, "--keep-going", "--rerun-incomplete",
+                                   "--printshellcmds"};
+  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (profile.empty()) {
+    argv.insert(argv.end(), {"--cores", std::to_string(jobs)});
+  } else {
+    argv.insert(argv.end(), {"--profile", profile});
+    if (o.jobs > 0) argv.insert(argv.end(), {"--jobs", std::to_string(o.jobs)});
+  }
+  if (o.force) argv.push_back("--forceall");
+  if (o.dry_run) {
+    argv.push_back("--dry-run");
+    if (storage) {
+      std::cout << "nightly: dry run offline: the profile's storage bucket is not asked; jobs are "
+                   "planned against "
+                << out << "\n";
+      argv.insert(argv.end(), {"--executor", "dryrun", "--default-storage-provider", "none"});
+    }
+  }
+  std::cout << "nightly: night " << o.night << ", " << sessions.size() << " session(s)\n$";
+  for (const auto& a : argv) std::cout << " '" << a << "'";
+  std::cout << std::endl;
+  const int rc = RunProcess(argv);
+  if (o.dry_run) return rc == 0 ? 0 : 1;
+  const int code = Summarize(night_dir + "/night.json", rc);
+  std::cout << "index: " << out << "/index.html\n";
+  return code;
+}
+
+}  // namespace stereocal

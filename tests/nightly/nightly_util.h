@@ -1,0 +1,71 @@
+// Helpers of the nightly tests: short simulated sessions and a reference CALDIR.
+#pragma once
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "tests/test_util.h"
+
+namespace stereocal::test {
+
+constexpr int kNightlyFrames = 6;  // stereo pairs per simulated session (selfcal needs >= 2)
+
+inline std::string ReadText(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+inline nlohmann::json ReadJson(const std::string& path) {
+  INFO(path);
+  std::ifstream f(path);
+  REQUIRE(f.is_open());
+  return nlohmann::json::parse(f);
+}
+
+// The base rig as the onshore reference: the truth of a one-frame onshore session (the onshore
+// preset renders the base rig unperturbed, docs/scenario-format.md).
+inline void MakeReference(const std::string& dir) {
+  const auto r = RunCli("simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"left.cameramodel", "right.cameramodel"})
+    std::filesystem::copy_file(dir + ".onshore/truth/" + f, dir + "/" + f);
+}
+
+// A short s2-facade session; with right_yaw_deg != 0 its right camera is turned that much
+// further inwards than the base rig (instead of the preset's 0.05 deg).
+inline void SimulateSea(const std::string& dir, const std::string& preset, double right_yaw_deg = 0) {
+  std::string source = "--preset " + (preset.empty() ? std::string("s2-facade") : preset);
+  if (right_yaw_deg != 0) {
+    std::string text = ReadText(SourcePath("scenarios/s2-facade.yaml"));
+    text = std::regex_replace(text, std::regex("rig: rig.yaml"), "rig: " + SourcePath("scenarios/rig.yaml"));
+    text = std::regex_replace(text, std::regex("rig_perturbation: \\{[^}]*\\}"),
+                              "rig_perturbation: {right_yaw_deg: " + std::to_string(right_yaw_deg) +
+                                  ", right_focal_scale: 1.003}");
+    REQUIRE(text.find("right_yaw_deg: " + std::to_string(right_yaw_deg)) != std::string::npos);
+    std::ofstream(dir + ".yaml") << text;
+    source = "--scenario " + dir + ".yaml";
+  }
+  const auto r = RunCli("simulate " + source + " --frames " + std::to_string(kNightlyFrames) +
+                        " --threads 2 --quiet --out " + dir);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
+// The count of a rule in Snakemake's job table ("selfcal        2"); -1 when absent.
+inline int JobCount(const std::string& output, const std::string& rule) {
+  std::smatch m;
+  if (std::regex_search(output, m, std::regex("(^|\\n)" + rule + " +([0-9]+)\\s*(\\n|$)")))
+    return std::stoi(m[2]);
+  return -1;
+}
+
+}  // namespace stereocal::test
