@@ -76,13 +76,25 @@ void CheckReference(const std::string& dir) {
   if (!ReadCalDir(dir).has_right) throw FileError(dir, "reference is not a stereo calibration");
 }
 
-// OUT accumulates nights; a non-empty folder that is not a nightly output is refused without
-// --force, and OUT must be writable before hours of work start.
-void PrepareOut(const std::string& out, bool force) {
+// True when OUT holds something besides the given inputs (a storage layout keeps them inside).
+bool HoldsOtherFiles(const std::string& out, const std::vector<std::string>& inputs) {
+  std::vector<std::string> tops;
+  for (const auto& p : inputs) {
+    const fs::path rel = fs::absolute(p).lexically_normal().lexically_relative(fs::absolute(out).lexically_normal());
+    if (!rel.empty() && *rel.begin() != "..") tops.push_back(rel.begin()->string());
+  }
+  for (const auto& e : fs::directory_iterator(out))
+    if (std::find(tops.begin(), tops.end(), e.path().filename().string()) == tops.end()) return true;
+  return false;
+}
+
+// OUT accumulates nights; a folder holding other files that is not a nightly output is refused
+// without --force, and OUT must be writable before hours of work start.
+void PrepareOut(const std::string& out, const std::vector<std::string>& inputs, bool force) {
   const fs::path marker = fs::path(out) / "nightly.json";
   if (fs::exists(out)) {
     if (!fs::is_directory(out)) throw FileError(out, "exists and is not a folder");
-    if (!fs::is_empty(out) && !fs::exists(marker) && !force)
+    if (!fs::exists(marker) && !force && HoldsOtherFiles(out, inputs))
       throw FileError(out, "exists, is not empty and is not a nightly output folder (no nightly.json); use --force");
   }
   std::error_code ec;
@@ -218,7 +230,7 @@ int RunNightly(const NightlyOptions& o_in) {
   if (RunProcess({STEREOCAL_PYTHON, index_py, "check-thresholds", thresholds}) != 0)
     throw FileError(thresholds, "thresholds rejected (see the message above)");
   const std::string profile = o.profile.empty() ? "" : ResolveProfile(o.profile);
-  PrepareOut(o.out, o.force);
+  PrepareOut(o.out, {o.sessions, o.reference}, o.force);
 
   const std::string out = fs::absolute(o.out).string();
   const std::string night_dir = out + "/nights/" + o.night;

@@ -42,7 +42,7 @@ nlohmann::json Comparable(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("nightly: a broken session is listed, reruns do nothing, --jobs does not matter, "
+TEST_CASE("nightly: a broken session is listed; a rerun does nothing; --jobs 1 equals --jobs 2; "
           "a second night trends and alerts",
           "[nightly][integration]") {
   TempDir tmp("nightly");
@@ -110,7 +110,7 @@ TEST_CASE("nightly: a broken session is listed, reruns do nothing, --jobs does n
   r = RunCli(base + " --out " + (tmp / "out1") + " --night 2026-12-01 --jobs 1");
   INFO(r.output);
   CHECK(r.exit_code == 1);
-  for (const std::string s : {"s2-a", html_name}) {
+  for (const std::string& s : {std::string("s2-a"), html_name}) {
     CHECK(Comparable(n1 + "/" + s + "/eval/out/summary.json") ==
           Comparable(tmp / "out1/nights/2026-12-01/" + s + "/eval/out/summary.json"));
     CHECK(ReadJson(n1 + "/" + s + "/record.json")["metrics"] ==
@@ -131,7 +131,7 @@ TEST_CASE("nightly: a broken session is listed, reruns do nothing, --jobs does n
   hist = History(tmp / "out/history.jsonl");
   CHECK(hist.size() == 5);
   std::set<std::pair<std::string, std::string>> keys;
-  for (const auto& h : hist) keys.insert({h["night"], h["session"]});
+  for (const auto& h : hist) keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
   CHECK(keys.size() == 5);
   const std::string index2 = ReadText(tmp / "out/index.html");
   const size_t alerts_at = index2.find("Alerts, night 2026-12-02");
@@ -204,7 +204,10 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
        (tmp / "userdir") + ": exists, is not empty"},
       {"thresholds invalid", cmd(tmp / "sessions", tmp / "ref", tmp / "o5", "--thresholds " + (tmp / "bad-thresholds.yaml")),
        "limits.yaw_change_deg"},
-      {"night not a date", cmd(tmp / "sessions", tmp / "ref", tmp / "o6", "--night 2026-02-30"), "2026-02-30"},
+      {"night not a date",
+       RunCli("nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") + " --out " + (tmp / "o6") +
+              " --night 2026-02-30 --dry-run"),
+       "--night '2026-02-30': expected a date"},
       {"profile unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o7", "--profile nosuch"), "nosuch: not a Snakemake profile"},
       {"workflow venv missing",
        Run("STEREOCAL_SNAKEMAKE=" + (tmp / "no-venv/snakemake") + " " + STEREOCAL_CLI + " nightly --sessions " +
