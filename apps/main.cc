@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   apps::AddDemoCommand(app, &run);
   apps::AddRegressCommand(app, &run);
   apps::AddBagCommands(app, &run);
+  apps::AddNightlyCommand(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
