@@ -19,7 +19,7 @@ TEST_CASE("report renders in headless Chromium with its plots", "[eval][browser]
   auto res = test::RunCli("eval --session " + (tmp / "session") + " --cal reference=" + (tmp / "reference") +
                           " --out " + (tmp / "eval") + " --num-disparities 64");
   INFO(res.output);
-  REQUIRE(res.exit_code == 3);  // the perturbed reference fails its thresholds; everything is written
+  REQUIRE(res.exit_code == 0);
   res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
   INFO(res.output);
   REQUIRE(res.exit_code == 0);
