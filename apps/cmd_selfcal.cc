@@ -3,9 +3,33 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "selfcal/epipolar_calibrator.h"
 #include "selfcal/self_calibrator.h"
 
 namespace stereocal::apps {
+
+namespace {
+
+int RunEpipolarSelfcal(const selfcal::SelfCalibrationOptions& opt,
+                       const selfcal::EpipolarRunOptions& run, bool json) {
+  const selfcal::EpipolarCalibrationResult r = selfcal::RunEpipolarCalibration(opt, run);
+  if (json) {
+    std::cout << r.info.dump(2) << "\n";
+    return 0;
+  }
+  const auto& d = r.info["relative_deg"];
+  std::cout << std::fixed << std::setprecision(4) << "selfcal (epipolar): wrote " << opt.out
+            << "\n  relative roll pitch yaw [deg] = " << d["roll"].get<double>() << " "
+            << d["pitch"].get<double>() << " " << d["yaw"].get<double>()
+            << "\n  right/left focal ratio = " << std::setprecision(6)
+            << r.solution.x[selfcal::kEpiFocalRatio] << "\n  matches: " << r.info["matches"].dump()
+            << "\n  timings [s]: " << r.info["timings_s"].dump()
+            << "\n  weak: " << r.solution.weakest_direction
+            << "\n  accepted: " << (r.acceptance.accepted ? "yes" : "no") << "\n";
+  return 0;
+}
+
+}  // namespace
 
 void AddSelfcalCommand(CLI::App& root, Runner* run) {
   CLI::App* cmd = root.add_subcommand("selfcal",
@@ -15,6 +39,16 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
   auto json = std::make_shared<bool>(false);
   auto no_ransac = std::make_shared<bool>(false);
   auto no_whitening = std::make_shared<bool>(false);
+  auto method = std::make_shared<std::string>("sre");
+  cmd->add_option("--method", *method,
+                  "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
+                  "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
+      ->check(CLI::IsMember({"sre", "epipolar"}))
+      ->capture_default_str();
+  auto epi = std::make_shared<selfcal::EpipolarRunOptions>();
+  cmd->add_option("--max-pairs", epi->max_pairs,
+                  "epipolar, batch: at most N stereo pairs, evenly spaced (0: all)")
+      ->capture_default_str();
   cmd->add_option("--session", opt->session, "session folder (images, nav0, session.yaml)")
       ->required();
   cmd->add_option("--init", opt->init, "initial CALDIR, e.g. the onshore reference")->required();
@@ -57,10 +91,11 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
   cmd->add_flag("--force", opt->force, "overwrite a non-empty --out");
   cmd->add_flag("--json", *json, "print calibration.json to stdout");
   cmd->add_flag("-v,--verbose", opt->verbose, "progress on stderr");
-  cmd->callback([run, opt, json, no_ransac, no_whitening] {
-    *run = [opt, json, no_ransac, no_whitening] {
+  cmd->callback([run, opt, json, no_ransac, no_whitening, method, epi] {
+    *run = [opt, json, no_ransac, no_whitening, method, epi] {
       opt->matching.ransac = !*no_ransac;
       opt->whiten = !*no_whitening;
+      if (*method == "epipolar") return RunEpipolarSelfcal(*opt, *epi, *json);
       const selfcal::SelfCalibrationResult r = selfcal::RunSelfCalibration(*opt);
       if (*json) {
         std::cout << r.info.dump(2) << "\n";

@@ -185,22 +185,12 @@ struct Candidate {
   float score;
 };
 
-}  // namespace
-
-TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
-                           const bool (&constellations)[kNumConstellations],
-                           const MatchingOptions& o) {
-  o.Check();
-  TripletBuild out;
+// Features once per image (2 per epoch: left, right), in parallel over images; adds their count
+// to *total and the time taken to *seconds.
+std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
+                                const MatchingOptions& o, long* total, double* seconds) {
+  const auto t0 = Clock::now();
   const int n = static_cast<int>(epochs.size());
-  if (gap < 1 || gap >= n) {
-    std::ostringstream s;
-    s << "selfcal: temporal gap " << gap << " needs more than " << gap << " stereo pairs (have "
-      << n << ")";
-    throw InputError(s.str());
-  }
-  // Features once per image, in parallel over images.
-  auto t0 = Clock::now();
   std::vector<Features> feats(2 * n);
   std::mutex err_mutex;
   std::string err;
@@ -218,11 +208,61 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
     }
   });
   if (!err.empty()) throw InputError(err);
-  for (const Features& f : feats) out.features_total += static_cast<long>(f.q.size());
-  out.features_seconds = Since(t0);
+  for (const Features& f : feats) *total += static_cast<long>(f.q.size());
+  *seconds = Since(t0);
+  return feats;
+}
+
+}  // namespace
+
+StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
+                                    const MatchingOptions& o) {
+  o.Check();
+  StereoMatchBuild out;
+  const int n = static_cast<int>(epochs.size());
+  const std::vector<Features> feats =
+      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+  auto t0 = Clock::now();
+  const Eigen::Matrix3d F_rig = RigFundamental(rig);
+  std::vector<PairMap> stereo(n);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k)
+      stereo[k] = VerifiedPair(feats[2 * k], feats[2 * k + 1], o, &F_rig);
+  });
+  // In keypoint order within an epoch, so the result does not depend on thread timing.
+  for (int k = 0; k < n; ++k) {
+    std::vector<std::pair<int, int>> ij;
+    for (const auto& [i, j] : stereo[k]) ij.emplace_back(i, j.first);
+    std::sort(ij.begin(), ij.end());
+    for (const auto& [i, j] : ij) {
+      StereoMatch m;
+      m.epoch = k;
+      m.ql = feats[2 * k].q[i];
+      m.qr = feats[2 * k + 1].q[j];
+      out.matches.push_back(m);
+    }
+  }
+  out.matching_seconds = Since(t0);
+  return out;
+}
+
+TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
+                           const bool (&constellations)[kNumConstellations],
+                           const MatchingOptions& o) {
+  o.Check();
+  TripletBuild out;
+  const int n = static_cast<int>(epochs.size());
+  if (gap < 1 || gap >= n) {
+    std::ostringstream s;
+    s << "selfcal: temporal gap " << gap << " needs more than " << gap << " stereo pairs (have "
+      << n << ")";
+    throw InputError(s.str());
+  }
+  const std::vector<Features> feats =
+      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
 
   // Pair matches: stereo per epoch, temporal (k-gap -> k) per camera.
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   const Eigen::Matrix3d F_rig = RigFundamental(rig);
   auto L = [&](int e) -> const Features& { return feats[2 * e]; };
   auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };

@@ -51,4 +51,15 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
                            const bool (&constellations)[kNumConstellations],
                            const MatchingOptions& options);
 
+// Stereo matches only (the epipolar self-calibration): the same features, ratio test, mutual
+// check, epipolar check against the rig and fundamental-matrix RANSAC as the triplets' stereo
+// pairs, for every epoch (StereoMatch::epoch = index into `epochs`; poses are not used).
+struct StereoMatchBuild {
+  std::vector<StereoMatch> matches;  // by epoch, then left keypoint index
+  long features_total = 0;
+  double features_seconds = 0, matching_seconds = 0;
+};
+StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
+                                    const MatchingOptions& options);
+
 }  // namespace stereocal::selfcal

@@ -5,7 +5,7 @@ target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
 
 # CLI errors (bad session, nav, sizes, options): runs the stereocal binary.
 stereocal_test(selfcal_integration_tests LABEL integration
-  SOURCES cli_test.cc e2e_test.cc
+  SOURCES cli_test.cc e2e_test.cc epipolar_cli_test.cc
   LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
@@ -14,3 +14,8 @@ stereocal_test(selfcal_acceptance_tests LABEL unit
   SOURCES acceptance_test.cc
   LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_acceptance_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Epipolar (navigation-free) self-calibration: Jacobian, synthetic recovery, filter.
+stereocal_test(selfcal_epipolar_tests LABEL unit
+  SOURCES epipolar_test.cc
+  LIBS stereocal_selfcal stereocal_core Ceres::ceres)

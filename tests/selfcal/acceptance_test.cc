@@ -9,40 +9,13 @@
 #include <random>
 
 #include "core/error.h"
+#include "tests/selfcal/stereo_matches.h"
 #include "tests/selfcal/synthetic.h"
 
 namespace stereocal::selfcal {
 namespace {
 
-// Held-out matches of a rig: a random left pixel, a range of 20-100 m, projected into the right
-// camera with core's CameraModel::Project; Gaussian noise on both pixels.
-std::vector<HeldOutMatch> MakeMatches(const StereoRig& rig, int frames, int per_frame,
-                                      double noise_px, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> uni(0, 1);
-  std::normal_distribution<double> gauss(0, noise_px);
-  std::vector<HeldOutMatch> out;
-  for (int f = 0; f < frames; ++f) {
-    for (int made = 0; made < per_frame;) {
-      const Eigen::Vector2d ql(20 + uni(rng) * (rig.left.width - 40),
-                               20 + uni(rng) * (rig.left.height - 40));
-      Eigen::Vector3d ray;
-      if (!rig.left.Unproject(ql, &ray)) continue;
-      Eigen::Vector2d qr;
-      if (!rig.right.Project(rig.right_from_left * (ray.normalized() * (20 + 80 * uni(rng))), &qr))
-        continue;
-      if (qr.x() < 5 || qr.y() < 5 || qr.x() > rig.right.width - 6 || qr.y() > rig.right.height - 6)
-        continue;
-      HeldOutMatch m;
-      m.frame = f;
-      m.left = ql + Eigen::Vector2d(gauss(rng), gauss(rng));
-      m.right = qr + Eigen::Vector2d(gauss(rng), gauss(rng));
-      out.push_back(m);
-      ++made;
-    }
-  }
-  return out;
-}
+using test::MakeMatches;
 
 StereoRig WithPitch(const StereoRig& rig, double pitch_deg) {
   SreState s = SreState::FromRig(rig);

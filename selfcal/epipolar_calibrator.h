@@ -1,0 +1,114 @@
+// Epipolar (navigation-free) self-calibration: re-estimates only what stereo matches alone can
+// see - the right camera's rotation relative to the left one, the right/left focal ratio and
+// optionally the right principal point - from the coplanarity of stereo matches
+// (epipolar_cost.h), keeping the initial calibration otherwise (docs/epipolar.md). Needs no
+// navigation, no camera mounting and no temporal matching. Batch: one robust Ceres solve with
+// Gaussian priors, covariance and an observability report. Incremental: a filter over the epochs
+// with a random-walk state (the rig may drift within a session), each epoch's estimate in
+// OUT/epochs.csv. Both end with the do-no-harm acceptance test on held-out pairs (acceptance.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "selfcal/acceptance.h"
+#include "selfcal/epipolar_cost.h"
+#include "selfcal/self_calibrator.h"
+#include "selfcal/triplets.h"
+
+namespace stereocal::selfcal {
+
+// Parameter names, in state order: roll pitch yaw right.focal_ratio right.cx right.cy.
+const std::vector<std::string>& EpipolarParamNames();
+// --free for this method: "default" (roll pitch yaw right.focal_ratio), "all", "rotation",
+// single names, "-NAME" removes. Names stereo matches cannot see (left.*, fx, ty, ...) are an
+// InputError that says so.
+std::vector<std::string> ParseEpipolarFree(const std::string& spec);
+
+// State <-> rig. The rig's other parameters come from `initial`.
+std::array<double, kEpipolarStateSize> EpipolarStateFromRig(const StereoRig& rig);
+StereoRig RigFromEpipolarState(const StereoRig& initial,
+                               const std::array<double, kEpipolarStateSize>& x);
+EpipolarFixed EpipolarFixedFromRig(const StereoRig& rig);
+
+struct EpipolarSolveOptions {
+  std::vector<std::string> free_params;  // default ParseEpipolarFree("default")
+  bool prior_enabled = true;
+  std::array<double, kEpipolarStateSize> prior_mean{};
+  std::map<std::string, double> prior_sigma;  // every free parameter needs one when enabled
+  RobustLoss robust;                          // in whitened units
+  double pixel_sigma = 0.5;                   // px, keypoint noise per image and axis
+  double reject_threshold = 5.0;  // |whitened| beyond this after a solve: left out of the next
+  double inlier_threshold = 3.0;  // |whitened| below this at the end: inlier
+  int outer_iterations = 2;
+  int max_iterations = 100;
+  int num_threads = 2;
+  // Incremental mode: random walk of the state per epoch (1-sigma step).
+  double rotation_walk_deg = 0.001;
+  double focal_ratio_walk = 1e-5;
+  double principal_point_walk_px = 0.01;
+  void Check() const;  // throws InputError
+};
+
+struct EpipolarParamReport {
+  std::string name;
+  double prior_sigma = 0, data_sigma = 0, posterior_sigma = 0;  // data_sigma: inf if unseen
+  bool held_by_prior = false;                                   // data_sigma > prior_sigma
+};
+
+struct EpipolarSolution {
+  std::array<double, kEpipolarStateSize> x{};
+  std::vector<std::string> free_params;
+  std::map<std::string, double> sigma;  // posterior 1-sigma (scaled by max(1, variance factor))
+  Eigen::MatrixXd covariance;           // free_params order
+  double variance_factor = 1;
+  int used = 0, inliers = 0;
+  double median_abs_before_px = 0, median_abs_after_px = 0, rms_after_px = 0;  // inliers
+  std::vector<EpipolarParamReport> observability;
+  std::string weakest_direction;  // e.g. "right.cx against yaw: data-only 1-sigma 3.2 prior sigmas"
+  int iterations = 0;
+  std::string termination;
+  double seconds = 0;
+};
+
+// Batch solve on the matches (already matched and verified). Throws RuntimeFailure when fewer
+// than 20 matches remain or the solve fails, InputError on bad options.
+EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
+                               const EpipolarSolveOptions& options);
+
+// Filtered per-epoch estimate: predict (random walk), update with the epoch's matches by a
+// robust Ceres solve with the prediction as a Gaussian prior (an iterated EKF step). Epochs are
+// the distinct StereoMatch::epoch values in increasing order.
+struct EpipolarEpoch {
+  int epoch = 0, matches = 0;
+  std::array<double, kEpipolarStateSize> x{};
+  std::map<std::string, double> sigma;
+};
+EpipolarSolution SolveEpipolarIncremental(
+    const std::vector<StereoMatch>& matches, const StereoRig& initial,
+    const EpipolarSolveOptions& options, const std::function<void(const EpipolarEpoch&)>& on_epoch);
+
+// The whole command: session (no navigation needed) + initial CALDIR -> CALDIR. Takes the
+// selfcal options (session, init, out, prior, mode, free, robust, frames, pixel sigma, matching,
+// inject_outliers, force, verbose); the SRE-only ones are ignored. Errors as RunSelfCalibration.
+struct EpipolarCalibrationResult {
+  nlohmann::json info;
+  EpipolarSolution solution;
+  AcceptanceResult acceptance;
+};
+// max_pairs (batch mode only): use at most this many stereo pairs, evenly spaced over the session
+// (0: all). Features dominate the time and the rotation is overdetermined by a few thousand
+// matches, so a batch solve needs no more (docs/epipolar.md); the incremental mode uses every
+// pair, since it follows the rig over time.
+struct EpipolarRunOptions {
+  int max_pairs = 40;
+};
+EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& options,
+                                                 const EpipolarRunOptions& run = {});
+
+}  // namespace stereocal::selfcal

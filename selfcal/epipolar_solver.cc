@@ -1,0 +1,470 @@
+// Solver side of the epipolar self-calibration (epipolar_calibrator.h): costs, the robust Ceres
+// solve with a Gaussian prior, covariance and observability, and the per-epoch filter.
+#include <ceres/ceres.h>
+#include <ceres/normal_prior.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+#include "selfcal/epipolar_calibrator.h"
+
+namespace stereocal::selfcal {
+
+namespace {
+
+template <int N>
+ceres::CostFunction* MakeCostN(const EpipolarFixed& f, const Eigen::Vector3d& vl,
+                               const Eigen::Vector2d& qr, double inv_sigma) {
+  return new ceres::AutoDiffCostFunction<EpipolarCost<N>, 1, kEpipolarStateSize>(
+      new EpipolarCost<N>(f, vl, qr, inv_sigma));
+}
+
+bool LeftRay(const CameraModel& left, const Eigen::Vector2d& ql, Eigen::Vector3d* vl) {
+  Eigen::Vector3d v;
+  if (!left.Unproject(ql, &v)) return false;
+  *vl = v.normalized();
+  return true;
+}
+
+}  // namespace
+
+ceres::CostFunction* MakeEpipolarCost(const EpipolarFixed& fixed, const CameraModel& left,
+                                      const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+                                      double inv_sigma) {
+  Eigen::Vector3d vl;
+  if (!LeftRay(left, ql, &vl)) return nullptr;
+  switch (fixed.right.size()) {
+    case 4:
+      return MakeCostN<4>(fixed, vl, qr, inv_sigma);
+    case 8:
+      return MakeCostN<8>(fixed, vl, qr, inv_sigma);
+    case 9:
+      return MakeCostN<9>(fixed, vl, qr, inv_sigma);
+    case 12:
+      return MakeCostN<12>(fixed, vl, qr, inv_sigma);
+    default:
+      throw InputError("epipolar: unsupported number of intrinsics");
+  }
+}
+
+bool EpipolarResidualPx(const EpipolarFixed& fixed, const CameraModel& left,
+                        const Eigen::Vector2d& ql, const Eigen::Vector2d& qr, const double* x,
+                        double* r) {
+  Eigen::Vector3d vl;
+  if (!LeftRay(left, ql, &vl)) return false;
+  const double q[2] = {qr.x(), qr.y()};
+  switch (fixed.right.size()) {
+    case 4:
+      return EpipolarResidual<4>(fixed, vl, q, x, r);
+    case 8:
+      return EpipolarResidual<8>(fixed, vl, q, x, r);
+    case 9:
+      return EpipolarResidual<9>(fixed, vl, q, x, r);
+    case 12:
+      return EpipolarResidual<12>(fixed, vl, q, x, r);
+    default:
+      return false;
+  }
+}
+
+const std::vector<std::string>& EpipolarParamNames() {
+  static const std::vector<std::string> names = {"roll",     "pitch",   "yaw", "right.focal_ratio",
+                                                 "right.cx", "right.cy"};
+  return names;
+}
+
+std::vector<std::string> ParseEpipolarFree(const std::string& spec) {
+  const std::vector<std::string>& all = EpipolarParamNames();
+  std::set<std::string> on;
+  std::stringstream ss(spec);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    if (tok.empty()) continue;
+    const bool remove = tok[0] == '-';
+    const std::string name = remove ? tok.substr(1) : tok;
+    std::vector<std::string> what;
+    if (name == "default")
+      what = {"roll", "pitch", "yaw", "right.focal_ratio"};
+    else if (name == "all")
+      what = all;
+    else if (name == "rotation" || name == "extrinsics")
+      what = {"roll", "pitch", "yaw"};
+    else if (name == "right.principal_point")
+      what = {"right.cx", "right.cy"};
+    else if (std::find(all.begin(), all.end(), name) != all.end())
+      what = {name};
+    else
+      throw InputError("--free: '" + name +
+                       "' is not a parameter of --method epipolar, which sees from stereo matches "
+                       "alone only roll pitch yaw right.focal_ratio right.cx right.cy (plus "
+                       "default, all, rotation, right.principal_point)");
+    for (const std::string& w : what) remove ? (void)on.erase(w) : (void)on.insert(w);
+  }
+  std::vector<std::string> out;
+  for (const std::string& n : all)
+    if (on.count(n)) out.push_back(n);
+  if (out.empty()) throw InputError("--free: '" + spec + "' leaves no free parameter");
+  return out;
+}
+
+std::array<double, kEpipolarStateSize> EpipolarStateFromRig(const StereoRig& rig) {
+  const SreState s = SreState::FromRig(rig);
+  return {s.rotation[kRoll],      s.rotation[kPitch], s.rotation[kYaw],
+          s.right[1] / s.left[1], s.right[2],         s.right[3]};
+}
+
+StereoRig RigFromEpipolarState(const StereoRig& initial,
+                               const std::array<double, kEpipolarStateSize>& x) {
+  SreState s = SreState::FromRig(initial);
+  s.rotation[kRoll] = x[kEpiRoll];
+  s.rotation[kPitch] = x[kEpiPitch];
+  s.rotation[kYaw] = x[kEpiYaw];
+  const double aspect = s.right[0] / s.right[1];
+  s.right[1] = s.left[1] * x[kEpiFocalRatio];
+  s.right[0] = aspect * s.right[1];
+  s.right[2] = x[kEpiRightCx];
+  s.right[3] = x[kEpiRightCy];
+  return s.ToRig();
+}
+
+EpipolarFixed EpipolarFixedFromRig(const StereoRig& rig) {
+  const SreState s = SreState::FromRig(rig);
+  EpipolarFixed f;
+  f.left = s.left;
+  f.right = s.right;
+  f.tyz[0] = s.baseline_dir[kTy];
+  f.tyz[1] = s.baseline_dir[kTz];
+  f.length = s.baseline_length;
+  f.sign = s.baseline_sign;
+  return f;
+}
+
+void EpipolarSolveOptions::Check() const {
+  if (free_params.empty()) throw InputError("epipolar: no free parameter");
+  for (const std::string& n : free_params) {
+    const auto& all = EpipolarParamNames();
+    if (std::find(all.begin(), all.end(), n) == all.end())
+      throw InputError("epipolar: unknown parameter '" + n + "'");
+    if (prior_enabled && !(prior_sigma.count(n) && prior_sigma.at(n) > 0))
+      throw InputError("epipolar: free parameter '" + n + "' has no positive prior sigma");
+  }
+  if (!(pixel_sigma > 0)) throw InputError("--pixel-sigma: must be > 0");
+  if (!(reject_threshold > 0 && inlier_threshold > 0)) throw InputError("epipolar: bad thresholds");
+  if (outer_iterations < 1 || max_iterations < 1)
+    throw InputError("epipolar: bad iteration counts");
+  if (!(rotation_walk_deg >= 0 && focal_ratio_walk >= 0 && principal_point_walk_px >= 0))
+    throw InputError("epipolar: random-walk sigmas must be >= 0");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using State = std::array<double, kEpipolarStateSize>;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::vector<int> FreeIndices(const std::vector<std::string>& free) {
+  const auto& all = EpipolarParamNames();
+  std::vector<int> idx;
+  for (const std::string& n : free)
+    idx.push_back(static_cast<int>(std::find(all.begin(), all.end(), n) - all.begin()));
+  return idx;
+}
+
+// A Gaussian prior on the free coordinates: mean and information (free x free).
+struct Prior {
+  bool enabled = false;
+  State mean{};
+  Eigen::MatrixXd information;
+};
+
+// Result of one robust solve (with outlier rejection between the outer iterations).
+struct CoreResult {
+  State x{};
+  Eigen::MatrixXd data_information;  // J^T J of the inlier data residuals (whitened, free)
+  int used = 0, inliers = 0, iterations = 0;
+  double chi2 = 0;  // sum of squared whitened inlier residuals
+  double median_before = 0, median_after = 0, rms_after = 0;
+  std::string termination;
+};
+
+std::vector<double> RawResiduals(const std::vector<StereoMatch>& m, const std::vector<int>& which,
+                                 const StereoRig& initial, const EpipolarFixed& f, const State& x) {
+  std::vector<double> r(which.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < which.size(); ++i)
+    EpipolarResidualPx(f, initial.left, m[which[i]].ql, m[which[i]].qr, x.data(), &r[i]);
+  return r;
+}
+
+// Whitened data Jacobian (tangent space: free coordinates) of `blocks` at the problem's state.
+Eigen::MatrixXd DataJacobian(ceres::Problem* P, const std::vector<ceres::ResidualBlockId>& blocks,
+                             int num_free) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = blocks;
+  eo.apply_loss_function = true;
+  ceres::CRSMatrix crs;
+  P->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, num_free);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  return J;
+}
+
+CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
+                     const StereoRig& initial, const State& x0, const Prior& prior,
+                     const EpipolarSolveOptions& o) {
+  const EpipolarFixed fixed = EpipolarFixedFromRig(initial);
+  const std::vector<int> free_idx = FreeIndices(o.free_params);
+  const int nf = static_cast<int>(free_idx.size());
+  const double sigma = o.pixel_sigma * std::sqrt(2.0);  // vertical noise of both pixels
+  CoreResult res;
+  res.x = x0;
+  {
+    std::vector<double> r0 = RawResiduals(m, use, initial, fixed, x0);
+    for (double& v : r0) v = std::abs(v);
+    r0.erase(std::remove_if(r0.begin(), r0.end(), [](double v) { return !std::isfinite(v); }),
+             r0.end());
+    res.median_before = Median(r0);
+  }
+  std::vector<int> fixed_dims;
+  for (int i = 0; i < kEpipolarStateSize; ++i)
+    if (std::find(free_idx.begin(), free_idx.end(), i) == free_idx.end()) fixed_dims.push_back(i);
+  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+    ceres::Problem P;
+    ceres::LossFunction* loss = nullptr;
+    if (o.robust.kind == RobustLoss::Kind::kCauchy) loss = new ceres::CauchyLoss(o.robust.scale);
+    if (o.robust.kind == RobustLoss::Kind::kHuber) loss = new ceres::HuberLoss(o.robust.scale);
+    std::vector<ceres::ResidualBlockId> ids;
+    std::vector<int> used;
+    for (int i : use) {
+      ceres::CostFunction* c = MakeEpipolarCost(fixed, initial.left, m[i].ql, m[i].qr, 1 / sigma);
+      if (!c) continue;
+      ids.push_back(P.AddResidualBlock(c, loss, res.x.data()));
+      used.push_back(i);
+    }
+    if (used.size() < 20)
+      throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
+                           std::to_string(used.size()) + ", need >= 20)");
+    if (!fixed_dims.empty())
+      P.SetManifold(res.x.data(), new ceres::SubsetManifold(kEpipolarStateSize, fixed_dims));
+    if (prior.enabled) {
+      // ceres::NormalPrior: |A (x - b)|^2 with A^T A the information, in the block's coordinates.
+      const Eigen::MatrixXd L = prior.information.llt().matrixU();
+      ceres::Matrix A = ceres::Matrix::Zero(nf, kEpipolarStateSize);
+      for (int c = 0; c < nf; ++c) A.col(free_idx[c]) = L.col(c);
+      ceres::Vector b = Eigen::Map<const Eigen::VectorXd>(prior.mean.data(), kEpipolarStateSize);
+      P.AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, res.x.data());
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = o.max_iterations;
+    so.num_threads = o.num_threads;
+    so.function_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-12;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &P, &summary);
+    if (!summary.IsSolutionUsable())
+      throw RuntimeFailure("epipolar: solve failed: " + summary.message);
+    res.iterations += static_cast<int>(summary.iterations.size());
+    res.termination = ceres::TerminationTypeToString(summary.termination_type);
+    // Residuals at the solution: reject beyond reject_threshold for the next solve; at the end,
+    // the inliers' Jacobian, chi2 and statistics.
+    const std::vector<double> r = RawResiduals(m, used, initial, fixed, res.x);
+    std::vector<int> keep;
+    std::vector<ceres::ResidualBlockId> inlier_ids;
+    std::vector<double> abs_in;
+    res.chi2 = 0;
+    for (size_t i = 0; i < used.size(); ++i) {
+      const double w = std::abs(r[i]) / sigma;
+      if (!std::isfinite(w)) continue;
+      if (w < o.reject_threshold) keep.push_back(used[i]);
+      if (w < o.inlier_threshold) {
+        inlier_ids.push_back(ids[i]);
+        abs_in.push_back(std::abs(r[i]));
+        res.chi2 += w * w;
+      }
+    }
+    res.used = static_cast<int>(used.size());
+    res.inliers = static_cast<int>(inlier_ids.size());
+    res.median_after = Median(abs_in);
+    double ss = 0;
+    for (double v : abs_in) ss += v * v;
+    res.rms_after = abs_in.empty() ? 0 : std::sqrt(ss / abs_in.size());
+    if (outer + 1 == o.outer_iterations) {
+      const Eigen::MatrixXd J = DataJacobian(&P, inlier_ids, nf);
+      res.data_information = J.transpose() * J;
+    }
+    use = keep;
+  }
+  return res;
+}
+
+Prior DiagonalPrior(const EpipolarSolveOptions& o) {
+  Prior p;
+  p.enabled = o.prior_enabled;
+  p.mean = o.prior_mean;
+  const int nf = static_cast<int>(o.free_params.size());
+  p.information = Eigen::MatrixXd::Zero(nf, nf);
+  if (p.enabled)
+    for (int i = 0; i < nf; ++i)
+      p.information(i, i) = 1 / std::pow(o.prior_sigma.at(o.free_params[i]), 2);
+  return p;
+}
+
+// Posterior covariance, data-only sigmas and the weakest direction of the data.
+void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions& o,
+            EpipolarSolution* sol) {
+  const int nf = static_cast<int>(o.free_params.size());
+  const Eigen::MatrixXd H =
+      c.data_information + (prior.enabled ? prior.information : Eigen::MatrixXd::Zero(nf, nf));
+  sol->variance_factor = c.inliers > nf ? c.chi2 / (c.inliers - nf) : 1.0;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
+  sol->covariance =
+      lu.isInvertible()
+          ? Eigen::MatrixXd(lu.inverse() * std::max(1.0, sol->variance_factor))
+          : Eigen::MatrixXd::Constant(nf, nf, std::numeric_limits<double>::infinity());
+  Eigen::FullPivLU<Eigen::MatrixXd> lud(c.data_information);
+  const Eigen::MatrixXd Cd =
+      lud.isInvertible() ? Eigen::MatrixXd(lud.inverse()) : Eigen::MatrixXd();
+  sol->observability.clear();
+  for (int i = 0; i < nf; ++i) {
+    EpipolarParamReport r;
+    r.name = o.free_params[i];
+    r.posterior_sigma = std::sqrt(std::max(0.0, sol->covariance(i, i)));
+    r.prior_sigma = prior.enabled ? 1 / std::sqrt(prior.information(i, i))
+                                  : std::numeric_limits<double>::infinity();
+    r.data_sigma = Cd.size()
+                       ? std::sqrt(std::max(0.0, Cd(i, i)) * std::max(1.0, sol->variance_factor))
+                       : std::numeric_limits<double>::infinity();
+    r.held_by_prior = r.data_sigma > r.prior_sigma;
+    sol->sigma[r.name] = r.posterior_sigma;
+    sol->observability.push_back(r);
+  }
+  // Weakest direction of the data in units of the prior sigmas (or of the posterior sigmas
+  // without a prior): the smallest eigenvalue of D H_data D.
+  Eigen::VectorXd d(nf);
+  for (int i = 0; i < nf; ++i)
+    d(i) =
+        prior.enabled ? sol->observability[i].prior_sigma : sol->observability[i].posterior_sigma;
+  const Eigen::MatrixXd S = d.asDiagonal() * c.data_information * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  if (es.info() == Eigen::Success && nf > 0) {
+    const Eigen::VectorXd v = es.eigenvectors().col(0);
+    std::vector<std::pair<double, int>> comp;
+    for (int i = 0; i < nf; ++i) comp.emplace_back(-std::abs(v(i)), i);
+    std::sort(comp.begin(), comp.end());
+    std::ostringstream w;
+    w << o.free_params[comp[0].second];
+    if (nf > 1 && -comp[1].first > 0.3) w << " against " << o.free_params[comp[1].second];
+    const double ev = es.eigenvalues()(0);
+    w << ": data-only 1-sigma along it " << std::setprecision(3)
+      << (ev > 0 ? 1 / std::sqrt(ev) : std::numeric_limits<double>::infinity())
+      << (prior.enabled ? " prior sigmas" : " posterior sigmas");
+    sol->weakest_direction = w.str();
+  }
+}
+
+}  // namespace
+
+EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
+                               const EpipolarSolveOptions& o) {
+  o.Check();
+  const auto t0 = Clock::now();
+  std::vector<int> all(matches.size());
+  for (size_t i = 0; i < matches.size(); ++i) all[i] = static_cast<int>(i);
+  const Prior prior = DiagonalPrior(o);
+  const CoreResult c = SolveCore(matches, all, initial, EpipolarStateFromRig(initial), prior, o);
+  EpipolarSolution sol;
+  sol.x = c.x;
+  sol.free_params = o.free_params;
+  sol.used = c.used;
+  sol.inliers = c.inliers;
+  sol.median_abs_before_px = c.median_before;
+  sol.median_abs_after_px = c.median_after;
+  sol.rms_after_px = c.rms_after;
+  sol.iterations = c.iterations;
+  sol.termination = c.termination;
+  Report(c, prior, o, &sol);
+  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return sol;
+}
+
+EpipolarSolution SolveEpipolarIncremental(
+    const std::vector<StereoMatch>& matches, const StereoRig& initial,
+    const EpipolarSolveOptions& o, const std::function<void(const EpipolarEpoch&)>& on_epoch) {
+  o.Check();
+  const auto t0 = Clock::now();
+  std::map<int, std::vector<int>> by_epoch;
+  for (size_t i = 0; i < matches.size(); ++i)
+    by_epoch[matches[i].epoch].push_back(static_cast<int>(i));
+  const std::vector<int> free_idx = FreeIndices(o.free_params);
+  const int nf = static_cast<int>(free_idx.size());
+  // Random-walk step per epoch (the process noise Q) on the free coordinates.
+  Eigen::VectorXd q(nf);
+  for (int i = 0; i < nf; ++i) {
+    const int k = free_idx[i];
+    q(i) = k <= kEpiYaw ? o.rotation_walk_deg / kRadToDeg
+                        : (k == kEpiFocalRatio ? o.focal_ratio_walk : o.principal_point_walk_px);
+  }
+  Prior state = DiagonalPrior(o);
+  state.enabled = true;
+  state.mean = EpipolarStateFromRig(initial);
+  if (!o.prior_enabled) state.information = Eigen::MatrixXd::Identity(nf, nf) * 1e-12;
+  Eigen::MatrixXd P = state.information.inverse();
+  EpipolarSolution sol;
+  sol.free_params = o.free_params;
+  CoreResult last;
+  for (const auto& [epoch, idx] : by_epoch) {
+    P += Eigen::MatrixXd(q.array().square().matrix().asDiagonal());  // predict
+    state.information = P.inverse();
+    if (idx.size() < 20) continue;  // too few to update: the prediction stands
+    EpipolarSolveOptions oe = o;
+    last = SolveCore(matches, idx, initial, state.mean, state, oe);
+    Eigen::MatrixXd H = last.data_information + state.information;
+    P = H.inverse();
+    state.mean = last.x;
+    EpipolarEpoch e;
+    e.epoch = epoch;
+    e.matches = last.used;
+    e.x = last.x;
+    for (int i = 0; i < nf; ++i) e.sigma[o.free_params[i]] = std::sqrt(std::max(0.0, P(i, i)));
+    on_epoch(e);
+    sol.used += last.used;
+    sol.inliers += last.inliers;
+    sol.iterations += last.iterations;
+  }
+  if (sol.used == 0)
+    throw RuntimeFailure("epipolar: no epoch had >= 20 stereo matches to update the filter");
+  sol.x = state.mean;
+  sol.termination = last.termination;
+  sol.median_abs_after_px = last.median_after;
+  sol.rms_after_px = last.rms_after;
+  sol.covariance = P;
+  for (int i = 0; i < nf; ++i) {
+    EpipolarParamReport r;
+    r.name = o.free_params[i];
+    r.posterior_sigma = std::sqrt(std::max(0.0, P(i, i)));
+    r.prior_sigma =
+        o.prior_enabled ? o.prior_sigma.at(r.name) : std::numeric_limits<double>::infinity();
+    r.data_sigma = std::numeric_limits<double>::quiet_NaN();  // not separated in the filter
+    sol.sigma[r.name] = r.posterior_sigma;
+    sol.observability.push_back(r);
+  }
+  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return sol;
+}
+
+}  // namespace stereocal::selfcal

@@ -1,0 +1,97 @@
+// stereocal selfcal --method epipolar end to end on a short simulated session: a session without
+// navigation runs (SRE refuses it), bad input exits 2, the incremental mode writes epochs.csv, and
+// both methods go through one `stereocal eval`.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/test_util.h"
+
+namespace fs = std::filesystem;
+using stereocal::test::RunCli;
+using stereocal::test::TempDir;
+
+namespace {
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f);
+}
+
+}  // namespace
+
+TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eval with SRE",
+          "[selfcal][epipolar][e2e]") {
+  TempDir tmp("epipolar-e2e");
+  const std::string s = tmp / "s";
+  REQUIRE(
+      RunCli("simulate --preset s2-facade --frames 10 --threads 2 --quiet --out " + s).exit_code ==
+      0);
+  const std::string base = "selfcal --method epipolar --session " + s + " --init " + s + "/truth";
+
+  // Bad input: exit 2 with the option or file named.
+  auto r =
+      RunCli("selfcal --method foo --session " + s + " --init " + s + "/truth --out " + tmp / "x");
+  CHECK(r.exit_code == 2);
+  r = RunCli(base + " --free left.fx --out " + tmp / "x");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("left.fx") != std::string::npos);
+  r = RunCli(base + " --max-pairs 1 --out " + tmp / "x");
+  CHECK(r.exit_code == 2);
+  r = RunCli("selfcal --method epipolar --session " + s + " --init " + tmp / "nope --out " +
+             tmp / "x");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("nope") != std::string::npos);
+  CHECK_FALSE(fs::exists(tmp / "x"));
+
+  // A session without navigation (and without the camera mounting's use): valid for epipolar.
+  const std::string nonav = tmp / "nonav";
+  fs::copy(s, nonav, fs::copy_options::recursive);
+  fs::remove_all(nonav + "/nav0");
+  r = RunCli("selfcal --method epipolar --session " + nonav + " --init " + s + "/truth --out " +
+             tmp / "epi");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json j = ReadJson(tmp / "epi/calibration.json");
+  CHECK(j["method"] == "epipolar");
+  CHECK(j["accepted"].is_boolean());
+  CHECK(j["acceptance"]["held_out"]["matches"].get<int>() > 100);
+  CHECK(j["state"]["free"].size() == 4);
+  // Started at the truth: nothing to improve, so the do-no-harm test keeps the initial one.
+  CHECK(j["accepted"] == false);
+  CHECK(r.output.find("not accepted") != std::string::npos);
+  // SRE needs the navigation and says so.
+  r = RunCli("selfcal --session " + nonav + " --init " + s + "/truth --out " + tmp / "sre_nonav");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("navigation") != std::string::npos);
+  // The output exists: no overwrite without --force.
+  CHECK(RunCli(base + " --out " + tmp / "epi").exit_code == 2);
+
+  // Incremental: one filtered estimate per solve epoch (pairs 4 and 9 are held out).
+  r = RunCli(base + " --mode incremental --out " + tmp / "inc");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream csv(tmp / "inc/epochs.csv");
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);
+  CHECK(line.rfind("#epoch,t_ns,num_matches,roll,pitch,yaw,right.focal_ratio", 0) == 0);
+  while (std::getline(csv, line)) ++rows;
+  CHECK(rows == 8);
+
+  // Both methods on the same session, in one eval.
+  r = RunCli("selfcal --session " + s + " --init " + s + "/truth --out " + tmp / "sre" +
+             " --temporal-gap 4");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = RunCli("eval --session " + s + " --cal sre=" + tmp / "sre" +
+             " --cal epipolar=" + tmp / "epi" + " --frames 2 --out " + tmp / "eval");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json e = ReadJson(tmp / "eval/summary.json");
+  CHECK(e["calibrations"].contains("sre"));
+  CHECK(e["calibrations"].contains("epipolar"));
+  CHECK(e["calibrations"].contains("truth"));
+}

@@ -1,0 +1,163 @@
+// Epipolar self-calibration: the residual's Jacobian against central differences, recovery of a
+// perturbed rotation and focal ratio from synthetic matches (exact without noise; within 3 sigma
+// with noise and 20 % outliers), the filter, and the --free parsing.
+// Ceres pulls in glog, whose CHECK macro would shadow Catch's: include it first and drop it.
+#include "selfcal/epipolar_calibrator.h"
+#undef CHECK
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+
+#include "core/error.h"
+#include "tests/selfcal/stereo_matches.h"
+#include "tests/selfcal/synthetic.h"
+#include "tests/test_util.h"
+
+namespace stereocal::selfcal {
+namespace {
+
+// The initial calibration: the truth with its rotation and right focal length perturbed (the
+// baseline direction and the left camera are what the method holds, so they stay true).
+StereoRig PerturbedInit(const StereoRig& truth) {
+  SreState s = SreState::FromRig(truth);
+  s.rotation[kYaw] += 0.05 / kRadToDeg;
+  s.rotation[kPitch] -= 0.03 / kRadToDeg;
+  s.rotation[kRoll] += 0.04 / kRadToDeg;
+  s.right[0] *= 1.003;
+  s.right[1] *= 1.003;
+  return s.ToRig();
+}
+
+std::vector<StereoMatch> ToStereo(const std::vector<HeldOutMatch>& m) {
+  std::vector<StereoMatch> out;
+  for (const HeldOutMatch& h : m) out.push_back({h.frame, h.left, h.right});
+  return out;
+}
+
+EpipolarSolveOptions Options(const StereoRig& init, bool prior) {
+  EpipolarSolveOptions o;
+  o.free_params = ParseEpipolarFree("default");
+  o.prior_enabled = prior;
+  o.prior_mean = EpipolarStateFromRig(init);
+  o.prior_sigma = {{"roll", 0.2 / kRadToDeg}, {"pitch", 0.2 / kRadToDeg},
+                   {"yaw", 0.2 / kRadToDeg},  {"right.focal_ratio", 0.007},
+                   {"right.cx", 0.1},         {"right.cy", 0.1}};
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("epipolar: residual Jacobian equals central differences", "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const StereoRig init = PerturbedInit(truth);
+  const EpipolarFixed fixed = EpipolarFixedFromRig(init);
+  const auto m = test::MakeMatches(truth, 1, 5, 0.3, 3);
+  std::array<double, kEpipolarStateSize> x = EpipolarStateFromRig(init);
+  for (const HeldOutMatch& h : m) {
+    std::unique_ptr<ceres::CostFunction> cost(
+        MakeEpipolarCost(fixed, init.left, h.left, h.right, 1.0));
+    REQUIRE(cost);
+    double r = 0, J[kEpipolarStateSize];
+    const double* params[] = {x.data()};
+    double* jac[] = {J};
+    REQUIRE(cost->Evaluate(params, &r, jac));
+    double r_px = 0;
+    REQUIRE(EpipolarResidualPx(fixed, init.left, h.left, h.right, x.data(), &r_px));
+    CHECK(r == Approx(r_px).margin(1e-12));
+    const Eigen::VectorXd x0 = Eigen::Map<Eigen::VectorXd>(x.data(), kEpipolarStateSize);
+    const Eigen::MatrixXd Jn = stereocal::test::NumericJacobian(
+        [&](const Eigen::VectorXd& xv) {
+          double v = 0;
+          EpipolarResidualPx(fixed, init.left, h.left, h.right, xv.data(), &v);
+          return Eigen::VectorXd::Constant(1, v);
+        },
+        x0, 1e-7);
+    for (int k = 0; k < kEpipolarStateSize; ++k) {
+      INFO("parameter " << k);
+      CHECK(J[k] == Approx(Jn(0, k)).epsilon(1e-5).margin(1e-6 * Jn.row(0).cwiseAbs().maxCoeff()));
+    }
+    // Pixel scale: a rotation about the baseline of 1 / fy_left rad moves the residual by ~1 px.
+    CHECK(std::abs(J[kEpiPitch]) / fixed.left[1] == Approx(1.0).epsilon(0.2));
+  }
+}
+
+TEST_CASE("epipolar: noise-free matches recover the rotation and focal ratio exactly",
+          "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const StereoRig init = PerturbedInit(truth);
+  const auto m = ToStereo(test::MakeMatches(truth, 10, 60, 0.0, 5));
+  const EpipolarSolution sol = SolveEpipolar(m, init, Options(init, false));
+  const auto xt = EpipolarStateFromRig(truth);
+  for (int k = 0; k <= kEpiFocalRatio; ++k) CHECK(std::abs(sol.x[k] - xt[k]) < 1e-9);
+  CHECK(sol.median_abs_after_px < 1e-6);
+  CHECK(sol.median_abs_before_px > 0.3);
+  // The rig built from the state has the true right camera focal lengths.
+  const StereoRig est = RigFromEpipolarState(init, sol.x);
+  CHECK(est.right.fy() == Approx(truth.right.fy()).epsilon(1e-9));
+  CHECK(est.right.fx() == Approx(truth.right.fx()).epsilon(1e-9));
+}
+
+TEST_CASE("epipolar: noise and 20 % outliers stay within 3 sigma of the truth", "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const StereoRig init = PerturbedInit(truth);
+  const auto m = ToStereo(test::MakeMatches(truth, 10, 80, 0.3, 9, 0.2));
+  const EpipolarSolveOptions o = Options(init, true);
+  const EpipolarSolution sol = SolveEpipolar(m, init, o);
+  const auto xt = EpipolarStateFromRig(truth);
+  for (int k = 0; k <= kEpiFocalRatio; ++k) {
+    const std::string& n = EpipolarParamNames()[k];
+    INFO(n << ": error " << sol.x[k] - xt[k] << ", sigma " << sol.sigma.at(n));
+    CHECK(std::abs(sol.x[k] - xt[k]) < 3 * sol.sigma.at(n));
+    CHECK(sol.sigma.at(n) < 0.2 * o.prior_sigma.at(n));  // the data, not the prior, decide
+  }
+  CHECK(sol.inliers < 0.85 * m.size());  // the outliers were found
+  CHECK(sol.inliers > 0.7 * m.size());
+  REQUIRE(sol.observability.size() == 4);
+  for (const auto& r : sol.observability) CHECK_FALSE(r.held_by_prior);
+}
+
+TEST_CASE("epipolar: a free right principal point is held by the prior against yaw", "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const auto m = ToStereo(test::MakeMatches(truth, 10, 60, 0.3, 21));
+  EpipolarSolveOptions o = Options(truth, true);
+  o.free_params = ParseEpipolarFree("all");
+  const EpipolarSolution sol = SolveEpipolar(m, truth, o);
+  bool cx_held = false;
+  for (const auto& r : sol.observability)
+    if (r.name == "right.cx") cx_held = r.held_by_prior;
+  CHECK(cx_held);  // right cx shifts the disparity like yaw: the data cannot separate them
+  CHECK(sol.weakest_direction.find("right.cx") != std::string::npos);
+}
+
+TEST_CASE("epipolar: the per-epoch filter converges to the truth", "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const StereoRig init = PerturbedInit(truth);
+  const auto m = ToStereo(test::MakeMatches(truth, 8, 60, 0.3, 31));
+  std::vector<EpipolarEpoch> epochs;
+  const EpipolarSolution sol = SolveEpipolarIncremental(
+      m, init, Options(init, true), [&](const EpipolarEpoch& e) { epochs.push_back(e); });
+  REQUIRE(epochs.size() == 8);
+  CHECK(epochs.back().sigma.at("yaw") < epochs.front().sigma.at("yaw"));
+  const auto xt = EpipolarStateFromRig(truth);
+  for (int k = 0; k <= kEpiFocalRatio; ++k) {
+    const std::string& n = EpipolarParamNames()[k];
+    INFO(n);
+    CHECK(std::abs(sol.x[k] - xt[k]) < 3 * sol.sigma.at(n));
+  }
+}
+
+TEST_CASE("epipolar: --free names what stereo matches can see", "[epipolar]") {
+  CHECK(ParseEpipolarFree("default") ==
+        std::vector<std::string>{"roll", "pitch", "yaw", "right.focal_ratio"});
+  CHECK(ParseEpipolarFree("default,-roll,right.cx") ==
+        std::vector<std::string>{"pitch", "yaw", "right.focal_ratio", "right.cx"});
+  CHECK(ParseEpipolarFree("all").size() == 6);
+  CHECK_THROWS_AS(ParseEpipolarFree("left.fx"), InputError);
+  CHECK_THROWS_AS(ParseEpipolarFree("ty"), InputError);
+  CHECK_THROWS_AS(ParseEpipolarFree("-default"), InputError);
+  const StereoRig truth = test::TrueRig();
+  CHECK_THROWS_AS(SolveEpipolar({}, truth, Options(truth, true)), RuntimeFailure);
+}
+
+}  // namespace stereocal::selfcal
