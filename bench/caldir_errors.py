@@ -49,6 +49,7 @@ def selfcal_nsigma(calibration_json, tru):
     truth["pitch"] = np.arcsin(-R[1, 2])
     truth["roll"] = np.arctan2(R[1, 0], R[1, 1])
     truth["ty"], truth["tz"] = c[1], c[2]
+    truth["right.focal_ratio"] = truth["right.fy"] / truth["left.fy"]  # epipolar selfcal
     out = {}
     for n, v, s in zip(st["names"], st["values"], st["sigma"]):
         if s > 0 and n in truth:
@@ -87,7 +88,10 @@ def main():
     rig = {"rotation_err_deg": ang, "roll_err_deg": float(r[2]), "pitch_err_deg": float(r[0]),
            "yaw_err_deg": float(r[1]),
            "baseline_err_mm": float(1000 * (np.linalg.norm(Re[3]) - np.linalg.norm(Rt[3]))),
-           "translation_err_mm": float(1000 * np.linalg.norm(Re[3] - Rt[3]))}
+           "translation_err_mm": float(1000 * np.linalg.norm(Re[3] - Rt[3])),
+           # right/left focal ratio (fy), what stereo coplanarity sees of the focal lengths
+           "focal_ratio_err_pct": float(100 * ((est[1].intrinsics()[1][1] / est[0].intrinsics()[1][1]) /
+                                               (tru[1].intrinsics()[1][1] / tru[0].intrinsics()[1][1]) - 1))}
     cj = os.path.join(a.caldir, "calibration.json")
     if os.path.exists(cj):
         st = json.load(open(cj)).get("state", {})
