@@ -173,6 +173,11 @@ nlohmann::json RunEval(const EvalOptions& o) {
     nlohmann::json cj;
     cj["dir"] = fs::absolute(nc.dir).string();
     cj["method"] = nc.cal.info.is_object() && nc.cal.info.contains("method") ? nc.cal.info["method"] : nlohmann::json(nullptr);
+    // A self-calibration's do-no-harm verdict (selfcal/acceptance.h), shown beside its figures.
+    if (nc.cal.info.is_object() && nc.cal.info.contains("accepted")) {
+      cj["accepted"] = nc.cal.info["accepted"];
+      if (nc.cal.info.contains("acceptance")) cj["acceptance"] = nc.cal.info["acceptance"];
+    }
     // Parameter table.
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& r : ParameterTable(nc.cal))

@@ -3,11 +3,13 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -81,6 +83,53 @@ const nlohmann::json& Get(const nlohmann::json& j, std::initializer_list<const c
   return *p;
 }
 
+// One line per figure saying which of the self-calibrations `names` is closer to the truth:
+// projection difference to truth per camera, rectification median |dy| and target depth bias per
+// range bin against the true hull (both as distances to the truth calibration's own figure).
+std::vector<std::string> CloserToTruth(const nlohmann::json& cals, const std::vector<std::string>& names) {
+  std::vector<std::string> lines;
+  if (!cals.contains("truth")) return lines;
+  const nlohmann::json& truth = cals["truth"];
+  auto compare = [&](const std::string& figure, const std::function<nlohmann::json(const nlohmann::json&)>& get) {
+    std::vector<std::pair<double, std::string>> v;
+    for (const std::string& n : names)
+      if (cals.contains(n) && get(cals[n]).is_number()) v.emplace_back(get(cals[n]).get<double>(), n);
+    if (v.size() < 2) return;
+    std::sort(v.begin(), v.end());
+    std::ostringstream s;
+    s << "closer to truth, " << figure << ": " << v[0].second << " (";
+    for (size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i].second << " " << std::setprecision(4) << v[i].first;
+    s << ")";
+    lines.push_back(s.str());
+  };
+  for (const char* side : {"left", "right"})
+    compare(std::string("projection diff ") + side + " median [px]",
+            [side](const nlohmann::json& c) { return Get(c, {"projection_diff_to_truth", side, "median_px"}); });
+  const nlohmann::json& tdy = Get(truth, {"rectification", "median_abs_dy_px"});
+  if (tdy.is_number())
+    compare("rect. median |dy| minus the truth's [px]", [&](const nlohmann::json& c) {
+      const nlohmann::json& d = Get(c, {"rectification", "median_abs_dy_px"});
+      return d.is_number() ? nlohmann::json(std::abs(d.get<double>() - tdy.get<double>())) : nlohmann::json();
+    });
+  const nlohmann::json& tb = Get(truth, {"depth_vs_truth_target", "bins"});
+  if (tb.is_array())
+    for (const auto& b : tb) {
+      if (b.value("count", 0) == 0 || !b["bias_m"].is_number()) continue;
+      const double lo = b["range_min_m"].get<double>(), t = b["bias_m"].get<double>();
+      std::ostringstream fig;
+      fig << "depth bias vs true hull " << lo << "-" << b["range_max_m"].get<double>() << " m minus the truth's [m]";
+      compare(fig.str(), [&](const nlohmann::json& c) {
+        const nlohmann::json& cb = Get(c, {"depth_vs_truth_target", "bins"});
+        if (cb.is_array())
+          for (const auto& x : cb)
+            if (x["range_min_m"].get<double>() == lo && x.value("count", 0) > 0 && x["bias_m"].is_number())
+              return nlohmann::json(std::abs(x["bias_m"].get<double>() - t));
+        return nlohmann::json();
+      });
+    }
+  return lines;
+}
+
 }  // namespace
 
 int RunDemo(const DemoOptions& o) {
@@ -89,7 +138,7 @@ int RunDemo(const DemoOptions& o) {
   const std::string exe = o.self_exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.self_exe;
   const std::string out = fs::absolute(o.out).string();
   // --force: the demo's own outputs are removed here, so the steps never need their --force.
-  for (const char* part : {"onshore", "s2-facade", "reference", "selfcal", "eval", "report.html", "demo_steps.json"}) {
+  for (const char* part : {"onshore", "s2-facade", "reference", "selfcal", "epipolar", "eval", "report.html", "demo_steps.json"}) {
     std::error_code ec;
     fs::remove_all(out + "/" + part, ec);
   }
@@ -119,8 +168,13 @@ int RunDemo(const DemoOptions& o) {
   if ((rc = step("calibrate", {"calibrate", "--session", out + "/onshore", "--out", out + "/reference"})) != 0) return finish(rc);
   const bool have_selfcal = step("selfcal", {"selfcal", "--session", out + "/s2-facade", "--init", out + "/reference", "--out", out + "/selfcal"}) == 0;
   if (!have_selfcal) std::cerr << "demo: selfcal failed; evaluating reference and truth only\n";
+  // The navigation-free self-calibration on the same session, for comparison.
+  const bool have_epipolar = step("selfcal epipolar", {"selfcal", "--method", "epipolar", "--session", out + "/s2-facade", "--init",
+                                                       out + "/reference", "--out", out + "/epipolar"}) == 0;
+  if (!have_epipolar) std::cerr << "demo: selfcal --method epipolar failed; not evaluated\n";
   std::vector<std::string> eval_args = {"eval", "--session", out + "/s2-facade", "--cal", "reference=" + out + "/reference"};
   if (have_selfcal) eval_args.insert(eval_args.end(), {"--cal", "selfcal=" + out + "/selfcal"});
+  if (have_epipolar) eval_args.insert(eval_args.end(), {"--cal", "epipolar=" + out + "/epipolar"});
   eval_args.insert(eval_args.end(), {"--out", out + "/eval"});
   if ((rc = step("eval", with(eval_args, frames(o.eval_frames)))) != 0) return finish(rc);
   if ((rc = step("report", {"report", "--eval", out + "/eval", "--out", out + "/report.html"})) != 0) return finish(rc);
@@ -150,8 +204,10 @@ int RunDemo(const DemoOptions& o) {
           if (b.value("count", 0) > 0)
             std::cout << "; vs true hull " << b["range_min_m"].get<double>() << "-" << b["range_max_m"].get<double>()
                       << " m bias " << Fmt(b["bias_m"], " m");
+      if (c.contains("accepted")) std::cout << (c["accepted"].get<bool>() ? "  [accepted]" : "  [not accepted]");
       std::cout << (c.value("pass", false) ? "  [pass]" : "  [FAIL]") << "\n";
     }
+    for (const std::string& line : CloserToTruth(s["calibrations"], {"selfcal", "epipolar"})) std::cout << line << "\n";
   }
   steps.push_back({{"step", "total"}, {"seconds", total}});
   return finish(0);

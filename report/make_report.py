@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-ORDER = ["reference", "selfcal", "truth"]
+ORDER = ["reference", "selfcal", "sre", "epipolar", "truth"]
 
 
 def read_pfm(path):
@@ -118,6 +118,76 @@ def section_summary(summary, names):
             fmt(th.get("rect_median_abs_dy_px"), " px", 3), "".join(rows)
         )
     )
+
+
+def is_selfcal(c):
+    return "accepted" in c or c.get("method") in ("sre", "epipolar")
+
+
+def closer_to_truth(summary, names):
+    """Per figure, which self-calibration (a calibration with a do-no-harm verdict) is closer to
+    the truth: (figure, best name, {name: value}) with value = distance to truth."""
+    cals = summary["calibrations"]
+    selfcals = [n for n in names if is_selfcal(cals[n])]
+    truth = cals.get("truth", {})
+    def dy(c):
+        return (c.get("rectification") or {}).get("median_abs_dy_px")
+    def bias(c, lo):
+        for b in (c.get("depth_vs_truth_target") or {}).get("bins", []):
+            if b.get("range_min_m") == lo and b.get("count", 0) > 0:
+                return b.get("bias_m")
+        return None
+    figures = []
+    for side in ("left", "right"):
+        figures.append((f"projection diff to truth, {side} median [px]",
+                        lambda c, s=side: ((c.get("projection_diff_to_truth") or {}).get(s) or {}).get("median_px")))
+    if dy(truth) is not None:
+        figures.append(("rect. median |dy|, distance to the truth's [px]",
+                        lambda c: None if dy(c) is None else abs(dy(c) - dy(truth))))
+    for b in (truth.get("depth_vs_truth_target") or {}).get("bins", []):
+        if b.get("count", 0) > 0 and b.get("bias_m") is not None:
+            lo, hi = b["range_min_m"], b["range_max_m"]
+            figures.append((f"depth bias vs true hull {lo:.0f}-{hi:.0f} m, distance to the truth's [m]",
+                            lambda c, lo=lo, t=b["bias_m"]: None if bias(c, lo) is None else abs(bias(c, lo) - t)))
+    out = []
+    for name, get in figures:
+        vals = {n: get(cals[n]) for n in selfcals}
+        vals = {n: v for n, v in vals.items() if v is not None}
+        if len(vals) >= 2:
+            out.append((name, min(vals, key=vals.get), vals))
+    return out
+
+
+def section_selfcal(summary, names):
+    cals = summary["calibrations"]
+    rows = []
+    for n in names:
+        c = cals[n]
+        if not is_selfcal(c):
+            continue
+        a = c.get("acceptance") or {}
+        verdict = {True: "accepted", False: "not accepted"}.get(c.get("accepted"), "no verdict")
+        h = a.get("held_out") or {}
+        reasons = "; ".join(a.get("reasons") or []) or "-"
+        rows.append("<tr><td>{}</td><td>{}</td><td class='{}'>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                    "<td style='text-align:left'>{}</td></tr>".format(
+                        html.escape(n), html.escape(str(c.get("method"))),
+                        "pass" if c.get("accepted") else "fail", verdict,
+                        fmt(h.get("initial_median_px"), " px", 4), fmt(h.get("new_median_px"), " px", 4),
+                        fmt(h.get("z"), "", 1), html.escape(reasons)))
+    if not rows:
+        return ""
+    comp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td></tr>".format(
+        html.escape(f), html.escape(best), ", ".join(f"{html.escape(n)} {v:.4f}" for n, v in vals.items()))
+        for f, best, vals in closer_to_truth(summary, names))
+    return ("<h2>Self-calibrations: do-no-harm test</h2><p>On stereo pairs held back from the solve, "
+            "the new calibration must lower the coplanarity residual significantly and no parameter "
+            "may move beyond what the data support; otherwise the initial calibration stays the "
+            "recommendation.</p><table><tr><th>calibration</th><th>method</th><th>verdict</th>"
+            "<th>held-out median |r|, initial</th><th>new</th><th>paired z</th><th>reasons</th></tr>"
+            "{}</table>".format("".join(rows)) +
+            ("<h3>Which self-calibration is closer to truth</h3><table><tr><th>figure</th>"
+             "<th>closer</th><th>distance to truth</th></tr>{}</table>".format(comp) if comp else ""))
 
 
 def section_parameters(eval_dir, names):
@@ -452,6 +522,7 @@ def main():
         f"image {summary.get('image_size')}; overall: <b class='{'pass' if summary.get('pass') else 'fail'}'>"
         f"{'pass' if summary.get('pass') else 'FAIL'}</b></p>",
         section_summary(summary, names),
+        section_selfcal(summary, names),
         section_parameters(a.eval_dir, names),
         section_projection_diff(a.eval_dir, names),
         section_rectification(a.eval_dir, names, summary),

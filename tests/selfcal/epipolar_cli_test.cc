@@ -94,4 +94,6 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   CHECK(e["calibrations"].contains("sre"));
   CHECK(e["calibrations"].contains("epipolar"));
   CHECK(e["calibrations"].contains("truth"));
+  CHECK(e["calibrations"]["epipolar"]["method"] == "epipolar");
+  CHECK(e["calibrations"]["epipolar"]["accepted"] == false);  // eval shows the verdict
 }
