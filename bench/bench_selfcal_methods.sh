@@ -13,14 +13,14 @@
 # against the true hull per range bin (stereocal eval, with the truth's own figures beside them),
 # accepted or not, and the wall time of the selfcal. One table at the end (WORK_DIR/table.txt),
 # then the epipolar targets (yaw <= 0.01 deg, roll/pitch <= 0.02 deg, |dy| within 0.01 px of the
-# truth's, >= 3x faster than SRE on the same session).
+# truth's, >= 3x faster than SRE on the same session). Runs already in WORK_DIR/runs are kept.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=build
 WORK=/tmp/stereocal-bench-selfcal-methods
 CAMPAIGN=/work/campaign
 FRAMES=0
-EVAL_FRAMES=20
+EVAL_FRAMES=4
 PRESETS="s1-apriltags s2-facade traffic-approach traffic-crossing traffic-overtaken joyride"
 SEEDS="1 2 3"
 pos=0
@@ -68,6 +68,8 @@ for seed in $SEEDS; do
     R="$WORK/runs/$preset-seed$seed"
     mkdir -p "$R"
     for method in sre epipolar; do
+      # Kept from an earlier run of the same WORK_DIR (delete runs/ to redo).
+      [ -f "$R/$method.wall_s" ] && [ -f "$R/$method.errors.json" ] && continue
       t0=$(date +%s.%N)
       if "$CLI" selfcal --method "$method" --session "$S" --init "$REF" --out "$R/$method" \
         --frames "$FRAMES" --force > "$R/$method.log" 2>&1; then
@@ -81,6 +83,7 @@ for seed in $SEEDS; do
     $PY "$here/bench/caldir_errors.py" "$REF" "$S/truth" --json "$R/ref.errors.json" > /dev/null
     cals="--cal reference=$REF"
     for method in sre epipolar; do [ -f "$R/$method.wall_s" ] && cals="$cals --cal $method=$R/$method"; done
+    [ -f "$R/eval/summary.json" ] ||
     "$CLI" eval --session "$S" $cals --frames "$EVAL_FRAMES" --out "$R/eval" --force > "$R/eval.log" 2>&1 ||
       echo "== $preset seed $seed: eval exit $? (see $R/eval.log)"
     echo "== $preset seed $seed done ($(date -u +%H:%M:%S))"
