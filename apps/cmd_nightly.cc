@@ -18,7 +18,8 @@ void AddNightlyCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--reference", o->reference, "onshore reference CALDIR")->required();
   cmd->add_option("--out", o->out, "nightly output folder (nights/, history.jsonl, index.html)")
       ->required();
-  cmd->add_option("--jobs", o->jobs, "local run: cores (default: all); with --profile: parallel jobs");
+  cmd->add_option("--jobs", o->jobs,
+                  "local run: cores (default: all); with --profile: parallel jobs");
   cmd->add_option("--thresholds", o->thresholds,
                   "alert thresholds (default workflows/nightly/thresholds.yaml)");
   cmd->add_option("--night", o->night, "the night, YYYY-MM-DD (default: today, UTC)");
@@ -28,9 +29,7 @@ void AddNightlyCommand(CLI::App& root, Runner* run) {
                   "KEY=VALUE workflow setting (workflows/nightly/config.yaml), repeatable");
   cmd->add_flag("--dry-run", o->dry_run, "list the jobs Snakemake would run; run nothing");
   cmd->add_flag("--force", o->force, "redo every step of the night; accept a non-empty --out");
-  cmd->callback([run, o] {
-    *run = [o] { return RunNightly(*o); };
-  });
+  cmd->callback([run, o] { *run = [o] { return RunNightly(*o); }; });
 }
 
 }  // namespace stereocal::apps

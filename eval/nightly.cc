@@ -1,6 +1,7 @@
 #include "eval/nightly.h"
 
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -11,7 +12,6 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
-#include <yaml-cpp/yaml.h>
 
 #include "core/calibration_io.h"
 #include "core/error.h"
@@ -50,7 +50,8 @@ bool ValidNight(const std::string& s) {
 // Non-hidden subfolders of DIR, sorted. At least one must hold session.yaml.
 std::vector<std::string> ListSessions(const std::string& dir) {
   if (!fs::exists(dir)) throw FileError(dir, "does not exist");
-  if (!fs::is_directory(dir)) throw FileError(dir, "is not a folder (expected a folder of sessions)");
+  if (!fs::is_directory(dir))
+    throw FileError(dir, "is not a folder (expected a folder of sessions)");
   std::vector<std::string> names;
   bool any_session = false;
   std::error_code ec;
@@ -72,7 +73,8 @@ void CheckReference(const std::string& dir) {
   if (!fs::is_directory(dir)) throw FileError(dir, "reference CALDIR is not a folder");
   for (const char* f : {"left.cameramodel", "right.cameramodel"})
     if (!fs::exists(fs::path(dir) / f))
-      throw FileError((fs::path(dir) / f).string(), "missing (the reference must be a stereo CALDIR)");
+      throw FileError((fs::path(dir) / f).string(),
+                      "missing (the reference must be a stereo CALDIR)");
   if (!ReadCalDir(dir).has_right) throw FileError(dir, "reference is not a stereo calibration");
 }
 
@@ -80,11 +82,13 @@ void CheckReference(const std::string& dir) {
 bool HoldsOtherFiles(const std::string& out, const std::vector<std::string>& inputs) {
   std::vector<std::string> tops;
   for (const auto& p : inputs) {
-    const fs::path rel = fs::absolute(p).lexically_normal().lexically_relative(fs::absolute(out).lexically_normal());
+    const fs::path rel =
+        fs::absolute(p).lexically_normal().lexically_relative(fs::absolute(out).lexically_normal());
     if (!rel.empty() && *rel.begin() != "..") tops.push_back(rel.begin()->string());
   }
   for (const auto& e : fs::directory_iterator(out))
-    if (std::find(tops.begin(), tops.end(), e.path().filename().string()) == tops.end()) return true;
+    if (std::find(tops.begin(), tops.end(), e.path().filename().string()) == tops.end())
+      return true;
   return false;
 }
 
@@ -95,7 +99,9 @@ void PrepareOut(const std::string& out, const std::vector<std::string>& inputs, 
   if (fs::exists(out)) {
     if (!fs::is_directory(out)) throw FileError(out, "exists and is not a folder");
     if (!fs::exists(marker) && !force && HoldsOtherFiles(out, inputs))
-      throw FileError(out, "exists, is not empty and is not a nightly output folder (no nightly.json); use --force");
+      throw FileError(
+          out,
+          "exists, is not empty and is not a nightly output folder (no nightly.json); use --force");
   }
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -171,7 +177,8 @@ int Summarize(const std::string& night_json, int snakemake_rc) {
               << s.value("failed_step", std::string("?")) << "): " << s.value("error", "") << "\n";
   }
   for (const auto& a : n["alerts"])
-    std::cout << "nightly: ALERT " << a.value("session", "") << ": " << a.value("message", "") << "\n";
+    std::cout << "nightly: ALERT " << a.value("session", "") << ": " << a.value("message", "")
+              << "\n";
   std::cout << "nightly: " << n["sessions"].size() << " sessions, " << failed << " failed, "
             << n["alerts"].size() << " alerts\n";
   if (snakemake_rc != 0) {
@@ -243,7 +250,8 @@ int RunNightly(const NightlyOptions& o_in) {
     if (!storage) return abs.string();
     const fs::path rel = abs.lexically_relative(fs::path(out).lexically_normal());
     if (rel.empty() || *rel.begin() == "..")
-      throw FileError(p, "must lie inside --out " + out + " with a storage profile (docs/nightly.md)");
+      throw FileError(p,
+                      "must lie inside --out " + out + " with a storage profile (docs/nightly.md)");
     return rel.string();
   };
   nlohmann::json cfg = {
@@ -263,10 +271,11 @@ int RunNightly(const NightlyOptions& o_in) {
   const std::string cfg_path = night_dir + "/run-config.json";
   WriteJsonAtomic(cfg_path, cfg);
 
-  std::vector<std::string> argv = {snakemake, "--snakefile", snakefile, "--directory", out,
-                                   "--configfile", cfg_path, "--keep-going", "--rerun-incomplete",
-                                   "--printshellcmds"};
-  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::string> argv = {
+      snakemake,      "--snakefile", snakefile,      "--directory",        out,
+      "--configfile", cfg_path,      "--keep-going", "--rerun-incomplete", "--printshellcmds"};
+  const int jobs =
+      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (profile.empty()) {
     argv.insert(argv.end(), {"--cores", std::to_string(jobs)});
   } else {

@@ -13,27 +13,32 @@ namespace fs = std::filesystem;
 namespace {
 
 size_t Count(const std::string& s, const std::regex& re) {
-  return static_cast<size_t>(std::distance(std::sregex_iterator(s.begin(), s.end(), re), std::sregex_iterator()));
+  return static_cast<size_t>(
+      std::distance(std::sregex_iterator(s.begin(), s.end(), re), std::sregex_iterator()));
 }
 
 }  // namespace
 
-TEST_CASE("nightly index renders in headless Chromium with markup kept as text", "[nightly][browser]") {
+TEST_CASE("nightly index renders in headless Chromium with markup kept as text",
+          "[nightly][browser]") {
   REQUIRE(fs::exists("/usr/bin/chromium"));
   TempDir tmp("nightly-browser");
   const std::string evil = "<img src=x onerror=alert(1)>";
   std::vector<nlohmann::json> history;
-  for (int i = 1; i <= 3; ++i) history.push_back(Record("2026-11-0" + std::to_string(i), evil, 0.01 * i));
+  for (int i = 1; i <= 3; ++i)
+    history.push_back(Record("2026-11-0" + std::to_string(i), evil, 0.01 * i));
   WriteHistory(tmp / "history.jsonl", history);
-  const auto r = RunIndex(tmp.path(), "2026-11-04",
-                          {Record("2026-11-04", evil, 0.02),
-                           Record("2026-11-04", "bad<b>bold</b>", 0, "<script>alert(2)</script> failed")},
-                          SourcePath("workflows/nightly/thresholds.yaml"));
+  const auto r =
+      RunIndex(tmp.path(), "2026-11-04",
+               {Record("2026-11-04", evil, 0.02),
+                Record("2026-11-04", "bad<b>bold</b>", 0, "<script>alert(2)</script> failed")},
+               SourcePath("workflows/nightly/thresholds.yaml"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string page = "file://" + fs::absolute(tmp / "index.html").string();
   const std::string chromium =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+      "--no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
       fs::absolute(tmp / "profile").string();
   const auto dom = Run(chromium + " --dump-dom " + page);
@@ -42,7 +47,8 @@ TEST_CASE("nightly index renders in headless Chromium with markup kept as text",
   // Every <img> in the parsed page is a trend plot; no injected img, script or bold element.
   const size_t imgs = Count(dom.output, std::regex("<img "));
   CHECK(imgs >= 3);
-  CHECK(Count(dom.output, std::regex("<img alt=\"trend of [a-z_.]+\" src=\"data:image/png;base64,")) == imgs);
+  CHECK(Count(dom.output,
+              std::regex("<img alt=\"trend of [a-z_.]+\" src=\"data:image/png;base64,")) == imgs);
   CHECK(dom.output.find("<script") == std::string::npos);
   CHECK(dom.output.find("<b>bold") == std::string::npos);
   CHECK(dom.output.find("&lt;img src=x onerror=alert(1)&gt;") != std::string::npos);
@@ -63,5 +69,6 @@ TEST_CASE("nightly index renders in headless Chromium with markup kept as text",
     }
   CHECK(reddish > 50);
   CHECK(non_white > static_cast<long long>(0.03 * img.total() / 4));
-  if (const char* keep = std::getenv("STEREOCAL_SCREENSHOT")) fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+  if (const char* keep = std::getenv("STEREOCAL_SCREENSHOT"))
+    fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
 }

@@ -21,7 +21,8 @@ const char* kThresholds =
 std::vector<nlohmann::json> EarlierNights() {
   const double yaw[] = {0.5, 0.010, 0.014, 0.006, 0.010, 0.012};
   std::vector<nlohmann::json> rows;
-  for (int i = 0; i < 6; ++i) rows.push_back(Record("2026-11-0" + std::to_string(i + 1), "s", yaw[i]));
+  for (int i = 0; i < 6; ++i)
+    rows.push_back(Record("2026-11-0" + std::to_string(i + 1), "s", yaw[i]));
   return rows;
 }
 
@@ -33,9 +34,9 @@ TEST_CASE("make_index: threshold and robust-trend alerts, history upsert", "[nig
   WriteHistory(tmp / "history.jsonl", EarlierNights());
   auto rejected = Record("2026-11-07", "rejected", 0.011);
   rejected["accepted"] = false;
-  const std::vector<nlohmann::json> night = {Record("2026-11-07", "steady", 0.015), Record("2026-11-07", "stepped", 0.030),
-                                             Record("2026-11-07", "knocked", 0.25), rejected,
-                                             Record("2026-11-07", "broken", 0, "no nav")};
+  const std::vector<nlohmann::json> night = {
+      Record("2026-11-07", "steady", 0.015), Record("2026-11-07", "stepped", 0.030),
+      Record("2026-11-07", "knocked", 0.25), rejected, Record("2026-11-07", "broken", 0, "no nav")};
   auto r = RunIndex(tmp.path(), "2026-11-07", night, tmp / "th.yaml");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -70,13 +71,16 @@ TEST_CASE("make_index: no trend alert before min_nights earlier nights", "[night
   std::ofstream(tmp / "th.yaml") << kThresholds;
   auto rows = EarlierNights();
   WriteHistory(tmp / "history.jsonl", {rows[4], rows[5]});
-  REQUIRE(RunIndex(tmp.path(), "2026-11-07", {Record("2026-11-07", "stepped", 0.030)}, tmp / "th.yaml").exit_code == 0);
+  REQUIRE(
+      RunIndex(tmp.path(), "2026-11-07", {Record("2026-11-07", "stepped", 0.030)}, tmp / "th.yaml")
+          .exit_code == 0);
   CHECK(ReadJson(tmp / "night.json")["alerts"].empty());
 }
 
 TEST_CASE("make_index: a bad thresholds file is refused naming the key", "[nightly][unit]") {
   TempDir tmp("nightly-index-th");
-  const std::string py = std::string(STEREOCAL_PYTHON) + " " + SourcePath("report/make_index.py") + " check-thresholds ";
+  const std::string py = std::string(STEREOCAL_PYTHON) + " " + SourcePath("report/make_index.py") +
+                         " check-thresholds ";
   CHECK(Run(py + SourcePath("workflows/nightly/thresholds.yaml")).exit_code == 0);
   std::ofstream(tmp / "a.yaml") << "format: stereocal-nightly-thresholds/1\ntrend: {robust_z: 0}\n";
   auto r = Run(py + (tmp / "a.yaml"));

@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // Short runs: 6 stereo pairs per session, 1 evaluated pair per calibration.
-const std::string kFast = " --config eval_frames=1 --config 'threads={\"selfcal\": 1, \"eval\": 1}'";
+const std::string kFast =
+    " --config eval_frames=1 --config 'threads={\"selfcal\": 1, \"eval\": 1}'";
 
 std::vector<nlohmann::json> History(const std::string& path) {
   std::vector<nlohmann::json> rows;
@@ -42,9 +43,10 @@ nlohmann::json Comparable(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("nightly: a broken session is listed; a rerun does nothing; --jobs 1 equals --jobs 2; "
-          "a second night trends and alerts",
-          "[nightly][integration]") {
+TEST_CASE(
+    "nightly: a broken session is listed; a rerun does nothing; --jobs 1 equals --jobs 2; "
+    "a second night trends and alerts",
+    "[nightly][integration]") {
   TempDir tmp("nightly");
   MakeReference(tmp / "reference");
   const std::string day = tmp / "day1", html_name = "<img src=x onerror=alert(1)>";
@@ -52,7 +54,8 @@ TEST_CASE("nightly: a broken session is listed; a rerun does nothing; --jobs 1 e
   REQUIRE(Run("cp -al " + day + "/s2-a '" + day + "/" + html_name + "' && cp -al " + day +
               "/s2-a " + day + "/broken && rm -r " + day + "/broken/nav0")
               .exit_code == 0);
-  const std::string base = "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;
+  const std::string base =
+      "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;
 
   // Night 1, two jobs at once: the broken session fails (exit 1), the others go on.
   auto r = RunCli(base + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
@@ -89,11 +92,14 @@ TEST_CASE("nightly: a broken session is listed; a rerun does nothing; --jobs 1 e
   const auto ref = selfcal::SreState::FromRig(ReadCalDir(tmp / "reference").rig);
   const auto sc = selfcal::SreState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
   CHECK(std::abs(m["yaw_change_deg"].get<double>() -
-                 (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg) < 1e-9);
+                 (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg) <
+        1e-9);
   CHECK(std::abs(m["pitch_change_deg"].get<double>() -
-                 (sc.rotation[selfcal::kPitch] - ref.rotation[selfcal::kPitch]) * selfcal::kRadToDeg) < 1e-9);
+                 (sc.rotation[selfcal::kPitch] - ref.rotation[selfcal::kPitch]) *
+                     selfcal::kRadToDeg) < 1e-9);
   const nlohmann::json summary = ReadJson(n1 + "/s2-a/eval/out/summary.json");
-  CHECK(m["rect_median_abs_dy_px.selfcal"] == summary["calibrations"]["selfcal"]["rectification"]["median_abs_dy_px"]);
+  CHECK(m["rect_median_abs_dy_px.selfcal"] ==
+        summary["calibrations"]["selfcal"]["rectification"]["median_abs_dy_px"]);
 
   auto hist = History(tmp / "out/history.jsonl");
   REQUIRE(hist.size() == 3);
@@ -131,7 +137,8 @@ TEST_CASE("nightly: a broken session is listed; a rerun does nothing; --jobs 1 e
   hist = History(tmp / "out/history.jsonl");
   CHECK(hist.size() == 5);
   std::set<std::pair<std::string, std::string>> keys;
-  for (const auto& h : hist) keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
+  for (const auto& h : hist)
+    keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
   CHECK(keys.size() == 5);
   const std::string index2 = ReadText(tmp / "out/index.html");
   const size_t alerts_at = index2.find("Alerts, night 2026-12-02");
@@ -153,9 +160,9 @@ TEST_CASE("nightly: dry runs with the Slurm and Kubernetes profiles list the job
   }
   for (const char* profile : {"slurm", "kubernetes"}) {
     INFO(profile);
-    const auto r = RunCli("nightly --sessions " + out + "/sessions --reference " + out +
-                          "/reference --out " + out + " --night 2026-12-03 --dry-run --profile " +
-                          profile);
+    const auto r =
+        RunCli("nightly --sessions " + out + "/sessions --reference " + out + "/reference --out " +
+               out + " --night 2026-12-03 --dry-run --profile " + profile);
     INFO(r.output);
     CHECK(r.exit_code == 0);
     CHECK(JobCount(r.output, "selfcal") == 2);
@@ -180,7 +187,8 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
   std::ofstream(tmp / "file") << "x";
   fs::create_directories(tmp / "userdir");
   std::ofstream(tmp / "userdir/notes.txt") << "mine";
-  std::ofstream(tmp / "bad-thresholds.yaml") << "format: stereocal-nightly-thresholds/1\nlimits: {yaw_change_deg: -1}\n";
+  std::ofstream(tmp / "bad-thresholds.yaml")
+      << "format: stereocal-nightly-thresholds/1\nlimits: {yaw_change_deg: -1}\n";
   auto cmd = [&](const std::string& sessions, const std::string& ref, const std::string& out,
                  const std::string& extra = "") {
     return RunCli("nightly --sessions " + sessions + " --reference " + ref + " --out " + out +
@@ -192,26 +200,32 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
     std::string names;
   };
   const std::vector<Case> cases = {
-      {"empty sessions folder", cmd(tmp / "empty", tmp / "ref", tmp / "o1"), (tmp / "empty") + ": is empty"},
+      {"empty sessions folder", cmd(tmp / "empty", tmp / "ref", tmp / "o1"),
+       (tmp / "empty") + ": is empty"},
       {"not a folder of sessions", cmd(tmp / "notsessions", tmp / "ref", tmp / "o2"),
        (tmp / "notsessions") + ": is not a folder of sessions"},
-      {"sessions is a file", cmd(tmp / "file", tmp / "ref", tmp / "o3"), (tmp / "file") + ": is not a folder"},
+      {"sessions is a file", cmd(tmp / "file", tmp / "ref", tmp / "o3"),
+       (tmp / "file") + ": is not a folder"},
       {"reference missing right.cameramodel", cmd(tmp / "sessions", tmp / "ref-half", tmp / "o4"),
        (tmp / "ref-half/right.cameramodel") + ": missing"},
       {"output cannot be created", cmd(tmp / "sessions", tmp / "ref", tmp / "file/out"),
        (tmp / "file/out") + ": cannot create"},
       {"output holds the user's files", cmd(tmp / "sessions", tmp / "ref", tmp / "userdir"),
        (tmp / "userdir") + ": exists, is not empty"},
-      {"thresholds invalid", cmd(tmp / "sessions", tmp / "ref", tmp / "o5", "--thresholds " + (tmp / "bad-thresholds.yaml")),
+      {"thresholds invalid",
+       cmd(tmp / "sessions", tmp / "ref", tmp / "o5",
+           "--thresholds " + (tmp / "bad-thresholds.yaml")),
        "limits.yaw_change_deg"},
       {"night not a date",
-       RunCli("nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") + " --out " + (tmp / "o6") +
-              " --night 2026-02-30 --dry-run"),
+       RunCli("nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") +
+              " --out " + (tmp / "o6") + " --night 2026-02-30 --dry-run"),
        "--night '2026-02-30': expected a date"},
-      {"profile unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o7", "--profile nosuch"), "nosuch: not a Snakemake profile"},
+      {"profile unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o7", "--profile nosuch"),
+       "nosuch: not a Snakemake profile"},
       {"workflow venv missing",
-       Run("STEREOCAL_SNAKEMAKE=" + (tmp / "no-venv/snakemake") + " " + STEREOCAL_CLI + " nightly --sessions " +
-           (tmp / "sessions") + " --reference " + (tmp / "ref") + " --out " + (tmp / "o8")),
+       Run("STEREOCAL_SNAKEMAKE=" + (tmp / "no-venv/snakemake") + " " + STEREOCAL_CLI +
+           " nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") +
+           " --out " + (tmp / "o8")),
        "run tools/setup.sh"},
   };
   for (const auto& c : cases) {

@@ -32,7 +32,8 @@ inline nlohmann::json ReadJson(const std::string& path) {
 // The base rig as the onshore reference: the truth of a one-frame onshore session (the onshore
 // preset renders the base rig unperturbed, docs/scenario-format.md).
 inline void MakeReference(const std::string& dir) {
-  const auto r = RunCli("simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore");
+  const auto r =
+      RunCli("simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   std::filesystem::create_directories(dir);
@@ -42,11 +43,13 @@ inline void MakeReference(const std::string& dir) {
 
 // A short s2-facade session; with right_yaw_deg != 0 its right camera is turned that much
 // further inwards than the base rig (instead of the preset's 0.05 deg).
-inline void SimulateSea(const std::string& dir, const std::string& preset, double right_yaw_deg = 0) {
+inline void SimulateSea(const std::string& dir, const std::string& preset,
+                        double right_yaw_deg = 0) {
   std::string source = "--preset " + (preset.empty() ? std::string("s2-facade") : preset);
   if (right_yaw_deg != 0) {
     std::string text = ReadText(SourcePath("scenarios/s2-facade.yaml"));
-    text = std::regex_replace(text, std::regex("rig: rig.yaml"), "rig: " + SourcePath("scenarios/rig.yaml"));
+    text = std::regex_replace(text, std::regex("rig: rig.yaml"),
+                              "rig: " + SourcePath("scenarios/rig.yaml"));
     text = std::regex_replace(text, std::regex("rig_perturbation: \\{[^}]*\\}"),
                               "rig_perturbation: {right_yaw_deg: " + std::to_string(right_yaw_deg) +
                                   ", right_focal_scale: 1.003}");
