@@ -36,11 +36,11 @@ set-threads:
   selfcal: 4
   eval: 4
 
-# From the measured figures (docs/nightly.md, "Measured resources").
+# From the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB), with headroom (docs/nightly.md, "Measured resources").
 set-resources:
   selfcal:
     mem_mb: 2000
   eval:
-    mem_mb: 2500
-  report:
     mem_mb: 1000
+  report:
+    mem_mb: 500

@@ -25,15 +25,15 @@ set-threads:
   selfcal: 4
   eval: 4
 
-# Per rule, from the measured figures (docs/nightly.md, "Measured resources"): peak memory with
+# Per rule, from the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB) (docs/nightly.md, "Measured resources"): peak memory with
 # headroom, wall time with headroom for slower nodes.
 set-resources:
   selfcal:
     mem_mb: 2000
     runtime: 30
   eval:
-    mem_mb: 2500
+    mem_mb: 1000
     runtime: 30
   report:
-    mem_mb: 1000
+    mem_mb: 500
     runtime: 10
