@@ -60,6 +60,10 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--needs", action="append", default=[], help="step folder that must be ok")
     ap.add_argument("--cal-if-ok", action="append", default=[], help="NAME=STEPDIR")
+    ap.add_argument("--ok-exit", type=int, action="append", default=[],
+                    help="an exit code that still means the step finished (eval's 3: a calibration "
+                         "missed eval's own thresholds; the night's alerts come from its thresholds "
+                         "file, and the reference is expected to miss them at sea)")
     ap.add_argument("command", nargs=argparse.REMAINDER)
     a = ap.parse_args()
     cmd = a.command[1:] if a.command[:1] == ["--"] else a.command
@@ -93,7 +97,9 @@ def main():
             log.write(f"{cmd[0]}: cannot start: {e}\n")
             rc = 127
     status["seconds"] = round(time.monotonic() - t0, 3)
-    if rc != 0:
+    if rc != 0 and rc in a.ok_exit:
+        status.update(exit_code=rc, quality_failed=True)
+    elif rc != 0:
         status.update(status="failed", exit_code=rc,
                       error=error_text(log_path) or f"{cmd[0]} exited with {rc}")
         if rc < 0:
