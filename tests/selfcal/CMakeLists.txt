@@ -8,3 +8,9 @@ stereocal_test(selfcal_integration_tests LABEL integration
   SOURCES cli_test.cc e2e_test.cc
   LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Do-no-harm acceptance test (method-independent); OpenCV's rectification is the reference.
+stereocal_test(selfcal_acceptance_tests LABEL unit
+  SOURCES acceptance_test.cc
+  LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
+target_include_directories(selfcal_acceptance_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
