@@ -53,6 +53,19 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
                   "random pixels after matching (e.g. 0.2)");
   cmd->add_option("--inject-seed", opt->inject_seed, "random seed of --inject-outliers")
       ->capture_default_str();
+  cmd->add_option("--nav-prior", opt->solve.nav_prior,
+                  "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
+                  "white (independent per epoch)")
+      ->capture_default_str();
+  cmd->add_option("--focal-prior", opt->focal_prior,
+                  "focal lengths' prior: structured (common scale, right/left ratio, pixel "
+                  "aspects) | independent")
+      ->capture_default_str();
+  cmd->add_flag("!--no-acceptance", opt->acceptance,
+                "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
+                "false)");
+  cmd->add_flag("!--no-hold", opt->solve.hold_unsupported,
+                "do not hold what the data cannot support at the prior");
   cmd->add_option("--threads", opt->matching.num_threads, "threads")->capture_default_str();
   cmd->add_flag("--force", opt->force, "overwrite a non-empty --out");
   cmd->add_flag("--json", *json, "print calibration.json to stdout");

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <utility>
@@ -36,13 +37,16 @@ void SelfCalibrationOptions::Check() const {
       throw InputError("--temporal-gap: '" + temporal_gap + "' is not a positive integer or auto");
     }
   }
+  if (focal_prior != "structured" && focal_prior != "independent")
+    throw InputError("--focal-prior: '" + focal_prior + "' is not structured or independent");
   if (!(inject_outliers >= 0 && inject_outliers < 1))
     throw InputError("--inject-outliers: fraction must be in [0, 1)");
   matching.Check();
 }
 
 PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& mean,
-                                   const std::vector<std::string>& free_params) {
+                                   const std::vector<std::string>& free_params,
+                                   bool structured_focal) {
   PriorSpec p;
   p.enabled = true;
   p.mean = mean;
@@ -71,11 +75,20 @@ PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& m
       }
     }
   }
+  auto ref_of = [&](const std::string& n) {
+    auto it = ref_sigma.find(n);
+    return it != ref_sigma.end() && std::isfinite(it->second) ? it->second : 0.0;
+  };
   for (const std::string& n : free_params) {
     const double drift = DefaultDriftSigma(n, mean);
-    auto it = ref_sigma.find(n);
-    const double ref = it != ref_sigma.end() && std::isfinite(it->second) ? it->second : 0.0;
+    const double ref = ref_of(n);
     p.sigma[n] = std::sqrt(drift * drift + ref * ref);
+  }
+  // The four focal lengths: common scale, right/left ratio and pixel aspects (focal_prior.h).
+  if (structured_focal) {
+    p.focal = MakeFocalPrior(mean, {ref_of("left.fx") / mean.left[0], ref_of("left.fy") / mean.left[1],
+                                    ref_of("right.fx") / mean.right[0],
+                                    ref_of("right.fy") / mean.right[1]});
   }
   return p;
 }
@@ -147,6 +160,41 @@ std::vector<bool> ParseConstellations(const std::string& spec, bool (*out)[kNumC
   return {(*out)[0], (*out)[1]};
 }
 
+// The do-no-harm test (acceptance.h) on the held-out frames: their stereo matches under the
+// initial and the new calibration, and every supported coordinate's move against the 1-sigma
+// the data support (focal lengths in the focal coordinates when their prior is structured).
+AcceptanceResult Accept(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch>& held,
+                        const std::vector<int>& frames, const StereoRig& initial,
+                        const SreState& state0, const SreSolution& sol, double* seconds) {
+  if (!opt.acceptance) {
+    AcceptanceResult a;
+    a.reasons.push_back("acceptance test switched off (--no-acceptance)");
+    return a;
+  }
+  const std::vector<HeldOutMatch> matches =
+      MatchHeldOut(held, frames, initial, opt.matching, seconds);
+  std::vector<ParameterMove> moves;
+  const Eigen::Vector4d focal_move = FocalCoords(sol.state, state0);
+  for (const CoordinateSupport& c : sol.support) {
+    ParameterMove m;
+    m.name = c.name;
+    const auto p = FindParam(state0.lens, c.name);
+    for (int h = 0; h < kNumFocalCoords; ++h)
+      if (c.name == kFocalCoordNames[h]) m.move = focal_move[h];
+    if (p) m.move = GetParam(sol.state, *p) - GetParam(state0, *p);
+    m.sigma = DataSupportedMoveSigma(c.prior_sigma, c.posterior_sigma);
+    moves.push_back(m);
+  }
+  if (sol.support.empty()) {  // no prior: no move limit
+    for (const std::string& n : sol.free_params) {
+      const ParamRef p = *FindParam(state0.lens, n);
+      moves.push_back({n, GetParam(sol.state, p) - GetParam(state0, p),
+                       std::numeric_limits<double>::infinity()});
+    }
+  }
+  return TestAcceptance(matches, initial, sol.state.ToRig(), moves);
+}
+
 }  // namespace
 
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
@@ -189,7 +237,14 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
       throw FileError(opt.session + "/nav0/data.csv", s.str());
     }
   }
-  std::vector<StereoEpoch> epochs;
+  // Frames held back from the solve for the acceptance test (every 5th pair; acceptance.h).
+  FrameSplit split;
+  if (opt.acceptance) {
+    split = SplitFrames(static_cast<int>(pairs.size()));
+  } else {
+    for (int i = 0; i < static_cast<int>(pairs.size()); ++i) split.solve.push_back(i);
+  }
+  std::vector<StereoEpoch> epochs, held_epochs;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Rigid3 nav_from_left = nav.NavFromBody(pairs[i].t_ns) * *si.body_from_cam0;
@@ -199,8 +254,9 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
     e.right_path = pairs[i].right_path;
     e.pose.nav_from_left_rot = nav_from_left.RotationMatrix();
     e.pose.left_in_nav = nav_from_left.translation - origin;  // small numbers
-    epochs.push_back(e);
+    (opt.acceptance && IsHeldOut(static_cast<int>(i)) ? held_epochs : epochs).push_back(e);
   }
+  if (epochs.size() < 2) throw FileError(opt.session, "needs at least 2 stereo pairs to solve on");
   // Temporal gap: fixed or the smallest with a median motion >= min_motion_m (selfcal-sre.md:
   // the per-epoch nav error is a large fraction of a 1.5 m step).
   int gap = 1;
@@ -224,6 +280,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
   so.whiten = opt.whiten;
   so.num_threads = opt.matching.num_threads;
   so.verbose = opt.verbose;
+  so.nav_error = NavErrorModel::FromNav(nav);
   if (opt.prior == "none") {
     so.prior.enabled = false;
   } else {
@@ -233,13 +290,16 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
         !pc.rig.left.SameSize(init.rig.left))
       throw FileError(
           prior_dir, "prior calibration does not match the initial one (lens model, size, stereo)");
-    so.prior = PriorFromCalibrationInfo(pc.info, SreState::FromRig(pc.rig), so.free_params);
+    so.prior = PriorFromCalibrationInfo(pc.info, SreState::FromRig(pc.rig), so.free_params,
+                                        opt.focal_prior == "structured");
   }
 
   // Triplets.
   if (opt.verbose)
     std::cerr << "selfcal: " << epochs.size() << " stereo pairs, temporal gap " << gap << "\n";
   TripletBuild tb = BuildTriplets(epochs, init.rig, gap, use, opt.matching);
+  for (int i : split.solve)
+    tb.data.epoch_time_s.push_back(1e-9 * static_cast<double>(pairs[i].t_ns - pairs[0].t_ns));
   for (int c = 0; c < kNumConstellations; ++c) {
     if (use[c] && tb.counts[c].bucketed < 10) {
       std::ostringstream s;
@@ -285,6 +345,9 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                          ".failed/last_state.json)");
   }
   const SreSolution& sol = res.solution;
+  double held_out_seconds = 0;
+  const AcceptanceResult acceptance =
+      Accept(opt, held_epochs, split.held_out, init.rig, state0, sol, &held_out_seconds);
 
   // calibration.json
   nlohmann::json j;
@@ -311,6 +374,11 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                   {"frames", static_cast<int>(epochs.size())},
                   {"pixel_sigma_px", so.pixel_sigma},
                   {"motion_sigma_m", so.motion_sigma},
+                  {"nav_prior", so.nav_prior},
+                  {"focal_prior", opt.focal_prior},
+                  {"hold_unsupported", so.hold_unsupported},
+                  {"nav_error_model", so.nav_prior == "gauss-markov" ? so.nav_error.ToString()
+                                                                      : std::string("white")},
                   {"bucket_px", opt.matching.bucket_px},
                   {"per_cell", opt.matching.per_cell}};
   if (opt.inject_outliers > 0)
@@ -389,15 +457,39 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                     {"data_sigma_in_prior_sigmas", w.data_sigma_in_prior_sigmas},
                     {"components", comp}});
   }
+  nlohmann::json support = nlohmann::json::array();
+  std::vector<std::string> held;
+  for (const CoordinateSupport& c : sol.support) {
+    support.push_back({{"name", c.name},
+                       {"prior_sigma", c.prior_sigma},
+                       {"posterior_sigma", c.posterior_sigma},
+                       {"data_sigma", std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma)
+                                                                  : nlohmann::json(nullptr)},
+                       {"held_by_prior", c.held_by_prior}});
+    if (c.held_by_prior) held.push_back(c.name);
+  }
   j["observability"] = {
+      {"support", support},
+      {"held_by_prior", held},
+      {"support_note",
+       "per free parameter (focal lengths as focal.common, focal.ratio, left/right.aspect: logs): "
+       "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
+       "held_by_prior when it exceeds the prior sigma: the value stays at the prior and its sigma "
+       "is the prior's"},
       {"weakest", weak},
       {"note",
        "eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
        "sigma, weakest first"}};
+  j["accepted"] = acceptance.accepted;
+  j["acceptance"] = acceptance.ToJson();
+  j["acceptance"]["held_out_pairs"] = split.held_out.size();
+  j["acceptance"]["recommendation"] =
+      acceptance.accepted ? "this calibration" : "the initial calibration (" + opt.init + ")";
   j["solver"] = {{"iterations", sol.iterations}, {"termination", sol.termination}};
   j["timings_s"] = {{"features", tb.features_seconds},
                     {"matching", tb.matching_seconds},
                     {"solve", sol.seconds},
+                    {"held_out_matching", held_out_seconds},
                     {"total", Since(t_total)}};
 
   Calibration out;
@@ -416,6 +508,21 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
       f << "\n";
     }
     if (!f) throw FileError(opt.out + "/epochs.csv", "cannot write");
+  }
+  if (acceptance.accepted) {
+    std::cerr << "selfcal: accepted (held-out coplanarity median " << acceptance.initial_median_px
+              << " -> " << acceptance.new_median_px << " px over " << acceptance.matches
+              << " matches, z " << acceptance.z << ")\n";
+  } else {
+    std::cerr << "selfcal: NOT accepted; the initial calibration " << opt.init
+              << " stays the recommendation:";
+    for (const std::string& r : acceptance.reasons) std::cerr << "\n  - " << r;
+    std::cerr << "\n";
+  }
+  if (!held.empty()) {
+    std::cerr << "selfcal: held at the prior (the data cannot support them):";
+    for (const std::string& h : held) std::cerr << " " << h;
+    std::cerr << "\n";
   }
   res.info = j;
   return res;

@@ -20,6 +20,7 @@ struct SelfCalibrationOptions {
   std::string mode = "batch";  // batch | incremental
   std::string constellations = "sre1,sre2";
   std::string free = "default";       // ParseFreeParams syntax
+  std::string focal_prior = "structured";  // structured (focal_prior.h) | independent
   std::string robust = "cauchy:2";    // RobustLoss::Parse syntax
   std::string temporal_gap = "auto";  // N or auto (motion >= min_motion_m)
   double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
@@ -31,6 +32,9 @@ struct SelfCalibrationOptions {
   // random pixel, as the synthetic outlier test does. 0 in normal use.
   double inject_outliers = 0.0;
   unsigned inject_seed = 1;
+  // Hold every 5th stereo pair back from the solve and test the result on it (acceptance.h):
+  // calibration.json "accepted" / "acceptance".
+  bool acceptance = true;
   bool force = false;
   bool verbose = false;
   MatchingOptions matching;
@@ -52,7 +56,10 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 // as stereocal calibrate and selfcal write) added in quadrature to DefaultDriftSigma; parameters
 // it lacks get DefaultDriftSigma alone. The reference's right_from_left rt sigmas map to
 // pitch (rx), yaw (ry), roll (rz), ty, tz to first order.
+// structured_focal: the four focal lengths' prior as common scale, ratio and aspects
+// (focal_prior.h, MakeFocalPrior), used by the solve when all four are free.
 PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& mean,
-                                   const std::vector<std::string>& free_params);
+                                   const std::vector<std::string>& free_params,
+                                   bool structured_focal = true);
 
 }  // namespace stereocal::selfcal

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -61,6 +62,11 @@ void SreSolveOptions::Check() const {
   if (outer_iterations < 1 || max_iterations < 1)
     throw InputError("selfcal: iterations must be >= 1");
   if (free_params.empty()) throw InputError("selfcal: no free parameter");
+  if (nav_prior != "gauss-markov" && nav_prior != "white")
+    throw InputError("--nav-prior: '" + nav_prior + "' is not gauss-markov or white");
+  for (int i = 0; i < 6; ++i)
+    if (!(nav_error.Sigma(i) > 0 && nav_error.Tau(i) > 0))
+      throw InputError("selfcal: navigation error sigmas and correlation times must be positive");
   if (!(initial_epipolar_gate_px > 0 && temporal_epipolar_gate_px > 0))
     throw InputError("selfcal: epipolar gates must be positive");
 }
@@ -207,7 +213,23 @@ struct Built {
   std::vector<ceres::ResidualBlockId> data_ids;
   std::vector<double*> free_blocks;  // non-constant rig blocks, in block order
   std::vector<double*> nav_blocks;   // estimated navigation corrections
+  std::vector<ceres::ResidualBlockId> nav_prior_ids;  // their prior (white or Gauss-Markov)
 };
+
+bool IsFree(const SreSolveOptions& o, const std::string& name) {
+  return std::find(o.free_params.begin(), o.free_params.end(), name) != o.free_params.end();
+}
+
+// The structured focal prior applies when it is set up and all four focal lengths are free.
+bool FocalStructured(const SreSolveOptions& o) {
+  return o.prior.enabled && o.prior.focal.enabled && IsFree(o, "left.fx") &&
+         IsFree(o, "left.fy") && IsFree(o, "right.fx") && IsFree(o, "right.fy");
+}
+
+double EpochTime(const SreData& data, int epoch) {
+  return epoch < static_cast<int>(data.epoch_time_s.size()) ? data.epoch_time_s[epoch]
+                                                            : static_cast<double>(epoch);
+}
 
 Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
             const FreeLayout& layout, const SreSolveOptions& o) {
@@ -230,6 +252,8 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
                                             blocks[1], blocks[2], blocks[3], cab, cc));
   }
   const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
+  const bool gm = o.nav_prior == "gauss-markov";
+  int prev = -1;
   for (size_t e = 0; e < corr->size(); ++e) {
     if (!nav_used[e]) continue;
     double* c = (*corr)[e].data();
@@ -238,9 +262,20 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
       continue;
     }
     b.nav_blocks.push_back(c);
-    P.AddResidualBlock(
-        new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, {sa, sa, sa, sp, sp, sp}), nullptr,
-        c);
+    if (!gm) {
+      b.nav_prior_ids.push_back(P.AddResidualBlock(
+          new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, {sa, sa, sa, sp, sp, sp}),
+          nullptr, c));
+    } else if (prev < 0) {
+      b.nav_prior_ids.push_back(P.AddResidualBlock(MakeNavStartPrior(o.nav_error), nullptr, c));
+    } else {
+      // Epochs without a used triplet are skipped: the step spans their time (the process is
+      // Markov, so this is the exact marginal of the sampled chain).
+      const double dt = EpochTime(data, static_cast<int>(e)) - EpochTime(data, prev);
+      b.nav_prior_ids.push_back(P.AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr,
+                                                   (*corr)[prev].data(), c));
+    }
+    prev = static_cast<int>(e);
   }
   for (const Weighted& w : sel.cop) {
     const StereoMatch& m = data.stereo_matches[w.index];
@@ -252,6 +287,7 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
   } else if (b.data_ids.empty()) {
     delete loss;
   }
+  const bool focal_structured = FocalStructured(o);
   for (int k = 0; k < kNumBlocks; ++k) {
     if (!P.HasParameterBlock(blocks[k])) P.AddParameterBlock(blocks[k], s->BlockSize(k));
     const std::vector<int>& fi = layout.free_index[k];
@@ -269,21 +305,29 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
     }
     if (o.prior.enabled) {
       std::vector<double> mean, sigma;
+      std::vector<int> index;
       for (int i : fi) {
         const ParamRef* ref = nullptr;
         std::vector<ParamRef> all = AllParams(s->lens);
         for (const ParamRef& p : all)
           if (p.block == k && p.offset == i) ref = &p;
+        // fx, fy under the structured focal prior: added below over both blocks.
+        if (focal_structured && (k == kLeftIntrinsics || k == kRightIntrinsics) && i < 2) continue;
         auto it = o.prior.sigma.find(ref->name);
         if (it == o.prior.sigma.end() || !(it->second > 0))
           throw InputError("selfcal: no prior sigma for free parameter '" + ref->name + "'");
+        index.push_back(i);
         mean.push_back(GetParam(o.prior.mean, *ref));
         sigma.push_back(it->second);
       }
       // Quadratic: no loss function (a robust loss would let the data overrule the prior).
-      P.AddResidualBlock(new PriorCost(size, fi, mean, sigma), nullptr, blocks[k]);
+      if (!index.empty())
+        P.AddResidualBlock(new PriorCost(size, index, mean, sigma), nullptr, blocks[k]);
     }
   }
+  if (focal_structured)
+    P.AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
+                       blocks[kLeftIntrinsics], blocks[kRightIntrinsics]);
   return b;
 }
 
@@ -315,7 +359,11 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
   std::vector<WeakDirection> out;
   if (b.data_ids.empty()) return out;
   ceres::Problem::EvaluateOptions eo;
+  // The navigation priors touch only the corrections: the rig block of J^T J stays data-only,
+  // and the corrections' block gets their prior information for the Schur complement.
   eo.residual_blocks = b.data_ids;
+  eo.residual_blocks.insert(eo.residual_blocks.end(), b.nav_prior_ids.begin(),
+                            b.nav_prior_ids.end());
   eo.parameter_blocks = b.free_blocks;
   eo.parameter_blocks.insert(eo.parameter_blocks.end(), b.nav_blocks.begin(), b.nav_blocks.end());
   eo.apply_loss_function = true;
@@ -333,9 +381,7 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
   }
   Eigen::MatrixXd H = Hf.topLeftCorner(n, n);
   if (m > n) {
-    const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
-    Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
-    for (int i = 0; i < m - n; ++i) Hcc(i, i) += 1.0 / ((i % 6) < 3 ? sa * sa : sp * sp);
+    const Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
     const Eigen::MatrixXd Hrc = Hf.topRightCorner(n, m - n);
     H -= Hrc * Hcc.ldlt().solve(Hrc.transpose());
   }
@@ -509,8 +555,127 @@ void CheckCounts(const Selection& sel, const SreData& data) {
 
 }  // namespace
 
+namespace {
+
+// Prior sigma of a parameter (its individual sigma) or of a focal coordinate.
+double PriorSigmaOf(const SreSolveOptions& o, const std::string& name) {
+  for (int h = 0; h < kNumFocalCoords; ++h)
+    if (name == kFocalCoordNames[h]) return o.prior.focal.sigma[h];
+  auto it = o.prior.sigma.find(name);
+  return it != o.prior.sigma.end() ? it->second : 0.0;
+}
+
+// Gradient of a coordinate with respect to the free parameters (covariance order) and the
+// direction that changes it alone by one unit.
+void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::VectorXd* grad,
+                       Eigen::VectorXd* dir) {
+  const int n = static_cast<int>(sol.free_params.size());
+  *grad = Eigen::VectorXd::Zero(n);
+  *dir = Eigen::VectorXd::Zero(n);
+  auto index = [&](const std::string& p) {
+    return static_cast<int>(std::find(sol.free_params.begin(), sol.free_params.end(), p) -
+                            sol.free_params.begin());
+  };
+  for (int h = 0; h < kNumFocalCoords; ++h) {
+    if (name != kFocalCoordNames[h]) continue;
+    const Eigen::Vector4d g = FocalCoordGradient(sol.state, h),
+                          d = FocalCoordDirection(sol.state, h);
+    const char* focal[4] = {"left.fx", "left.fy", "right.fx", "right.fy"};
+    for (int i = 0; i < 4; ++i) {
+      (*grad)[index(focal[i])] = g[i];
+      (*dir)[index(focal[i])] = d[i];
+    }
+    return;
+  }
+  (*grad)[index(name)] = (*dir)[index(name)] = 1;
+}
+
+// CoordinateSupport of every free parameter (the focal lengths as focal coordinates when the
+// focal prior is structured) from the posterior covariance.
+std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOptions& o) {
+  std::vector<CoordinateSupport> out;
+  if (sol.covariance.rows() != static_cast<int>(sol.free_params.size())) return out;
+  std::vector<std::string> names;
+  const bool structured = FocalStructured(o);
+  for (const std::string& p : sol.free_params)
+    if (!structured || (p != "left.fx" && p != "left.fy" && p != "right.fx" && p != "right.fy"))
+      names.push_back(p);
+  if (structured)
+    for (int h = 0; h < kNumFocalCoords; ++h) names.push_back(kFocalCoordNames[h]);
+  for (const std::string& name : names) {
+    CoordinateSupport c;
+    c.name = name;
+    c.prior_sigma = PriorSigmaOf(o, name);
+    Eigen::VectorXd g, d;
+    CoordinateVectors(sol, name, &g, &d);
+    c.posterior_sigma = std::sqrt(std::max(0.0, g.dot(sol.covariance * g)));
+    const double info = 1.0 / std::max(1e-300, c.posterior_sigma * c.posterior_sigma) -
+                        1.0 / std::max(1e-300, c.prior_sigma * c.prior_sigma);
+    c.data_sigma = info > 0 ? 1.0 / std::sqrt(info) : std::numeric_limits<double>::infinity();
+    c.held_by_prior = c.prior_sigma > 0 && c.data_sigma > c.prior_sigma;
+    out.push_back(c);
+  }
+  return out;
+}
+
+SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o);
+
+}  // namespace
+
 SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& o) {
   o.Check();
+  SreSolution sol = SolveSreUnheld(data, init, o);
+  if (!o.prior.enabled) return sol;
+  sol.support = Support(sol, o);
+  if (!o.hold_unsupported) return sol;
+  // Hold what the data cannot support at the prior and solve again from this solution.
+  SreSolveOptions held = o;
+  SreState start = sol.state;
+  std::vector<std::string> names;
+  for (const CoordinateSupport& c : sol.support) {
+    if (!c.held_by_prior) continue;
+    names.push_back(c.name);
+    bool focal = false;
+    for (int h = 0; h < kNumFocalCoords; ++h)
+      if (c.name == kFocalCoordNames[h]) focal = held.prior.focal.held[h] = true;
+    if (focal) continue;
+    held.free_params.erase(std::find(held.free_params.begin(), held.free_params.end(), c.name));
+    const ParamRef p = *FindParam(start.lens, c.name);
+    SetParam(&start, p, GetParam(o.prior.mean, p));
+  }
+  if (names.empty()) return sol;
+  if (o.verbose) {
+    std::cerr << "selfcal: held by the prior:";
+    for (const std::string& n : names) std::cerr << " " << n;
+    std::cerr << "\n";
+  }
+  if (held.free_params.empty()) held.free_params = {names.front()};  // nothing left: report only
+  SreSolution out = SolveSreUnheld(data, start, held);
+  // Reported uncertainty: the unheld posterior, with each held coordinate's variance raised to
+  // its prior's (it sits at the prior mean, as uncertain as the prior says).
+  Eigen::MatrixXd C = sol.covariance;
+  for (const CoordinateSupport& c : sol.support) {
+    if (!c.held_by_prior) continue;
+    Eigen::VectorXd g, d;
+    CoordinateVectors(sol, c.name, &g, &d);
+    const double extra = c.prior_sigma * c.prior_sigma - c.posterior_sigma * c.posterior_sigma;
+    if (extra > 0) C += extra * d * d.transpose();
+  }
+  out.free_params = sol.free_params;
+  out.covariance = C;
+  out.sigma.clear();
+  for (int i = 0; i < C.rows(); ++i)
+    out.sigma[sol.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
+  out.support = sol.support;
+  out.weakest = sol.weakest;
+  out.iterations += sol.iterations;
+  out.seconds += sol.seconds;
+  return out;
+}
+
+namespace {
+
+SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o) {
   const auto t0 = Clock::now();
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
@@ -550,6 +715,8 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
   sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return sol;
 }
+
+}  // namespace
 
 SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const SreSolveOptions& o,
                                 const std::function<void(const EpochEstimate&)>& on_epoch) {

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "core/error.h"
+#include "selfcal/focal_prior.h"
+#include "selfcal/nav_error.h"
 #include "selfcal/sre_state.h"
 
 namespace stereocal::selfcal {
@@ -38,6 +40,9 @@ struct StereoMatch {
 struct SreData {
   std::vector<Triplet> triplets;
   std::vector<StereoMatch> stereo_matches;  // coplanarity residuals
+  // Time of each epoch (seconds from the first), for the Gauss-Markov navigation prior; empty:
+  // epochs 1 s apart.
+  std::vector<double> epoch_time_s;
 };
 
 struct RobustLoss {
@@ -53,6 +58,19 @@ struct PriorSpec {
   bool enabled = true;
   SreState mean;
   std::map<std::string, double> sigma;  // per parameter name; every free parameter needs one
+  // Structured prior on the four focal lengths (focal_prior.h); used instead of their individual
+  // sigmas when enabled and all four are free.
+  FocalPrior focal;
+};
+
+// How well the data alone determine one coordinate of the state: a parameter, or a focal
+// coordinate (focal_prior.h). data_sigma from the posterior and the prior sigma,
+// 1/data^2 = 1/posterior^2 - 1/prior^2; held_by_prior when data_sigma > prior_sigma (the
+// coordinate then stays at the prior, SreSolveOptions::hold_unsupported).
+struct CoordinateSupport {
+  std::string name;
+  double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0;
+  bool held_by_prior = false;
 };
 
 struct SreSolveOptions {
@@ -65,8 +83,13 @@ struct SreSolveOptions {
   // (decimetres in the simulator's Gauss-Markov model) is common to all triplets of an epoch
   // pair, so it does not average out over triplets and otherwise biases fx and yaw.
   bool estimate_nav = true;
-  double nav_position_sigma = 0.15;      // m per axis
-  double nav_attitude_sigma_deg = 0.01;  // deg per axis
+  // The corrections' prior: "gauss-markov" (nav_error: one correlated process over the session,
+  // NavPriorCost chain) or "white" (independent per epoch, nav_position_sigma and
+  // nav_attitude_sigma_deg per axis; the earlier model, kept for the ablation).
+  std::string nav_prior = "gauss-markov";
+  NavErrorModel nav_error;
+  double nav_position_sigma = 0.15;      // m per axis ("white")
+  double nav_attitude_sigma_deg = 0.01;  // deg per axis ("white")
   bool use_coplanarity = true;
   double pixel_sigma = 0.5;    // px, keypoint noise
   double motion_sigma = 0.01;  // m per axis, white relative-motion error left after the corrections
@@ -94,6 +117,9 @@ struct SreSolveOptions {
   double initial_epipolar_gate_px = 10.0;
   double temporal_epipolar_gate_px = 30.0;
   bool compute_covariance = true;
+  // After the solve, coordinates whose data-only sigma exceeds their prior sigma are held at the
+  // prior and the solve is repeated; their reported sigma is the prior's (CoordinateSupport).
+  bool hold_unsupported = true;
   bool verbose = false;
   void Check() const;  // throws InputError
 };
@@ -129,6 +155,7 @@ struct SreSolution {
   int iterations = 0;
   std::string termination;
   std::vector<WeakDirection> weakest;  // ascending data information
+  std::vector<CoordinateSupport> support;  // every free parameter and focal coordinate
   std::vector<std::array<double, 6>>
       nav_corrections;  // per epoch: rotation vector (rad), offset (m)
   double nav_position_correction_rms = 0, nav_attitude_correction_rms_deg = 0;

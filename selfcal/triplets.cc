@@ -4,6 +4,8 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <numeric>
+#include <tuple>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -58,10 +60,23 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
   else
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
+  cv::Mat desc;
+  det->detectAndCompute(img, cv::noArray(), kp, desc);
+  // Deterministic keypoint order: detectors gather keypoints from parallel loops, and the order
+  // decides the triplet order and the bucketing's tie-breaks (same session, same calibration).
+  std::vector<int> order(kp.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const cv::KeyPoint &x = kp[a], &y = kp[b];
+    return std::tie(x.pt.y, x.pt.x, x.size, x.angle, x.response, x.octave) <
+           std::tie(y.pt.y, y.pt.x, y.size, y.angle, y.response, y.octave);
+  });
   Features f;
-  det->detectAndCompute(img, cv::noArray(), kp, f.desc);
+  f.desc = cv::Mat(desc.rows, desc.cols, desc.type());
+  for (int i = 0; i < static_cast<int>(order.size()); ++i) desc.row(order[i]).copyTo(f.desc.row(i));
   const Eigen::Matrix3d K = cam.K();
-  for (const cv::KeyPoint& k : kp) {
+  for (int idx : order) {
+    const cv::KeyPoint& k = kp[idx];
     const Eigen::Vector2d q(k.pt.x, k.pt.y);
     Eigen::Vector3d v;
     const bool ok = cam.Unproject(q, &v);
@@ -77,6 +92,11 @@ struct Match {
   int i = 0, j = 0;
   float distance = 0;
 };
+
+std::mutex& FlannSeedMutex() {
+  static std::mutex m;
+  return m;
+}
 
 // Ratio test in both directions and the mutual check. SIFT: FLANN kd-trees (exact brute force
 // over 3000 x 3000 x 128 floats per pair would dominate the time budget); binary descriptors:
@@ -96,9 +116,21 @@ std::vector<Match> MatchPair(const Features& a, const Features& b, const Matchin
     m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::LshIndexParams>(6, 20, 1),
                                            cv::makePtr<cv::flann::SearchParams>(32));
   std::vector<std::vector<cv::DMatch>> ab, ba;
-  m->knnMatch(a.desc, b.desc, ab, 2);
-  m->clear();
-  m->knnMatch(b.desc, a.desc, ba, 2);
+  // FLANN's kd-trees and LSH tables are built from std::rand() (cvflann::rand_int), one global
+  // state shared by the matching threads: the trees, and so the approximate matches, followed the
+  // thread timing. Each index is built from a fixed seed under a lock (the search itself draws no
+  // random numbers), so a pair's matches no longer depend on the thread count.
+  auto train = [&](const cv::Mat& desc) {
+    std::lock_guard<std::mutex> lock(FlannSeedMutex());
+    cvflann::seed_random(1);
+    m->clear();
+    m->add(std::vector<cv::Mat>{desc});
+    m->train();
+  };
+  train(b.desc);
+  m->knnMatch(a.desc, ab, 2);
+  train(a.desc);
+  m->knnMatch(b.desc, ba, 2);
   std::vector<int> best_ba(b.desc.rows, -1);
   for (const auto& v : ba)
     if (v.size() == 2 && v[0].distance < o.ratio * v[1].distance)
@@ -186,6 +218,40 @@ struct Candidate {
 };
 
 }  // namespace
+
+std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
+                                       const std::vector<int>& frame, const StereoRig& rig,
+                                       const MatchingOptions& o, double* seconds) {
+  o.Check();
+  const auto t0 = Clock::now();
+  const int n = static_cast<int>(epochs.size());
+  std::vector<std::vector<HeldOutMatch>> per(n);
+  std::mutex err_mutex;
+  std::string err;
+  cv::setNumThreads(o.num_threads);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
+    for (int e = r.start; e < r.end; ++e) {
+      try {
+        const Features l = Detect(epochs[e].left_path, rig.left, o);
+        const Features rr = Detect(epochs[e].right_path, rig.right, o);
+        for (const auto& [il, jr] : VerifiedPair(l, rr, o, nullptr))
+          per[e].push_back({frame[e], l.q[il], rr.q[jr.first]});
+        // Matches in keypoint order (the map's order is not part of the result).
+        std::sort(per[e].begin(), per[e].end(), [](const HeldOutMatch& a, const HeldOutMatch& b) {
+          return std::make_pair(a.left.y(), a.left.x()) < std::make_pair(b.left.y(), b.left.x());
+        });
+      } catch (const std::exception& ex) {
+        std::lock_guard<std::mutex> lock(err_mutex);
+        if (err.empty()) err = ex.what();
+      }
+    }
+  });
+  if (!err.empty()) throw InputError(err);
+  std::vector<HeldOutMatch> out;
+  for (const auto& v : per) out.insert(out.end(), v.begin(), v.end());
+  if (seconds) *seconds = Since(t0);
+  return out;
+}
 
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],

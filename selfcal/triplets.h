@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/camera_model.h"
+#include "selfcal/acceptance.h"
 #include "selfcal/sre_solver.h"
 
 namespace stereocal::selfcal {
@@ -44,6 +45,15 @@ struct TripletBuild {
   long features_total = 0;
   double features_seconds = 0, matching_seconds = 0;
 };
+
+// Stereo matches of frames held back from the solve, for the acceptance test (acceptance.h):
+// the same features, ratio test, mutual check and fundamental-matrix RANSAC as the solve's
+// stereo pairs, but no gate against the initial calibration's epipolar geometry (the test
+// compares that calibration with the new one, so the matches must not be chosen by either).
+// frame[i] is epochs[i]'s stereo pair index (the test's cluster).
+std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
+                                       const std::vector<int>& frame, const StereoRig& rig,
+                                       const MatchingOptions& options, double* seconds = nullptr);
 
 // Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable images or images
 // whose size differs from the rig's.

@@ -1,6 +1,6 @@
 stereocal_test(selfcal_unit_tests LABEL unit
-  SOURCES sre_test.cc
-  LIBS stereocal_selfcal stereocal_core Ceres::ceres)
+  SOURCES sre_test.cc nav_error_test.cc focal_prior_test.cc
+  LIBS stereocal_selfcal stereocal_sim stereocal_core Ceres::ceres)
 target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
 
 # CLI errors (bad session, nav, sizes, options): runs the stereocal binary.

@@ -2,8 +2,11 @@
 // simulator's truth (independent of selfcal: truth/*.cameramodel).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "core/calibration_io.h"
 #include "selfcal/sre_state.h"
@@ -41,4 +44,46 @@ TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig"
   CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" + " --out " +
                tmp / "out")
             .exit_code == 2);
+}
+
+namespace {
+
+std::vector<double> StateValues(const std::string& caldir) {
+  std::ifstream f(caldir + "/calibration.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  return j["state"]["values"].get<std::vector<double>>();
+}
+
+}  // namespace
+
+TEST_CASE("selfcal on a short forward-moving session runs end to end and is deterministic",
+          "[selfcal][e2e]") {
+  TempDir tmp("selfcal-forward");
+  // The forward-motion preset with a turn (scenarios/harbour-turn.yaml), its first 14 pairs.
+  const auto sim =
+      RunCli("simulate --preset harbour-turn --frames 14 --threads 2 --quiet --out " + tmp / "s");
+  REQUIRE(sim.exit_code == 0);
+  const std::string base =
+      "selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" + " --temporal-gap 3";
+  const auto a = RunCli(base + " --threads 1 --out " + tmp / "a");
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  const auto b = RunCli(base + " --threads 2 --out " + tmp / "b");
+  INFO(b.output);
+  REQUIRE(b.exit_code == 0);
+  // Same session and options, other thread count: the same calibration (triplet order, FLANN
+  // trees and keypoint order do not follow the thread timing).
+  const std::vector<double> va = StateValues(tmp / "a"), vb = StateValues(tmp / "b");
+  REQUIRE(va.size() == vb.size());
+  for (size_t i = 0; i < va.size(); ++i)
+    CHECK(std::abs(va[i] - vb[i]) <= 1e-9 * std::max(1.0, std::abs(va[i])));
+  const Calibration est = ReadCalDir(tmp / "a");
+  const Calibration truth = ReadCalDir(tmp / "s/truth");
+  const selfcal::SreState e = selfcal::SreState::FromRig(est.rig),
+                          t = selfcal::SreState::FromRig(truth.rig);
+  // Started at the truth, a short forward run must not walk away from it.
+  CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
+        0.02);
+  CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
+  CHECK(est.info["options"]["nav_prior"] == "gauss-markov");
 }

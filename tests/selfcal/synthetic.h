@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -24,6 +25,11 @@ struct SyntheticOptions {
   double pixel_noise_y = -1;        // px, vertical; < 0: same as pixel_noise
   double nav_position_noise = 0.0;  // m per axis, white per epoch
   double nav_attitude_noise_deg = 0.0;
+  // First-order Gauss-Markov navigation position error per axis (epochs 1 s apart), on top of the
+  // white part: e[k+1] = a e[k] + sqrt(1 - a^2) sigma w, a = exp(-1 s / tau).
+  double nav_gm_position_sigma = 0.0;
+  double nav_gm_tau_s = 60.0;
+  unsigned nav_seed = 0;  // > 0: the navigation error's own generator (landmarks stay the same)
   double outlier_fraction = 0.0;  // triplets whose one observation is replaced by a random pixel
   unsigned seed = 1;
 };
@@ -93,7 +99,14 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
   const Rigid3 body_from_cam0 = BodyFromCam0();
   const Rigid3 left_from_right = rig.right_from_left.Inverse();
   std::vector<EpochPose> measured;
+  std::mt19937 nav_rng(o.nav_seed > 0 ? o.nav_seed : o.seed + 7919u);
+  Eigen::Vector3d gm = Eigen::Vector3d::Zero();
+  const double gm_a = std::exp(-1.0 / o.nav_gm_tau_s);
   for (int k = 0; k < o.epochs; ++k) {
+    for (int i = 0; i < 3; ++i)
+      gm[i] = k == 0 ? o.nav_gm_position_sigma * gauss(nav_rng)
+                     : gm_a * gm[i] + std::sqrt(1 - gm_a * gm_a) * o.nav_gm_position_sigma *
+                                          gauss(nav_rng);
     // Heading north, moving east (sideways) 1.5 m per epoch, small oscillations in attitude.
     const double t = k;
     const double roll = 0.02 * std::sin(0.7 * t), pitch = 0.035 * std::sin(0.45 * t + 1),
@@ -106,7 +119,7 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
         roll + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
         pitch + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
         yaw + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
-        nav_from_body.translation +
+        nav_from_body.translation + gm +
             o.nav_position_noise * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
     const Rigid3 m = meas_nav_from_body * body_from_cam0;
     EpochPose p;

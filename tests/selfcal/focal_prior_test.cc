@@ -1,0 +1,127 @@
+// The focal coordinates (common scale, right/left ratio, pixel aspects; selfcal/focal_prior.h)
+// against explicit formulas and central differences, and the solve with a held coordinate.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "selfcal/focal_prior.h"
+#include "tests/selfcal/synthetic.h"
+
+using namespace stereocal;
+using namespace stereocal::selfcal;
+using namespace stereocal::selfcal::test;
+
+namespace {
+
+// The coordinates written out, independent of FocalCoordMatrix.
+Eigen::Vector4d Explicit(const SreState& s, const SreState& r) {
+  const double lx = std::log(s.left[0] / r.left[0]), ly = std::log(s.left[1] / r.left[1]),
+               rx = std::log(s.right[0] / r.right[0]), ry = std::log(s.right[1] / r.right[1]);
+  return Eigen::Vector4d((lx + ly + rx + ry) / 4, (rx + ry) / 2 - (lx + ly) / 2, ly - lx, ry - rx);
+}
+
+double* Focal(SreState* s, int i) { return i < 2 ? &s->left[i] : &s->right[i - 2]; }
+
+SreSolveOptions Options(const SreState& prior) {
+  SreSolveOptions o;
+  o.free_params = ParseFreeParams(prior.lens, "default");
+  o.prior.mean = prior;
+  for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, prior);
+  o.prior.focal = MakeFocalPrior(prior, {0, 0, 0, 0});
+  o.nav_prior = "white";
+  o.nav_position_sigma = 0.02;
+  o.nav_attitude_sigma_deg = 0.005;
+  o.pixel_sigma = 0.3;
+  o.motion_sigma = 0.015;
+  o.num_threads = 1;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("Focal coordinates, their gradients and directions", "[selfcal][focal]") {
+  const SreState r = SreState::FromRig(TrueRig());
+  SreState s = r;
+  s.left[0] *= 1.002;
+  s.left[1] *= 0.999;
+  s.right[0] *= 1.004;
+  s.right[1] *= 1.0015;
+  const Eigen::Vector4d z = FocalCoords(s, r), e = Explicit(s, r);
+  for (int h = 0; h < 4; ++h) CHECK(z[h] == Approx(e[h]).margin(1e-12));
+  for (int h = 0; h < 4; ++h) {
+    const Eigen::Vector4d g = FocalCoordGradient(s, h), d = FocalCoordDirection(s, h);
+    for (int i = 0; i < 4; ++i) {
+      SreState p = s, m = s;
+      const double step = 1e-3 * *Focal(&p, i);
+      *Focal(&p, i) += step;
+      *Focal(&m, i) -= step;
+      CHECK(g[i] == Approx((Explicit(p, r)[h] - Explicit(m, r)[h]) / (2 * step)).epsilon(1e-6));
+    }
+    // Moving along the direction of h changes h alone, by one unit (to first order).
+    for (int k = 0; k < 4; ++k) CHECK(g.dot(FocalCoordDirection(s, k)) == Approx(h == k ? 1 : 0).margin(1e-12));
+    (void)d;
+  }
+}
+
+TEST_CASE("A held common focal scale stays at the prior while the ratio is recovered",
+          "[selfcal][focal]") {
+  const StereoRig rig = TrueRig();
+  const SreState truth = SreState::FromRig(rig);
+  // The prior: the right camera's focal lengths 0.3 % off (a ratio change), the common scale of
+  // the four with it 0.075 % off.
+  SreState prior = truth;
+  prior.right[0] *= 0.997;
+  prior.right[1] *= 0.997;
+  SyntheticOptions so;
+  so.epochs = 24;
+  so.gap = 4;
+  so.per_epoch = 40;
+  so.pixel_noise = 0.3;
+  so.nav_position_noise = 0.01;
+  so.nav_attitude_noise_deg = 0.003;
+  const Synthetic syn = MakeSynthetic(rig, so);
+  SreSolveOptions o = Options(prior);
+  o.hold_unsupported = false;
+  o.prior.focal.held[0] = true;  // focal.common
+  const SreSolution sol = SolveSre(syn.data, prior, o);
+  const Eigen::Vector4d est = FocalCoords(sol.state, prior), tru = FocalCoords(truth, prior);
+  INFO("est " << est.transpose() << " truth " << tru.transpose());
+  CHECK(std::abs(est[0]) < 1e-6);                   // common held at the prior
+  CHECK(std::abs(est[1] - tru[1]) < 0.2 * tru[1]);  // ratio: the 0.3 % change found
+  CHECK(std::abs(est[2]) < 2e-4);                    // aspects stay (their prior is tight)
+  CHECK(std::abs(est[3]) < 2e-4);
+}
+
+TEST_CASE("What the data cannot see is held at the prior and reported with the prior's sigma",
+          "[selfcal][focal]") {
+  const StereoRig rig = TrueRig();
+  const SreState truth = SreState::FromRig(rig);
+  const SreState prior = SreState::FromRig(PerturbedRig(rig));
+  SyntheticOptions so;
+  so.epochs = 24;
+  so.gap = 4;
+  so.per_epoch = 40;
+  so.pixel_noise = 0.3;
+  so.nav_position_noise = 0.01;
+  so.nav_attitude_noise_deg = 0.003;
+  const Synthetic syn = MakeSynthetic(rig, so);
+  const SreSolveOptions o = Options(prior);
+  const SreSolution sol = SolveSre(syn.data, prior, o);
+  REQUIRE(!sol.support.empty());
+  int held = 0;
+  for (const CoordinateSupport& c : sol.support) {
+    INFO(c.name << " prior " << c.prior_sigma << " posterior " << c.posterior_sigma << " data "
+                << c.data_sigma);
+    // The posterior is scaled by max(1, variance factor): at most a few percent above the prior.
+    CHECK(c.posterior_sigma <= c.prior_sigma * 1.1);
+    if (!c.held_by_prior) continue;
+    ++held;
+    const auto p = FindParam(prior.lens, c.name);
+    if (!p) continue;  // a focal coordinate
+    CHECK(GetParam(sol.state, *p) == GetParam(prior, *p));
+    CHECK(sol.sigma.at(c.name) >= c.prior_sigma * (1 - 1e-6));
+  }
+  // The principal points trade against the relative yaw and pitch (sre_state.h): not all of
+  // them can be supported by the data.
+  CHECK(held > 0);
+  (void)truth;
+}
