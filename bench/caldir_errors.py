@@ -73,11 +73,17 @@ def main():
     for name, e, t in zip(("left", "right"), est, tru):
         ie, it = e.intrinsics()[1], t.intrinsics()[1]
         diff = mrcal.projection_diff((e, t), gridn_width=60, use_uncertainties=False)[0]
+        # The same with the implied rotation fitted over the whole imager (focus radius larger
+        # than the image) instead of mrcal's default focus region (min(width, height) / 6).
+        W, H = t.imagersize()
+        diff_all = mrcal.projection_diff((e, t), gridn_width=60, use_uncertainties=False,
+                                         focus_radius=2 * max(W, H))[0]
         k3e = float(ie[8] - it[8]) if len(ie) > 8 and len(it) > 8 else float("nan")
         out["cameras"][name] = {
             "fx_err_pct": 100 * (ie[0] / it[0] - 1), "fy_err_pct": 100 * (ie[1] / it[1] - 1),
             "cx_err_px": float(ie[2] - it[2]), "cy_err_px": float(ie[3] - it[3]), "k3_err": k3e,
-            "proj_diff_median_px": float(np.median(diff)), "proj_diff_max_px": float(np.max(diff))}
+            "proj_diff_median_px": float(np.median(diff)), "proj_diff_max_px": float(np.max(diff)),
+            "proj_diff_imager_median_px": float(np.median(diff_all))}
     Re, Rt = rig_rotation_rt(*est), rig_rotation_rt(*tru)
     dR = Re[:3] @ Rt[:3].T
     ang = float(np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1))))

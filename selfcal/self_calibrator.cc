@@ -173,29 +173,33 @@ AcceptanceResult Accept(const SelfCalibrationOptions& opt, const std::vector<Ste
   }
   const std::vector<HeldOutMatch> matches =
       MatchHeldOut(held, frames, initial, opt.matching, seconds);
+  return TestAcceptance(matches, initial, sol.state.ToRig(), AcceptanceMoves(sol, state0));
+}
+
+}  // namespace
+
+std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreState& initial) {
   std::vector<ParameterMove> moves;
-  const Eigen::Vector4d focal_move = FocalCoords(sol.state, state0);
+  const Eigen::Vector4d focal_move = FocalCoords(sol.state, initial);
   for (const CoordinateSupport& c : sol.support) {
     ParameterMove m;
     m.name = c.name;
-    const auto p = FindParam(state0.lens, c.name);
+    const auto p = FindParam(initial.lens, c.name);
     for (int h = 0; h < kNumFocalCoords; ++h)
       if (c.name == kFocalCoordNames[h]) m.move = focal_move[h];
-    if (p) m.move = GetParam(sol.state, *p) - GetParam(state0, *p);
+    if (p) m.move = GetParam(sol.state, *p) - GetParam(initial, *p);
     m.sigma = DataSupportedMoveSigma(c.prior_sigma, c.posterior_sigma);
     moves.push_back(m);
   }
   if (sol.support.empty()) {  // no prior: no move limit
     for (const std::string& n : sol.free_params) {
-      const ParamRef p = *FindParam(state0.lens, n);
-      moves.push_back({n, GetParam(sol.state, p) - GetParam(state0, p),
+      const ParamRef p = *FindParam(initial.lens, n);
+      moves.push_back({n, GetParam(sol.state, p) - GetParam(initial, p),
                        std::numeric_limits<double>::infinity()});
     }
   }
-  return TestAcceptance(matches, initial, sol.state.ToRig(), moves);
+  return moves;
 }
-
-}  // namespace
 
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
   SelfCalibrationOptions opt = opt_in;

@@ -52,6 +52,12 @@ struct SelfCalibrationResult {
 // last state then goes to OUT.failed/last_state.json, never to OUT).
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 
+// The acceptance test's moves (acceptance.h rule 2): every coordinate of sol.support (focal
+// lengths as focal coordinates) from `initial`, with the 1-sigma the data support
+// (DataSupportedMoveSigma of its prior and posterior sigma); without a prior, every free
+// parameter with an unlimited sigma.
+std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreState& initial);
+
 // Prior sigmas for the free parameters: the prior CALDIR's calibration.json 'state' (names/sigma,
 // as stereocal calibrate and selfcal write) added in quadrature to DefaultDriftSigma; parameters
 // it lacks get DefaultDriftSigma alone. The reference's right_from_left rt sigmas map to

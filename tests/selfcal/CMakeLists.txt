@@ -1,5 +1,5 @@
 stereocal_test(selfcal_unit_tests LABEL unit
-  SOURCES sre_test.cc nav_error_test.cc focal_prior_test.cc
+  SOURCES sre_test.cc nav_error_test.cc focal_prior_test.cc acceptance_wiring_test.cc
   LIBS stereocal_selfcal stereocal_sim stereocal_core Ceres::ceres)
 target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
 

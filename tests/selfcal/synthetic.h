@@ -30,6 +30,7 @@ struct SyntheticOptions {
   double nav_gm_position_sigma = 0.0;
   double nav_gm_tau_s = 60.0;
   unsigned nav_seed = 0;  // > 0: the navigation error's own generator (landmarks stay the same)
+  double nav_scale = 1.0;  // measured positions = true positions x this (a scale error)
   double outlier_fraction = 0.0;  // triplets whose one observation is replaced by a random pixel
   unsigned seed = 1;
 };
@@ -119,7 +120,7 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
         roll + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
         pitch + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
         yaw + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
-        nav_from_body.translation + gm +
+        o.nav_scale * nav_from_body.translation + gm +
             o.nav_position_noise * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
     const Rigid3 m = meas_nav_from_body * body_from_cam0;
     EpochPose p;

@@ -1,0 +1,69 @@
+// The do-no-harm test as the SRE self-calibration uses it (AcceptanceMoves + TestAcceptance on
+// held-out stereo matches): the same data with a correct navigation are accepted; with a 2 %
+// navigation scale error the common focal scale is the coordinate that moves (the held-out
+// coplanarity cannot see it; only the move limit can, docs/selfcal.md "Acceptance").
+#include <catch2/catch.hpp>
+
+#include "selfcal/acceptance.h"
+#include "selfcal/self_calibrator.h"
+#include "tests/selfcal/synthetic.h"
+
+using namespace stereocal;
+using namespace stereocal::selfcal;
+using namespace stereocal::selfcal::test;
+
+namespace {
+
+AcceptanceResult Run(double nav_scale) {
+  const StereoRig rig = TrueRig();
+  const SreState init = SreState::FromRig(PerturbedRig(rig));
+  SyntheticOptions so;
+  so.epochs = 24;
+  so.gap = 4;
+  so.per_epoch = 40;
+  so.pixel_noise = 0.3;
+  so.nav_position_noise = 0.01;
+  so.nav_attitude_noise_deg = 0.003;
+  so.nav_scale = nav_scale;
+  const Synthetic syn = MakeSynthetic(rig, so);
+  SreSolveOptions o;
+  o.free_params = ParseFreeParams(init.lens, "default");
+  o.prior.mean = init;
+  for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, init);
+  o.prior.focal = MakeFocalPrior(init, {0, 0, 0, 0});
+  o.nav_prior = "gauss-markov";
+  o.nav_error.position_sigma_m = {0.1, 0.1, 0.1};
+  o.pixel_sigma = 0.3;
+  o.motion_sigma = 0.015;
+  o.num_threads = 1;
+  const SreSolution sol = SolveSre(syn.data, init, o);
+  // Held out: stereo matches of other landmarks (another seed), never seen by the solve.
+  so.seed = 77;
+  const Synthetic other = MakeSynthetic(rig, so);
+  std::vector<HeldOutMatch> held;
+  for (const StereoMatch& m : other.data.stereo_matches) held.push_back({m.epoch, m.ql, m.qr});
+  return TestAcceptance(held, init.ToRig(), sol.state.ToRig(), AcceptanceMoves(sol, init));
+}
+
+}  // namespace
+
+TEST_CASE("A 2 percent navigation scale error shows as the common focal scale's move",
+          "[selfcal][acceptance]") {
+  const AcceptanceResult good = Run(1.0);
+  INFO(good.ToJson().dump());
+  CHECK(good.accepted);
+  auto ratio = [](const AcceptanceResult& a, const std::string& name) {
+    for (const ParameterMoveCheck& m : a.moves)
+      if (m.name == name) return m.ratio;
+    return -1.0;
+  };
+  const AcceptanceResult bad = Run(1.02);
+  INFO(bad.ToJson().dump());
+  // The scale error goes into focal.common: its move in data-supported sigmas is the largest and
+  // well beyond the correct navigation's. (With the 0.54 % common-scale prior it stays under the
+  // 4-sigma limit: accepted. Known limitation, docs/selfcal.md.)
+  const double r_bad = ratio(bad, "focal.common"), r_good = ratio(good, "focal.common");
+  CHECK(r_bad > 1.5);
+  CHECK(r_bad > 3 * r_good);
+  for (const ParameterMoveCheck& m : bad.moves) CHECK(m.ratio <= r_bad);
+}
