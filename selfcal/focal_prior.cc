@@ -9,8 +9,8 @@
 
 namespace stereocal::selfcal {
 
-const char* const kFocalCoordNames[kNumFocalCoords] = {"focal.common", "focal.ratio",
-                                                       "left.aspect", "right.aspect"};
+const char* const kFocalCoordNames[kNumFocalCoords] = {"focal.common", "focal.ratio", "left.aspect",
+                                                       "right.aspect"};
 
 Eigen::Matrix4d FocalCoordMatrix() {
   Eigen::Matrix4d A;

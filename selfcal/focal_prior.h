@@ -29,7 +29,7 @@ extern const char* const kFocalCoordNames[kNumFocalCoords];
 Eigen::Matrix4d FocalCoordMatrix();
 
 struct FocalPrior {
-  bool enabled = false;           // the four focal lengths are free and the prior is structured
+  bool enabled = false;  // the four focal lengths are free and the prior is structured
   std::array<double, 4> mean_log = {0, 0, 0, 0};  // log fx_l, fy_l, fx_r, fy_r of the prior mean
   std::array<double, 4> sigma = {0, 0, 0, 0};     // per coordinate (relative, log units)
   std::array<bool, 4> held = {false, false, false, false};

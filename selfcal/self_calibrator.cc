@@ -86,9 +86,9 @@ PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& m
   }
   // The four focal lengths: common scale, right/left ratio and pixel aspects (focal_prior.h).
   if (structured_focal) {
-    p.focal = MakeFocalPrior(mean, {ref_of("left.fx") / mean.left[0], ref_of("left.fy") / mean.left[1],
-                                    ref_of("right.fx") / mean.right[0],
-                                    ref_of("right.fy") / mean.right[1]});
+    p.focal = MakeFocalPrior(
+        mean, {ref_of("left.fx") / mean.left[0], ref_of("left.fy") / mean.left[1],
+               ref_of("right.fx") / mean.right[0], ref_of("right.fy") / mean.right[1]});
   }
   return p;
 }
@@ -381,8 +381,8 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
                   {"nav_prior", so.nav_prior},
                   {"focal_prior", opt.focal_prior},
                   {"hold_unsupported", so.hold_unsupported},
-                  {"nav_error_model", so.nav_prior == "gauss-markov" ? so.nav_error.ToString()
-                                                                      : std::string("white")},
+                  {"nav_error_model",
+                   so.nav_prior == "gauss-markov" ? so.nav_error.ToString() : std::string("white")},
                   {"bucket_px", opt.matching.bucket_px},
                   {"per_cell", opt.matching.per_cell}};
   if (opt.inject_outliers > 0)

@@ -222,8 +222,8 @@ bool IsFree(const SreSolveOptions& o, const std::string& name) {
 
 // The structured focal prior applies when it is set up and all four focal lengths are free.
 bool FocalStructured(const SreSolveOptions& o) {
-  return o.prior.enabled && o.prior.focal.enabled && IsFree(o, "left.fx") &&
-         IsFree(o, "left.fy") && IsFree(o, "right.fx") && IsFree(o, "right.fy");
+  return o.prior.enabled && o.prior.focal.enabled && IsFree(o, "left.fx") && IsFree(o, "left.fy") &&
+         IsFree(o, "right.fx") && IsFree(o, "right.fy");
 }
 
 double EpochTime(const SreData& data, int epoch) {
@@ -272,8 +272,8 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
       // Epochs without a used triplet are skipped: the step spans their time (the process is
       // Markov, so this is the exact marginal of the sampled chain).
       const double dt = EpochTime(data, static_cast<int>(e)) - EpochTime(data, prev);
-      b.nav_prior_ids.push_back(P.AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr,
-                                                   (*corr)[prev].data(), c));
+      b.nav_prior_ids.push_back(
+          P.AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr, (*corr)[prev].data(), c));
     }
     prev = static_cast<int>(e);
   }

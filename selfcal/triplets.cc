@@ -5,13 +5,13 @@
 #include <map>
 #include <mutex>
 #include <numeric>
-#include <tuple>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/error.h"

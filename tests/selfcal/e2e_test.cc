@@ -1,8 +1,8 @@
 // End to end: a short simulated s2-facade session through `stereocal selfcal`, compared with the
 // simulator's truth (independent of selfcal: truth/*.cameramodel).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>

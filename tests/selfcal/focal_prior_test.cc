@@ -1,9 +1,10 @@
 // The focal coordinates (common scale, right/left ratio, pixel aspects; selfcal/focal_prior.h)
 // against explicit formulas and central differences, and the solve with a held coordinate.
+#include "selfcal/focal_prior.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "selfcal/focal_prior.h"
 #include "tests/selfcal/synthetic.h"
 
 using namespace stereocal;
@@ -57,7 +58,8 @@ TEST_CASE("Focal coordinates, their gradients and directions", "[selfcal][focal]
       CHECK(g[i] == Approx((Explicit(p, r)[h] - Explicit(m, r)[h]) / (2 * step)).epsilon(1e-6));
     }
     // Moving along the direction of h changes h alone, by one unit (to first order).
-    for (int k = 0; k < 4; ++k) CHECK(g.dot(FocalCoordDirection(s, k)) == Approx(h == k ? 1 : 0).margin(1e-12));
+    for (int k = 0; k < 4; ++k)
+      CHECK(g.dot(FocalCoordDirection(s, k)) == Approx(h == k ? 1 : 0).margin(1e-12));
     (void)d;
   }
 }
@@ -87,7 +89,7 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
   INFO("est " << est.transpose() << " truth " << tru.transpose());
   CHECK(std::abs(est[0]) < 1e-6);                   // common held at the prior
   CHECK(std::abs(est[1] - tru[1]) < 0.2 * tru[1]);  // ratio: the 0.3 % change found
-  CHECK(std::abs(est[2]) < 2e-4);                    // aspects stay (their prior is tight)
+  CHECK(std::abs(est[2]) < 2e-4);                   // aspects stay (their prior is tight)
   CHECK(std::abs(est[3]) < 2e-4);
 }
 

@@ -1,13 +1,14 @@
 // The navigation error model of the SRE solve (selfcal/nav_error.h) against a Monte Carlo of the
 // simulator's error generator (sim/nav_noise.h, independent code), and the nav-aware 1-sigma of
 // the common focal scale against a Monte Carlo of synthetic sessions with a Gauss-Markov error.
+#include "selfcal/nav_error.h"
+
 #include <ceres/ceres.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
-#include "selfcal/nav_error.h"
 #include "sim/nav_noise.h"
 #include "tests/selfcal/synthetic.h"
 
@@ -29,8 +30,7 @@ TEST_CASE("The Gauss-Markov navigation prior has the covariance of the simulator
   ceres::Problem P;
   P.AddResidualBlock(MakeNavStartPrior(m), nullptr, c[0].data());
   for (int k = 1; k < n; ++k)
-    P.AddResidualBlock(MakeNavStepPrior(m, t[k] - t[k - 1]), nullptr, c[k - 1].data(),
-                       c[k].data());
+    P.AddResidualBlock(MakeNavStepPrior(m, t[k] - t[k - 1]), nullptr, c[k - 1].data(), c[k].data());
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   ceres::Covariance cov(co);

@@ -29,7 +29,7 @@ struct SyntheticOptions {
   // white part: e[k+1] = a e[k] + sqrt(1 - a^2) sigma w, a = exp(-1 s / tau).
   double nav_gm_position_sigma = 0.0;
   double nav_gm_tau_s = 60.0;
-  unsigned nav_seed = 0;  // > 0: the navigation error's own generator (landmarks stay the same)
+  unsigned nav_seed = 0;   // > 0: the navigation error's own generator (landmarks stay the same)
   double nav_scale = 1.0;  // measured positions = true positions x this (a scale error)
   double outlier_fraction = 0.0;  // triplets whose one observation is replaced by a random pixel
   unsigned seed = 1;
@@ -106,8 +106,8 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
   for (int k = 0; k < o.epochs; ++k) {
     for (int i = 0; i < 3; ++i)
       gm[i] = k == 0 ? o.nav_gm_position_sigma * gauss(nav_rng)
-                     : gm_a * gm[i] + std::sqrt(1 - gm_a * gm_a) * o.nav_gm_position_sigma *
-                                          gauss(nav_rng);
+                     : gm_a * gm[i] +
+                           std::sqrt(1 - gm_a * gm_a) * o.nav_gm_position_sigma * gauss(nav_rng);
     // Heading north, moving east (sideways) 1.5 m per epoch, small oscillations in attitude.
     const double t = k;
     const double roll = 0.02 * std::sin(0.7 * t), pitch = 0.035 * std::sin(0.45 * t + 1),
