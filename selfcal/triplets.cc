@@ -4,12 +4,14 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -58,10 +60,23 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
   else
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
+  cv::Mat desc;
+  det->detectAndCompute(img, cv::noArray(), kp, desc);
+  // Deterministic keypoint order: detectors gather keypoints from parallel loops, and the order
+  // decides the triplet order and the bucketing's tie-breaks (same session, same calibration).
+  std::vector<int> order(kp.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const cv::KeyPoint &x = kp[a], &y = kp[b];
+    return std::tie(x.pt.y, x.pt.x, x.size, x.angle, x.response, x.octave) <
+           std::tie(y.pt.y, y.pt.x, y.size, y.angle, y.response, y.octave);
+  });
   Features f;
-  det->detectAndCompute(img, cv::noArray(), kp, f.desc);
+  f.desc = cv::Mat(desc.rows, desc.cols, desc.type());
+  for (int i = 0; i < static_cast<int>(order.size()); ++i) desc.row(order[i]).copyTo(f.desc.row(i));
   const Eigen::Matrix3d K = cam.K();
-  for (const cv::KeyPoint& k : kp) {
+  for (int idx : order) {
+    const cv::KeyPoint& k = kp[idx];
     const Eigen::Vector2d q(k.pt.x, k.pt.y);
     Eigen::Vector3d v;
     const bool ok = cam.Unproject(q, &v);
@@ -77,6 +92,11 @@ struct Match {
   int i = 0, j = 0;
   float distance = 0;
 };
+
+std::mutex& FlannSeedMutex() {
+  static std::mutex m;
+  return m;
+}
 
 // Ratio test in both directions and the mutual check. SIFT: FLANN kd-trees (exact brute force
 // over 3000 x 3000 x 128 floats per pair would dominate the time budget); binary descriptors:
@@ -96,9 +116,21 @@ std::vector<Match> MatchPair(const Features& a, const Features& b, const Matchin
     m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::LshIndexParams>(6, 20, 1),
                                            cv::makePtr<cv::flann::SearchParams>(32));
   std::vector<std::vector<cv::DMatch>> ab, ba;
-  m->knnMatch(a.desc, b.desc, ab, 2);
-  m->clear();
-  m->knnMatch(b.desc, a.desc, ba, 2);
+  // FLANN's kd-trees and LSH tables are built from std::rand() (cvflann::rand_int), one global
+  // state shared by the matching threads: the trees, and so the approximate matches, followed the
+  // thread timing. Each index is built from a fixed seed under a lock (the search itself draws no
+  // random numbers), so a pair's matches no longer depend on the thread count.
+  auto train = [&](const cv::Mat& desc) {
+    std::lock_guard<std::mutex> lock(FlannSeedMutex());
+    cvflann::seed_random(1);
+    m->clear();
+    m->add(std::vector<cv::Mat>{desc});
+    m->train();
+  };
+  train(b.desc);
+  m->knnMatch(a.desc, ab, 2);
+  train(a.desc);
+  m->knnMatch(b.desc, ba, 2);
   std::vector<int> best_ba(b.desc.rows, -1);
   for (const auto& v : ba)
     if (v.size() == 2 && v[0].distance < o.ratio * v[1].distance)
@@ -213,23 +245,17 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
   return feats;
 }
 
-}  // namespace
-
-StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                    const MatchingOptions& o) {
-  o.Check();
-  StereoMatchBuild out;
-  const int n = static_cast<int>(epochs.size());
-  const std::vector<Features> feats =
-      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
-  auto t0 = Clock::now();
-  const Eigen::Matrix3d F_rig = RigFundamental(rig);
+// The verified stereo matches of every epoch (features 2k, 2k+1), gated by F_rig when given, in
+// keypoint order within an epoch so that the result does not depend on thread timing.
+std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const MatchingOptions& o,
+                                    const Eigen::Matrix3d* F_rig) {
+  const int n = static_cast<int>(feats.size() / 2);
   std::vector<PairMap> stereo(n);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
     for (int k = r.start; k < r.end; ++k)
-      stereo[k] = VerifiedPair(feats[2 * k], feats[2 * k + 1], o, &F_rig);
+      stereo[k] = VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig);
   });
-  // In keypoint order within an epoch, so the result does not depend on thread timing.
+  std::vector<StereoMatch> out;
   for (int k = 0; k < n; ++k) {
     std::vector<std::pair<int, int>> ij;
     for (const auto& [i, j] : stereo[k]) ij.emplace_back(i, j.first);
@@ -239,10 +265,41 @@ StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, cons
       m.epoch = k;
       m.ql = feats[2 * k].q[i];
       m.qr = feats[2 * k + 1].q[j];
-      out.matches.push_back(m);
+      out.push_back(m);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
+                                    const MatchingOptions& o) {
+  o.Check();
+  StereoMatchBuild out;
+  const std::vector<Features> feats =
+      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+  const auto t0 = Clock::now();
+  const Eigen::Matrix3d F_rig = RigFundamental(rig);
+  out.matches = PairEpochs(feats, o, &F_rig);
   out.matching_seconds = Since(t0);
+  return out;
+}
+
+std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
+                                       const std::vector<int>& frame, const StereoRig& rig,
+                                       const MatchingOptions& o, double* seconds) {
+  o.Check();
+  const auto t0 = Clock::now();
+  long total = 0;
+  double detect_seconds = 0;
+  const std::vector<Features> feats = DetectAll(epochs, rig, o, &total, &detect_seconds);
+  // No gate against the rig's epipolar geometry: the held-out test compares two calibrations and
+  // must not keep only the matches that one of them already explains.
+  std::vector<HeldOutMatch> out;
+  for (const StereoMatch& m : PairEpochs(feats, o, nullptr))
+    out.push_back({frame[m.epoch], m.ql, m.qr});
+  if (seconds) *seconds = Since(t0);
   return out;
 }
 
