@@ -86,7 +86,7 @@ void CheckNothingWritten(const std::string& out) {
 
 }  // namespace
 
-TEST_CASE("export-bag then import-bag gives the session back (ros1, ros2, mcap; raw, compressed)",
+TEST_CASE("export-bag then import-bag gives the session back (ros1, ros2, mcap, raw and compressed)",
           "[integration][bagio]") {
   const std::string sim = SimSession();
   const nlohmann::json original = InspectJson(sim);
@@ -268,7 +268,7 @@ TEST_CASE("selfcal on an imported round-trip session equals selfcal on the origi
   for (int k = 0; k < 6; ++k) CHECK(std::abs(ra[k] - rb[k]) < 1e-9);
 }
 
-TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing written",
+TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic, nothing written",
           "[integration][bagio]") {
   // Made once per process: the sections below rerun this test case from the top.
   static TempDir tmp("bagio-bad");
@@ -331,7 +331,7 @@ TEST_CASE("import-bag bad input: exit 2 naming the file, key or topic; nothing w
   }
 }
 
-TEST_CASE("session.yaml keeps pair_tolerance_ms and source_bag; bad values name the key",
+TEST_CASE("session.yaml keeps pair_tolerance_ms and source_bag, bad values name the key",
           "[integration][bagio]") {
   TempDir tmp("bagio-yaml");
   SessionInfo info;
