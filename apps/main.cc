@@ -1,4 +1,4 @@
-// stereocal: command-line front end. Exit codes (design.md): 0 ok, 1 runtime failure,
+// stereocal: command-line front end. Exit codes (docs/conventions.md): 0 ok, 1 runtime failure,
 // 2 usage or input error, 3 quality threshold or regression failed.
 #include <CLI/CLI.hpp>
 #include <iostream>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed of stereocal selfcal (issue 5): features + matching with SIFT and ORB, and the solve, on a
+# Speed of stereocal selfcal: features + matching with SIFT and ORB, and the solve, on a
 # simulated s1-apriltags session (126 stereo pairs). Prints the per-stage timings that
 # calibration.json records. Run on an otherwise idle 2-core machine for the figure.
 #   bench/bench_selfcal.sh [BUILD_DIR] [WORK_DIR]
@@ -9,7 +9,7 @@ WORK=${2:-/tmp/stereocal-bench-selfcal}
 CLI="$BUILD/bin/stereocal"
 mkdir -p "$WORK"
 [ -d "$WORK/s1" ] || "$CLI" simulate --preset s1-apriltags --out "$WORK/s1" --quiet
-# Initial calibration: the onshore reference if given in REF (issue 5: REF from
+# Initial calibration: the onshore reference if given in REF (REF from
 # `stereocal calibrate --session ONSHORE --out REF` on `stereocal simulate --preset onshore`), else
 # the session's truth rig (the solve converges in fewer iterations from it).
 INIT=${REF:-$WORK/s1/truth}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Accuracy of stereocal selfcal against the simulator's truth: the figures of issue 5.
+# Accuracy of stereocal selfcal against the simulator's truth: the self-calibration targets of docs/selfcal.md.
 #
 #   bench/bench_selfcal_accuracy.sh [BUILD_DIR] [WORK_DIR] [--ablation] [--frames N]
 #

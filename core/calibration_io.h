@@ -1,4 +1,4 @@
-// Calibration files and the calibration folder (CALDIR, design.md):
+// Calibration files and the calibration folder (CALDIR, docs/formats.md):
 //   CALDIR/left.cameramodel, right.cameramodel   mrcal format; right's extrinsics = right_from_left
 //   CALDIR/calibration.json                      method, state, values, 1-sigma, covariance, ...
 //   CALDIR/opencv.yml                            M1 D1 M2 D2 R T E F R1 R2 P1 P2 Q image_size

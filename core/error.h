@@ -1,4 +1,4 @@
-// Error kinds shared by every module. The CLI maps them to exit codes (design.md):
+// Error kinds shared by every module. The CLI maps them to exit codes (docs/conventions.md):
 // InputError -> 2 (usage or input: names the file and what is wrong), RuntimeFailure -> 1
 // (a computation failed, e.g. a solve did not converge), QualityFailure -> 3 (a threshold or a
 // regression baseline failed).

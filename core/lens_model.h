@@ -97,7 +97,7 @@ double ValueOf(const J& jet) {
 // model, run on the values in double; then, for Jets, one Newton step in T at the converged
 // point, which carries the implicit-function derivative
 //   d(x,y)/dtheta = -(dD/d(x,y))^-1 (dD/dtheta - d(target)/dtheta)
-// exactly to first order (selfcal-sre.md: differentiable undistortion).
+// exactly to first order (docs/selfcal.md: differentiable undistortion).
 template <typename T>
 bool UndistortNormalized(int num_intrinsics, const T* params, const T* q, T* x_out, T* y_out);
 

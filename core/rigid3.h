@@ -32,7 +32,7 @@ struct Rigid3 {
   static Rigid3 FromRt(const double* rt);
   void ToRt(double* rt) const;
 
-  // nav_from_body = Rz(yaw) Ry(pitch) Rx(roll), radians (design.md conventions).
+  // nav_from_body = Rz(yaw) Ry(pitch) Rx(roll), radians (docs/conventions.md).
   static Rigid3 FromRollPitchYaw(double roll, double pitch, double yaw,
                                  const Eigen::Vector3d& t = Eigen::Vector3d::Zero());
   // Inverse of FromRollPitchYaw for the rotation part; pitch in [-pi/2, pi/2].

@@ -1,4 +1,4 @@
-// Session folder (design.md; EuRoC-like), the one on-disk input format:
+// Session folder (docs/session-format.md; EuRoC-like), the one on-disk input format:
 //   SESSION/session.yaml, cam0/data.csv + cam0/data/<ns>.png, cam1/..., nav0/data.csv,
 //   target0/data.csv (one folder per target), tags.csv (optional), truth/ (simulated only).
 // Images are listed, not loaded (core has no OpenCV in its headers): modules read them.

@@ -1,6 +1,6 @@
 # stereocal_eval: projection difference between calibrations (mrcal's method), rectification and
 # its quality, SGBM disparity and metrics, target depth against GNSS, summary.json, the report
-# driver and the demo chain (design.md, docs/evaluation-notes.md).
+# driver and the demo chain (docs/evaluation-notes.md).
 file(GLOB STEREOCAL_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(stereocal_eval STATIC ${STEREOCAL_EVAL_SOURCES})
 target_link_libraries(stereocal_eval

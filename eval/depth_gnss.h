@@ -1,4 +1,4 @@
-// Depth of the target boat from stereo against its GNSS track (evaluation.md,
+// Depth of the target boat from stereo against its GNSS track (docs/evaluation-notes.md,
 // docs/evaluation-notes.md). The stereo sees the hull; the GNSS antenna sits on top of it at a
 // known offset: the antenna position, the boat's heading (course over ground) and the hull box
 // from session.yaml give the hull surface, which is ray-cast per pixel in the rectified left view;

@@ -11,7 +11,7 @@
 
 namespace stereocal {
 
-// evaluation.md: for 1224 x 1024 at 1.8 m: numDisparities 208-256, blockSize 5, P1 = 8 bs^2,
+// docs/evaluation-notes.md: for 1224 x 1024 at 1.8 m: numDisparities 208-256, blockSize 5, P1 = 8 bs^2,
 // P2 = 32 bs^2 (times channels), uniqueness 10, speckle window 100, range 2, disp12MaxDiff 1.
 struct SgbmOptions {
   int min_disparity = 0;

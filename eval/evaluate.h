@@ -1,4 +1,4 @@
-// `stereocal eval`: every calibration of a session side by side (evaluation.md): projection
+// `stereocal eval`: every calibration of a session side by side (docs/evaluation-notes.md): projection
 // difference to truth, rectification quality, SGBM disparity against truth, target depth against
 // GNSS. Writes OUT/summary.json (schema "stereocal-summary/1", stable keys), CSVs and PNGs that
 // report/make_report.py turns into report.html.

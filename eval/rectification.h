@@ -1,6 +1,6 @@
 // Rectification with a calibration (OpenCV stereoRectify + initUndistortRectifyMap: pinhole
 // rectification with a common virtual camera) and its quality: vertical disparity of SIFT matches
-// refined to sub-pixel precision in the rectified pair (evaluation.md).
+// refined to sub-pixel precision in the rectified pair (docs/evaluation-notes.md).
 #pragma once
 
 #include <Eigen/Core>

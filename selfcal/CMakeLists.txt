@@ -1,4 +1,4 @@
-# stereocal_selfcal: SRE self-calibration (selfcal-sre.md): features and three-view matching
+# stereocal_selfcal: SRE self-calibration (docs/selfcal.md): features and three-view matching
 # (OpenCV), SRE + coplanarity residuals, Ceres solve, priors, covariance, observability.
 file(GLOB STEREOCAL_SELFCAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(stereocal_selfcal STATIC ${STEREOCAL_SELFCAL_SOURCES})

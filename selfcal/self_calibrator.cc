@@ -266,7 +266,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt_in) {
     (opt.acceptance && IsHeldOut(static_cast<int>(i)) ? held_epochs : epochs).push_back(e);
   }
   if (epochs.size() < 2) throw FileError(opt.session, "needs at least 2 stereo pairs to solve on");
-  // Temporal gap: fixed or the smallest with a median motion >= min_motion_m (selfcal-sre.md:
+  // Temporal gap: fixed or the smallest with a median motion >= min_motion_m (docs/selfcal.md:
   // the per-epoch nav error is a large fraction of a 1.5 m step).
   int gap = 1;
   if (opt.temporal_gap == "auto") {

@@ -1,5 +1,5 @@
 // SRE self-calibration of a sea session: session folder + initial CALDIR -> CALDIR
-// (selfcal-sre.md, issue 5). Reads through core (Session, NavTrack, ReadCalDir), builds triplets
+// (docs/selfcal.md). Reads through core (Session, NavTrack, ReadCalDir), builds triplets
 // (triplets.h), solves (sre_solver.h), writes a CALDIR (WriteCalDir) whose calibration.json holds
 // values, 1-sigma, residual statistics, triplet counts per constellation and stage, timings and
 // the observability report.
@@ -29,7 +29,7 @@ struct SelfCalibrationOptions {
   int frames = 0;      // use the first N stereo pairs (0 = all)
   std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
   bool whiten = true;  // false: thesis-like equal weights (ablation)
-  // Robustness test (issue 5): after matching, RANSAC and bucketing, replace this fraction of the
+  // Robustness test: after matching, RANSAC and bucketing, replace this fraction of the
   // triplets (one of their three observations) and of the stereo matches (one side) by a uniform
   // random pixel, as the synthetic outlier test does. 0 in normal use.
   double inject_outliers = 0.0;

@@ -120,7 +120,7 @@ bool RayInNav(int n, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T
 // d = C_a - C_b and the plane normal m = d x v_b, ray a is first projected into the plane,
 // v_a' = v_a - (v_a . m) m / |m|^2, then C_b + lambda v_b = C_a + mu v_a' gives
 //   lambda = ((d x v_a') . (v_b x v_a')) / |v_b x v_a'|^2
-// For intersecting rays this equals the closest-point range of selfcal-sre.md
+// For intersecting rays this equals the closest-point range of docs/selfcal.md
 // (lambda = (d . n) / (v_b . n), n = v_a x (v_a x v_b)). Off-plane pixel noise, however, enters the
 // closest-point range to first order (through the skew of the rays) and biases the focal lengths
 // and the relative yaw (a 2 % fy bias at 0.3 px noise in the synthetic test); in-plane it enters
@@ -140,7 +140,7 @@ T RangeAlongB(const Vec3<T>& Ca, const Vec3<T>& va, const Vec3<T>& Cb, const Vec
 // (c, b) the temporal pair: both pairs must put the landmark at the same range along ray b,
 //   r = log(lambda_ab / lambda_cb)     (dimensionless, ~ relative range difference)
 // where lambda_xb is the range along ray b triangulated with ray x (in their epipolar plane).
-// Why the log ratio and not lambda_ab - lambda_cb (selfcal-sre.md): triangulated ranges scale
+// Why the log ratio and not lambda_ab - lambda_cb (docs/selfcal.md): triangulated ranges scale
 // with the focal length (lambda ~ B f / disparity), so the noise of a range difference does too
 // and, with weights held fixed in a solve, the solver lowers its cost by shrinking f (the
 // "-0.1 % common focal-length bias" of the feasibility study; -0.2 % in our synthetic test). The
@@ -177,7 +177,7 @@ bool SreResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, do
 // Coplanarity (epipolar) condition of a stereo match, in the left camera frame, scaled to pixels:
 //   r = c_r . (v_l x R_lr v_r) * f / B,   f = (fy_left + fy_right) / 2,  v unit rays
 // which is, to first order, the vertical disparity in pixels. Scale restraints alone barely see
-// a rotation about the baseline; this does (selfcal-sre.md). The factor f/B matters for the same
+// a rotation about the baseline; this does (docs/selfcal.md). The factor f/B matters for the same
 // reason as the log ratio above: an angular residual with a fixed weight lets the solver inflate
 // fy to shrink the noise (a 2 % fy bias at 0.3 px in the synthetic test); in pixels it cannot.
 template <typename T>
@@ -236,7 +236,7 @@ struct CoplanarityCost {
 };
 
 // Gaussian prior on some coordinates of one parameter block, quadratic (never under a robust
-// loss: selfcal-sre.md):  residual_j = (x[index_j] - mean_j) / sigma_j.
+// loss: docs/selfcal.md):  residual_j = (x[index_j] - mean_j) / sigma_j.
 class PriorCost : public ceres::CostFunction {
  public:
   PriorCost(int block_size, std::vector<int> index, std::vector<double> mean,

@@ -1,4 +1,4 @@
-// SRE problem and its Ceres solve (selfcal-sre.md): one whitened scale-restraint residual per
+// SRE problem and its Ceres solve (docs/selfcal.md): one whitened scale-restraint residual per
 // triplet plus one whitened coplanarity residual per stereo match, robust loss on these data
 // residuals, quadratic Gaussian priors in their own residual blocks, fixed parameters through
 // SubsetManifold (named in SreSolveOptions::free_params). Weights (first-order sigmas) are computed

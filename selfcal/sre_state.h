@@ -1,4 +1,4 @@
-// The state vector of SRE self-calibration (selfcal-sre.md): both cameras' intrinsics, the right
+// The state vector of SRE self-calibration (docs/selfcal.md): both cameras' intrinsics, the right
 // camera's rotation relative to the left one, and the direction of the baseline with its length
 // held at the measured value. Parameters are addressed by name ("left.fx", "yaw", "ty"), never by
 // bare index; parameter blocks and offsets are named below.

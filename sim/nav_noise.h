@@ -1,4 +1,4 @@
-// Navigation error model (simulator.md): a first-order Gauss-Markov process per axis
+// Navigation error model (docs/simulator-notes.md): a first-order Gauss-Markov process per axis
 //   e[k+1] = a e[k] + sqrt(1 - a^2) sigma w[k],  a = exp(-dt / tau),  w ~ N(0, 1),
 // started from its stationary distribution N(0, sigma^2), so the error is slowly varying with
 // std sigma and correlation time tau, plus independent white noise. Relative motion between

@@ -451,7 +451,7 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (s.kind == "onshore") s.rig.body_from_cam0 = Rigid3::FromRollPitchYaw(M_PI / 2, 0, M_PI / 2);
 
-  // Sea sessions: the rig has moved a little since the onshore calibration (simulator.md).
+  // Sea sessions: the rig has moved a little since the onshore calibration (docs/simulator-notes.md).
   if (s.kind == "sea") {
     s.perturbation.right_yaw_deg = 0.05;
     s.perturbation.right_focal_scale = 1.003;
@@ -498,7 +498,7 @@ Scenario LoadScenario(const std::string& path) {
     im.Get("exposure", &s.image.exposure, 0, 10, true);
     im.Get("png_compression", &s.image.png_compression, 0, 9);
   }
-  // Default error models (simulator.md): GNSS 0.4/0.3/0.8 m Gauss-Markov, tau 60 s, 1 cm white;
+  // Default error models (docs/simulator-notes.md): GNSS 0.4/0.3/0.8 m Gauss-Markov, tau 60 s, 1 cm white;
   // attitude 0.02/0.02/0.05 deg Gauss-Markov, tau 100 s, small white part.
   s.nav_position_error.gm_sigma = Eigen::Vector3d(0.4, 0.3, 0.8);
   s.nav_position_error.gm_tau_s = 60;
