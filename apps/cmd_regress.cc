@@ -87,7 +87,8 @@ class RegressCache {
     for (auto& a : args)
       if (a == "@OUT") a = tmp;
     args.insert(args.begin(), exe_);
-    const int rc = RunProcess(args);
+    // The child's stdout goes to stderr: regress --json owns stdout.
+    const int rc = RunProcess(args, /*stdout_to_stderr=*/true);
     if (rc != 0) {
       fs::remove_all(tmp, ec);
       if (rc == 2) throw InputError("regress: " + what + " rejected its input (see above)");

@@ -23,8 +23,9 @@ struct ReportOptions {
 void RunReport(const ReportOptions& options);
 
 // Runs argv[0] with arguments and waits; returns the exit status (-1 when it could not start or
-// was killed). stdout/stderr are inherited.
-int RunProcess(const std::vector<std::string>& argv);
+// was killed). stdout/stderr are inherited; stdout_to_stderr sends the child's stdout to our stderr
+// (for a caller whose own stdout must stay machine-readable, e.g. `--json`).
+int RunProcess(const std::vector<std::string>& argv, bool stdout_to_stderr = false);
 
 struct DemoOptions {
   std::string out;
