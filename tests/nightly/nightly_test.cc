@@ -44,7 +44,7 @@ nlohmann::json Comparable(const std::string& path) {
 }  // namespace
 
 TEST_CASE(
-    "nightly: a broken session is listed; a rerun does nothing; --jobs 1 equals --jobs 2; "
+    "nightly: a broken session is listed, a rerun does nothing, --jobs 1 equals --jobs 2, "
     "a second night trends and alerts",
     "[nightly][integration]") {
   TempDir tmp("nightly");
