@@ -133,7 +133,15 @@ TEST_CASE(
   INFO(r.output);
   CHECK(r.exit_code == 3);
   CHECK(r.output.find("ALERT knocked: |yaw_change_deg|") != std::string::npos);
-  CHECK(r.output.find("ALERT s2-a") == std::string::npos);
+  // s2-a is the same session as night 1: no threshold or trend alert on its figures. (On these
+  // few frames selfcal's do-no-harm test may refuse its estimate; require_accepted reports that.)
+  {
+    std::istringstream lines(r.output);
+    std::string line;
+    while (std::getline(lines, line))
+      if (line.find("ALERT s2-a") != std::string::npos)
+        CHECK(line.find("did not accept its calibration") != std::string::npos);
+  }
   hist = History(tmp / "out/history.jsonl");
   CHECK(hist.size() == 5);
   std::set<std::pair<std::string, std::string>> keys;
