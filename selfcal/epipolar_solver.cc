@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <memory>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -243,9 +244,14 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
     if (std::find(free_idx.begin(), free_idx.end(), i) == free_idx.end()) fixed_dims.push_back(i);
   for (int outer = 0; outer < o.outer_iterations; ++outer) {
     ceres::Problem P;
-    ceres::LossFunction* loss = nullptr;
-    if (o.robust.kind == RobustLoss::Kind::kCauchy) loss = new ceres::CauchyLoss(o.robust.scale);
-    if (o.robust.kind == RobustLoss::Kind::kHuber) loss = new ceres::HuberLoss(o.robust.scale);
+    // The problem owns the loss only once a residual block uses it; until then this does (the
+    // too-few-matches error below would otherwise leak it).
+    std::unique_ptr<ceres::LossFunction> loss_owner;
+    if (o.robust.kind == RobustLoss::Kind::kCauchy)
+      loss_owner = std::make_unique<ceres::CauchyLoss>(o.robust.scale);
+    if (o.robust.kind == RobustLoss::Kind::kHuber)
+      loss_owner = std::make_unique<ceres::HuberLoss>(o.robust.scale);
+    ceres::LossFunction* loss = loss_owner.get();
     std::vector<ceres::ResidualBlockId> ids;
     std::vector<int> used;
     for (int i : use) {
@@ -254,6 +260,7 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
       ids.push_back(P.AddResidualBlock(c, loss, res.x.data()));
       used.push_back(i);
     }
+    if (!ids.empty()) loss_owner.release();
     if (used.size() < 20)
       throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
                            std::to_string(used.size()) + ", need >= 20)");
