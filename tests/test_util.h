@@ -63,6 +63,14 @@ inline std::string SourcePath(const std::string& relative) {
   return std::string(STEREOCAL_SOURCE_DIR) + "/" + relative;
 }
 
+// Validates a written JSON file against docs/schemas/<schema>.schema.json with the independent
+// validator (tools/validate_json.py, python3-jsonschema). Exit code 0 valid, 3 invalid, 2 unreadable;
+// the output names each offending path.
+inline CommandResult ValidateJson(const std::string& schema, const std::string& json_path) {
+  return Run(std::string(STEREOCAL_PYTHON) + " " + SourcePath("tools/validate_json.py") + " " +
+             SourcePath("docs/schemas/" + schema + ".schema.json") + " '" + json_path + "'");
+}
+
 // Central-difference Jacobian of f: R^n -> R^m at x, step h (relative to max(1, |x_i|)).
 inline Eigen::MatrixXd NumericJacobian(
     const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
