@@ -4,8 +4,8 @@ file(GLOB STEREOCAL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(stereocal_core STATIC ${STEREOCAL_CORE_SOURCES})
 target_include_directories(stereocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stereocal_core
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres ${OpenCV_LIBS} yaml-cpp GeographicLib::GeographicLib stereocal_warnings)
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE Ceres::ceres ${OpenCV_LIBS} GeographicLib::GeographicLib stereocal_warnings)
 target_include_directories(stereocal_core PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Only version.cc sees the revision, so a new commit recompiles one file, not all of core.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/version.cc PROPERTIES COMPILE_DEFINITIONS

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/yaml_reader.h"
 
 namespace stereocal::sim {
 
@@ -17,146 +18,8 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Strict YAML access: every map lists its allowed keys (typos must not pass silently), every
-// value is type-checked, and messages name the file and the key path ("ownship.waypoints[2].t_s").
-class Node {
- public:
-  Node(YAML::Node n, std::string file, std::string key) : n_(n), file_(std::move(file)), key_(std::move(key)) {}
+using Node = ::stereocal::YamlNode;
 
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw FileError(file_, (key_.empty() ? std::string("top level") : key_) + ": " + what);
-  }
-  std::string Sub(const std::string& k) const { return key_.empty() ? k : key_ + "." + k; }
-
-  void ExpectMap(std::initializer_list<const char*> allowed) const {
-    if (!n_.IsMap()) Fail("expected a map");
-    std::set<std::string> ok(allowed.begin(), allowed.end());
-    for (const auto& kv : n_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!ok.count(k)) {
-        std::string list;
-        for (const auto& a : ok) list += (list.empty() ? "" : ", ") + a;
-        throw FileError(file_, Sub(k) + ": unknown key (allowed here: " + list + ")");
-      }
-    }
-  }
-  bool Has(const char* k) const { return n_.IsMap() && n_[k].IsDefined() && !n_[k].IsNull(); }
-  Node operator[](const char* k) const { return Node(n_[k], file_, Sub(k)); }
-  Node At(size_t i) const {
-    return Node(n_[i], file_, key_ + "[" + std::to_string(i) + "]");
-  }
-  size_t SeqSize() const {
-    if (!n_.IsSequence()) Fail("expected a list");
-    return n_.size();
-  }
-  const YAML::Node& raw() const { return n_; }
-  const std::string& file() const { return file_; }
-
-  double Double() const {
-    if (!n_.IsScalar()) Fail("expected a number");
-    try {
-      const double v = n_.as<double>();
-      if (!std::isfinite(v)) Fail("must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      Fail("expected a number, got '" + n_.as<std::string>() + "'");
-    }
-  }
-  long long Int() const {
-    if (!n_.IsScalar()) Fail("expected an integer");
-    try {
-      return n_.as<long long>();
-    } catch (const YAML::Exception&) {
-      Fail("expected an integer, got '" + n_.as<std::string>() + "'");
-    }
-  }
-  bool Bool() const {
-    if (!n_.IsScalar()) Fail("expected true or false");
-    try {
-      return n_.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail("expected true or false, got '" + n_.as<std::string>() + "'");
-    }
-  }
-  std::string String() const {
-    if (!n_.IsScalar()) Fail("expected a string");
-    return n_.as<std::string>();
-  }
-  std::vector<double> Doubles(int n_expected = -1) const {
-    const size_t n = SeqSize();
-    if (n_expected >= 0 && static_cast<int>(n) != n_expected)
-      Fail("expected a list of " + std::to_string(n_expected) + " numbers, got " + std::to_string(n));
-    std::vector<double> v;
-    for (size_t i = 0; i < n; ++i) v.push_back(At(i).Double());
-    return v;
-  }
-  Eigen::Vector3d Vec3() const {
-    const auto v = Doubles(3);
-    return Eigen::Vector3d(v[0], v[1], v[2]);
-  }
-  Eigen::Vector2d Vec2() const {
-    const auto v = Doubles(2);
-    return Eigen::Vector2d(v[0], v[1]);
-  }
-
-  // Optional typed reads with range checks.
-  void Get(const char* k, double* out, double lo = -INFINITY, double hi = INFINITY,
-           bool lo_open = false) const {
-    if (!Has(k)) return;
-    const double v = (*this)[k].Double();
-    if (v < lo || v > hi || (lo_open && v == lo)) {
-      std::ostringstream s;
-      s << "value " << v << " out of range " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
-      (*this)[k].Fail(s.str());
-    }
-    *out = v;
-  }
-  void Get(const char* k, int* out, long long lo, long long hi) const {
-    if (!Has(k)) return;
-    const long long v = (*this)[k].Int();
-    if (v < lo || v > hi) {
-      std::ostringstream s;
-      s << "value " << v << " out of range [" << lo << ", " << hi << "]";
-      (*this)[k].Fail(s.str());
-    }
-    *out = static_cast<int>(v);
-  }
-  void Get(const char* k, bool* out) const {
-    if (Has(k)) *out = (*this)[k].Bool();
-  }
-  void Get(const char* k, std::string* out) const {
-    if (Has(k)) *out = (*this)[k].String();
-  }
-  void Get(const char* k, Eigen::Vector3d* out) const {
-    if (Has(k)) *out = (*this)[k].Vec3();
-  }
-  void Get(const char* k, Eigen::Vector2d* out) const {
-    if (Has(k)) *out = (*this)[k].Vec2();
-  }
-  void GetNonNegative(const char* k, Eigen::Vector3d* out) const {
-    if (!Has(k)) return;
-    *out = (*this)[k].Vec3();
-    if ((out->array() < 0).any()) (*this)[k].Fail("values must not be negative");
-  }
-  void GetPositive(const char* k, Eigen::Vector3d* out) const {
-    if (!Has(k)) return;
-    *out = (*this)[k].Vec3();
-    if ((out->array() <= 0).any()) (*this)[k].Fail("values must be positive");
-  }
-
- private:
-  YAML::Node n_;
-  std::string file_, key_;
-};
-
-YAML::Node LoadYaml(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw FileError(path, "no such file");
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, std::string("not valid YAML: ") + e.what());
-  }
-}
 
 Trajectory ReadTrajectory(const Node& n) {
   n.ExpectMap({"waypoints", "roll_amp_deg", "roll_period_s", "pitch_amp_deg", "pitch_period_s",
@@ -425,7 +288,7 @@ Rigid3 Trajectory::NavFromBody(double t) const {
 }
 
 Scenario LoadScenario(const std::string& path) {
-  const Node root(LoadYaml(path), path, "");
+  const Node root = LoadYamlFile(path);
   root.ExpectMap({"name", "description", "kind", "rig", "rig_perturbation", "origin", "timing",
                   "image", "ownship", "nav_error", "target_error", "sea", "sky", "ground", "boxes",
                   "tag_boards", "targets", "onshore", "truth"});
@@ -442,7 +305,7 @@ Scenario LoadScenario(const std::string& path) {
   if (root["rig"].raw().IsScalar()) {
     std::filesystem::path rp = root["rig"].String();
     if (rp.is_relative()) rp = std::filesystem::path(path).parent_path() / rp;
-    const Node rn(LoadYaml(rp.string()), rp.string(), "");
+    const Node rn = LoadYamlFile(rp.string());
     rn.ExpectMap({"rig"});
     if (!rn.Has("rig")) rn.Fail("rig missing");
     s.rig = ReadRig(rn["rig"]);
