@@ -6,10 +6,9 @@
 #include <apriltag/tag36h11.h>
 #include <apriltag/tagStandard41h12.h>
 
-#include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +19,8 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/parallel.h"
+#include "core/timer.h"
 #include "zhang/saddle_refine.h"
 
 namespace stereocal::zhang {
@@ -62,17 +63,23 @@ void CanonicalChessboardOrder(std::vector<cv::Point2f>* corners) {
   if (d.x + d.y < 0) std::reverse(corners->begin(), corners->end());
 }
 
-// cornerSubPix window half-size: the configured one, but at most 0.4 of the smallest corner
-// spacing in the image, so the window never reaches a neighbouring corner of a small board.
+// cornerSubPix window half-size: the configured one, but at most this fraction of the smallest
+// corner spacing in the image, so the window never reaches a neighbouring corner of a small board.
+constexpr double kMaxSubPixWindowOfSpacing = 0.4;
+// ... and at least this, so a tiny board still gets a window with a gradient to work on.
+constexpr int kMinSubPixHalfWindow = 2;
+
 int SubPixHalfWindow(const std::vector<cv::Point2f>& c, const BoardSpec& board, int configured) {
-  double spacing = 1e9;
+  double spacing = std::numeric_limits<int>::max();
   for (int i = 0; i < board.rows; ++i)
     for (int j = 0; j < board.cols; ++j) {
       const cv::Point2f& p = c[i * board.cols + j];
       if (j + 1 < board.cols) spacing = std::min(spacing, cv::norm(p - c[i * board.cols + j + 1]));
-      if (i + 1 < board.rows) spacing = std::min(spacing, cv::norm(p - c[(i + 1) * board.cols + j]));
+      if (i + 1 < board.rows)
+        spacing = std::min(spacing, cv::norm(p - c[(i + 1) * board.cols + j]));
     }
-  return std::max(2, std::min(configured, static_cast<int>(0.4 * spacing)));
+  return std::max(kMinSubPixHalfWindow,
+                  std::min(configured, static_cast<int>(kMaxSubPixWindowOfSpacing * spacing)));
 }
 
 bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const DetectionOptions& opt,
@@ -84,8 +91,8 @@ bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const Detecti
     // EXHAUSTIVE found fewer boards; ACCURACY is 3x slower and still biased (below).
     found = cv::findChessboardCornersSB(gray, pattern, *corners, 0);
   } else {
-    found = cv::findChessboardCorners(
-        gray, pattern, *corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    found = cv::findChessboardCorners(gray, pattern, *corners,
+                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
   }
   if (found && static_cast<int>(corners->size()) != board.NumPoints()) found = false;
   if (found) {
@@ -106,6 +113,12 @@ bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const Detecti
   }
   return found;
 }
+
+// Decoded tags with more corrected bits than this are dropped: each corrected bit makes a false
+// decode of background texture more likely, and a board shows many tags anyway.
+constexpr int kMaxTagBitErrors = 1;
+// Where libapriltag puts a pixel's centre (see Detect below).
+constexpr double kAprilTagPixelCentre = 0.5;
 
 // libapriltag detector for one worker thread.
 class AprilTagDetector {
@@ -146,12 +159,14 @@ class AprilTagDetector {
     for (int i = 0; i < zarray_size(detections); ++i) {
       apriltag_detection_t* det = nullptr;
       zarray_get(detections, i, &det);
-      if (det->hamming > 1) continue;
+      if (det->hamming > kMaxTagBitErrors) continue;
       std::array<cv::Point2d, 4> p;
       // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5; the
       // simulator's tests measure a (0.506, 0.500) px mean offset against truth). The session
       // convention, OpenCV's and mrcal's put pixel centres at integers: shift by half a pixel.
-      for (int k = 0; k < 4; ++k) p[k] = cv::Point2d(det->p[k][0] - 0.5, det->p[k][1] - 0.5);
+      for (int k = 0; k < 4; ++k)
+        p[k] =
+            cv::Point2d(det->p[k][0] - kAprilTagPixelCentre, det->p[k][1] - kAprilTagPixelCentre);
       out.emplace_back(det->id, p);
     }
     apriltag_detections_destroy(detections);
@@ -164,75 +179,125 @@ class AprilTagDetector {
   apriltag_detector_t* detector_ = nullptr;
 };
 
+// One libapriltag detector per concurrent worker, reused across images (creating one builds the
+// family's decode table); none for chessboards.
+class AprilTagDetectorPool {
+ public:
+  explicit AprilTagDetectorPool(const BoardSpec& board)
+      : family_(board.type == BoardSpec::Type::kAprilTagGrid ? board.family : "") {}
+  std::unique_ptr<AprilTagDetector> Acquire() {
+    if (family_.empty()) return nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!free_.empty()) {
+        std::unique_ptr<AprilTagDetector> d = std::move(free_.back());
+        free_.pop_back();
+        return d;
+      }
+    }
+    return std::make_unique<AprilTagDetector>(family_);
+  }
+  void Release(std::unique_ptr<AprilTagDetector> detector) {
+    if (!detector) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(detector));
+  }
+
+ private:
+  std::string family_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<AprilTagDetector>> free_;
+};
+
+// OpenCV's own thread count for a scope (1 when `one_thread`), restored also when a detector
+// throws.
+class OpenCvThreadsGuard {
+ public:
+  explicit OpenCvThreadsGuard(bool one_thread) : saved_(cv::getNumThreads()) {
+    if (one_thread) cv::setNumThreads(1);
+  }
+  ~OpenCvThreadsGuard() { cv::setNumThreads(saved_); }
+  OpenCvThreadsGuard(const OpenCvThreadsGuard&) = delete;
+  OpenCvThreadsGuard& operator=(const OpenCvThreadsGuard&) = delete;
+
+ private:
+  int saved_;
+};
+
+void DetectAprilTags(const cv::Mat& gray, const BoardSpec& board, const DetectionOptions& options,
+                     AprilTagDetector* tags, ImageDetection* det) {
+  int num_tags = 0;
+  for (const auto& [id, p] : tags->Detect(gray)) {
+    if (id < 0 || id >= board.cols * board.rows) continue;  // another board's tag
+    ++num_tags;
+    for (int k = 0; k < 4; ++k) {
+      det->ids.push_back(4 * id + k);
+      det->corners.emplace_back(p[k].x, p[k].y);
+    }
+  }
+  det->found = num_tags >= options.apriltag_min_tags;
+  if (!det->found) {
+    det->ids.clear();
+    det->corners.clear();
+  }
+}
+
+// The board in one image; an unreadable image leaves `error` set (and the detection empty).
+ImageDetection DetectImage(const ImageInput& image, const BoardSpec& board,
+                           const DetectionOptions& options, AprilTagDetectorPool* tag_detectors,
+                           std::string* error) {
+  const Stopwatch watch;
+  ImageDetection det;
+  det.path = image.path;
+  det.t_ns = image.t_ns;
+  const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
+  if (gray.empty()) {
+    *error = image.path + ": cannot read the image";
+    return det;
+  }
+  det.width = gray.cols;
+  det.height = gray.rows;
+  if (board.type == BoardSpec::Type::kChessboard) {
+    std::vector<cv::Point2f> corners;
+    det.found = DetectChessboard(gray, board, options, &corners);
+    if (det.found) {
+      for (size_t k = 0; k < corners.size(); ++k) {
+        det.ids.push_back(static_cast<int>(k));
+        det.corners.emplace_back(corners[k].x, corners[k].y);
+      }
+    }
+  } else {
+    std::unique_ptr<AprilTagDetector> tags = tag_detectors->Acquire();
+    DetectAprilTags(gray, board, options, tags.get(), &det);
+    tag_detectors->Release(std::move(tags));
+  }
+  det.seconds = watch.Seconds();
+  return det;
+}
+
 }  // namespace
 
 std::vector<ImageDetection> DetectBoards(const std::vector<ImageInput>& images,
-                                         const BoardSpec& board,
-                                         const DetectionOptions& options) {
+                                         const BoardSpec& board, const DetectionOptions& options) {
   options.Check();
   board.Check();
   std::vector<ImageDetection> out(images.size());
-  std::atomic<size_t> next{0};
-  std::mutex error_mutex;
-  std::string error;
+  std::vector<std::string> errors(images.size());
   const int num_threads = std::max(
       1, std::min<int>(options.threads > 0 ? options.threads
                                            : static_cast<int>(std::thread::hardware_concurrency()),
                        static_cast<int>(images.size())));
-  auto worker = [&] {
-    std::unique_ptr<AprilTagDetector> tags;
-    if (board.type == BoardSpec::Type::kAprilTagGrid)
-      tags = std::make_unique<AprilTagDetector>(board.family);
-    for (size_t i = next++; i < images.size(); i = next++) {
-      const auto t0 = std::chrono::steady_clock::now();
-      ImageDetection& det = out[i];
-      det.path = images[i].path;
-      det.t_ns = images[i].t_ns;
-      const cv::Mat gray = cv::imread(images[i].path, cv::IMREAD_GRAYSCALE);
-      if (gray.empty()) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = images[i].path + ": cannot read the image";
-        continue;
-      }
-      det.width = gray.cols;
-      det.height = gray.rows;
-      if (board.type == BoardSpec::Type::kChessboard) {
-        std::vector<cv::Point2f> corners;
-        det.found = DetectChessboard(gray, board, options, &corners);
-        if (det.found) {
-          for (size_t k = 0; k < corners.size(); ++k) {
-            det.ids.push_back(static_cast<int>(k));
-            det.corners.emplace_back(corners[k].x, corners[k].y);
-          }
-        }
-      } else {
-        int num_tags = 0;
-        for (const auto& [id, p] : tags->Detect(gray)) {
-          if (id < 0 || id >= board.cols * board.rows) continue;  // another board's tag
-          ++num_tags;
-          for (int k = 0; k < 4; ++k) {
-            det.ids.push_back(4 * id + k);
-            det.corners.emplace_back(p[k].x, p[k].y);
-          }
-        }
-        det.found = num_tags >= options.apriltag_min_tags;
-        if (!det.found) {
-          det.ids.clear();
-          det.corners.clear();
-        }
-      }
-      det.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-  };
-  // OpenCV's own parallel loops inside the detector would compete with ours.
-  const int cv_threads = cv::getNumThreads();
-  if (num_threads > 1) cv::setNumThreads(1);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < num_threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  cv::setNumThreads(cv_threads);
-  if (!error.empty()) throw InputError(error);
+  AprilTagDetectorPool tag_detectors(board);
+  {
+    // OpenCV's own parallel loops inside the detector would compete with ours.
+    const OpenCvThreadsGuard cv_threads(/*one_thread=*/num_threads > 1);
+    ParallelFor(static_cast<int>(images.size()), num_threads, [&](int i) {
+      out[i] = DetectImage(images[i], board, options, &tag_detectors, &errors[i]);
+    });
+  }
+  // The first unreadable image in input order, whichever thread met it first.
+  for (const std::string& error : errors)
+    if (!error.empty()) throw InputError(error);
   return out;
 }
 
