@@ -8,11 +8,11 @@
 //   2. core: + fx fy cx cy
 //   3. distortion: + all distortion parameters, mrcal's regularisation and outlier rejection
 //   4. board warp: + calobject_warp (mrcal's final full solve), when enabled
-#include <chrono>
 #include <cmath>
 #include <numeric>
 
 #include "core/error.h"
+#include "core/timer.h"
 #include "zhang/problem.h"
 
 extern "C" {
@@ -57,132 +57,183 @@ Rigid3 FromPose(const mrcal_pose_t& p) {
   return Rigid3::FromRt(rt);
 }
 
-}  // namespace
+// The problem in mrcal's arrays: observations ordered by frame, their corners in one pool
+// (weight -1 for a point not seen or an outlier), and the state mrcal_optimize refines in place.
+struct MrcalProblem {
+  int ncam = 1, nframes = 0, nobs = 0, W = 0, H = 0, nparams = 0;
+  std::vector<int> order;  // mrcal observation k is problem->observations[order[k]]
+  std::vector<mrcal_observation_board_t> obs_board;
+  std::vector<mrcal_point3_t> pool;  // nobs * W * H
+  std::vector<double> intrinsics;    // ncam * nparams
+  std::vector<int> imagersizes;
+  std::vector<mrcal_pose_t> extrinsics;  // ncam - 1
+  std::vector<mrcal_pose_t> frames;
+  mrcal_calobject_warp_t warp;
+  mrcal_lensmodel_t lensmodel;
+  mrcal_problem_constants_t constants;
+  double spacing = 0;
 
-Solution SolveMrcal(Problem* problem, const Solution& seed, const BackendOptions& options) {
-  const BoardSpec& board = problem->board;
+  mrcal_point3_t& Point(int k, int grid_index) {
+    return pool[static_cast<size_t>(k) * W * H + grid_index];
+  }
+  const mrcal_point3_t& Point(int k, int grid_index) const {
+    return pool[static_cast<size_t>(k) * W * H + grid_index];
+  }
+};
+
+void CheckMrcalCanSolve(const BoardSpec& board, const BackendOptions& options) {
   if (!board.IsRegularGrid())
     throw InputError("board " + board.ToString() +
                      ": mrcal models a board as a regular grid; this AprilTag grid is not one "
                      "(tag spacing != 1): use --backend opencv");
   if (options.radial_only)
-    throw InputError("--radial-only: mrcal cannot hold single distortion parameters; use "
-                     "--backend opencv");
-  const int ncam = problem->num_cameras;
-  const int nframes = static_cast<int>(problem->frame_t_ns.size());
-  const int W = board.GridWidth(), H = board.GridHeight();
-  const int nparams = NumIntrinsics(options.lens);
+    throw InputError(
+        "--radial-only: mrcal cannot hold single distortion parameters; use "
+        "--backend opencv");
+}
 
+void FillMrcalObservations(const Problem& problem, MrcalProblem* m) {
+  const BoardSpec& board = problem.board;
   // mrcal expects board observations ordered by frame.
-  std::vector<int> order(problem->observations.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const Observation &oa = problem->observations[a], &ob = problem->observations[b];
+  m->order.resize(problem.observations.size());
+  std::iota(m->order.begin(), m->order.end(), 0);
+  std::stable_sort(m->order.begin(), m->order.end(), [&](int a, int b) {
+    const Observation &oa = problem.observations[a], &ob = problem.observations[b];
     return oa.frame != ob.frame ? oa.frame < ob.frame : oa.camera < ob.camera;
   });
-  const int nobs = static_cast<int>(order.size());
-  std::vector<mrcal_observation_board_t> obs_board(nobs);
-  std::vector<mrcal_point3_t> pool(static_cast<size_t>(nobs) * W * H);
-  for (auto& p : pool) p.x = p.y = p.z = -1.0;
-  for (int k = 0; k < nobs; ++k) {
-    const Observation& o = problem->observations[order[k]];
-    obs_board[k].icam.intrinsics = o.camera;
-    obs_board[k].icam.extrinsics = o.camera - 1;
-    obs_board[k].iframe = o.frame;
+  m->nobs = static_cast<int>(m->order.size());
+  m->obs_board.resize(m->nobs);
+  m->pool.resize(static_cast<size_t>(m->nobs) * m->W * m->H);
+  for (auto& p : m->pool) p.x = p.y = p.z = -1.0;
+  for (int k = 0; k < m->nobs; ++k) {
+    const Observation& o = problem.observations[m->order[k]];
+    m->obs_board[k].icam.intrinsics = o.camera;
+    m->obs_board[k].icam.extrinsics = o.camera - 1;
+    m->obs_board[k].iframe = o.frame;
     for (size_t i = 0; i < o.ids.size(); ++i) {
-      mrcal_point3_t& p = pool[static_cast<size_t>(k) * W * H + board.GridIndex(o.ids[i])];
+      mrcal_point3_t& p = m->Point(k, board.GridIndex(o.ids[i]));
       p.x = o.pixels[i].x();
       p.y = o.pixels[i].y();
       p.z = o.outlier[i] ? -1.0 : 1.0;  // level 0 -> weight 1 (as mrcal reads corners.vnl)
     }
   }
+}
 
-  std::vector<double> intrinsics(static_cast<size_t>(ncam) * nparams, 0.0);
-  std::vector<int> imagersizes(2 * ncam);
-  for (int c = 0; c < ncam; ++c) {
+void FillMrcalState(const Problem& problem, const Solution& seed, const BackendOptions& options,
+                    MrcalProblem* m) {
+  m->intrinsics.assign(static_cast<size_t>(m->ncam) * m->nparams, 0.0);
+  m->imagersizes.resize(2 * m->ncam);
+  for (int c = 0; c < m->ncam; ++c) {
     const std::vector<double>& s = seed.camera[c].intrinsics;
-    for (int i = 0; i < nparams && i < static_cast<int>(s.size()); ++i)
-      intrinsics[c * nparams + i] = s[i];
-    imagersizes[2 * c] = problem->width[c];
-    imagersizes[2 * c + 1] = problem->height[c];
+    for (int i = 0; i < m->nparams && i < static_cast<int>(s.size()); ++i)
+      m->intrinsics[c * m->nparams + i] = s[i];
+    m->imagersizes[2 * c] = problem.width[c];
+    m->imagersizes[2 * c + 1] = problem.height[c];
   }
-  std::vector<mrcal_pose_t> extrinsics(std::max(0, ncam - 1));
-  if (ncam > 1) extrinsics[0] = ToPose(seed.right_from_left);
-  std::vector<mrcal_pose_t> frames(nframes);
-  for (int f = 0; f < nframes; ++f) frames[f] = ToPose(seed.ref_from_board[f]);
-  mrcal_calobject_warp_t warp;
-  warp.x2 = seed.board_warp[0];
-  warp.y2 = seed.board_warp[1];
+  m->extrinsics.resize(std::max(0, m->ncam - 1));
+  if (m->ncam > 1) m->extrinsics[0] = ToPose(seed.right_from_left);
+  m->frames.resize(m->nframes);
+  for (int f = 0; f < m->nframes; ++f) m->frames[f] = ToPose(seed.ref_from_board[f]);
+  m->warp.x2 = seed.board_warp[0];
+  m->warp.y2 = seed.board_warp[1];
+  m->lensmodel.type = MrcalType(options.lens);
+  m->constants.point_min_range = -1.0;  // no discrete points in this problem
+  m->constants.point_max_range = -1.0;
+}
 
-  mrcal_lensmodel_t lensmodel;
-  lensmodel.type = MrcalType(options.lens);
-  mrcal_problem_constants_t constants;
-  constants.point_min_range = -1.0;  // no discrete points in this problem
-  constants.point_max_range = -1.0;
+MrcalProblem ToMrcal(const Problem& problem, const Solution& seed, const BackendOptions& options) {
+  MrcalProblem m;
+  m.ncam = problem.num_cameras;
+  m.nframes = static_cast<int>(problem.frame_t_ns.size());
+  m.W = problem.board.GridWidth();
+  m.H = problem.board.GridHeight();
+  m.nparams = NumIntrinsics(options.lens);
+  m.spacing = problem.board.GridSpacing();
+  FillMrcalObservations(problem, &m);
+  FillMrcalState(problem, seed, options, &m);
+  return m;
+}
 
+// What a stage frees: the intrinsics core, the distortion, mrcal's regularisation and outlier
+// rejection, the board warp (frames and extrinsics are always free).
+struct MrcalStage {
+  std::string name;
+  bool core = false, distortion = false, regularize = false, outliers = false, warp = false;
+};
+
+// One mrcal_optimize call, refining `m` in place; its figures go into `sol` and `stages`.
+void RunMrcalStage(const MrcalStage& stage, const BackendOptions& options, MrcalProblem* m,
+                   Solution* sol, nlohmann::json* stages) {
+  mrcal_problem_selections_t sel;
+  sel.do_optimize_intrinsics_core = stage.core;
+  sel.do_optimize_intrinsics_distortions = stage.distortion && options.lens != LensModel::kPinhole;
+  sel.do_optimize_extrinsics = m->ncam > 1;
+  sel.do_optimize_frames = true;
+  sel.do_optimize_calobject_warp = stage.warp;
+  sel.do_apply_regularization = stage.regularize;
+  sel.do_apply_outlier_rejection = stage.outliers;
+  const int nmeas = mrcal_num_measurements(m->nobs, 0, m->W, m->H, m->ncam, m->ncam - 1, m->nframes,
+                                           0, 0, sel, &m->lensmodel);
+  std::vector<double> x(nmeas);
+  const Stopwatch watch;
+  const mrcal_stats_t stats = mrcal_optimize(
+      nullptr, 0, x.data(), nmeas * static_cast<int>(sizeof(double)), m->intrinsics.data(),
+      m->extrinsics.data(), m->frames.data(), nullptr, &m->warp, m->ncam, m->ncam - 1, m->nframes,
+      0, 0, m->obs_board.data(), nullptr, m->nobs, 0, m->pool.data(), &m->lensmodel,
+      m->imagersizes.data(), sel, &m->constants, m->spacing, m->W, m->H, options.verbose, false);
+  const double seconds = watch.Seconds();
+  sol->stage_seconds["solve." + stage.name] = seconds;
+  sol->stage_order.push_back("solve." + stage.name);
+  stages->push_back({{"stage", stage.name},
+                     {"rms_px", stats.rms_reproj_error__pixels},
+                     {"outliers", stats.Noutliers},
+                     {"seconds", seconds}});
+  if (!std::isfinite(stats.rms_reproj_error__pixels) || stats.rms_reproj_error__pixels < 0)
+    throw RuntimeFailure("mrcal_optimize failed in stage '" + stage.name + "' (RMS " +
+                         std::to_string(stats.rms_reproj_error__pixels) + ")");
+  sol->backend_rms_px = stats.rms_reproj_error__pixels;
+  sol->backend_info["outliers"] = stats.Noutliers;
+}
+
+// The refined state back into `sol`, and the outliers mrcal found (weight < 0 on output) into
+// the problem's observations.
+void ReadBackMrcal(const MrcalProblem& m, const BackendOptions& options, Problem* problem,
+                   Solution* sol) {
+  for (int c = 0; c < m.ncam; ++c) {
+    sol->camera[c] = CameraModel(options.lens,
+                                 std::vector<double>(m.intrinsics.begin() + c * m.nparams,
+                                                     m.intrinsics.begin() + (c + 1) * m.nparams),
+                                 problem->width[c], problem->height[c]);
+  }
+  if (m.ncam > 1) sol->right_from_left = FromPose(m.extrinsics[0]);
+  for (int f = 0; f < m.nframes; ++f) sol->ref_from_board[f] = FromPose(m.frames[f]);
+  sol->board_warp[0] = options.optimize_board_warp ? m.warp.x2 : 0.0;
+  sol->board_warp[1] = options.optimize_board_warp ? m.warp.y2 : 0.0;
+  for (int k = 0; k < m.nobs; ++k) {
+    Observation& o = problem->observations[m.order[k]];
+    for (size_t i = 0; i < o.ids.size(); ++i)
+      o.outlier[i] = m.Point(k, problem->board.GridIndex(o.ids[i])).z < 0;
+  }
+}
+
+}  // namespace
+
+Solution SolveMrcal(Problem* problem, const Solution& seed, const BackendOptions& options) {
+  CheckMrcalCanSolve(problem->board, options);
+  MrcalProblem m = ToMrcal(*problem, seed, options);
   Solution sol = seed;
   nlohmann::json stages = nlohmann::json::array();
-  auto run_stage = [&](const std::string& name, bool core, bool distortion, bool regularize,
-                       bool outliers, bool do_warp) {
-    mrcal_problem_selections_t sel;
-    sel.do_optimize_intrinsics_core = core;
-    sel.do_optimize_intrinsics_distortions = distortion && options.lens != LensModel::kPinhole;
-    sel.do_optimize_extrinsics = ncam > 1;
-    sel.do_optimize_frames = true;
-    sel.do_optimize_calobject_warp = do_warp;
-    sel.do_apply_regularization = regularize;
-    sel.do_apply_outlier_rejection = outliers;
-    const int nmeas = mrcal_num_measurements(nobs, 0, W, H, ncam, ncam - 1, nframes, 0, 0, sel,
-                                             &lensmodel);
-    std::vector<double> x(nmeas);
-    const auto t0 = std::chrono::steady_clock::now();
-    const mrcal_stats_t stats = mrcal_optimize(
-        nullptr, 0, x.data(), nmeas * static_cast<int>(sizeof(double)), intrinsics.data(), extrinsics.data(), frames.data(), nullptr,
-        &warp, ncam, ncam - 1, nframes, 0, 0, obs_board.data(), nullptr, nobs, 0, pool.data(),
-        &lensmodel, imagersizes.data(), sel, &constants, board.GridSpacing(), W, H,
-        options.verbose, false);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    sol.stage_seconds["solve." + name] = seconds;
-    sol.stage_order.push_back("solve." + name);
-    stages.push_back({{"stage", name},
-                      {"rms_px", stats.rms_reproj_error__pixels},
-                      {"outliers", stats.Noutliers},
-                      {"seconds", seconds}});
-    if (!std::isfinite(stats.rms_reproj_error__pixels) || stats.rms_reproj_error__pixels < 0)
-      throw RuntimeFailure("mrcal_optimize failed in stage '" + name + "' (RMS " +
-                           std::to_string(stats.rms_reproj_error__pixels) + ")");
-    sol.backend_rms_px = stats.rms_reproj_error__pixels;
-    sol.backend_info["outliers"] = stats.Noutliers;
-  };
-  run_stage("geometry", false, false, false, false, false);
-  run_stage("core", true, false, false, false, false);
-  run_stage("distortion", true, true, true, options.outlier_rejection, false);
+  RunMrcalStage({"geometry"}, options, &m, &sol, &stages);
+  RunMrcalStage({"core", true}, options, &m, &sol, &stages);
+  RunMrcalStage({"distortion", true, true, true, options.outlier_rejection}, options, &m, &sol,
+                &stages);
   if (options.optimize_board_warp) {
-    run_stage("board_warp", true, true, true, options.outlier_rejection, true);
+    RunMrcalStage({"board_warp", true, true, true, options.outlier_rejection, true}, options, &m,
+                  &sol, &stages);
   }
   sol.backend_info["stages"] = stages;
   sol.backend_info["library"] = "libmrcal mrcal_optimize";
-
-  for (int c = 0; c < ncam; ++c) {
-    sol.camera[c] = CameraModel(
-        options.lens,
-        std::vector<double>(intrinsics.begin() + c * nparams,
-                            intrinsics.begin() + (c + 1) * nparams),
-        problem->width[c], problem->height[c]);
-  }
-  if (ncam > 1) sol.right_from_left = FromPose(extrinsics[0]);
-  for (int f = 0; f < nframes; ++f) sol.ref_from_board[f] = FromPose(frames[f]);
-  sol.board_warp[0] = options.optimize_board_warp ? warp.x2 : 0.0;
-  sol.board_warp[1] = options.optimize_board_warp ? warp.y2 : 0.0;
-  // Outliers mrcal found (weight < 0 on output).
-  for (int k = 0; k < nobs; ++k) {
-    Observation& o = problem->observations[order[k]];
-    for (size_t i = 0; i < o.ids.size(); ++i) {
-      const mrcal_point3_t& p = pool[static_cast<size_t>(k) * W * H + board.GridIndex(o.ids[i])];
-      o.outlier[i] = p.z < 0;
-    }
-  }
+  ReadBackMrcal(m, options, problem, &sol);
   return sol;
 }
 
