@@ -1,0 +1,178 @@
+// The reference calibration's state covariance, s^2 (J^T J)^-1 (reference_calibrator.h).
+#include "zhang/covariance.h"
+
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "zhang/reference_calibrator.h"
+
+namespace stereocal::zhang {
+namespace {
+
+// Eigenvalues of J^T J below this fraction of the largest are at the rounding level of its sums:
+// directions the data do not constrain, left out of the pseudo-inverse instead of inverted.
+constexpr double kPseudoInverseTolerance = 1e-14;
+
+// d(R(r) v) / dr for a Rodrigues vector r: forward-mode autodiff of ceres' rotation, exact also
+// at r = 0.
+Eigen::Matrix3d RotatedPointByRotation(const double* r, const Eigen::Vector3d& v) {
+  using Jet3 = ceres::Jet<double, 3>;
+  Jet3 rj[3], vj[3], out[3];
+  for (int i = 0; i < 3; ++i) {
+    rj[i] = Jet3(r[i], i);
+    vj[i] = Jet3(v[i]);
+  }
+  ceres::AngleAxisRotatePoint(rj, vj, out);
+  Eigen::Matrix3d d;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) d(i, j) = out[i].v[j];
+  return d;
+}
+
+// d(T(rt) v) / d rt = [d(R v)/dr, I].
+Eigen::Matrix<double, 3, 6> TransformedPointByRt(const double* rt, const Eigen::Vector3d& v) {
+  Eigen::Matrix<double, 3, 6> d;
+  d.leftCols<3>() = RotatedPointByRotation(rt, v);
+  d.rightCols<3>().setIdentity();
+  return d;
+}
+
+// Where each camera's, the extrinsics' and each frame's parameters sit in the state vector
+// [intrinsics of each camera, right_from_left rt (stereo), frame rt...].
+struct StateLayout {
+  int num_cameras = 1, num_intrinsics = 0, num_frames = 0;
+  int extrinsics = 0;  // first column of right_from_left
+  int frames = 0;      // first column of frame 0; also the size of the reported block
+  int size = 0;
+  explicit StateLayout(const Problem& problem, const Solution& sol)
+      : num_cameras(problem.num_cameras),
+        num_intrinsics(static_cast<int>(sol.camera[0].intrinsics.size())),
+        num_frames(static_cast<int>(problem.frame_t_ns.size())),
+        extrinsics(num_cameras * num_intrinsics),
+        frames(extrinsics + (num_cameras == 2 ? 6 : 0)),
+        size(frames + 6 * num_frames) {}
+  // State column of each column of CornerJacobian for an observation; -1: not in the state.
+  std::vector<int> Columns(const Observation& o) const {
+    const int n = num_intrinsics;
+    std::vector<int> cols(n + 12);
+    for (int i = 0; i < n; ++i) cols[i] = o.camera * n + i;
+    for (int i = 0; i < 6; ++i) cols[n + i] = o.camera == 1 ? extrinsics + i : -1;
+    for (int i = 0; i < 6; ++i) cols[n + 6 + i] = frames + 6 * o.frame + i;
+    return cols;
+  }
+};
+
+// J^T J of the inlier residuals, their squared sum and count (coordinates).
+struct NormalEquations {
+  Eigen::MatrixXd JtJ;
+  double sum_r2 = 0;
+  int m = 0;
+};
+
+NormalEquations AccumulateNormalEquations(const Problem& problem, const Solution& sol,
+                                          const StateLayout& layout, const double* extr_rt,
+                                          const std::vector<double>& frames_rt) {
+  NormalEquations eq;
+  eq.JtJ = Eigen::MatrixXd::Zero(layout.size, layout.size);
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jl;
+  for (const Observation& o : problem.observations) {
+    const std::vector<int> cols = layout.Columns(o);
+    const int nl = static_cast<int>(cols.size());
+    for (size_t k = 0; k < o.ids.size(); ++k) {
+      if (o.outlier[k]) continue;
+      const Eigen::Vector3d X = WarpedBoardPoint(problem, o.ids[k], sol.board_warp);
+      Eigen::Vector2d q0;
+      if (!CornerJacobian(sol.camera[o.camera], o.camera, extr_rt, &frames_rt[6 * o.frame], X, &q0,
+                          &Jl))
+        continue;
+      eq.sum_r2 += (q0 - o.pixels[k]).squaredNorm();
+      eq.m += 2;
+      const Eigen::MatrixXd JtJl = Jl.transpose() * Jl;
+      for (int a = 0; a < nl; ++a) {
+        if (cols[a] < 0) continue;
+        for (int b = 0; b < nl; ++b)
+          if (cols[b] >= 0) eq.JtJ(cols[a], cols[b]) += JtJl(a, b);
+      }
+    }
+  }
+  return eq;
+}
+
+// The top-left `keep` block of the pseudo-inverse of JtJ (the other states marginalised).
+// Through the eigen decomposition: a gauge-free problem here, but a lens model that the data
+// cannot constrain gives a near-singular J^T J, which must not produce NaNs.
+Eigen::MatrixXd MarginalPseudoInverse(const Eigen::MatrixXd& JtJ, int keep) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  // (a positive floor: an all-zero J^T J gives a zero covariance, not a division by zero)
+  const double tol = kPseudoInverseTolerance * std::max(1e-300, ev.maxCoeff());
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());
+  for (int i = 0; i < ev.size(); ++i)
+    if (ev[i] > tol) inv[i] = 1.0 / ev[i];
+  const Eigen::MatrixXd Vk = es.eigenvectors().topRows(keep);
+  return Vk * inv.asDiagonal() * Vk.transpose();
+}
+
+}  // namespace
+
+bool CornerJacobian(const CameraModel& camera, int camera_index, const double* extr_rt,
+                    const double* frame_rt, const Eigen::Vector3d& board_point, Eigen::Vector2d* q,
+                    Eigen::Matrix<double, 2, Eigen::Dynamic>* dq_dstate) {
+  const int n = static_cast<int>(camera.intrinsics.size());
+  const Eigen::Vector3d p_ref = Rigid3::FromRt(frame_rt) * board_point;
+  Eigen::Vector3d p_cam = p_ref;
+  Eigen::Matrix<double, 3, 6> dp_dextr = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Matrix<double, 3, 6> dp_dframe = TransformedPointByRt(frame_rt, board_point);
+  if (camera_index == 1) {
+    const Rigid3 right_from_left = Rigid3::FromRt(extr_rt);
+    p_cam = right_from_left * p_ref;
+    dp_dextr = TransformedPointByRt(extr_rt, p_ref);
+    dp_dframe = right_from_left.RotationMatrix() * dp_dframe;
+  }
+  Eigen::Matrix<double, 2, 3> dq_dp;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> dq_dintrinsics;
+  if (!camera.Project(p_cam, q, &dq_dp, &dq_dintrinsics)) return false;
+  dq_dstate->resize(2, n + 12);
+  dq_dstate->leftCols(n) = dq_dintrinsics;
+  dq_dstate->middleCols(n, 6) = dq_dp * dp_dextr;
+  dq_dstate->rightCols(6) = dq_dp * dp_dframe;
+  return true;
+}
+
+StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
+  const StateLayout layout(problem, sol);
+  std::vector<double> frames_rt(6 * layout.num_frames);
+  for (int f = 0; f < layout.num_frames; ++f) sol.ref_from_board[f].ToRt(&frames_rt[6 * f]);
+  double extr_rt[6] = {0, 0, 0, 0, 0, 0};
+  if (layout.num_cameras == 2) sol.right_from_left.ToRt(extr_rt);
+
+  const NormalEquations eq = AccumulateNormalEquations(problem, sol, layout, extr_rt, frames_rt);
+  StateCovariance out;
+  out.noise_sigma_px = eq.m > layout.size ? std::sqrt(eq.sum_r2 / (eq.m - layout.size)) : 0.0;
+  out.covariance =
+      out.noise_sigma_px * out.noise_sigma_px * MarginalPseudoInverse(eq.JtJ, layout.frames);
+  out.values.resize(layout.frames);
+  const int n = layout.num_intrinsics;
+  for (int c = 0; c < layout.num_cameras; ++c) {
+    for (int i = 0; i < n; ++i) {
+      out.names.push_back((c == 0 ? "left." : "right.") + std::string(IntrinsicName(i)));
+      out.values[c * n + i] = sol.camera[c].intrinsics[i];
+    }
+  }
+  if (layout.num_cameras == 2) {
+    const char* en[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+    for (int i = 0; i < 6; ++i) {
+      out.names.push_back(std::string("right_from_left.") + en[i]);
+      out.values[layout.extrinsics + i] = extr_rt[i];
+    }
+  }
+  return out;
+}
+
+}  // namespace stereocal::zhang
