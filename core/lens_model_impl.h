@@ -44,10 +44,14 @@ inline bool DistortWithJacobian(int n_dist, const double* d, double x, double y,
 // rounding level, then accepts only a true root inside the valid domain (positive Jacobian
 // determinant, residual at the rounding level): beyond the fold of the radial curve Newton can land
 // on a spurious root or wander, and that must read as "outside the domain", not as a ray.
+// Inside the domain Newton converges quadratically in a handful of steps; the cap only bounds the
+// wandering beyond the fold, whose end point the root check below rejects anyway.
+constexpr int kMaxNewtonIterations = 60;
+
 inline bool UndistortNewton(int n_dist, const double* d, double mx, double my, double* x,
                             double* y) {
   double px = mx, py = my;
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < kMaxNewtonIterations; ++it) {
     double xd = 0, yd = 0, J[4] = {1, 0, 0, 1};
     if (!DistortWithJacobian(n_dist, d, px, py, &xd, &yd, J)) return false;
     const double ex = xd - mx, ey = yd - my;

@@ -8,6 +8,10 @@
 namespace stereocal::zhang {
 namespace {
 
+// A tag spacing this close to 1 is 1 as typed ("1", "1.0"): the tags' corners then fall on one
+// regular grid of pitch square_m.
+constexpr double kRegularSpacingTolerance = 1e-9;
+
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -129,7 +133,7 @@ std::vector<Eigen::Vector3d> BoardSpec::ObjectPoints() const {
 }
 
 bool BoardSpec::IsRegularGrid() const {
-  return type == Type::kChessboard || std::abs(tag_spacing - 1.0) < 1e-9;
+  return type == Type::kChessboard || std::abs(tag_spacing - 1.0) < kRegularSpacingTolerance;
 }
 int BoardSpec::GridWidth() const { return type == Type::kChessboard ? cols : 2 * cols; }
 int BoardSpec::GridHeight() const { return type == Type::kChessboard ? rows : 2 * rows; }

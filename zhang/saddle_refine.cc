@@ -36,6 +36,30 @@ struct CornerModel {
   }
 };
 
+// TinySolver's iterations per corner; a fit that needs more is not a clean corner.
+constexpr int kMaxIterations = 30;
+// A plausible fit: converged near the start, a blur between a fifth of a pixel and a third of the
+// window, the contrast's magnitude within the window's range, lines not parallel, and the model
+// explaining most of the window's variance (not a fit to noise).
+constexpr double kMaxShiftPx = 1.0;
+constexpr double kMinBlurPx = 0.2;
+constexpr double kWindowPerMaxBlur = 3.0;
+constexpr double kMinContrastOfRange = 0.25;
+constexpr double kMinSineBetweenLines = 0.3;
+constexpr double kMinExplainedVariance = 0.9;
+
+// x: the fitted parameters (see CornerModel), start: the corner before the fit, range: the
+// window's max - min intensity, explained: the fraction of its variance the fit explains.
+bool PlausibleFit(const Eigen::Matrix<double, 7, 1>& x, const cv::Point2f& start, int size,
+                  double range, double explained) {
+  const double shift = std::hypot(x[0] - start.x, x[1] - start.y);
+  const double sine = std::abs(std::sin(x[2] - x[3]));
+  return std::isfinite(x[0]) && std::isfinite(x[1]) && shift < kMaxShiftPx &&
+         std::abs(x[4]) > kMinBlurPx && std::abs(x[4]) < size / kWindowPerMaxBlur &&
+         std::abs(x[5]) > kMinContrastOfRange * range && std::abs(x[5]) < range &&
+         sine > kMinSineBetweenLines && explained > kMinExplainedVariance;
+}
+
 // Angle of the normal of the line through a and b.
 double NormalAngle(const cv::Point2f& a, const cv::Point2f& b) {
   return std::atan2(static_cast<double>(b.x - a.x), -static_cast<double>(b.y - a.y));
@@ -97,19 +121,13 @@ SaddleRefineStats RefineCornersSaddle(const cv::Mat& gray, int rows, int cols, i
       }
       const Function f(model);
       ceres::TinySolver<Function> solver;
-      solver.options.max_num_iterations = 30;
+      solver.options.max_num_iterations = kMaxIterations;
       solver.Solve(f, &x);
-      const double shift = std::hypot(x[0] - c.x, x[1] - c.y);
-      // Plausible fit: converged near the start, a blur between a fifth of a pixel and a third
-      // of the window, the contrast's magnitude within the window's range, lines not parallel,
-      // and the model explaining most of the window's variance (not a fit to noise).
-      const double angle = std::abs(std::sin(x[2] - x[3]));
-      const double explained = total_ss > 0 ? 1.0 - 2.0 * solver.summary.final_cost / total_ss : 0.0;
-      const bool ok = solver.summary.status != ceres::TinySolver<Function>::HIT_MAX_ITERATIONS &&
-                      std::isfinite(x[0]) && std::isfinite(x[1]) && shift < 1.0 &&
-                      std::abs(x[4]) > 0.2 && std::abs(x[4]) < size / 3.0 &&
-                      std::abs(x[5]) > 0.25 * (hi - lo) && std::abs(x[5]) < (hi - lo) && angle > 0.3 &&
-                      explained > 0.9;
+      const double explained =
+          total_ss > 0 ? 1.0 - 2.0 * solver.summary.final_cost / total_ss : 0.0;
+      const bool converged =
+          solver.summary.status != ceres::TinySolver<Function>::HIT_MAX_ITERATIONS;
+      const bool ok = converged && PlausibleFit(x, c, size, hi - lo, explained);
       if (!ok) {
         ++stats.kept;
         continue;
