@@ -19,14 +19,8 @@ struct CalibrateArgs {
   double max_rms = 5.0;
   std::optional<double> pair_tolerance_ms;
 };
-}  // namespace
 
-void AddCalibrateCommand(CLI::App& root, Runner* run) {
-  auto args = std::make_shared<CalibrateArgs>();
-  CLI::App* cmd = root.add_subcommand(
-      "calibrate",
-      "Reference calibration of a board session: detection, Zhang's closed form, mrcal or "
-      "OpenCV refinement; writes a CALDIR (+ corners.vnl for mrcal-calibrate-cameras)");
+void AddCalibrateOptions(CLI::App* cmd, CalibrateArgs* args) {
   cmd->add_option("--session", args->session, "session folder (session.yaml, cam0/, cam1/)")
       ->required();
   cmd->add_option("--out", args->out, "calibration folder to write (CALDIR)")->required();
@@ -56,56 +50,73 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
                 "opencv: hold p1 p2 k3 at 0 (radial k1 k2 only, e.g. to compare with BoofCV)");
   cmd->add_flag("--quiet", args->quiet, "no progress on stderr");
   AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
+}
+
+zhang::ReferenceCalibrationOptions CalibrationOptions(const CalibrateArgs& args) {
+  using namespace stereocal::zhang;
+  ReferenceCalibrationOptions opt;
+  opt.backend = BackendFromName(args.backend);
+  const auto lens = LensModelFromName(args.lensmodel);
+  if (!lens) throw InputError("--lensmodel " + args.lensmodel + ": unknown lens model");
+  opt.lens = *lens;
+  if (!args.board.empty()) opt.board = BoardSpec::Parse(args.board);
+  opt.detection.detector = DetectorFromName(args.detector);
+  opt.detection.refinement = RefinementFromName(args.refine);
+  opt.detection.threads = args.threads;
+  opt.single = args.single;
+  opt.pair_tolerance_ms = args.pair_tolerance_ms;
+  opt.max_rms_px = args.max_rms;
+  opt.outlier_rejection = !args.no_outliers;
+  opt.optimize_board_warp = !args.no_warp;
+  opt.opencv_fix_intrinsics_in_stereo = args.fix_intrinsics;
+  opt.radial_only = args.radial_only;
+  opt.verbose = !args.quiet;
+  return opt;
+}
+
+// calibration.json's summary (--json) or a few human lines on stdout.
+void PrintCalibrationSummary(const zhang::ReferenceCalibration& result, const CalibrateArgs& args) {
+  const nlohmann::json& info = result.calibration.info;
+  if (args.json) {
+    nlohmann::json out = info;
+    out.erase("per_view");
+    out["state"].erase("covariance");
+    out["caldir"] = args.out;
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  const StereoRig& rig = result.calibration.rig;
+  const auto& r = info["residuals"];
+  std::cout << "calibrate: " << info["backend"].get<std::string>() << " "
+            << info["lens_model"].get<std::string>() << ", " << info["images"]["used"] << "/"
+            << info["images"]["total"] << " images with the board, RMS "
+            << r["rms_px"].get<double>() << " px, " << r["outliers"] << " outliers, "
+            << info["timings_s"]["total"].get<double>() << " s\n";
+  std::cout << "  left  fx " << rig.left.fx() << " fy " << rig.left.fy() << " cx " << rig.left.cx()
+            << " cy " << rig.left.cy() << "\n";
+  if (result.calibration.has_right) {
+    std::cout << "  right fx " << rig.right.fx() << " fy " << rig.right.fy() << " cx "
+              << rig.right.cx() << " cy " << rig.right.cy() << "\n";
+    std::cout << "  baseline " << rig.Baseline() << " m\n";
+  }
+  std::cout << "  wrote " << args.out << "\n";
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App& root, Runner* run) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "calibrate",
+      "Reference calibration of a board session: detection, Zhang's closed form, mrcal or "
+      "OpenCV refinement; writes a CALDIR (+ corners.vnl for mrcal-calibrate-cameras)");
+  AddCalibrateOptions(cmd, args.get());
   cmd->callback([run, args] {
     *run = [args] {
-      using namespace stereocal::zhang;
-      ReferenceCalibrationOptions opt;
-      opt.backend = BackendFromName(args->backend);
-      const auto lens = LensModelFromName(args->lensmodel);
-      if (!lens) throw InputError("--lensmodel " + args->lensmodel + ": unknown lens model");
-      opt.lens = *lens;
-      if (!args->board.empty()) opt.board = BoardSpec::Parse(args->board);
-      opt.detection.detector = DetectorFromName(args->detector);
-      opt.detection.refinement = RefinementFromName(args->refine);
-      opt.detection.threads = args->threads;
-      opt.single = args->single;
-      opt.pair_tolerance_ms = args->pair_tolerance_ms;
-      opt.max_rms_px = args->max_rms;
-      opt.outlier_rejection = !args->no_outliers;
-      opt.optimize_board_warp = !args->no_warp;
-      opt.opencv_fix_intrinsics_in_stereo = args->fix_intrinsics;
-      opt.radial_only = args->radial_only;
-      opt.verbose = !args->quiet;
-      const ReferenceCalibrator calibrator(opt);
-      const ReferenceCalibration result = calibrator.CalibrateSession(args->session);
-      WriteReferenceCalibration(args->out, result, args->force);
-      const nlohmann::json& info = result.calibration.info;
-      if (args->json) {
-        nlohmann::json out = info;
-        out.erase("per_view");
-        out["state"].erase("covariance");
-        out["caldir"] = args->out;
-        std::cout << out.dump(2) << "\n";
-      } else {
-        const auto& r = info["residuals"];
-        std::cout << "calibrate: " << info["backend"].get<std::string>() << " "
-                  << info["lens_model"].get<std::string>() << ", "
-                  << info["images"]["used"] << "/" << info["images"]["total"]
-                  << " images with the board, RMS " << r["rms_px"].get<double>() << " px, "
-                  << r["outliers"] << " outliers, " << info["timings_s"]["total"].get<double>()
-                  << " s\n";
-        std::cout << "  left  fx " << result.calibration.rig.left.fx() << " fy "
-                  << result.calibration.rig.left.fy() << " cx " << result.calibration.rig.left.cx()
-                  << " cy " << result.calibration.rig.left.cy() << "\n";
-        if (result.calibration.has_right) {
-          std::cout << "  right fx " << result.calibration.rig.right.fx() << " fy "
-                    << result.calibration.rig.right.fy() << " cx "
-                    << result.calibration.rig.right.cx() << " cy "
-                    << result.calibration.rig.right.cy() << "\n";
-          std::cout << "  baseline " << result.calibration.rig.Baseline() << " m\n";
-        }
-        std::cout << "  wrote " << args->out << "\n";
-      }
+      const zhang::ReferenceCalibrator calibrator(CalibrationOptions(*args));
+      const zhang::ReferenceCalibration result = calibrator.CalibrateSession(args->session);
+      zhang::WriteReferenceCalibration(args->out, result, args->force);
+      PrintCalibrationSummary(result, *args);
       return 0;
     };
   });
