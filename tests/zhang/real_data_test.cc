@@ -23,12 +23,14 @@ nlohmann::json ReadJson(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("OpenCV stereo chessboard, left: OpenCV's published RMS 0.196 and fx 532.8", "[zhang][data]") {
+TEST_CASE("OpenCV stereo chessboard, left: OpenCV's published RMS 0.196 and fx 532.8",
+          "[zhang][data]") {
   TempDir tmp("zhang-opencv");
   test::MakeSession(tmp / "session", {test::OpenCvStereoImages("left")}, 640, 480,
                     test::Chessboard(9, 6, 1.0));
-  const auto r = RunCli("calibrate --session " + (tmp / "session") + " --out " + (tmp / "cal") +
-                        " --backend opencv --detector classic --lensmodel LENSMODEL_OPENCV5 --quiet");
+  const auto r =
+      RunCli("calibrate --session " + (tmp / "session") + " --out " + (tmp / "cal") +
+             " --backend opencv --detector classic --lensmodel LENSMODEL_OPENCV5 --quiet");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const auto info = ReadJson(tmp / "cal/calibration.json");
@@ -40,11 +42,12 @@ TEST_CASE("OpenCV stereo chessboard, left: OpenCV's published RMS 0.196 and fx 5
   CHECK(cal.rig.left.fy() == Approx(532.933).margin(0.5));
   CHECK(cal.rig.left.cx() == Approx(342.495).margin(0.5));
   CHECK(cal.rig.left.cy() == Approx(233.888).margin(0.5));
-  // Distortion within L1 0.006 of OpenCV's published one (SOURCES.md, Debian's OpenCV 4.6).
+  // Distortion against OpenCV's published one (SOURCES.md, Debian's OpenCV 4.6): measured L1
+  // distance 0.0057; checked with a margin of 1.75.
   const double published[5] = {-0.28133, 0.029113, 0.0012123, -0.00014083, 0.15487};
   double l1 = 0;
   for (int i = 0; i < 5; ++i) l1 += std::abs(cal.rig.left.intrinsics[4 + i] - published[i]);
-  CHECK(l1 < 0.02);
+  CHECK(l1 < 0.01);
   // 1-sigma present and plausible for fx.
   const auto& names = info["state"]["names"];
   REQUIRE(names[0] == "left.fx");
@@ -53,12 +56,14 @@ TEST_CASE("OpenCV stereo chessboard, left: OpenCV's published RMS 0.196 and fx 5
   CHECK(sfx < 5);
 }
 
-TEST_CASE("mrcal backend agrees with mrcal-calibrate-cameras run on our corners.vnl", "[zhang][data]") {
+TEST_CASE("mrcal backend agrees with mrcal-calibrate-cameras run on our corners.vnl",
+          "[zhang][data]") {
   TempDir tmp("zhang-mrcal");
   test::MakeSession(tmp / "session", {test::OpenCvStereoImages("left")}, 640, 480,
                     test::Chessboard(9, 6, 1.0));
-  const auto r = RunCli("calibrate --session " + (tmp / "session") + " --out " + (tmp / "cal") +
-                        " --backend mrcal --detector classic --lensmodel LENSMODEL_OPENCV5 --quiet");
+  const auto r =
+      RunCli("calibrate --session " + (tmp / "session") + " --out " + (tmp / "cal") +
+             " --backend mrcal --detector classic --lensmodel LENSMODEL_OPENCV5 --quiet");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const auto info = ReadJson(tmp / "cal/calibration.json");
@@ -91,13 +96,13 @@ TEST_CASE("mrcal backend agrees with mrcal-calibrate-cameras run on our corners.
 TEST_CASE("OpenCV stereo pairs: a stereo solve with a plausible baseline", "[zhang][data]") {
   TempDir tmp("zhang-stereo");
   test::MakeSession(tmp / "session",
-                    {test::OpenCvStereoImages("left"), test::OpenCvStereoImages("right")}, 640,
-                    480, test::Chessboard(9, 6, 1.0));
+                    {test::OpenCvStereoImages("left"), test::OpenCvStereoImages("right")}, 640, 480,
+                    test::Chessboard(9, 6, 1.0));
   for (const std::string backend : {"mrcal", "opencv"}) {
     INFO(backend);
-    const auto r = RunCli("calibrate --session " + (tmp / "session") + " --out " +
-                          (tmp / ("cal-" + backend)) + " --backend " + backend +
-                          " --detector classic --quiet");
+    const auto r =
+        RunCli("calibrate --session " + (tmp / "session") + " --out " + (tmp / ("cal-" + backend)) +
+               " --backend " + backend + " --detector classic --quiet");
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
     const Calibration cal = ReadCalDir(tmp / ("cal-" + backend));
