@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
-#include "sim/parallel.h"
+#include "core/parallel.h"
 
 namespace stereocal::sim {
 
@@ -23,14 +23,20 @@ struct Unprojector {
   int n_dist;
   double fx, fy, cx, cy;
   explicit Unprojector(const CameraModel& c)
-      : cam(c), n_dist(lens::NumDistortion(static_cast<int>(c.intrinsics.size()))),
-        fx(c.fx()), fy(c.fy()), cx(c.cx()), cy(c.cy()) {}
+      : cam(c),
+        n_dist(lens::NumDistortion(static_cast<int>(c.intrinsics.size()))),
+        fx(c.fx()),
+        fy(c.fy()),
+        cx(c.cx()),
+        cy(c.cy()) {}
   bool Solve(double u, double v, double* x, double* y, bool warm) const {
     const double mx = (u - cx) / fx, my = (v - cy) / fy;
     double px = warm ? *x : mx, py = warm ? *y : my;
     for (int it = 0; it < 60; ++it) {
       double xd, yd, J[4];
-      if (!lens::detail::DistortWithJacobian(n_dist, cam.intrinsics.data() + 4, px, py, &xd, &yd, J)) return false;
+      if (!lens::detail::DistortWithJacobian(n_dist, cam.intrinsics.data() + 4, px, py, &xd, &yd,
+                                             J))
+        return false;
       const double ex = xd - mx, ey = yd - my;
       const double det = J[0] * J[3] - J[1] * J[2];
       if (!(det > 1e-12)) return false;
@@ -83,7 +89,8 @@ CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
           Eigen::Vector3d d;
           ok = unit_ray(x + (sx + 0.5) / ss_ - 0.5, y + (sy + 0.5) / ss_ - 0.5, &d);
           if (ok)
-            for (int j = 0; j < 3; ++j) sub_[(i * k + sy * ss_ + sx) * 3 + j] = static_cast<float>(d[j]);
+            for (int j = 0; j < 3; ++j)
+              sub_[(i * k + sy * ss_ + sx) * 3 + j] = static_cast<float>(d[j]);
         }
       if (!ok) continue;
       for (int j = 0; j < 3; ++j) center_[i * 3 + j] = static_cast<float>(c[j]);
@@ -103,7 +110,8 @@ CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
       const int x1 = std::min(w_, (tx + 1) * kTile), y1 = std::min(h_, (ty + 1) * kTile);
       for (int y = ty * kTile; y < y1; ++y)
         for (int x = tx * kTile; x < x1; ++x)
-          if (Valid(x, y)) sum += Eigen::Vector3d(CenterRay(x, y)[0], CenterRay(x, y)[1], CenterRay(x, y)[2]);
+          if (Valid(x, y))
+            sum += Eigen::Vector3d(CenterRay(x, y)[0], CenterRay(x, y)[1], CenterRay(x, y)[2]);
       const Eigen::Vector3d axis = sum.norm() > 0 ? sum.normalized() : Eigen::Vector3d::UnitZ();
       double min_cos = 1.0;
       for (int y = ty * kTile; y < y1; ++y)
@@ -121,8 +129,8 @@ CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
     }
 }
 
-RenderedView RenderView(const FrameScene& scene, const CameraRays& rays, const Rigid3& world_from_cam,
-                        bool want_depth) {
+RenderedView RenderView(const FrameScene& scene, const CameraRays& rays,
+                        const Rigid3& world_from_cam, bool want_depth) {
   RenderedView out;
   out.width = rays.width();
   out.height = rays.height();
@@ -199,7 +207,9 @@ RenderedView RenderView(const FrameScene& scene, const CameraRays& rays, const R
 std::vector<uint8_t> Expose(const RenderedView& view, const ImageSpec& spec, uint64_t noise_seed) {
   cv::Mat1f img(view.height, view.width, const_cast<float*>(view.radiance.data()));
   cv::Mat1f work = img * spec.exposure * 255.0;
-  if (spec.blur_sigma_px > 0) cv::GaussianBlur(work, work, cv::Size(0, 0), spec.blur_sigma_px, spec.blur_sigma_px, cv::BORDER_REFLECT);
+  if (spec.blur_sigma_px > 0)
+    cv::GaussianBlur(work, work, cv::Size(0, 0), spec.blur_sigma_px, spec.blur_sigma_px,
+                     cv::BORDER_REFLECT);
   if (spec.read_noise_dn > 0) {
     cv::Mat1f noise(view.height, view.width);
     cv::RNG rng(noise_seed | 1ULL);  // OpenCV's RNG: deterministic for a given state
@@ -211,7 +221,8 @@ std::vector<uint8_t> Expose(const RenderedView& view, const ImageSpec& spec, uin
   return std::vector<uint8_t>(out8.begin(), out8.end());
 }
 
-void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels, int compression) {
+void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+              int compression) {
   cv::Mat1b m(height, width, const_cast<uint8_t*>(pixels.data()));
   if (!cv::imwrite(path, m, {cv::IMWRITE_PNG_COMPRESSION, compression}))
     throw RuntimeFailure(path + ": cannot write PNG");

@@ -11,46 +11,29 @@
 
 #include "core/error.h"
 #include "core/yaml_reader.h"
+#include "sim/scenario_internal.h"
 
 namespace stereocal::sim {
 
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// libapriltag's tag36h11 has this many codes (ids 0 .. 586).
+constexpr int kTag36h11Codes = 587;
+// Seeds are small non-negative ints (texture and boat generators add small offsets to them).
+constexpr int kMaxSeed = 1 << 30;
+// start_unix_s up to the year 2096: start_ns stays far inside int64.
+constexpr long long kMaxStartUnixS = 4'000'000'000LL;
+constexpr long long kNsPerS = 1'000'000'000LL;
+// Sea sessions' default rig change since the onshore calibration (docs/scenario-format.md).
+constexpr double kSeaRightYawDeg = 0.05, kSeaRightFocalScale = 1.003;
+// An apriltag-grid board without sizes: 6 x 3 tags of 0.4 m (BoardSpec's are the chessboard's).
+constexpr int kTagGridDefaultCols = 6, kTagGridDefaultRows = 3;
+constexpr double kTagGridDefaultTagM = 0.4;
+// Squares or tags per board side: more would not be resolved by any preset rig.
+constexpr double kMaxBoardCells = 200;
 
 using Node = ::stereocal::YamlNode;
-
-
-Trajectory ReadTrajectory(const Node& n) {
-  n.ExpectMap({"waypoints", "roll_amp_deg", "roll_period_s", "pitch_amp_deg", "pitch_period_s",
-               "heave_amp_m", "heave_period_s", "yaw_amp_deg", "yaw_period_s"});
-  Trajectory t;
-  if (!n.Has("waypoints")) n.Fail("waypoints missing");
-  const Node w = n["waypoints"];
-  const size_t count = w.SeqSize();
-  if (count == 0) w.Fail("needs at least one waypoint");
-  for (size_t i = 0; i < count; ++i) {
-    const Node p = w.At(i);
-    p.ExpectMap({"t_s", "ned_m", "yaw_deg"});
-    if (!p.Has("t_s") || !p.Has("ned_m")) p.Fail("t_s and ned_m are required");
-    Waypoint wp;
-    wp.t_s = p["t_s"].Double();
-    wp.ned_m = p["ned_m"].Vec3();
-    if (p.Has("yaw_deg")) wp.yaw_deg = p["yaw_deg"].Double();
-    if (!t.waypoints.empty() && !(wp.t_s > t.waypoints.back().t_s))
-      p["t_s"].Fail("waypoint times must be strictly increasing");
-    t.waypoints.push_back(wp);
-  }
-  n.Get("roll_amp_deg", &t.roll_amp_deg, 0, 30);
-  n.Get("roll_period_s", &t.roll_period_s, 0, 1e4, true);
-  n.Get("pitch_amp_deg", &t.pitch_amp_deg, 0, 30);
-  n.Get("pitch_period_s", &t.pitch_period_s, 0, 1e4, true);
-  n.Get("heave_amp_m", &t.heave_amp_m, 0, 10);
-  n.Get("heave_period_s", &t.heave_period_s, 0, 1e4, true);
-  n.Get("yaw_amp_deg", &t.yaw_amp_deg, 0, 30);
-  n.Get("yaw_period_s", &t.yaw_period_s, 0, 1e4, true);
-  return t;
-}
 
 ErrorModel ReadErrorModel(const Node& n, ErrorModel m) {
   n.ExpectMap({"gm_sigma", "gm_tau_s", "white"});
@@ -108,7 +91,8 @@ RigSpec ReadRig(const Node& n) {
 
 std::vector<BoxSpec> ReadBoxes(const Node& n) {
   std::vector<BoxSpec> boxes;
-  const std::set<std::string> textures = {"facade", "concrete", "container", "hull", "asphalt", "foliage"};
+  const std::set<std::string> textures = {"facade", "concrete", "container",
+                                          "hull",   "asphalt",  "foliage"};
   for (size_t i = 0; i < n.SeqSize(); ++i) {
     const Node b = n.At(i);
     b.ExpectMap({"center_ned_m", "size_m", "yaw_deg", "texture", "texel_m", "seed"});
@@ -121,7 +105,7 @@ std::vector<BoxSpec> ReadBoxes(const Node& n) {
     if (!textures.count(s.texture)) b["texture"].Fail("unknown texture '" + s.texture + "'");
     b.Get("texel_m", &s.texel_m, 0.001, 10);
     s.seed = static_cast<int>(i) + 1;
-    b.Get("seed", &s.seed, 0, 1 << 30);
+    b.Get("seed", &s.seed, 0, kMaxSeed);
     boxes.push_back(s);
   }
   return boxes;
@@ -145,38 +129,43 @@ std::vector<TagBoardSpec> ReadTagBoards(const Node& n) {
     }
     b.Get("tag_size_m", &s.tag_size_m, 0, 100, true);
     b.Get("gap_m", &s.gap_m, 0, 100);
-    b.Get("first_id", &s.first_id, 0, 586);
-    if (s.first_id + s.cols * s.rows > 587) b.Fail("tag ids exceed tag36h11's 587 codes");
+    b.Get("first_id", &s.first_id, 0, kTag36h11Codes - 1);
+    if (s.first_id + s.cols * s.rows > kTag36h11Codes)
+      b.Fail("tag ids exceed tag36h11's 587 codes");
     boards.push_back(s);
   }
   return boards;
 }
 
 BoardSpec ReadBoard(const Node& n) {
-  n.ExpectMap({"type", "squares", "tags", "square_m", "tag_size_m", "tag_spacing", "border_m", "first_id"});
+  n.ExpectMap(
+      {"type", "squares", "tags", "square_m", "tag_size_m", "tag_spacing", "border_m", "first_id"});
   BoardSpec b;
   n.Get("type", &b.type);
   if (b.type != "chessboard" && b.type != "apriltag-grid")
     n["type"].Fail("must be chessboard or apriltag-grid");
   const char* count_key = b.type == "chessboard" ? "squares" : "tags";
   if (b.type == "apriltag-grid") {
-    b.cols = 6;
-    b.rows = 3;
-    b.square_m = 0.4;
+    b.cols = kTagGridDefaultCols;
+    b.rows = kTagGridDefaultRows;
+    b.square_m = kTagGridDefaultTagM;
   }
   if (n.Has(count_key)) {
     const auto c = n[count_key].Doubles(2);
-    if (c[0] < 1 || c[1] < 1 || c[0] != std::floor(c[0]) || c[1] != std::floor(c[1]) || c[0] > 200 || c[1] > 200)
+    if (c[0] < 1 || c[1] < 1 || c[0] != std::floor(c[0]) || c[1] != std::floor(c[1]) ||
+        c[0] > kMaxBoardCells || c[1] > kMaxBoardCells)
       n[count_key].Fail("expected two positive integers");
     b.cols = static_cast<int>(c[0]);
     b.rows = static_cast<int>(c[1]);
   }
-  if (b.type == "chessboard" && (b.cols < 3 || b.rows < 3)) n[count_key].Fail("need at least 3 x 3 squares");
+  if (b.type == "chessboard" && (b.cols < 3 || b.rows < 3))
+    n[count_key].Fail("need at least 3 x 3 squares");
   n.Get(b.type == "chessboard" ? "square_m" : "tag_size_m", &b.square_m, 0, 10, true);
   n.Get("tag_spacing", &b.tag_spacing, 0, 10);
   n.Get("border_m", &b.border_m, 0, 10);
-  n.Get("first_id", &b.first_id, 0, 586);
-  if (b.type == "apriltag-grid" && b.first_id + b.cols * b.rows > 587) n.Fail("tag ids exceed tag36h11's 587 codes");
+  n.Get("first_id", &b.first_id, 0, kTag36h11Codes - 1);
+  if (b.type == "apriltag-grid" && b.first_id + b.cols * b.rows > kTag36h11Codes)
+    n.Fail("tag ids exceed tag36h11's 587 codes");
   return b;
 }
 
@@ -206,7 +195,8 @@ Rigid3 RightFromLeft(double baseline_m, double relative_yaw_deg, double relative
   // towards the other (toe-in), i.e. bar_from_left = Ry(+yaw/2), bar_from_right = Ry(-yaw/2)
   // (camera frame: Ry(a) turns z towards +x). Relative pitch/roll are given to the right camera.
   const double half = 0.5 * relative_yaw_deg * kDeg;
-  const Eigen::Matrix3d bar_from_left_R = Eigen::AngleAxisd(half, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d bar_from_left_R =
+      Eigen::AngleAxisd(half, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Matrix3d bar_from_right_R =
       (Eigen::AngleAxisd(-half, Eigen::Vector3d::UnitY()) *
        Eigen::AngleAxisd(relative_pitch_deg * kDeg, Eigen::Vector3d::UnitX()) *
@@ -243,8 +233,10 @@ namespace {
 double LerpHeadingFromCourse(const Trajectory& tr, size_t i) {
   const auto& w = tr.waypoints;
   Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  if (i + 1 < w.size()) d = w[i + 1].ned_m - w[i].ned_m;
-  else if (i > 0) d = w[i].ned_m - w[i - 1].ned_m;
+  if (i + 1 < w.size())
+    d = w[i + 1].ned_m - w[i].ned_m;
+  else if (i > 0)
+    d = w[i].ned_m - w[i - 1].ned_m;
   if (d.head<2>().norm() < 1e-9) return 0;
   return std::atan2(d.y(), d.x());
 }
@@ -287,181 +279,266 @@ Rigid3 Trajectory::NavFromBody(double t) const {
   return Rigid3::FromRollPitchYaw(roll, pitch, yaw, p);
 }
 
+namespace internal {
+
+Trajectory ReadTrajectory(const Node& n) {
+  n.ExpectMap({"waypoints", "roll_amp_deg", "roll_period_s", "pitch_amp_deg", "pitch_period_s",
+               "heave_amp_m", "heave_period_s", "yaw_amp_deg", "yaw_period_s"});
+  Trajectory t;
+  if (!n.Has("waypoints")) n.Fail("waypoints missing");
+  const Node w = n["waypoints"];
+  const size_t count = w.SeqSize();
+  if (count == 0) w.Fail("needs at least one waypoint");
+  for (size_t i = 0; i < count; ++i) {
+    const Node p = w.At(i);
+    p.ExpectMap({"t_s", "ned_m", "yaw_deg"});
+    if (!p.Has("t_s") || !p.Has("ned_m")) p.Fail("t_s and ned_m are required");
+    Waypoint wp;
+    wp.t_s = p["t_s"].Double();
+    wp.ned_m = p["ned_m"].Vec3();
+    if (p.Has("yaw_deg")) wp.yaw_deg = p["yaw_deg"].Double();
+    if (!t.waypoints.empty() && !(wp.t_s > t.waypoints.back().t_s))
+      p["t_s"].Fail("waypoint times must be strictly increasing");
+    t.waypoints.push_back(wp);
+  }
+  n.Get("roll_amp_deg", &t.roll_amp_deg, 0, 30);
+  n.Get("roll_period_s", &t.roll_period_s, 0, 1e4, true);
+  n.Get("pitch_amp_deg", &t.pitch_amp_deg, 0, 30);
+  n.Get("pitch_period_s", &t.pitch_period_s, 0, 1e4, true);
+  n.Get("heave_amp_m", &t.heave_amp_m, 0, 10);
+  n.Get("heave_period_s", &t.heave_period_s, 0, 1e4, true);
+  n.Get("yaw_amp_deg", &t.yaw_amp_deg, 0, 30);
+  n.Get("yaw_period_s", &t.yaw_period_s, 0, 1e4, true);
+  return t;
+}
+
+// The rig: a file name (relative to the scenario file) holding {rig: ...}, or an inline map.
+RigSpec ReadRigReference(const Node& n, const std::string& scenario_path) {
+  if (!n.IsScalar()) return ReadRig(n);
+  std::filesystem::path rp = n.String();
+  if (rp.is_relative()) rp = std::filesystem::path(scenario_path).parent_path() / rp;
+  const Node rn = LoadYamlFile(rp.string());
+  rn.ExpectMap({"rig"});
+  if (!rn.Has("rig")) rn.Fail("rig missing");
+  return ReadRig(rn["rig"]);
+}
+
+TimingSpec ReadTiming(const Node& t, TimingSpec timing) {
+  t.ExpectMap({"start_unix_s", "frame_rate_hz", "frames", "nav_rate_hz", "nav_clock_offset_ms",
+               "right_delay_ms", "margin_s", "target_rate_hz"});
+  if (t.Has("start_unix_s")) {
+    const long long v = t["start_unix_s"].Int();
+    if (v < 0 || v > kMaxStartUnixS) t["start_unix_s"].Fail("out of range [0, 4e9]");
+    timing.start_ns = v * kNsPerS;
+  }
+  t.Get("frame_rate_hz", &timing.frame_rate_hz, 0, 1000, true);
+  t.Get("frames", &timing.frames, 1, 100000);
+  t.Get("nav_rate_hz", &timing.nav_rate_hz, 0, 1000, true);
+  t.Get("target_rate_hz", &timing.target_rate_hz, 0, 1000, true);
+  t.Get("nav_clock_offset_ms", &timing.nav_clock_offset_ms, -1000, 1000);
+  t.Get("right_delay_ms", &timing.right_delay_ms, -100, 100);
+  t.Get("margin_s", &timing.margin_s, 0, 3600);
+  return timing;
+}
+
+}  // namespace internal
+
+namespace {
+
+using internal::ReadTrajectory;
+
+RigPerturbation ReadPerturbation(const Node& p, RigPerturbation r) {
+  p.ExpectMap({"right_yaw_deg", "right_pitch_deg", "right_roll_deg", "right_focal_scale",
+               "left_focal_scale"});
+  p.Get("right_yaw_deg", &r.right_yaw_deg, -10, 10);
+  p.Get("right_pitch_deg", &r.right_pitch_deg, -10, 10);
+  p.Get("right_roll_deg", &r.right_roll_deg, -10, 10);
+  p.Get("right_focal_scale", &r.right_focal_scale, 0.5, 2);
+  p.Get("left_focal_scale", &r.left_focal_scale, 0.5, 2);
+  return r;
+}
+
+void ReadOrigin(const Node& o, Scenario* s) {
+  o.ExpectMap({"lat_deg", "lon_deg", "alt_m"});
+  o.Get("lat_deg", &s->origin_lat_deg, -89, 89);
+  o.Get("lon_deg", &s->origin_lon_deg, -180, 180);
+  o.Get("alt_m", &s->origin_alt_m, -1000, 10000);
+}
+
+ImageSpec ReadImage(const Node& im, ImageSpec image) {
+  im.ExpectMap({"supersample", "blur_sigma_px", "read_noise_dn", "exposure", "png_compression"});
+  im.Get("supersample", &image.supersample, 1, 4);
+  im.Get("blur_sigma_px", &image.blur_sigma_px, 0, 10);
+  im.Get("read_noise_dn", &image.read_noise_dn, 0, 50);
+  im.Get("exposure", &image.exposure, 0, 10, true);
+  im.Get("png_compression", &image.png_compression, 0, 9);
+  return image;
+}
+
+// Default error models (docs/simulator-notes.md): GNSS 0.4/0.3/0.8 m Gauss-Markov, tau 60 s,
+// 1 cm white; attitude 0.02/0.02/0.05 deg Gauss-Markov, tau 100 s, small white part. Targets
+// carry the same GNSS receivers as the own ship.
+void SetDefaultErrorModels(Scenario* s) {
+  s->nav_position_error.gm_sigma = Eigen::Vector3d(0.4, 0.3, 0.8);
+  s->nav_position_error.gm_tau_s = 60;
+  s->nav_position_error.white = Eigen::Vector3d(0.01, 0.01, 0.02);
+  s->nav_attitude_error.gm_sigma = Eigen::Vector3d(0.02, 0.02, 0.05);
+  s->nav_attitude_error.gm_tau_s = 100;
+  s->nav_attitude_error.white = Eigen::Vector3d(0.003, 0.003, 0.005);
+  s->target_position_error = s->nav_position_error;
+}
+
+void ReadErrorModels(const Node& root, Scenario* s) {
+  if (root.Has("nav_error")) {
+    const Node e = root["nav_error"];
+    e.ExpectMap({"position_m", "attitude_deg"});
+    if (e.Has("position_m"))
+      s->nav_position_error = ReadErrorModel(e["position_m"], s->nav_position_error);
+    if (e.Has("attitude_deg"))
+      s->nav_attitude_error = ReadErrorModel(e["attitude_deg"], s->nav_attitude_error);
+  }
+  if (root.Has("target_error")) {
+    const Node e = root["target_error"];
+    e.ExpectMap({"position_m"});
+    if (e.Has("position_m"))
+      s->target_position_error = ReadErrorModel(e["position_m"], s->target_position_error);
+  }
+}
+
+SeaSpec ReadSea(const Node& n, SeaSpec sea) {
+  n.ExpectMap(
+      {"enabled", "albedo", "wave_contrast", "wave_length_m", "wave_speed_mps", "glint_rate"});
+  n.Get("enabled", &sea.enabled);
+  n.Get("albedo", &sea.albedo, 0, 1);
+  n.Get("wave_contrast", &sea.wave_contrast, 0, 1);
+  n.Get("wave_length_m", &sea.wave_length_m, 0, 1000, true);
+  n.Get("wave_speed_mps", &sea.wave_speed_mps, 0, 100);
+  n.Get("glint_rate", &sea.glint_rate, 0, 10);
+  return sea;
+}
+
+SkySpec ReadSky(const Node& n, SkySpec sky) {
+  n.ExpectMap({"horizon", "zenith", "cloud_contrast", "wind_mps", "cloud_height_m"});
+  n.Get("horizon", &sky.horizon, 0, 1);
+  n.Get("zenith", &sky.zenith, 0, 1);
+  n.Get("cloud_contrast", &sky.cloud_contrast, 0, 1);
+  n.Get("wind_mps", &sky.wind_mps);
+  n.Get("cloud_height_m", &sky.cloud_height_m, 0, 1e5, true);
+  return sky;
+}
+
+GroundSpec ReadGround(const Node& n, GroundSpec ground) {
+  n.ExpectMap({"enabled", "down_m", "texel_m", "seed"});
+  n.Get("enabled", &ground.enabled);
+  n.Get("down_m", &ground.down_m, -1e4, 1e4);
+  n.Get("texel_m", &ground.texel_m, 0.001, 10);
+  n.Get("seed", &ground.seed, 0, kMaxSeed);
+  return ground;
+}
+
+std::vector<TargetSpec> ReadTargets(const Node& ts) {
+  std::vector<TargetSpec> targets;
+  for (size_t i = 0; i < ts.SeqSize(); ++i) {
+    const Node t = ts.At(i);
+    t.ExpectMap({"name", "size_m", "antenna_m", "trajectory", "seed"});
+    TargetSpec spec;
+    spec.name = "target" + std::to_string(i);
+    t.Get("name", &spec.name);
+    t.GetPositive("size_m", &spec.size_m);
+    t.Get("antenna_m", &spec.antenna_m);
+    t.Get("seed", &spec.seed, 0, kMaxSeed);
+    if (!t.Has("trajectory")) t.Fail("trajectory missing");
+    spec.trajectory = ReadTrajectory(t["trajectory"]);
+    targets.push_back(spec);
+  }
+  return targets;
+}
+
+OnshoreSpec ReadOnshore(const Node& o, OnshoreSpec on) {
+  o.ExpectMap({"poses", "distance_m", "max_tilt_deg", "max_roll_deg", "margin_px", "board"});
+  o.Get("poses", &on.poses, 1, 10000);
+  if (o.Has("distance_m")) {
+    const auto d = o["distance_m"].Vec2();
+    if (!(d[0] > 0 && d[1] >= d[0])) o["distance_m"].Fail("need 0 < min <= max");
+    on.min_distance_m = d[0];
+    on.max_distance_m = d[1];
+  }
+  o.Get("max_tilt_deg", &on.max_tilt_deg, 0, 80);
+  o.Get("max_roll_deg", &on.max_roll_deg, 0, 180);
+  o.Get("margin_px", &on.margin_px, 0, 500);
+  if (o.Has("board")) on.board = ReadBoard(o["board"]);
+  return on;
+}
+
+void ReadTruth(const Node& n, Scenario* s) {
+  n.ExpectMap({"depth_every", "right_depth"});
+  n.Get("depth_every", &s->depth_every, 0, 100000);
+  n.Get("right_depth", &s->write_right_depth);
+}
+
+// name, description, kind, the rig and how this session's rig differs from it.
+void ReadIdentityAndRig(const Node& root, const std::string& path, Scenario* s) {
+  s->path = path;
+  s->name = std::filesystem::path(path).stem().string();
+  root.Get("name", &s->name);
+  root.Get("description", &s->description);
+  root.Get("kind", &s->kind);
+  if (s->kind != "sea" && s->kind != "onshore") root["kind"].Fail("must be sea or onshore");
+  if (!root.Has("rig")) root.Fail("rig missing (e.g. rig: rig.yaml)");
+  s->rig = internal::ReadRigReference(root["rig"], path);
+  if (s->kind == "onshore") s->rig.body_from_cam0 = Rigid3::FromRollPitchYaw(M_PI / 2, 0, M_PI / 2);
+  // Sea sessions: the rig has moved a little since the onshore calibration
+  // (docs/simulator-notes.md).
+  if (s->kind == "sea") {
+    s->perturbation.right_yaw_deg = kSeaRightYawDeg;
+    s->perturbation.right_focal_scale = kSeaRightFocalScale;
+  }
+  if (root.Has("rig_perturbation"))
+    s->perturbation = ReadPerturbation(root["rig_perturbation"], s->perturbation);
+}
+
+// The world around the rig: sea, sky, ground, boxes, tag boards, target boats.
+void ReadWorld(const Node& root, Scenario* s) {
+  if (root.Has("sea")) s->sea = ReadSea(root["sea"], s->sea);
+  if (s->kind == "onshore") s->sea.enabled = false;
+  if (root.Has("sky")) s->sky = ReadSky(root["sky"], s->sky);
+  if (root.Has("ground")) s->ground = ReadGround(root["ground"], s->ground);
+  if (root.Has("boxes")) s->boxes = ReadBoxes(root["boxes"]);
+  if (root.Has("tag_boards")) s->tag_boards = ReadTagBoards(root["tag_boards"]);
+  if (root.Has("targets")) s->targets = ReadTargets(root["targets"]);
+}
+
+}  // namespace
+
 Scenario LoadScenario(const std::string& path) {
   const Node root = LoadYamlFile(path);
   root.ExpectMap({"name", "description", "kind", "rig", "rig_perturbation", "origin", "timing",
                   "image", "ownship", "nav_error", "target_error", "sea", "sky", "ground", "boxes",
                   "tag_boards", "targets", "onshore", "truth"});
   Scenario s;
-  s.path = path;
-  s.name = std::filesystem::path(path).stem().string();
-  root.Get("name", &s.name);
-  root.Get("description", &s.description);
-  root.Get("kind", &s.kind);
-  if (s.kind != "sea" && s.kind != "onshore") root["kind"].Fail("must be sea or onshore");
-
-  // Rig: a file name (relative to this scenario file) or an inline map.
-  if (!root.Has("rig")) root.Fail("rig missing (e.g. rig: rig.yaml)");
-  if (root["rig"].raw().IsScalar()) {
-    std::filesystem::path rp = root["rig"].String();
-    if (rp.is_relative()) rp = std::filesystem::path(path).parent_path() / rp;
-    const Node rn = LoadYamlFile(rp.string());
-    rn.ExpectMap({"rig"});
-    if (!rn.Has("rig")) rn.Fail("rig missing");
-    s.rig = ReadRig(rn["rig"]);
-  } else {
-    s.rig = ReadRig(root["rig"]);
-  }
-  if (s.kind == "onshore") s.rig.body_from_cam0 = Rigid3::FromRollPitchYaw(M_PI / 2, 0, M_PI / 2);
-
-  // Sea sessions: the rig has moved a little since the onshore calibration (docs/simulator-notes.md).
-  if (s.kind == "sea") {
-    s.perturbation.right_yaw_deg = 0.05;
-    s.perturbation.right_focal_scale = 1.003;
-  }
-  if (root.Has("rig_perturbation")) {
-    const Node p = root["rig_perturbation"];
-    p.ExpectMap({"right_yaw_deg", "right_pitch_deg", "right_roll_deg", "right_focal_scale", "left_focal_scale"});
-    p.Get("right_yaw_deg", &s.perturbation.right_yaw_deg, -10, 10);
-    p.Get("right_pitch_deg", &s.perturbation.right_pitch_deg, -10, 10);
-    p.Get("right_roll_deg", &s.perturbation.right_roll_deg, -10, 10);
-    p.Get("right_focal_scale", &s.perturbation.right_focal_scale, 0.5, 2);
-    p.Get("left_focal_scale", &s.perturbation.left_focal_scale, 0.5, 2);
-  }
-  if (root.Has("origin")) {
-    const Node o = root["origin"];
-    o.ExpectMap({"lat_deg", "lon_deg", "alt_m"});
-    o.Get("lat_deg", &s.origin_lat_deg, -89, 89);
-    o.Get("lon_deg", &s.origin_lon_deg, -180, 180);
-    o.Get("alt_m", &s.origin_alt_m, -1000, 10000);
-  }
-  if (root.Has("timing")) {
-    const Node t = root["timing"];
-    t.ExpectMap({"start_unix_s", "frame_rate_hz", "frames", "nav_rate_hz", "nav_clock_offset_ms",
-                 "right_delay_ms", "margin_s", "target_rate_hz"});
-    if (t.Has("start_unix_s")) {
-      const long long v = t["start_unix_s"].Int();
-      if (v < 0 || v > 4'000'000'000LL) t["start_unix_s"].Fail("out of range [0, 4e9]");
-      s.timing.start_ns = v * 1'000'000'000LL;
-    }
-    t.Get("frame_rate_hz", &s.timing.frame_rate_hz, 0, 1000, true);
-    t.Get("frames", &s.timing.frames, 1, 100000);
-    t.Get("nav_rate_hz", &s.timing.nav_rate_hz, 0, 1000, true);
-    t.Get("target_rate_hz", &s.timing.target_rate_hz, 0, 1000, true);
-    t.Get("nav_clock_offset_ms", &s.timing.nav_clock_offset_ms, -1000, 1000);
-    t.Get("right_delay_ms", &s.timing.right_delay_ms, -100, 100);
-    t.Get("margin_s", &s.timing.margin_s, 0, 3600);
-  }
-  if (root.Has("image")) {
-    const Node im = root["image"];
-    im.ExpectMap({"supersample", "blur_sigma_px", "read_noise_dn", "exposure", "png_compression"});
-    im.Get("supersample", &s.image.supersample, 1, 4);
-    im.Get("blur_sigma_px", &s.image.blur_sigma_px, 0, 10);
-    im.Get("read_noise_dn", &s.image.read_noise_dn, 0, 50);
-    im.Get("exposure", &s.image.exposure, 0, 10, true);
-    im.Get("png_compression", &s.image.png_compression, 0, 9);
-  }
-  // Default error models (docs/simulator-notes.md): GNSS 0.4/0.3/0.8 m Gauss-Markov, tau 60 s, 1 cm white;
-  // attitude 0.02/0.02/0.05 deg Gauss-Markov, tau 100 s, small white part.
-  s.nav_position_error.gm_sigma = Eigen::Vector3d(0.4, 0.3, 0.8);
-  s.nav_position_error.gm_tau_s = 60;
-  s.nav_position_error.white = Eigen::Vector3d(0.01, 0.01, 0.02);
-  s.nav_attitude_error.gm_sigma = Eigen::Vector3d(0.02, 0.02, 0.05);
-  s.nav_attitude_error.gm_tau_s = 100;
-  s.nav_attitude_error.white = Eigen::Vector3d(0.003, 0.003, 0.005);
-  s.target_position_error = s.nav_position_error;
-  if (root.Has("nav_error")) {
-    const Node e = root["nav_error"];
-    e.ExpectMap({"position_m", "attitude_deg"});
-    if (e.Has("position_m")) s.nav_position_error = ReadErrorModel(e["position_m"], s.nav_position_error);
-    if (e.Has("attitude_deg")) s.nav_attitude_error = ReadErrorModel(e["attitude_deg"], s.nav_attitude_error);
-  }
-  if (root.Has("target_error")) {
-    const Node e = root["target_error"];
-    e.ExpectMap({"position_m"});
-    if (e.Has("position_m")) s.target_position_error = ReadErrorModel(e["position_m"], s.target_position_error);
-  }
+  ReadIdentityAndRig(root, path, &s);
+  if (root.Has("origin")) ReadOrigin(root["origin"], &s);
+  if (root.Has("timing")) s.timing = internal::ReadTiming(root["timing"], s.timing);
+  if (root.Has("image")) s.image = ReadImage(root["image"], s.image);
+  SetDefaultErrorModels(&s);
+  ReadErrorModels(root, &s);
   if (root.Has("ownship")) {
     s.ownship = ReadTrajectory(root["ownship"]);
   } else {
     s.ownship.waypoints.push_back(Waypoint{0, Eigen::Vector3d::Zero(), 0.0});
   }
-  if (root.Has("sea")) {
-    const Node n = root["sea"];
-    n.ExpectMap({"enabled", "albedo", "wave_contrast", "wave_length_m", "wave_speed_mps", "glint_rate"});
-    n.Get("enabled", &s.sea.enabled);
-    n.Get("albedo", &s.sea.albedo, 0, 1);
-    n.Get("wave_contrast", &s.sea.wave_contrast, 0, 1);
-    n.Get("wave_length_m", &s.sea.wave_length_m, 0, 1000, true);
-    n.Get("wave_speed_mps", &s.sea.wave_speed_mps, 0, 100);
-    n.Get("glint_rate", &s.sea.glint_rate, 0, 10);
-  }
-  if (s.kind == "onshore") s.sea.enabled = false;
-  if (root.Has("sky")) {
-    const Node n = root["sky"];
-    n.ExpectMap({"horizon", "zenith", "cloud_contrast", "wind_mps", "cloud_height_m"});
-    n.Get("horizon", &s.sky.horizon, 0, 1);
-    n.Get("zenith", &s.sky.zenith, 0, 1);
-    n.Get("cloud_contrast", &s.sky.cloud_contrast, 0, 1);
-    n.Get("wind_mps", &s.sky.wind_mps);
-    n.Get("cloud_height_m", &s.sky.cloud_height_m, 0, 1e5, true);
-  }
-  if (root.Has("ground")) {
-    const Node n = root["ground"];
-    n.ExpectMap({"enabled", "down_m", "texel_m", "seed"});
-    n.Get("enabled", &s.ground.enabled);
-    n.Get("down_m", &s.ground.down_m, -1e4, 1e4);
-    n.Get("texel_m", &s.ground.texel_m, 0.001, 10);
-    n.Get("seed", &s.ground.seed, 0, 1 << 30);
-  }
-  if (root.Has("boxes")) s.boxes = ReadBoxes(root["boxes"]);
-  if (root.Has("tag_boards")) s.tag_boards = ReadTagBoards(root["tag_boards"]);
-  if (root.Has("targets")) {
-    const Node ts = root["targets"];
-    for (size_t i = 0; i < ts.SeqSize(); ++i) {
-      const Node t = ts.At(i);
-      t.ExpectMap({"name", "size_m", "antenna_m", "trajectory", "seed"});
-      TargetSpec spec;
-      spec.name = "target" + std::to_string(i);
-      t.Get("name", &spec.name);
-      t.GetPositive("size_m", &spec.size_m);
-      t.Get("antenna_m", &spec.antenna_m);
-      t.Get("seed", &spec.seed, 0, 1 << 30);
-      if (!t.Has("trajectory")) t.Fail("trajectory missing");
-      spec.trajectory = ReadTrajectory(t["trajectory"]);
-      s.targets.push_back(spec);
-    }
-  }
-  if (root.Has("onshore")) {
-    const Node o = root["onshore"];
-    o.ExpectMap({"poses", "distance_m", "max_tilt_deg", "max_roll_deg", "margin_px", "board"});
-    o.Get("poses", &s.onshore.poses, 1, 10000);
-    if (o.Has("distance_m")) {
-      const auto d = o["distance_m"].Vec2();
-      if (!(d[0] > 0 && d[1] >= d[0])) o["distance_m"].Fail("need 0 < min <= max");
-      s.onshore.min_distance_m = d[0];
-      s.onshore.max_distance_m = d[1];
-    }
-    o.Get("max_tilt_deg", &s.onshore.max_tilt_deg, 0, 80);
-    o.Get("max_roll_deg", &s.onshore.max_roll_deg, 0, 180);
-    o.Get("margin_px", &s.onshore.margin_px, 0, 500);
-    if (o.Has("board")) s.onshore.board = ReadBoard(o["board"]);
-    s.timing.frames = s.onshore.poses;
-  } else if (s.kind == "onshore") {
-    s.timing.frames = s.onshore.poses;
-  }
-  if (root.Has("truth")) {
-    const Node n = root["truth"];
-    n.ExpectMap({"depth_every", "right_depth"});
-    n.Get("depth_every", &s.depth_every, 0, 100000);
-    n.Get("right_depth", &s.write_right_depth);
-  }
+  ReadWorld(root, &s);
+  if (root.Has("onshore")) s.onshore = ReadOnshore(root["onshore"], s.onshore);
+  // An onshore session has one stereo pair per board pose.
+  if (root.Has("onshore") || s.kind == "onshore") s.timing.frames = s.onshore.poses;
+  if (root.Has("truth")) ReadTruth(root["truth"], &s);
   return s;
 }
 
 std::string FindPreset(const std::string& name, const std::string& exe_path) {
   if (name.empty() || name.find('/') != std::string::npos)
-    throw InputError("--preset: '" + name + "' is not a preset name (use --scenario FILE for files)");
+    throw InputError("--preset: '" + name +
+                     "' is not a preset name (use --scenario FILE for files)");
   std::string searched;
   for (const auto& d : PresetDirs(exe_path)) {
     const std::string p = d + "/" + name + ".yaml";

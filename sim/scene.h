@@ -46,13 +46,17 @@ struct Rect {
   int object_id = 0;  // for tests and truth (0 = static scenery)
 };
 
-Rect MakeRect(const Eigen::Vector3d& origin, const Eigen::Vector3d& u_axis, const Eigen::Vector3d& v_axis,
-              double size_u, double size_v, const Material& material);
+Rect MakeRect(const Eigen::Vector3d& origin, const Eigen::Vector3d& u_axis,
+              const Eigen::Vector3d& v_axis, double size_u, double size_v,
+              const Material& material);
 // The six faces of a box (centre, size along its own axes, world_from_box rotation). Side faces
 // have v pointing down (box +z); the bottom face is skipped when `skip_bottom`.
-void AddBoxFaces(const Eigen::Vector3d& center, const Eigen::Vector3d& size, const Eigen::Matrix3d& world_from_box,
-                 const Material& side, const Material& top, bool skip_bottom, int seed, int object_id,
-                 std::vector<Rect>* out);
+void AddBoxFaces(const Eigen::Vector3d& center, const Eigen::Vector3d& size,
+                 const Eigen::Matrix3d& world_from_box, const Material& side, const Material& top,
+                 bool skip_bottom, int seed, int object_id, std::vector<Rect>* out);
+
+// Texel of the target boats' hull and deck textures: fine enough for the closest approach (~15 m).
+constexpr double kBoatTexelM = 0.02;
 
 // Everything that is constant over a session: textures and static rectangles.
 struct StaticScene {
@@ -110,7 +114,8 @@ struct RectList {
 };
 
 // Shades one ray. `footprint_rad` is the angular size of the sample (for mip selection).
-TraceResult Trace(const FrameScene& scene, const RectList& candidates, const Eigen::Vector3d& origin,
-                  const Eigen::Vector3d& dir, double footprint_rad, bool shade = true);
+TraceResult Trace(const FrameScene& scene, const RectList& candidates,
+                  const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double footprint_rad,
+                  bool shade = true);
 
 }  // namespace stereocal::sim
