@@ -1,8 +1,6 @@
 // Session folders: session.yaml, frame lists, pairing, the writer, tags.csv and PFM files.
 #include "core/session.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/yaml_reader.h"
 
 namespace stereocal {
 
@@ -30,8 +29,8 @@ const char* const kTagsHeader =
     "lat2 [deg],lon2 [deg],alt2 [m],lat3 [deg],lon3 [deg],alt3 [m]";
 
 // Tag families libapriltag 3.3 provides.
-const std::set<std::string> kTagFamilies = {"tag36h11",         "tag25h9",          "tag16h5",
-                                            "tagCircle21h7",    "tagCircle49h12",   "tagCustom48h12",
+const std::set<std::string> kTagFamilies = {"tag36h11",         "tag25h9",         "tag16h5",
+                                            "tagCircle21h7",    "tagCircle49h12",  "tagCustom48h12",
                                             "tagStandard41h12", "tagStandard52h13"};
 
 bool IsTargetName(const std::string& name) {
@@ -47,160 +46,137 @@ bool IsCameraFolderName(const std::string& name) {
 
 // ---- session.yaml reading: every access names the file, the line and the dotted key ----
 
-class YamlReader {
- public:
-  explicit YamlReader(std::string path) : path_(std::move(path)) {}
+constexpr const char* kChessboardShape =
+    "{type: chessboard, inner_corners: [cols, rows], square_m: S}";
+constexpr const char* kTagGridShape =
+    "{type: apriltag-grid, tags: [cols, rows], tag_size_m: S, tag_spacing: F, family: NAME}";
+constexpr const char* kColsRows = "[cols, rows]";
 
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key,
-                         const std::string& what) const {
-    std::string where = path_;
-    const YAML::Mark mark = node.Mark();
-    if (mark.line >= 0) where += ":" + std::to_string(mark.line + 1);
-    throw InputError(where + ": key '" + key + "': " + what);
-  }
-
-  // Unknown keys are errors: a typo ("baseline" for "baseline_m") must not pass silently.
-  void CheckKeys(const YAML::Node& map, const std::string& prefix,
-                 const std::set<std::string>& allowed) const {
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
-      if (!seen.insert(key).second) Fail(kv.first, prefix + key, "duplicate key");
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(kv.first, prefix + key, "unknown key (allowed here: " + list + ")");
-      }
-    }
-  }
-
-  void RequireMap(const YAML::Node& node, const std::string& key, const std::string& expected) const {
-    if (!node.IsMap()) Fail(node, key, "expected a map " + expected);
-  }
-
-  std::string String(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "expected a text value");
-    return node.Scalar();
-  }
-
-  double Double(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "expected a number");
-    double v = 0;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(node, key, "'" + node.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v)) Fail(node, key, "'" + node.Scalar() + "' is not a finite number");
-    return v;
-  }
-
-  int Int(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "expected an integer");
-    try {
-      return node.as<int>();
-    } catch (const YAML::Exception&) {
-      Fail(node, key, "'" + node.Scalar() + "' is not an integer");
-    }
-  }
-
-  std::vector<double> Doubles(const YAML::Node& node, const std::string& key, size_t n,
-                              const std::string& shape) const {
-    if (!node.IsSequence() || node.size() != n) Fail(node, key, "expected " + shape);
-    std::vector<double> v;
-    for (size_t i = 0; i < n; ++i) v.push_back(Double(node[i], key + "[" + std::to_string(i) + "]"));
-    return v;
-  }
-
-  std::vector<int> Ints(const YAML::Node& node, const std::string& key, size_t n,
-                        const std::string& shape) const {
-    if (!node.IsSequence() || node.size() != n) Fail(node, key, "expected " + shape);
-    std::vector<int> v;
-    for (size_t i = 0; i < n; ++i) v.push_back(Int(node[i], key + "[" + std::to_string(i) + "]"));
-    return v;
-  }
-
- private:
-  std::string path_;
-};
-
-BoardTarget ReadTarget(const YamlReader& r, const YAML::Node& node) {
-  r.RequireMap(node, "target",
-               "{type: chessboard, inner_corners: [cols, rows], square_m: S} or {type: "
-               "apriltag-grid, tags: [cols, rows], tag_size_m: S, tag_spacing: F, family: NAME}");
+BoardTarget ReadChessboard(const YamlNode& node) {
+  node.ExpectMap({"type", "inner_corners", "square_m"});
+  const YamlNode corners = node.Required("inner_corners");
+  const YamlNode square = node.Required("square_m");
   BoardTarget t;
-  if (!node["type"]) r.Fail(node, "target.type", "missing (chessboard or apriltag-grid)");
-  t.type = r.String(node["type"], "target.type");
-  if (t.type == "chessboard") {
-    r.CheckKeys(node, "target.", {"type", "inner_corners", "square_m"});
-    if (!node["inner_corners"]) r.Fail(node, "target.inner_corners", "missing");
-    if (!node["square_m"]) r.Fail(node, "target.square_m", "missing");
-    const std::vector<int> n =
-        r.Ints(node["inner_corners"], "target.inner_corners", 2, "[cols, rows] (two integers)");
-    t.cols = n[0];
-    t.rows = n[1];
-    t.square_m = r.Double(node["square_m"], "target.square_m");
-    if (t.cols < 2 || t.rows < 2) {
-      r.Fail(node["inner_corners"], "target.inner_corners", "needs at least 2 x 2 inner corners");
-    }
-    if (t.square_m <= 0) r.Fail(node["square_m"], "target.square_m", "must be > 0");
-  } else if (t.type == "apriltag-grid") {
-    r.CheckKeys(node, "target.", {"type", "tags", "tag_size_m", "tag_spacing", "family"});
-    if (!node["tags"]) r.Fail(node, "target.tags", "missing");
-    if (!node["tag_size_m"]) r.Fail(node, "target.tag_size_m", "missing");
-    if (!node["tag_spacing"]) r.Fail(node, "target.tag_spacing", "missing");
-    const std::vector<int> n = r.Ints(node["tags"], "target.tags", 2, "[cols, rows] (two integers)");
-    t.cols = n[0];
-    t.rows = n[1];
-    t.square_m = r.Double(node["tag_size_m"], "target.tag_size_m");
-    t.tag_spacing = r.Double(node["tag_spacing"], "target.tag_spacing");
-    if (node["family"]) t.family = r.String(node["family"], "target.family");
-    if (t.cols < 1 || t.rows < 1) r.Fail(node["tags"], "target.tags", "needs at least 1 x 1 tags");
-    if (t.square_m <= 0) r.Fail(node["tag_size_m"], "target.tag_size_m", "must be > 0");
-    if (t.tag_spacing < 0) r.Fail(node["tag_spacing"], "target.tag_spacing", "must be >= 0");
-    if (!kTagFamilies.count(t.family)) {
-      r.Fail(node["family"], "target.family", "unknown AprilTag family '" + t.family + "'");
-    }
-  } else {
-    r.Fail(node["type"], "target.type",
-           "unknown target type '" + t.type + "' (chessboard or apriltag-grid)");
+  t.type = "chessboard";
+  const std::vector<int> n = corners.Ints(2, kColsRows);
+  t.cols = n[0];
+  t.rows = n[1];
+  t.square_m = square.Double();
+  if (t.cols < 2 || t.rows < 2) corners.Fail("needs at least 2 x 2 inner corners");
+  if (t.square_m <= 0) square.Fail("must be > 0");
+  return t;
+}
+
+BoardTarget ReadTagGrid(const YamlNode& node) {
+  node.ExpectMap({"type", "tags", "tag_size_m", "tag_spacing", "family"});
+  const YamlNode tags = node.Required("tags");
+  const YamlNode size = node.Required("tag_size_m");
+  const YamlNode spacing = node.Required("tag_spacing");
+  BoardTarget t;
+  t.type = "apriltag-grid";
+  const std::vector<int> n = tags.Ints(2, kColsRows);
+  t.cols = n[0];
+  t.rows = n[1];
+  t.square_m = size.Double();
+  t.tag_spacing = spacing.Double();
+  node.Get("family", &t.family);
+  if (t.cols < 1 || t.rows < 1) tags.Fail("needs at least 1 x 1 tags");
+  if (t.square_m <= 0) size.Fail("must be > 0");
+  if (t.tag_spacing < 0) spacing.Fail("must be >= 0");
+  if (!kTagFamilies.count(t.family)) {
+    node["family"].Fail("unknown AprilTag family '" + t.family + "'");
   }
   return t;
 }
 
+// The target's keys depend on its type, so the type is read before the keys are checked.
+BoardTarget ReadTarget(const YamlNode& node) {
+  if (!node.IsMap())
+    node.Fail(std::string("expected a map ") + kChessboardShape + " or " + kTagGridShape);
+  const YamlNode type = node.Required("type", "chessboard or apriltag-grid");
+  const std::string name = type.String();
+  if (name == "chessboard") return ReadChessboard(node);
+  if (name == "apriltag-grid") return ReadTagGrid(node);
+  type.Fail("unknown target type '" + name + "' (chessboard or apriltag-grid)");
+}
+
 // source_bag: {name, size_bytes, sha256_first_mib, converter, topics: {..}, pairing: {..}}
-SourceBag ReadSourceBag(const YamlReader& r, const YAML::Node& node) {
-  r.RequireMap(node, "source_bag", "{name: ..., size_bytes: N, sha256_first_mib: ..., ...}");
-  r.CheckKeys(node, "source_bag.",
-              {"name", "size_bytes", "sha256_first_mib", "converter", "topics", "pairing"});
+SourceBag ReadSourceBag(const YamlNode& node) {
+  node.ExpectMap({"name", "size_bytes", "sha256_first_mib", "converter", "topics", "pairing"},
+                 "{name: ..., size_bytes: N, sha256_first_mib: ..., ...}");
   SourceBag b;
-  if (node["name"]) b.name = r.String(node["name"], "source_bag.name");
-  if (node["size_bytes"]) {
-    const double v = r.Double(node["size_bytes"], "source_bag.size_bytes");
-    if (v < 0 || v != std::floor(v)) {
-      r.Fail(node["size_bytes"], "source_bag.size_bytes", "must be an integer >= 0");
-    }
+  node.Get("name", &b.name);
+  if (node.Has("size_bytes")) {
+    // Read as a number: bag sizes beyond 2^31 are common and must not need a 64-bit int parser.
+    const YamlNode size = node["size_bytes"];
+    const double v = size.Double();
+    if (v < 0 || v != std::floor(v)) size.Fail("must be an integer >= 0");
     b.size_bytes = static_cast<int64_t>(v);
   }
-  if (node["sha256_first_mib"]) {
-    b.sha256_first_mib = r.String(node["sha256_first_mib"], "source_bag.sha256_first_mib");
+  node.Get("sha256_first_mib", &b.sha256_first_mib);
+  node.Get("converter", &b.converter);
+  if (node.Has("topics")) {
+    for (const auto& [role, topic] : node["topics"].Entries("{role: topic, ...}"))
+      b.topics.emplace_back(role, topic.String());
   }
-  if (node["converter"]) b.converter = r.String(node["converter"], "source_bag.converter");
-  if (node["topics"]) {
-    r.RequireMap(node["topics"], "source_bag.topics", "{role: topic, ...}");
-    for (const auto& kv : node["topics"]) {
-      const std::string role = r.String(kv.first, "source_bag.topics");
-      b.topics.emplace_back(role, r.String(kv.second, "source_bag.topics." + role));
-    }
-  }
-  if (node["pairing"]) {
-    r.RequireMap(node["pairing"], "source_bag.pairing", "{pairs: N, ...}");
-    for (const auto& kv : node["pairing"]) {
-      const std::string key = r.String(kv.first, "source_bag.pairing");
-      b.pairing.emplace_back(key, r.Double(kv.second, "source_bag.pairing." + key));
-    }
+  if (node.Has("pairing")) {
+    for (const auto& [key, value] : node["pairing"].Entries("{pairs: N, ...}"))
+      b.pairing.emplace_back(key, value.Double());
   }
   return b;
+}
+
+std::string ReadFormat(const YamlNode& root) {
+  const YamlNode node = root.Required("format", std::string("must be ") + kFormat);
+  const std::string format = node.String();
+  if (format != kFormat) node.Fail("'" + format + "' is not " + kFormat);
+  return format;
+}
+
+std::vector<std::string> ReadCameras(const YamlNode& root) {
+  const YamlNode node = root.Required("cameras", "e.g. [cam0, cam1]");
+  if (!node.IsSequence() || node.SeqSize() == 0) {
+    node.Fail("expected a non-empty list of camera folder names");
+  }
+  std::vector<std::string> cameras;
+  for (size_t i = 0; i < node.SeqSize(); ++i) cameras.push_back(node.At(i).String());
+  return cameras;
+}
+
+Rigid3 ReadBodyFromCam0(const YamlNode& node) {
+  node.ExpectMap({"t_m", "rpy_deg"}, "{t_m: [x, y, z], rpy_deg: [roll, pitch, yaw]}");
+  Eigen::Vector3d t = Eigen::Vector3d::Zero(), rpy_deg = Eigen::Vector3d::Zero();
+  if (node.Has("t_m")) t = node["t_m"].Vec3("[x, y, z] in metres");
+  if (node.Has("rpy_deg")) rpy_deg = node["rpy_deg"].Vec3("[roll, pitch, yaw] in degrees");
+  const Eigen::Vector3d rpy = rpy_deg * (kPi / 180.0);
+  return Rigid3::FromRollPitchYaw(rpy.x(), rpy.y(), rpy.z(), t);
+}
+
+std::vector<TargetBoatSpec> ReadTargetBoats(const YamlNode& node) {
+  std::vector<TargetBoatSpec> boats;
+  for (const auto& [name, boat] :
+       node.Entries("{target0: {size_m: [L, W, H], antenna_m: [x, y, z]}, ...}")) {
+    TargetBoatSpec spec;
+    spec.name = name;
+    if (!IsTargetName(name)) boat.Fail("name must be a target folder name (target0, target1, ...)");
+    boat.ExpectMap({"size_m", "antenna_m"}, "{size_m: [L, W, H], antenna_m: [x, y, z]}");
+    const YamlNode size = boat.Required("size_m");
+    spec.size_m = size.Vec3("[length, width, height] in metres");
+    if (spec.size_m.minCoeff() <= 0) size.Fail("sizes must be > 0");
+    if (boat.Has("antenna_m")) spec.antenna_m = boat["antenna_m"].Vec3("[x, y, z] in metres");
+    boats.push_back(spec);
+  }
+  return boats;
+}
+
+// An optional number that must be above (or, `allow_zero`, at) zero.
+std::optional<double> ReadOptionalNonNegative(const YamlNode& root, const char* key,
+                                              bool allow_zero) {
+  if (!root.Has(key)) return std::nullopt;
+  const YamlNode node = root[key];
+  const double v = node.Double();
+  if (allow_zero ? v < 0 : v <= 0) node.Fail(allow_zero ? "must be >= 0" : "must be > 0");
+  return v;
 }
 
 // Text for session.yaml: YAML double-quoted scalar.
@@ -227,7 +203,8 @@ std::string Vec3Text(const Eigen::Vector3d& v) {
 
 void WriteTextFile(const std::string& path, const std::string& text, bool force) {
   std::error_code ec;
-  if (fs::exists(path, ec) && !force) throw FileError(path, "already exists (use --force to overwrite)");
+  if (fs::exists(path, ec) && !force)
+    throw FileError(path, "already exists (use --force to overwrite)");
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) fs::create_directories(parent, ec);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -287,9 +264,11 @@ void CheckSessionInfo(const SessionInfo& info, const std::string& where) {
   std::set<std::string> boats;
   for (const TargetBoatSpec& b : info.target_boats) {
     const std::string key = "target_boats." + b.name;
-    if (!IsTargetName(b.name)) fail(key, "name must be a target folder name (target0, target1, ...)");
+    if (!IsTargetName(b.name))
+      fail(key, "name must be a target folder name (target0, target1, ...)");
     if (!boats.insert(b.name).second) fail(key, "listed twice");
-    if (!(b.size_m.allFinite() && b.size_m.minCoeff() > 0)) fail(key + ".size_m", "sizes must be > 0");
+    if (!(b.size_m.allFinite() && b.size_m.minCoeff() > 0))
+      fail(key + ".size_m", "sizes must be > 0");
     if (!b.antenna_m.allFinite()) fail(key + ".antenna_m", "must be finite");
   }
   if (info.pair_tolerance_ms &&
@@ -301,101 +280,26 @@ void CheckSessionInfo(const SessionInfo& info, const std::string& where) {
 SessionInfo ReadSessionInfo(const std::string& yaml_path) {
   std::error_code ec;
   if (!fs::exists(yaml_path, ec)) throw FileError(yaml_path, "file does not exist");
-  std::ifstream in(yaml_path, std::ios::binary);
-  if (!in) throw FileError(yaml_path, "cannot open for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());
-  } catch (const YAML::ParserException& e) {
-    throw InputError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
-  }
-  const YamlReader r(yaml_path);
-  if (!root.IsMap()) throw FileError(yaml_path, "expected a YAML map with the session keys");
-  r.CheckKeys(root, "",
-              {"format", "rig", "source", "image_size", "cameras", "baseline_m", "body_from_cam0",
-               "target", "target_boats", "pair_tolerance_ms", "source_bag"});
+  const YamlNode root = LoadYamlFile(yaml_path, YamlKeyStyle::kQuoted);
+  if (!root.IsMap()) root.Fail("expected a YAML map with the session keys");
+  root.ExpectMap({"format", "rig", "source", "image_size", "cameras", "baseline_m",
+                  "body_from_cam0", "target", "target_boats", "pair_tolerance_ms", "source_bag"});
   SessionInfo info;
-  if (!root["format"]) throw FileError(yaml_path, std::string("key 'format': missing (must be ") + kFormat + ")");
-  info.format = r.String(root["format"], "format");
-  if (info.format != kFormat) {
-    r.Fail(root["format"], "format", "'" + info.format + "' is not " + kFormat);
-  }
-  if (root["rig"]) info.rig = r.String(root["rig"], "rig");
-  if (root["source"]) info.source = r.String(root["source"], "source");
-
-  if (!root["image_size"]) throw FileError(yaml_path, "key 'image_size': missing ([width, height])");
-  const std::vector<int> size =
-      r.Ints(root["image_size"], "image_size", 2, "[width, height] (two integers)");
-  info.width = size[0];
-  info.height = size[1];
-  if (info.width <= 0 || info.height <= 0) {
-    r.Fail(root["image_size"], "image_size", "width and height must be > 0");
-  }
-
-  if (!root["cameras"]) throw FileError(yaml_path, "key 'cameras': missing (e.g. [cam0, cam1])");
-  const YAML::Node cams = root["cameras"];
-  if (!cams.IsSequence() || cams.size() == 0) {
-    r.Fail(cams, "cameras", "expected a non-empty list of camera folder names");
-  }
-  info.cameras.clear();
-  for (size_t i = 0; i < cams.size(); ++i) {
-    info.cameras.push_back(r.String(cams[i], "cameras[" + std::to_string(i) + "]"));
-  }
-
-  if (root["baseline_m"]) {
-    info.baseline_m = r.Double(root["baseline_m"], "baseline_m");
-    if (*info.baseline_m <= 0) r.Fail(root["baseline_m"], "baseline_m", "must be > 0");
-  }
-
-  if (root["body_from_cam0"]) {
-    const YAML::Node b = root["body_from_cam0"];
-    r.RequireMap(b, "body_from_cam0", "{t_m: [x, y, z], rpy_deg: [roll, pitch, yaw]}");
-    r.CheckKeys(b, "body_from_cam0.", {"t_m", "rpy_deg"});
-    Eigen::Vector3d t = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
-    if (b["t_m"]) {
-      const auto v = r.Doubles(b["t_m"], "body_from_cam0.t_m", 3, "[x, y, z] in metres");
-      t = Eigen::Vector3d(v[0], v[1], v[2]);
-    }
-    if (b["rpy_deg"]) {
-      const auto v = r.Doubles(b["rpy_deg"], "body_from_cam0.rpy_deg", 3, "[roll, pitch, yaw] in degrees");
-      rpy = Eigen::Vector3d(v[0], v[1], v[2]) * (kPi / 180.0);
-    }
-    info.body_from_cam0 = Rigid3::FromRollPitchYaw(rpy.x(), rpy.y(), rpy.z(), t);
-  }
-
-  if (root["target"]) info.target = ReadTarget(r, root["target"]);
-
-  if (root["target_boats"]) {
-    const YAML::Node boats = root["target_boats"];
-    r.RequireMap(boats, "target_boats", "{target0: {size_m: [L, W, H], antenna_m: [x, y, z]}, ...}");
-    for (const auto& kv : boats) {
-      TargetBoatSpec spec;
-      spec.name = r.String(kv.first, "target_boats");
-      const std::string key = "target_boats." + spec.name;
-      if (!IsTargetName(spec.name)) {
-        r.Fail(kv.first, key, "name must be a target folder name (target0, target1, ...)");
-      }
-      r.RequireMap(kv.second, key, "{size_m: [L, W, H], antenna_m: [x, y, z]}");
-      r.CheckKeys(kv.second, key + ".", {"size_m", "antenna_m"});
-      if (!kv.second["size_m"]) r.Fail(kv.second, key + ".size_m", "missing");
-      const auto s = r.Doubles(kv.second["size_m"], key + ".size_m", 3, "[length, width, height] in metres");
-      spec.size_m = Eigen::Vector3d(s[0], s[1], s[2]);
-      if (spec.size_m.minCoeff() <= 0) r.Fail(kv.second["size_m"], key + ".size_m", "sizes must be > 0");
-      if (kv.second["antenna_m"]) {
-        const auto a = r.Doubles(kv.second["antenna_m"], key + ".antenna_m", 3, "[x, y, z] in metres");
-        spec.antenna_m = Eigen::Vector3d(a[0], a[1], a[2]);
-      }
-      info.target_boats.push_back(spec);
-    }
-  }
-  if (root["pair_tolerance_ms"]) {
-    info.pair_tolerance_ms = r.Double(root["pair_tolerance_ms"], "pair_tolerance_ms");
-    if (*info.pair_tolerance_ms < 0)
-      r.Fail(root["pair_tolerance_ms"], "pair_tolerance_ms", "must be >= 0");
-  }
-  if (root["source_bag"]) info.source_bag = ReadSourceBag(r, root["source_bag"]);
+  info.format = ReadFormat(root);
+  root.Get("rig", &info.rig);
+  root.Get("source", &info.source);
+  const YamlNode size = root.Required("image_size", "[width, height]");
+  const std::vector<int> width_height = size.Ints(2, "[width, height]");
+  info.width = width_height[0];
+  info.height = width_height[1];
+  if (info.width <= 0 || info.height <= 0) size.Fail("width and height must be > 0");
+  info.cameras = ReadCameras(root);
+  info.baseline_m = ReadOptionalNonNegative(root, "baseline_m", false);
+  if (root.Has("body_from_cam0")) info.body_from_cam0 = ReadBodyFromCam0(root["body_from_cam0"]);
+  if (root.Has("target")) info.target = ReadTarget(root["target"]);
+  if (root.Has("target_boats")) info.target_boats = ReadTargetBoats(root["target_boats"]);
+  info.pair_tolerance_ms = ReadOptionalNonNegative(root, "pair_tolerance_ms", true);
+  if (root.Has("source_bag")) info.source_bag = ReadSourceBag(root["source_bag"]);
   CheckSessionInfo(info, yaml_path);
   return info;
 }
@@ -403,8 +307,10 @@ SessionInfo ReadSessionInfo(const std::string& yaml_path) {
 void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, bool force) {
   CheckSessionInfo(info, yaml_path + " (being written)");
   std::ostringstream o;
-  o << "# stereocal session (docs/session-format.md). Camera x right, y down, z forward; body x bow,\n"
-       "# y starboard, z down; body_from_cam0 rotation = Rz(yaw) Ry(pitch) Rx(roll); time int64 ns.\n";
+  o << "# stereocal session (docs/session-format.md). Camera x right, y down, z forward; body x "
+       "bow,\n"
+       "# y starboard, z down; body_from_cam0 rotation = Rz(yaw) Ry(pitch) Rx(roll); time int64 "
+       "ns.\n";
   o << "format: " << kFormat << "\n";
   if (!info.rig.empty()) o << "rig: " << Quoted(info.rig) << "\n";
   if (!info.source.empty()) o << "source: " << Quoted(info.source) << "\n";
@@ -432,8 +338,8 @@ void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, boo
   if (!info.target_boats.empty()) {
     o << "target_boats:\n";
     for (const TargetBoatSpec& b : info.target_boats) {
-      o << "  " << b.name << ": {size_m: " << Vec3Text(b.size_m) << ", antenna_m: " << Vec3Text(b.antenna_m)
-        << "}\n";
+      o << "  " << b.name << ": {size_m: " << Vec3Text(b.size_m)
+        << ", antenna_m: " << Vec3Text(b.antenna_m) << "}\n";
     }
   }
   if (info.pair_tolerance_ms)
@@ -491,7 +397,8 @@ Session Session::Open(const std::string& dir, std::optional<double> pair_toleran
   }
   std::error_code ec;
   if (!fs::exists(dir, ec)) throw FileError(dir, "session folder does not exist");
-  if (!fs::is_directory(dir, ec)) throw FileError(dir, "is not a folder (expected a session folder)");
+  if (!fs::is_directory(dir, ec))
+    throw FileError(dir, "is not a folder (expected a session folder)");
   Session s;
   s.dir_ = dir;
   s.info_ = ReadSessionInfo(dir + "/session.yaml");
@@ -560,7 +467,8 @@ std::vector<std::string> Session::TargetNames() const {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir_, ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory(ec) && IsTargetName(name)) found.emplace_back(std::stoll(name.substr(6)), name);
+    if (entry.is_directory(ec) && IsTargetName(name))
+      found.emplace_back(std::stoll(name.substr(6)), name);
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> names;
@@ -594,10 +502,12 @@ std::vector<TagBoard> ReadTags(const std::string& path) {
     const std::string where = path + ":" + std::to_string(row.line);
     TagBoard t;
     const int64_t id = CsvInt64(path, row, 0, "id");
-    if (id < 0 || id > 1000000) throw InputError(where + ": column 'id': " + std::to_string(id) + " is not a tag id");
+    if (id < 0 || id > 1000000)
+      throw InputError(where + ": column 'id': " + std::to_string(id) + " is not a tag id");
     t.id = static_cast<int>(id);
     t.family = row.fields[1];
-    if (!kTagFamilies.count(t.family)) throw InputError(where + ": column 'family': unknown AprilTag family '" + t.family + "'");
+    if (!kTagFamilies.count(t.family))
+      throw InputError(where + ": column 'family': unknown AprilTag family '" + t.family + "'");
     t.size_m = CsvDouble(path, row, 2, "size [m]");
     if (t.size_m <= 0) throw InputError(where + ": column 'size [m]': must be > 0");
     for (int c = 0; c < 4; ++c) {
@@ -605,10 +515,12 @@ std::vector<TagBoard> ReadTags(const std::string& path) {
       t.corners[c][0] = CsvDouble(path, row, 3 + 3 * c, "lat" + k + " [deg]");
       t.corners[c][1] = CsvDouble(path, row, 4 + 3 * c, "lon" + k + " [deg]");
       t.corners[c][2] = CsvDouble(path, row, 5 + 3 * c, "alt" + k + " [m]");
-      if (std::abs(t.corners[c][0]) > 90) throw InputError(where + ": column 'lat" + k + " [deg]': outside [-90, 90]");
+      if (std::abs(t.corners[c][0]) > 90)
+        throw InputError(where + ": column 'lat" + k + " [deg]': outside [-90, 90]");
     }
     if (!seen.insert({t.family, t.id}).second) {
-      throw InputError(where + ": tag " + t.family + " id " + std::to_string(t.id) + " is listed twice");
+      throw InputError(where + ": tag " + t.family + " id " + std::to_string(t.id) +
+                       " is listed twice");
     }
     tags.push_back(t);
   }
@@ -657,8 +569,8 @@ SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, bo
 
 std::string SessionWriter::AddImage(int camera, int64_t t_ns, const std::string& ext) {
   if (camera < 0 || camera >= static_cast<int>(frames_.size())) {
-    throw InputError(dir_ + ": camera index " + std::to_string(camera) + " out of range (session has " +
-                     std::to_string(frames_.size()) + " cameras)");
+    throw InputError(dir_ + ": camera index " + std::to_string(camera) +
+                     " out of range (session has " + std::to_string(frames_.size()) + " cameras)");
   }
   const std::string name = std::to_string(t_ns) + "." + ext;
   frames_[camera].push_back({t_ns, name});
@@ -680,9 +592,11 @@ void SessionWriter::WriteTags(const std::vector<TagBoard>& tags) {
   std::ostringstream o;
   o << kTagsHeader << "\n";
   for (const TagBoard& t : tags) {
-    if (!kTagFamilies.count(t.family)) throw InputError(dir_ + "/tags.csv: unknown AprilTag family '" + t.family + "'");
+    if (!kTagFamilies.count(t.family))
+      throw InputError(dir_ + "/tags.csv: unknown AprilTag family '" + t.family + "'");
     o << t.id << "," << t.family << "," << FormatDouble(t.size_m);
-    for (const auto& c : t.corners) o << "," << FormatDouble(c[0]) << "," << FormatDouble(c[1]) << "," << FormatDouble(c[2]);
+    for (const auto& c : t.corners)
+      o << "," << FormatDouble(c[0]) << "," << FormatDouble(c[1]) << "," << FormatDouble(c[2]);
     o << "\n";
   }
   WriteTextFile(dir_ + "/tags.csv", o.str(), true);
@@ -711,7 +625,8 @@ void SessionWriter::Finish() {
       }
       const std::string image = dir_ + "/" + info_.cameras[c] + "/data/" + frames[i].path;
       std::error_code ec;
-      if (!fs::is_regular_file(image, ec)) throw RuntimeFailure(image + ": image was added but not written");
+      if (!fs::is_regular_file(image, ec))
+        throw RuntimeFailure(image + ": image was added but not written");
       o << frames[i].t_ns << "," << frames[i].path << "\n";
     }
     WriteTextFile(csv, o.str(), true);

@@ -46,8 +46,8 @@ SessionInfo FullInfo() {
   info.width = 1224;
   info.height = 1024;
   info.baseline_m = 1.8;
-  info.body_from_cam0 =
-      Rigid3::FromRollPitchYaw(90.5 * kDeg, -1.25 * kDeg, 91.0 * kDeg, Eigen::Vector3d(1.2, -0.9, -2.5));
+  info.body_from_cam0 = Rigid3::FromRollPitchYaw(90.5 * kDeg, -1.25 * kDeg, 91.0 * kDeg,
+                                                 Eigen::Vector3d(1.2, -0.9, -2.5));
   BoardTarget board;
   board.type = "chessboard";
   board.cols = 9;
@@ -112,7 +112,8 @@ std::string SessionWithYaml(const TempDir& tmp, const std::string& yaml) {
   const std::string dir = tmp / "s";
   WriteFile(dir + "/session.yaml", yaml);
   for (const char* cam : {"cam0", "cam1"}) {
-    WriteFile(dir + "/" + cam + "/data.csv", "#timestamp [ns],filename\n100,100.png\n200,200.png\n");
+    WriteFile(dir + "/" + cam + "/data.csv",
+              "#timestamp [ns],filename\n100,100.png\n200,200.png\n");
     WriteFile(dir + "/" + cam + "/data/100.png", "x");
     WriteFile(dir + "/" + cam + "/data/200.png", "x");
   }
@@ -216,13 +217,15 @@ TEST_CASE("SessionWriter refuses a non-empty folder unless forced, and clears on
   ExpectInputError([&] { SessionWriter w(tmp / "x", bad, false); }, {"image_size"});
 }
 
-TEST_CASE("Pairs: nearest timestamp within the tolerance, each frame used once", "[unit][core][session]") {
+TEST_CASE("Pairs: nearest timestamp within the tolerance, each frame used once",
+          "[unit][core][session]") {
   TempDir tmp("pairs");
   const std::string dir = tmp / "s";
   WriteFile(dir + "/session.yaml", kYamlOk);
   // left: 0, 100, 200, 300 ms; right: 1 ms late, 5 ms late, on time, two near 300 ms.
   const std::vector<int64_t> left = {0, 100'000'000, 200'000'000, 300'000'000};
-  const std::vector<int64_t> right = {1'000'000, 105'000'000, 200'000'000, 299'500'000, 300'800'000};
+  const std::vector<int64_t> right = {1'000'000, 105'000'000, 200'000'000, 299'500'000,
+                                      300'800'000};
   std::string lcsv = "#timestamp [ns],filename\n", rcsv = lcsv;
   for (const int64_t t : left) {
     lcsv += std::to_string(t) + "," + std::to_string(t) + ".png\n";
@@ -262,37 +265,44 @@ TEST_CASE("session.yaml: unknown keys, wrong types and impossible values name th
     ExpectInputError([&] { Session::Open(tmp / "s"); }, all);
   };
   expect(std::string(kYamlOk) + "baseline: 1.8\n", {"'baseline'", "unknown key"});
-  expect(std::string(kYamlOk) + "baseline_m: wide\n", {"'baseline_m'", "not a number"});
+  expect(std::string(kYamlOk) + "baseline_m: wide\n", {"'baseline_m'", "expected a number"});
   expect(std::string(kYamlOk) + "baseline_m: -1.8\n", {"'baseline_m'", "> 0"});
   expect("format: stereocal-session/1\ncameras: [cam0, cam1]\n", {"'image_size'", "missing"});
-  expect("format: stereocal-session/1\nimage_size: [1224]\ncameras: [cam0, cam1]\n", {"'image_size'"});
+  expect("format: stereocal-session/1\nimage_size: [1224]\ncameras: [cam0, cam1]\n",
+         {"'image_size'"});
   expect("format: stereocal-session/1\nimage_size: [1224, abc]\ncameras: [cam0, cam1]\n",
-         {"'image_size[1]'", "not an integer"});
+         {"'image_size[1]'", "expected an integer"});
   expect("format: stereocal-session/1\nimage_size: [-5, 1024]\ncameras: [cam0, cam1]\n",
          {"'image_size'", "> 0"});
   expect("format: stereocal-session/2\nimage_size: [10, 10]\ncameras: [cam0, cam1]\n",
          {"'format'", "stereocal-session/1"});
   expect("image_size: [10, 10]\ncameras: [cam0, cam1]\n", {"'format'", "missing"});
   expect("format: stereocal-session/1\nimage_size: [10, 10]\ncameras: cam0\n", {"'cameras'"});
-  expect("format: stereocal-session/1\nimage_size: [10, 10]\ncameras: [cam0, cam0]\n", {"'cameras'", "twice"});
-  expect(std::string(kYamlOk) + "target: {type: chessboard, inner_corners: [9, 6], square_m: -0.1}\n",
-         {"'target.square_m'", "> 0"});
+  expect("format: stereocal-session/1\nimage_size: [10, 10]\ncameras: [cam0, cam0]\n",
+         {"'cameras'", "twice"});
+  expect(
+      std::string(kYamlOk) + "target: {type: chessboard, inner_corners: [9, 6], square_m: -0.1}\n",
+      {"'target.square_m'", "> 0"});
   expect(std::string(kYamlOk) + "target: {type: chessboard, inner_corners: [9, 6], size: 0.1}\n",
          {"'target.size'", "unknown key"});
-  expect(std::string(kYamlOk) + "target: {type: checkerboard, inner_corners: [9, 6], square_m: 0.1}\n",
-         {"'target.type'", "checkerboard"});
+  expect(
+      std::string(kYamlOk) + "target: {type: checkerboard, inner_corners: [9, 6], square_m: 0.1}\n",
+      {"'target.type'", "checkerboard"});
   expect(std::string(kYamlOk) +
-             "target: {type: apriltag-grid, tags: [6, 6], tag_size_m: 0.1, tag_spacing: 0.3, family: tag99}\n",
+             "target: {type: apriltag-grid, tags: [6, 6], tag_size_m: 0.1, tag_spacing: 0.3, "
+             "family: tag99}\n",
          {"'target.family'", "tag99"});
   expect(std::string(kYamlOk) + "body_from_cam0: {t_m: [1, 2], rpy_deg: [90, 0, 90]}\n",
          {"'body_from_cam0.t_m'", "[x, y, z]"});
-  expect(std::string(kYamlOk) + "body_from_cam0: {t: [1, 2, 3]}\n", {"'body_from_cam0.t'", "unknown key"});
+  expect(std::string(kYamlOk) + "body_from_cam0: {t: [1, 2, 3]}\n",
+         {"'body_from_cam0.t'", "unknown key"});
   expect(std::string(kYamlOk) + "target_boats: {target0: {size_m: [5, 2, -1]}}\n",
          {"'target_boats.target0.size_m'", "> 0"});
-  expect(std::string(kYamlOk) + "target_boats: {boat: {size_m: [5, 2, 1]}}\n", {"'target_boats.boat'"});
-  expect(std::string(kYamlOk) + "rig: {name: x}\n", {"'rig'", "text"});
+  expect(std::string(kYamlOk) + "target_boats: {boat: {size_m: [5, 2, 1]}}\n",
+         {"'target_boats.boat'"});
+  expect(std::string(kYamlOk) + "rig: {name: x}\n", {"'rig'", "expected a string"});
   expect(std::string(kYamlOk) + "image_size: [3, 3]\n", {"duplicate"});  // yaml-cpp: invalid YAML
-  expect("format: [unclosed\n", {"invalid YAML"});
+  expect("format: [unclosed\n", {"not valid YAML"});
   expect("- just\n- a list\n", {"expected a YAML map"});
   ExpectInputError([&] { Session::Open(tmp / "nowhere"); }, {"nowhere", "does not exist"});
   fs::remove(yaml);
@@ -302,12 +312,13 @@ TEST_CASE("session.yaml: unknown keys, wrong types and impossible values name th
 TEST_CASE("session.yaml: every documented key is read", "[unit][core][session]") {
   TempDir tmp("yamlok");
   const std::string dir = SessionWithYaml(
-      tmp, std::string(kYamlOk) +
-               "rig: ferry\nsource: bag2session 0.1\nbaseline_m: 1.8\n"
-               "body_from_cam0: {t_m: [1.0, 0.5, -2.0], rpy_deg: [90, 0, 90]}\n"
-               "target: {type: apriltag-grid, tags: [6, 4], tag_size_m: 0.088, tag_spacing: 0.3, "
-               "family: tagStandard41h12}\n"
-               "target_boats:\n  target1: {size_m: [6.5, 2.5, 1.8], antenna_m: [0.0, 0.0, -1.5]}\n");
+      tmp,
+      std::string(kYamlOk) +
+          "rig: ferry\nsource: bag2session 0.1\nbaseline_m: 1.8\n"
+          "body_from_cam0: {t_m: [1.0, 0.5, -2.0], rpy_deg: [90, 0, 90]}\n"
+          "target: {type: apriltag-grid, tags: [6, 4], tag_size_m: 0.088, tag_spacing: 0.3, "
+          "family: tagStandard41h12}\n"
+          "target_boats:\n  target1: {size_m: [6.5, 2.5, 1.8], antenna_m: [0.0, 0.0, -1.5]}\n");
   const SessionInfo info = Session::Open(dir).info();
   CHECK(info.rig == "ferry");
   CHECK(info.source == "bag2session 0.1");
@@ -336,7 +347,8 @@ TEST_CASE("Frame lists: missing images, order, empty session", "[unit][core][ses
   const std::string csv = dir + "/cam1/data.csv";
   SECTION("missing image file") {
     fs::remove(dir + "/cam1/data/200.png");
-    ExpectInputError([&] { Session::Open(dir); }, {csv + ":3", dir + "/cam1/data/200.png", "does not exist"});
+    ExpectInputError([&] { Session::Open(dir); },
+                     {csv + ":3", dir + "/cam1/data/200.png", "does not exist"});
   }
   SECTION("timestamps not increasing") {
     WriteFile(csv, "#timestamp [ns],filename\n200,200.png\n100,100.png\n");
@@ -364,14 +376,17 @@ TEST_CASE("tags.csv: bad rows name file:line", "[unit][core][session]") {
   TempDir tmp("tags");
   const std::string dir = SessionWithYaml(tmp, kYamlOk);
   const std::string csv = dir + "/tags.csv";
-  WriteFile(csv, "#id,family,...\n3,tag36h11,0.5,63.43,10.39,1,63.43,10.39,1,63.43,10.39,1,63.43,10.39,nan\n");
+  WriteFile(
+      csv,
+      "#id,family,...\n3,tag36h11,0.5,63.43,10.39,1,63.43,10.39,1,63.43,10.39,1,63.43,10.39,nan\n");
   const Session s = Session::Open(dir);
   ExpectInputError([&] { s.LoadTags(); }, {csv + ":2", "alt3 [m]"});
   WriteFile(csv, "3,tag99,0.5,63.43,10.39,1,63.43,10.39,1,63.43,10.39,1,63.43,10.39,1\n");
   ExpectInputError([&] { s.LoadTags(); }, {csv + ":1", "family"});
 }
 
-TEST_CASE("PFM round trip keeps +inf, rows are bottom-up on disk, OpenCV reads it the same", "[unit][core][session]") {
+TEST_CASE("PFM round trip keeps +inf, rows are bottom-up on disk, OpenCV reads it the same",
+          "[unit][core][session]") {
   TempDir tmp("pfm");
   const int w = 5, h = 3;
   std::vector<float> data(w * h);
