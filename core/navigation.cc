@@ -163,16 +163,63 @@ std::string FormatDouble(double v) {
 
 namespace {
 
-const char* const kNavHeader =
-    "#timestamp [ns],lat [deg],lon [deg],alt [m],roll [rad],pitch [rad],yaw [rad],"
-    "std_north [m],std_east [m],std_down [m]";
-const char* const kNavColumns[] = {"timestamp [ns]", "lat [deg]",   "lon [deg]",     "alt [m]",
-                                   "roll [rad]",     "pitch [rad]", "yaw [rad]",     "std_north [m]",
-                                   "std_east [m]",   "std_down [m]"};
+// The CSV format of a track file, defined once for Load and Save: the timestamp column
+// (int64 ns, always first) and then one column per double member of the sample.
+template <typename Sample>
+struct TrackColumn {
+  const char* name;
+  double Sample::*value;
+};
+constexpr const char* kTimeColumn = "timestamp [ns]";
 
-const char* const kTargetHeader = "#timestamp [ns],lat [deg],lon [deg],alt [m],std_h [m],std_v [m]";
-const char* const kTargetColumns[] = {"timestamp [ns]", "lat [deg]", "lon [deg]",
-                                      "alt [m]",        "std_h [m]", "std_v [m]"};
+constexpr TrackColumn<NavSample> kNavColumns[] = {
+    {"lat [deg]", &NavSample::lat_deg},       {"lon [deg]", &NavSample::lon_deg},
+    {"alt [m]", &NavSample::alt_m},           {"roll [rad]", &NavSample::roll},
+    {"pitch [rad]", &NavSample::pitch},       {"yaw [rad]", &NavSample::yaw},
+    {"std_north [m]", &NavSample::std_north}, {"std_east [m]", &NavSample::std_east},
+    {"std_down [m]", &NavSample::std_down}};
+
+constexpr TrackColumn<TargetSample> kTargetColumns[] = {{"lat [deg]", &TargetSample::lat_deg},
+                                                        {"lon [deg]", &TargetSample::lon_deg},
+                                                        {"alt [m]", &TargetSample::alt_m},
+                                                        {"std_h [m]", &TargetSample::std_h},
+                                                        {"std_v [m]", &TargetSample::std_v}};
+
+// Rows of `csv_path` as samples; `lines` receives each sample's line number for messages.
+template <typename Sample, size_t N>
+std::vector<Sample> ReadTrackCsv(const std::string& csv_path,
+                                 const TrackColumn<Sample> (&columns)[N], std::vector<int>* lines) {
+  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 1 + N);
+  std::vector<Sample> samples;
+  samples.reserve(rows.size());
+  for (const CsvRow& row : rows) {
+    Sample s;
+    s.t_ns = CsvInt64(csv_path, row, 0, kTimeColumn);
+    for (size_t c = 0; c < N; ++c) {
+      s.*columns[c].value = CsvDouble(csv_path, row, c + 1, columns[c].name);
+    }
+    samples.push_back(s);
+    lines->push_back(row.line);
+  }
+  return samples;
+}
+
+// The header line and one line per sample; every double is written so that it reads back
+// bit-exactly (FormatDouble: lat/lon to ~1e-15 deg, far below 1 mm).
+template <typename Sample, size_t N>
+void WriteTrackCsv(FILE* f, const std::vector<Sample>& samples,
+                   const TrackColumn<Sample> (&columns)[N]) {
+  std::fprintf(f, "#%s", kTimeColumn);
+  for (const TrackColumn<Sample>& c : columns) std::fprintf(f, ",%s", c.name);
+  std::fprintf(f, "\n");
+  for (const Sample& s : samples) {
+    std::fprintf(f, "%lld", static_cast<long long>(s.t_ns));
+    for (const TrackColumn<Sample>& c : columns) {
+      std::fprintf(f, ",%s", FormatDouble(s.*c.value).c_str());
+    }
+    std::fprintf(f, "\n");
+  }
+}
 
 // Where a sample came from: "file:line" when loaded, "file: sample i" when built in memory.
 std::string SampleWhere(const std::string& source, const std::vector<int>& lines, size_t i) {
@@ -204,9 +251,8 @@ void CheckTimesAndPositions(const std::vector<Sample>& samples, const std::strin
                        " deg is outside [-540, 540]");
     }
     if (i > 0 && s.t_ns <= samples[i - 1].t_ns) {
-      throw InputError(SampleWhere(source, lines, i) + ": timestamp " +
-                       std::to_string(s.t_ns) + " is not after the previous one (" +
-                       std::to_string(samples[i - 1].t_ns) +
+      throw InputError(SampleWhere(source, lines, i) + ": timestamp " + std::to_string(s.t_ns) +
+                       " is not after the previous one (" + std::to_string(samples[i - 1].t_ns) +
                        "); timestamps must be strictly increasing");
     }
   }
@@ -284,19 +330,8 @@ std::string CoverageError(const std::string& source, int64_t t_ns, int64_t begin
 }  // namespace
 
 NavTrack NavTrack::Load(const std::string& csv_path) {
-  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 10);
-  std::vector<NavSample> samples;
   std::vector<int> lines;
-  samples.reserve(rows.size());
-  for (const CsvRow& row : rows) {
-    NavSample s;
-    s.t_ns = CsvInt64(csv_path, row, 0, kNavColumns[0]);
-    double* values[] = {&s.lat_deg, &s.lon_deg, &s.alt_m,     &s.roll,     &s.pitch,
-                        &s.yaw,     &s.std_north, &s.std_east, &s.std_down};
-    for (size_t c = 1; c < 10; ++c) *values[c - 1] = CsvDouble(csv_path, row, c, kNavColumns[c]);
-    samples.push_back(s);
-    lines.push_back(row.line);
-  }
+  std::vector<NavSample> samples = ReadTrackCsv(csv_path, kNavColumns, &lines);
   CheckNavSamples(samples, csv_path, lines);
   return NavTrack(std::move(samples), csv_path);
 }
@@ -305,16 +340,7 @@ void NavTrack::Save(const std::string& csv_path, const std::vector<NavSample>& s
                     bool force) {
   CheckNavSamples(samples, csv_path + " (being written)", {});
   FILE* f = OpenForWrite(csv_path, force);
-  std::fprintf(f, "%s\n", kNavHeader);
-  for (const NavSample& s : samples) {
-    // %.17g: every double reads back bit-exactly (lat/lon to ~1e-15 deg, far below 1 mm).
-    std::fprintf(f, "%lld,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", static_cast<long long>(s.t_ns),
-                 FormatDouble(s.lat_deg).c_str(), FormatDouble(s.lon_deg).c_str(),
-                 FormatDouble(s.alt_m).c_str(), FormatDouble(s.roll).c_str(),
-                 FormatDouble(s.pitch).c_str(), FormatDouble(s.yaw).c_str(),
-                 FormatDouble(s.std_north).c_str(), FormatDouble(s.std_east).c_str(),
-                 FormatDouble(s.std_down).c_str());
-  }
+  WriteTrackCsv(f, samples, kNavColumns);
   CloseAfterWrite(f, csv_path);
 }
 
@@ -329,7 +355,8 @@ void NavTrack::SetFrame(const LocalNed& frame) {
   frame_ = std::make_shared<LocalNed>(frame);
   ned_.clear();
   ned_.reserve(samples_.size());
-  for (const NavSample& s : samples_) ned_.push_back(frame_->FromGeodetic(s.lat_deg, s.lon_deg, s.alt_m));
+  for (const NavSample& s : samples_)
+    ned_.push_back(frame_->FromGeodetic(s.lat_deg, s.lon_deg, s.alt_m));
 }
 
 size_t NavTrack::Bracket(int64_t t_ns) const {
@@ -356,18 +383,8 @@ Rigid3 NavTrack::NavFromBody(int64_t t_ns) const {
 // TargetTrack
 
 TargetTrack TargetTrack::Load(const std::string& csv_path) {
-  const std::vector<CsvRow> rows = ReadCsvRows(csv_path, 6);
-  std::vector<TargetSample> samples;
   std::vector<int> lines;
-  samples.reserve(rows.size());
-  for (const CsvRow& row : rows) {
-    TargetSample s;
-    s.t_ns = CsvInt64(csv_path, row, 0, kTargetColumns[0]);
-    double* values[] = {&s.lat_deg, &s.lon_deg, &s.alt_m, &s.std_h, &s.std_v};
-    for (size_t c = 1; c < 6; ++c) *values[c - 1] = CsvDouble(csv_path, row, c, kTargetColumns[c]);
-    samples.push_back(s);
-    lines.push_back(row.line);
-  }
+  std::vector<TargetSample> samples = ReadTrackCsv(csv_path, kTargetColumns, &lines);
   CheckTargetSamples(samples, csv_path, lines);
   return TargetTrack(std::move(samples), csv_path);
 }
@@ -376,13 +393,7 @@ void TargetTrack::Save(const std::string& csv_path, const std::vector<TargetSamp
                        bool force) {
   CheckTargetSamples(samples, csv_path + " (being written)", {});
   FILE* f = OpenForWrite(csv_path, force);
-  std::fprintf(f, "%s\n", kTargetHeader);
-  for (const TargetSample& s : samples) {
-    std::fprintf(f, "%lld,%s,%s,%s,%s,%s\n", static_cast<long long>(s.t_ns),
-                 FormatDouble(s.lat_deg).c_str(), FormatDouble(s.lon_deg).c_str(),
-                 FormatDouble(s.alt_m).c_str(), FormatDouble(s.std_h).c_str(),
-                 FormatDouble(s.std_v).c_str());
-  }
+  WriteTrackCsv(f, samples, kTargetColumns);
   CloseAfterWrite(f, csv_path);
 }
 
