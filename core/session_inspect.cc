@@ -1,9 +1,8 @@
 // InspectSession: validate a whole session folder and summarise it (`stereocal inspect`).
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
@@ -14,6 +13,8 @@ namespace stereocal {
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 double Seconds(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
@@ -35,12 +36,139 @@ std::string Fixed(double v, int decimals) {
 }
 
 nlohmann::json TrackJson(const SessionInspection::TrackStats& t) {
-  return {{"name", t.name},
-          {"samples", t.samples},
-          {"begin_ns", t.begin_ns},
-          {"end_ns", t.end_ns},
-          {"rate_hz", t.rate_hz},
-          {"pairs_covered", t.pairs_covered}};
+  return {{"name", t.name},     {"samples", t.samples}, {"begin_ns", t.begin_ns},
+          {"end_ns", t.end_ns}, {"rate_hz", t.rate_hz}, {"pairs_covered", t.pairs_covered}};
+}
+
+}  // namespace
+
+namespace {
+
+// Frame counts, spans and rates per camera; the session's span over all cameras.
+void InspectCameras(const Session& session, SessionInspection* r) {
+  r->begin_ns = session.frames(0).front().t_ns;
+  r->end_ns = session.frames(0).back().t_ns;
+  for (int c = 0; c < session.num_cameras(); ++c) {
+    const std::vector<ImageFrame>& frames = session.frames(c);
+    SessionInspection::CameraStats s;
+    s.name = r->info.cameras[c];
+    s.frames = static_cast<int>(frames.size());
+    s.begin_ns = frames.front().t_ns;
+    s.end_ns = frames.back().t_ns;
+    s.rate_hz = RateHz(s.frames, s.begin_ns, s.end_ns);
+    r->begin_ns = std::min(r->begin_ns, s.begin_ns);
+    r->end_ns = std::max(r->end_ns, s.end_ns);
+    r->cameras.push_back(s);
+  }
+}
+
+// The stereo pairs; none at all is an error, unpaired frames a warning.
+std::vector<StereoPairFiles> InspectPairs(const Session& session, SessionInspection* r) {
+  if (session.num_cameras() < 2) {
+    r->warnings.push_back("only one camera: no stereo pairs");
+    return {};
+  }
+  const std::vector<StereoPairFiles> pairs = session.Pairs(r->pair_tolerance_ns);
+  r->pairs = static_cast<int>(pairs.size());
+  for (const StereoPairFiles& p : pairs) {
+    r->max_abs_pair_dt_ns =
+        std::max<int64_t>(r->max_abs_pair_dt_ns, std::abs(p.right_minus_left_ns));
+  }
+  if (pairs.empty()) {
+    throw FileError(r->dir, "no cam0/cam1 frames pair up within " + r->pair_tolerance_text +
+                                " (check the timestamps in " + r->info.cameras[0] +
+                                "/data.csv and " + r->info.cameras[1] + "/data.csv)");
+  }
+  const int unpaired = std::max(r->cameras[0].frames, r->cameras[1].frames) - r->pairs;
+  if (unpaired > 0) {
+    r->warnings.push_back(std::to_string(unpaired) + " frame(s) have no partner within " +
+                          Fixed(r->pair_tolerance_ns * 1e-6, 3) + " ms and are not used as pairs");
+  }
+  return pairs;
+}
+
+template <typename Track>
+SessionInspection::TrackStats TrackStatsOf(const std::string& name, const Track& track,
+                                           const std::vector<StereoPairFiles>& pairs) {
+  SessionInspection::TrackStats t;
+  t.name = name;
+  t.samples = static_cast<int>(track.samples().size());
+  t.begin_ns = track.samples().front().t_ns;
+  t.end_ns = track.samples().back().t_ns;
+  t.rate_hz = RateHz(t.samples, t.begin_ns, t.end_ns);
+  t.pairs_covered = CountCovered(track, pairs);
+  return t;
+}
+
+// nav0: must cover some pair when there are pairs; partial cover is a warning.
+void InspectNav(const Session& session, const std::vector<StereoPairFiles>& pairs,
+                SessionInspection* r) {
+  if (!session.HasNav()) return;
+  const SessionInspection::TrackStats t = TrackStatsOf("nav0", session.LoadNav(), pairs);
+  if (!pairs.empty() && t.pairs_covered == 0) {
+    throw FileError(r->dir + "/nav0/data.csv",
+                    "covers none of the " + std::to_string(pairs.size()) + " stereo pairs (nav " +
+                        Fixed(Seconds(t.begin_ns), 3) + " .. " + Fixed(Seconds(t.end_ns), 3) +
+                        " s, images " + Fixed(Seconds(r->begin_ns), 3) + " .. " +
+                        Fixed(Seconds(r->end_ns), 3) + " s)");
+  }
+  if (t.pairs_covered < static_cast<int>(pairs.size())) {
+    r->warnings.push_back("nav0/data.csv covers only " + std::to_string(t.pairs_covered) + " of " +
+                          std::to_string(pairs.size()) + " stereo pairs");
+  }
+  r->nav = t;
+}
+
+// targetN folders (each needs a data.csv) against session.yaml's target_boats.
+void InspectTargets(const Session& session, const std::vector<StereoPairFiles>& pairs,
+                    SessionInspection* r) {
+  const std::string& dir = r->dir;
+  for (const std::string& name : session.TargetNames()) {
+    const std::string csv = dir + "/" + name + "/data.csv";
+    std::error_code ec;
+    if (!fs::exists(csv, ec))
+      throw FileError(csv, "file does not exist (folder " + name + " has no data.csv)");
+    const SessionInspection::TrackStats t = TrackStatsOf(name, session.LoadTarget(name), pairs);
+    if (t.pairs_covered < static_cast<int>(pairs.size())) {
+      r->warnings.push_back(name + "/data.csv covers only " + std::to_string(t.pairs_covered) +
+                            " of " + std::to_string(pairs.size()) + " stereo pairs");
+    }
+    if (!session.TargetBoat(name)) {
+      r->warnings.push_back(
+          name + " has no entry in session.yaml target_boats (hull size and antenna unknown)");
+    }
+    if (!session.HasNav())
+      r->warnings.push_back(name + " present but no nav0: target depth cannot be evaluated");
+    r->targets.push_back(t);
+  }
+  for (const TargetBoatSpec& b : r->info.target_boats) {
+    std::error_code ec;
+    if (!fs::is_directory(dir + "/" + b.name, ec)) {
+      r->warnings.push_back("session.yaml lists target_boats." + b.name +
+                            " but there is no folder " + b.name);
+    }
+  }
+}
+
+// truth/: its entries, cam0's depth maps, and the truth cameras.
+void InspectTruth(const Session& session, SessionInspection* r) {
+  r->has_truth = session.HasTruth();
+  if (!r->has_truth) return;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(session.TruthDir(), ec)) {
+    r->truth_files.push_back(e.path().filename().string());
+  }
+  std::sort(r->truth_files.begin(), r->truth_files.end());
+  const std::string depth = session.TruthDir() + "/depth/" + r->info.cameras[0];
+  if (fs::is_directory(depth, ec)) {
+    for (const auto& e : fs::directory_iterator(depth, ec)) {
+      if (e.path().extension() == ".pfm") ++r->truth_depth_maps;
+    }
+  }
+  for (const char* f : {"left.cameramodel", "right.cameramodel"}) {
+    if (!fs::exists(session.TruthDir() + "/" + f, ec))
+      r->warnings.push_back(std::string("truth/") + f + " missing");
+  }
 }
 
 }  // namespace
@@ -51,114 +179,14 @@ SessionInspection InspectSession(const std::string& dir,
   SessionInspection r;
   r.dir = dir;
   r.info = session.info();
-  const int64_t pair_tolerance_ns = session.PairToleranceNs();
-  r.pair_tolerance_ns = pair_tolerance_ns;
+  r.pair_tolerance_ns = session.PairToleranceNs();
   r.pair_tolerance_text = session.PairToleranceText();
-  r.begin_ns = session.frames(0).front().t_ns;
-  r.end_ns = session.frames(0).back().t_ns;
-  for (int c = 0; c < session.num_cameras(); ++c) {
-    const std::vector<ImageFrame>& frames = session.frames(c);
-    SessionInspection::CameraStats s;
-    s.name = r.info.cameras[c];
-    s.frames = static_cast<int>(frames.size());
-    s.begin_ns = frames.front().t_ns;
-    s.end_ns = frames.back().t_ns;
-    s.rate_hz = RateHz(s.frames, s.begin_ns, s.end_ns);
-    r.begin_ns = std::min(r.begin_ns, s.begin_ns);
-    r.end_ns = std::max(r.end_ns, s.end_ns);
-    r.cameras.push_back(s);
-  }
-
-  std::vector<StereoPairFiles> pairs;
-  if (session.num_cameras() >= 2) {
-    pairs = session.Pairs(pair_tolerance_ns);
-    r.pairs = static_cast<int>(pairs.size());
-    for (const StereoPairFiles& p : pairs) {
-      r.max_abs_pair_dt_ns = std::max<int64_t>(r.max_abs_pair_dt_ns, std::abs(p.right_minus_left_ns));
-    }
-    if (pairs.empty()) {
-      throw FileError(dir, "no cam0/cam1 frames pair up within " + r.pair_tolerance_text +
-                               " (check the timestamps in " + r.info.cameras[0] + "/data.csv and " +
-                               r.info.cameras[1] + "/data.csv)");
-    }
-    const int unpaired = std::max(r.cameras[0].frames, r.cameras[1].frames) - r.pairs;
-    if (unpaired > 0) {
-      r.warnings.push_back(std::to_string(unpaired) + " frame(s) have no partner within " +
-                           Fixed(pair_tolerance_ns * 1e-6, 3) + " ms and are not used as pairs");
-    }
-  } else {
-    r.warnings.push_back("only one camera: no stereo pairs");
-  }
-
-  if (session.HasNav()) {
-    const NavTrack nav = session.LoadNav();
-    SessionInspection::TrackStats t;
-    t.name = "nav0";
-    t.samples = static_cast<int>(nav.samples().size());
-    t.begin_ns = nav.begin_ns();
-    t.end_ns = nav.end_ns();
-    t.rate_hz = RateHz(t.samples, t.begin_ns, t.end_ns);
-    t.pairs_covered = CountCovered(nav, pairs);
-    if (!pairs.empty() && t.pairs_covered == 0) {
-      throw FileError(dir + "/nav0/data.csv",
-                      "covers none of the " + std::to_string(pairs.size()) + " stereo pairs (nav " +
-                          Fixed(Seconds(t.begin_ns), 3) + " .. " + Fixed(Seconds(t.end_ns), 3) +
-                          " s, images " + Fixed(Seconds(r.begin_ns), 3) + " .. " +
-                          Fixed(Seconds(r.end_ns), 3) + " s)");
-    }
-    if (t.pairs_covered < static_cast<int>(pairs.size())) {
-      r.warnings.push_back("nav0/data.csv covers only " + std::to_string(t.pairs_covered) + " of " +
-                           std::to_string(pairs.size()) + " stereo pairs");
-    }
-    r.nav = t;
-  }
-  for (const std::string& name : session.TargetNames()) {
-    const std::string csv = dir + "/" + name + "/data.csv";
-    std::error_code ec;
-    if (!fs::exists(csv, ec)) throw FileError(csv, "file does not exist (folder " + name + " has no data.csv)");
-    const TargetTrack target = session.LoadTarget(name);
-    SessionInspection::TrackStats t;
-    t.name = name;
-    t.samples = static_cast<int>(target.samples().size());
-    t.begin_ns = target.samples().front().t_ns;
-    t.end_ns = target.samples().back().t_ns;
-    t.rate_hz = RateHz(t.samples, t.begin_ns, t.end_ns);
-    t.pairs_covered = CountCovered(target, pairs);
-    if (t.pairs_covered < static_cast<int>(pairs.size())) {
-      r.warnings.push_back(name + "/data.csv covers only " + std::to_string(t.pairs_covered) + " of " +
-                           std::to_string(pairs.size()) + " stereo pairs");
-    }
-    if (!session.TargetBoat(name)) {
-      r.warnings.push_back(name + " has no entry in session.yaml target_boats (hull size and antenna unknown)");
-    }
-    if (!session.HasNav()) r.warnings.push_back(name + " present but no nav0: target depth cannot be evaluated");
-    r.targets.push_back(t);
-  }
-  for (const TargetBoatSpec& b : r.info.target_boats) {
-    std::error_code ec;
-    if (!fs::is_directory(dir + "/" + b.name, ec)) {
-      r.warnings.push_back("session.yaml lists target_boats." + b.name + " but there is no folder " + b.name);
-    }
-  }
+  InspectCameras(session, &r);
+  const std::vector<StereoPairFiles> pairs = InspectPairs(session, &r);
+  InspectNav(session, pairs, &r);
+  InspectTargets(session, pairs, &r);
   if (session.HasTags()) r.tags = static_cast<int>(session.LoadTags().size());
-
-  r.has_truth = session.HasTruth();
-  if (r.has_truth) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(session.TruthDir(), ec)) {
-      r.truth_files.push_back(e.path().filename().string());
-    }
-    std::sort(r.truth_files.begin(), r.truth_files.end());
-    const std::string depth = session.TruthDir() + "/depth/" + r.info.cameras[0];
-    if (fs::is_directory(depth, ec)) {
-      for (const auto& e : fs::directory_iterator(depth, ec)) {
-        if (e.path().extension() == ".pfm") ++r.truth_depth_maps;
-      }
-    }
-    for (const char* f : {"left.cameramodel", "right.cameramodel"}) {
-      if (!fs::exists(session.TruthDir() + "/" + f, ec)) r.warnings.push_back(std::string("truth/") + f + " missing");
-    }
-  }
+  InspectTruth(session, &r);
   return r;
 }
 
@@ -172,10 +200,10 @@ std::string SessionInspection::ToText() const {
   if (info.baseline_m) o << "  nominal baseline " << Fixed(*info.baseline_m, 3) << " m\n";
   if (info.body_from_cam0) {
     const Eigen::Vector3d t = info.body_from_cam0->translation;
-    const Eigen::Vector3d rpy = info.body_from_cam0->RollPitchYaw() * (180.0 / 3.14159265358979323846);
-    o << "  body_from_cam0 t [" << Fixed(t.x(), 3) << ", " << Fixed(t.y(), 3) << ", " << Fixed(t.z(), 3)
-      << "] m, rpy [" << Fixed(rpy.x(), 3) << ", " << Fixed(rpy.y(), 3) << ", " << Fixed(rpy.z(), 3)
-      << "] deg\n";
+    const Eigen::Vector3d rpy = info.body_from_cam0->RollPitchYaw() * kDegPerRad;
+    o << "  body_from_cam0 t [" << Fixed(t.x(), 3) << ", " << Fixed(t.y(), 3) << ", "
+      << Fixed(t.z(), 3) << "] m, rpy [" << Fixed(rpy.x(), 3) << ", " << Fixed(rpy.y(), 3) << ", "
+      << Fixed(rpy.z(), 3) << "] deg\n";
   }
   if (info.target) {
     const BoardTarget& t = *info.target;
@@ -188,8 +216,8 @@ std::string SessionInspection::ToText() const {
     }
   }
   for (const CameraStats& c : cameras) {
-    o << "  " << c.name << ": " << c.frames << " frames, " << Fixed(Seconds(c.begin_ns), 3) << " .. "
-      << Fixed(Seconds(c.end_ns), 3) << " s, " << Fixed(c.rate_hz, 2) << " Hz\n";
+    o << "  " << c.name << ": " << c.frames << " frames, " << Fixed(Seconds(c.begin_ns), 3)
+      << " .. " << Fixed(Seconds(c.end_ns), 3) << " s, " << Fixed(c.rate_hz, 2) << " Hz\n";
   }
   o << "  stereo pairs: " << pairs << " (tolerance " << pair_tolerance_text << ", max |dt| "
     << Fixed(max_abs_pair_dt_ns * 1e-6, 3) << " ms)\n";
