@@ -22,7 +22,8 @@ MipTexture::MipTexture(int width, int height, std::vector<float> texels) {
     std::vector<float> n(static_cast<size_t>(nw) * nh);
     for (int y = 0; y < nh; ++y) {
       for (int x = 0; x < nw; ++x) {
-        const int x0 = (2 * x) % pw, x1 = (2 * x + 1) % pw, y0 = (2 * y) % ph, y1 = (2 * y + 1) % ph;
+        const int x0 = (2 * x) % pw, x1 = (2 * x + 1) % pw, y0 = (2 * y) % ph,
+                  y1 = (2 * y + 1) % ph;
         n[static_cast<size_t>(y) * nw + x] =
             0.25f * (p[static_cast<size_t>(y0) * pw + x0] + p[static_cast<size_t>(y0) * pw + x1] +
                      p[static_cast<size_t>(y1) * pw + x0] + p[static_cast<size_t>(y1) * pw + x1]);
@@ -65,7 +66,8 @@ float MipTexture::Sample(float u, float v, float footprint) const {
 float MipTexture::SampleFast(float u, float v, float footprint) const {
   if (levels_.empty()) return 0.5f;
   const int last = static_cast<int>(levels_.size()) - 1;
-  const int l = footprint > 1.0f ? std::min(last, static_cast<int>(std::log2(footprint) + 0.5f)) : 0;
+  const int l =
+      footprint > 1.0f ? std::min(last, static_cast<int>(std::log2(footprint) + 0.5f)) : 0;
   const float s = 1.0f / (1 << l);
   return Bilinear(l, u * s, v * s);
 }
@@ -74,7 +76,9 @@ namespace {
 
 using Rng = std::mt19937_64;
 
-double Uniform(Rng& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+double Uniform(Rng& rng, double a, double b) {
+  return std::uniform_real_distribution<double>(a, b)(rng);
+}
 
 // Tileable value noise: random lattice every `cell` texels, smoothstep interpolation, wrapping.
 void AddValueNoise(std::vector<float>* img, int w, int h, int cell, double amp, Rng& rng) {
@@ -113,8 +117,10 @@ void AddFbm(std::vector<float>* img, int w, int h, int cell, int octaves, double
 
 void FillRect(std::vector<float>* img, int w, int h, double x0, double y0, double x1, double y1,
               float value, float alpha = 1.0f) {
-  const int ax = std::max(0, static_cast<int>(std::floor(x0))), bx = std::min(w, static_cast<int>(std::ceil(x1)));
-  const int ay = std::max(0, static_cast<int>(std::floor(y0))), by = std::min(h, static_cast<int>(std::ceil(y1)));
+  const int ax = std::max(0, static_cast<int>(std::floor(x0))),
+            bx = std::min(w, static_cast<int>(std::ceil(x1)));
+  const int ay = std::max(0, static_cast<int>(std::floor(y0))),
+            by = std::min(h, static_cast<int>(std::ceil(y1)));
   for (int y = ay; y < by; ++y)
     for (int x = ax; x < bx; ++x) {
       float& p = (*img)[static_cast<size_t>(y) * w + x];
@@ -157,8 +163,11 @@ void AddGraffiti(std::vector<float>* img, int w, int h, double y_lo, double y_hi
       FillRect(img, w, h, x, y, x + pw, y + ph, val);
       for (int k = 0; k < 4; ++k) {
         const double qx = x + Uniform(rng, 0, pw * 0.7), qy = y + Uniform(rng, 0, ph * 0.7);
-        FillRect(img, w, h, qx, qy, qx + Uniform(rng, 0.1, 0.3) * pw, qy + Uniform(rng, 0.05, 0.3) * ph,
-                 static_cast<float>(Uniform(rng, 0, 1)));
+        // Draws in the order of the former one-call form (last argument first; see Canvas).
+        const float inner = static_cast<float>(Uniform(rng, 0, 1));
+        const double qy1 = qy + Uniform(rng, 0.05, 0.3) * ph;
+        const double qx1 = qx + Uniform(rng, 0.1, 0.3) * pw;
+        FillRect(img, w, h, qx, qy, qx1, qy1, inner);
       }
     } else if (kind == 1) {  // spray stroke
       double px = x, py = y;
@@ -175,8 +184,6 @@ void AddGraffiti(std::vector<float>* img, int w, int h, double y_lo, double y_hi
   }
 }
 
-std::vector<float> Plain(int w, int h, float v) { return std::vector<float>(static_cast<size_t>(w) * h, v); }
-
 void Clamp(std::vector<float>* img) {
   for (auto& p : *img) p = std::clamp(p, 0.0f, 1.0f);
 }
@@ -190,151 +197,218 @@ void AddWhite(std::vector<float>* img, double amp, Rng& rng) {
     x ^= x << 13;
     x ^= x >> 7;
     x ^= x << 17;
-    const float a = static_cast<float>(static_cast<uint32_t>(x)), b = static_cast<float>(static_cast<uint32_t>(x >> 32));
+    const float a = static_cast<float>(static_cast<uint32_t>(x)),
+                b = static_cast<float>(static_cast<uint32_t>(x >> 32));
     p += k * (a + b - 4294967296.0f);
   }
 }
 
-}  // namespace
+// What every generator paints on: the image, its size, the texture's scale and its random stream.
+// The stream is drawn from in a fixed order, so a texture is a function of its seed alone; where
+// one call needs several draws they are taken into named locals first (last argument first, the
+// order of the one-expression form these generators were written in), never inside one
+// argument list, whose evaluation order C++ leaves to the compiler.
+struct Canvas {
+  Canvas(uint64_t stream, int width, int height, double texel_size_m)
+      : rng(stream),
+        w(width),
+        h(height),
+        texel_m(texel_size_m),
+        m(1.0 / texel_size_m),
+        img(static_cast<size_t>(width) * height, 0.0f) {}
+  double U(double a, double b) { return Uniform(rng, a, b); }
+  void Fill(float v) { std::fill(img.begin(), img.end(), v); }
+  void Rect(double x0, double y0, double x1, double y1, float value, float alpha = 1.0f) {
+    FillRect(&img, w, h, x0, y0, x1, y1, value, alpha);
+  }
+  void Disc(double cx, double cy, double r, float value, float alpha = 1.0f) {
+    FillDisc(&img, w, h, cx, cy, r, value, alpha);
+  }
+  void Line(double x0, double y0, double x1, double y1, double width, float value) {
+    Stroke(&img, w, h, x0, y0, x1, y1, width, value);
+  }
+  // Weathering: fractal noise whose coarsest cell is `cell_m`.
+  void Fbm(double cell_m, int octaves, double amp) {
+    AddFbm(&img, w, h, static_cast<int>(cell_m * m), octaves, amp, rng);
+  }
+  void White(double amp) { AddWhite(&img, amp, rng); }
+  void Graffiti(double y_lo, double y_hi, int count, double graffiti_texel_m) {
+    AddGraffiti(&img, w, h, y_lo, y_hi, count, graffiti_texel_m, rng);
+  }
+  MipTexture Finish(bool clamp = true) {
+    if (clamp) Clamp(&img);
+    return MipTexture(w, h, std::move(img));
+  }
 
-MipTexture MakeFacadeTexture(int seed, double texel_m) {
-  Rng rng(0x5eed0000ULL + seed);
-  const int w = 2048, h = 1024;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, static_cast<float>(Uniform(rng, 0.35, 0.7)));
-  AddFbm(&img, w, h, static_cast<int>(8 * m), 6, 0.05, rng);  // weathering at several scales
-  AddWhite(&img, 0.035, rng);                                  // plaster/brick grain at texel scale
-  // Floors: cornice band at each floor, windows on a per-building grid with per-window variety.
-  const double floor_h = Uniform(rng, 2.9, 3.6) * m;
-  const double pitch = Uniform(rng, 2.3, 3.6) * m;
-  const double win_w = Uniform(rng, 0.35, 0.6) * pitch, win_h = Uniform(rng, 0.45, 0.6) * floor_h;
-  const double frame = 0.08 * m;
-  for (double fy = 0; fy + floor_h <= h + 1; fy += floor_h) {
-    FillRect(&img, w, h, 0, fy, w, fy + 0.18 * m, static_cast<float>(Uniform(rng, 0.6, 0.85)), 0.8f);
-    for (double wx = Uniform(rng, 0, pitch); wx + win_w < w; wx += pitch) {
-      if (Uniform(rng, 0, 1) < 0.06) continue;  // blind wall patch
-      const double x0 = wx, y0 = fy + 0.3 * floor_h;
-      FillRect(&img, w, h, x0 - frame, y0 - frame, x0 + win_w + frame, y0 + win_h + frame,
-               static_cast<float>(Uniform(rng, 0.7, 0.95)));
-      const float glass = static_cast<float>(Uniform(rng, 0.05, 0.35));
-      FillRect(&img, w, h, x0, y0, x0 + win_w, y0 + win_h, glass);
-      // Reflections / curtains / lit rooms: each window different, so matches are unique.
-      const double cut = Uniform(rng, 0.2, 0.8);
-      if (Uniform(rng, 0, 1) < 0.5)
-        FillRect(&img, w, h, x0, y0, x0 + win_w * cut, y0 + win_h, static_cast<float>(Uniform(rng, 0.3, 0.9)), 0.7f);
-      if (Uniform(rng, 0, 1) < 0.3)
-        FillRect(&img, w, h, x0, y0 + win_h * cut, x0 + win_w, y0 + win_h, static_cast<float>(Uniform(rng, 0.5, 1.0)), 0.6f);
-      // Mullion.
-      FillRect(&img, w, h, x0 + win_w * 0.5 - frame * 0.4, y0, x0 + win_w * 0.5 + frame * 0.4, y0 + win_h, 0.85f);
-      // Sill.
-      FillRect(&img, w, h, x0 - 2 * frame, y0 + win_h + frame, x0 + win_w + 2 * frame, y0 + win_h + 2.2 * frame, 0.9f);
-    }
-  }
-  // Drainpipes.
-  for (int i = 0; i < 6; ++i) {
-    const double x = Uniform(rng, 0, w);
-    FillRect(&img, w, h, x, 0, x + 0.12 * m, h, static_cast<float>(Uniform(rng, 0.1, 0.3)));
-  }
-  // Posters and graffiti over the whole facade height (the lower floors get most).
-  AddGraffiti(&img, w, h, 0, h, 60, texel_m, rng);
-  AddGraffiti(&img, w, h, h - 4 * m, h, 80, texel_m, rng);
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
+  Rng rng;
+  const int w, h;
+  const double texel_m;
+  const double m;  // texels per metre
+  std::vector<float> img;
+};
+
+// A procedural texture kind: its random stream (offset by the seed), its size, and what it
+// paints, in order; clamped to 0..1 at the end.
+struct TextureRecipe {
+  uint64_t stream;
+  int width, height;
+  void (*paint)(Canvas& c);
+};
+
+MipTexture Bake(const TextureRecipe& recipe, int seed, double texel_m) {
+  Canvas c(recipe.stream + seed, recipe.width, recipe.height, texel_m);
+  recipe.paint(c);
+  return c.Finish();
 }
 
-MipTexture MakeConcreteTexture(int seed, double texel_m) {
-  Rng rng(0xc0c0000ULL + seed);
-  const int w = 2048, h = 512;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, static_cast<float>(Uniform(rng, 0.4, 0.6)));
-  AddFbm(&img, w, h, static_cast<int>(6 * m), 6, 0.07, rng);
-  AddWhite(&img, 0.05, rng);
+// One floor of windows from x = offset on: cornice band, then framed windows with per-window
+// glass, reflections or curtains, mullion and sill (each window different, so matches are unique).
+void PaintFacadeFloor(Canvas& c, double fy, double floor_h, double pitch, double win_w,
+                      double win_h) {
+  const double m = c.m, frame = 0.08 * m;
+  c.Rect(0, fy, c.w, fy + 0.18 * m, static_cast<float>(c.U(0.6, 0.85)), 0.8f);
+  for (double wx = c.U(0, pitch); wx + win_w < c.w; wx += pitch) {
+    if (c.U(0, 1) < 0.06) continue;  // blind wall patch
+    const double x0 = wx, y0 = fy + 0.3 * floor_h;
+    c.Rect(x0 - frame, y0 - frame, x0 + win_w + frame, y0 + win_h + frame,
+           static_cast<float>(c.U(0.7, 0.95)));
+    const float glass = static_cast<float>(c.U(0.05, 0.35));
+    c.Rect(x0, y0, x0 + win_w, y0 + win_h, glass);
+    const double cut = c.U(0.2, 0.8);
+    if (c.U(0, 1) < 0.5)
+      c.Rect(x0, y0, x0 + win_w * cut, y0 + win_h, static_cast<float>(c.U(0.3, 0.9)), 0.7f);
+    if (c.U(0, 1) < 0.3)
+      c.Rect(x0, y0 + win_h * cut, x0 + win_w, y0 + win_h, static_cast<float>(c.U(0.5, 1.0)), 0.6f);
+    c.Rect(x0 + win_w * 0.5 - frame * 0.4, y0, x0 + win_w * 0.5 + frame * 0.4, y0 + win_h, 0.85f);
+    c.Rect(x0 - 2 * frame, y0 + win_h + frame, x0 + win_w + 2 * frame, y0 + win_h + 2.2 * frame,
+           0.9f);
+  }
+}
+
+void PaintFacade(Canvas& c) {
+  const double m = c.m;
+  c.Fill(static_cast<float>(c.U(0.35, 0.7)));
+  c.Fbm(8, 6, 0.05);  // weathering at several scales
+  c.White(0.035);     // plaster/brick grain at texel scale
+  // Floors on a per-building grid of floor height and window pitch.
+  const double floor_h = c.U(2.9, 3.6) * m;
+  const double pitch = c.U(2.3, 3.6) * m;
+  const double win_w = c.U(0.35, 0.6) * pitch, win_h = c.U(0.45, 0.6) * floor_h;
+  for (double fy = 0; fy + floor_h <= c.h + 1; fy += floor_h)
+    PaintFacadeFloor(c, fy, floor_h, pitch, win_w, win_h);
+  for (int i = 0; i < 6; ++i) {  // drainpipes
+    const double x = c.U(0, c.w);
+    c.Rect(x, 0, x + 0.12 * m, c.h, static_cast<float>(c.U(0.1, 0.3)));
+  }
+  // Posters and graffiti over the whole facade height (the lower floors get most).
+  c.Graffiti(0, c.h, 60, c.texel_m);
+  c.Graffiti(c.h - 4 * m, c.h, 80, c.texel_m);
+}
+
+void PaintConcrete(Canvas& c) {
+  const double m = c.m;
+  c.Fill(static_cast<float>(c.U(0.4, 0.6)));
+  c.Fbm(6, 6, 0.07);
+  c.White(0.05);
   // Formwork joints and stains.
-  const double panel = Uniform(rng, 1.0, 2.5) * m;
-  for (double x = 0; x < w; x += panel) FillRect(&img, w, h, x, 0, x + 0.03 * m, h, 0.25f, 0.6f);
+  const double panel = c.U(1.0, 2.5) * m;
+  for (double x = 0; x < c.w; x += panel) c.Rect(x, 0, x + 0.03 * m, c.h, 0.25f, 0.6f);
   for (int i = 0; i < 200; ++i) {
-    const double x = Uniform(rng, 0, w), y = Uniform(rng, 0, h);
-    FillRect(&img, w, h, x, y, x + Uniform(rng, 0.05, 0.4) * m, y + Uniform(rng, 0.3, 3.0) * m,
-             static_cast<float>(Uniform(rng, 0.15, 0.75)), 0.5f);
+    const double x = c.U(0, c.w), y = c.U(0, c.h);
+    const float value = static_cast<float>(c.U(0.15, 0.75));
+    const double y1 = y + c.U(0.3, 3.0) * m;
+    const double x1 = x + c.U(0.05, 0.4) * m;
+    c.Rect(x, y, x1, y1, value, 0.5f);
   }
   // Tyre fenders, ladders, bollards along the quay edge.
   for (int i = 0; i < 40; ++i) {
-    const double x = Uniform(rng, 0, w);
-    FillRect(&img, w, h, x, Uniform(rng, 0, h * 0.5), x + Uniform(rng, 0.3, 1.0) * m, h,
-             static_cast<float>(Uniform(rng, 0.02, 0.25)));
+    const double x = c.U(0, c.w);
+    const float value = static_cast<float>(c.U(0.02, 0.25));
+    const double x1 = x + c.U(0.3, 1.0) * m;
+    const double y0 = c.U(0, c.h * 0.5);
+    c.Rect(x, y0, x1, c.h, value);
   }
-  AddGraffiti(&img, w, h, 0, h, 40, texel_m, rng);
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
+  c.Graffiti(0, c.h, 40, c.texel_m);
 }
 
-MipTexture MakeContainerTexture(int seed, double texel_m) {
-  Rng rng(0xc047ULL + seed);
-  const int w = 2048, h = 512;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, 0.5f);
+void PaintContainers(Canvas& c) {
+  const double m = c.m;
+  c.Fill(0.5f);
   // Stacked containers 12.2 x 2.6 m, corrugation period 0.3 m, random paint and markings.
   const double cw = 12.2 * m, ch = 2.6 * m;
-  for (double y = 0; y < h; y += ch)
-    for (double x = -Uniform(rng, 0, cw); x < w; x += cw) {
-      const float paint = static_cast<float>(Uniform(rng, 0.15, 0.8));
-      FillRect(&img, w, h, x, y, x + cw - 0.05 * m, y + ch - 0.05 * m, paint);
+  for (double y = 0; y < c.h; y += ch)
+    for (double x = -c.U(0, cw); x < c.w; x += cw) {
+      const float paint = static_cast<float>(c.U(0.15, 0.8));
+      c.Rect(x, y, x + cw - 0.05 * m, y + ch - 0.05 * m, paint);
       for (double cx = x; cx < x + cw; cx += 0.3 * m)
-        FillRect(&img, w, h, cx, y, cx + 0.1 * m, y + ch, paint * 0.8f, 0.7f);
+        c.Rect(cx, y, cx + 0.1 * m, y + ch, paint * 0.8f, 0.7f);
       for (int k = 0; k < 5; ++k) {
-        const double lx = x + Uniform(rng, 0.5, 10) * m, ly = y + Uniform(rng, 0.2, 2.0) * m;
-        FillRect(&img, w, h, lx, ly, lx + Uniform(rng, 0.2, 1.5) * m, ly + Uniform(rng, 0.1, 0.4) * m,
-                 paint > 0.5f ? 0.1f : 0.9f);
+        const double lx = x + c.U(0.5, 10) * m, ly = y + c.U(0.2, 2.0) * m;
+        const double ly1 = ly + c.U(0.1, 0.4) * m;
+        const double lx1 = lx + c.U(0.2, 1.5) * m;
+        c.Rect(lx, ly, lx1, ly1, paint > 0.5f ? 0.1f : 0.9f);
       }
     }
-  AddFbm(&img, w, h, static_cast<int>(4 * m), 5, 0.04, rng);
-  AddWhite(&img, 0.03, rng);
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
+  c.Fbm(4, 5, 0.04);
+  c.White(0.03);
 }
 
-MipTexture MakeHullTexture(int seed, double texel_m) {
-  Rng rng(0x4011ULL + seed);
-  const int w = 512, h = 128;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, 0.82f);
-  FillRect(&img, w, h, 0, h * 0.55, w, h, 0.18f);                    // dark lower hull
-  FillRect(&img, w, h, 0, h * 0.45, w, h * 0.5, 0.3f);                // stripe
-  for (double x = 0.3 * m; x < w; x += Uniform(rng, 0.6, 1.2) * m)  // windows / portholes
-    FillRect(&img, w, h, x, h * 0.12, x + Uniform(rng, 0.2, 0.5) * m, h * 0.3, static_cast<float>(Uniform(rng, 0.05, 0.4)));
-  AddGraffiti(&img, w, h, h * 0.3, h * 0.45, 10, texel_m * 0.3, rng);  // name and numbers
-  AddFbm(&img, w, h, static_cast<int>(1 * m), 4, 0.03, rng);
-  AddWhite(&img, 0.02, rng);
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
-}
-
-MipTexture MakeAsphaltTexture(int seed, double texel_m) {
-  Rng rng(0xa5fULL + seed);
-  const int w = 1024, h = 1024;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, 0.3f);
-  AddFbm(&img, w, h, static_cast<int>(4 * m), 6, 0.05, rng);
-  AddWhite(&img, 0.06, rng);
-  for (int i = 0; i < 30; ++i) {  // patches and cracks
-    const double x = Uniform(rng, 0, w), y = Uniform(rng, 0, h);
-    Stroke(&img, w, h, x, y, x + Uniform(rng, -2, 2) * m, y + Uniform(rng, -2, 2) * m,
-           Uniform(rng, 0.02, 0.06) * m, 0.12f);
+void PaintHull(Canvas& c) {
+  const double m = c.m, h = c.h;
+  c.Fill(0.82f);
+  c.Rect(0, h * 0.55, c.w, h, 0.18f);                          // dark lower hull
+  c.Rect(0, h * 0.45, c.w, h * 0.5, 0.3f);                     // stripe
+  for (double x = 0.3 * m; x < c.w; x += c.U(0.6, 1.2) * m) {  // windows / portholes
+    const float value = static_cast<float>(c.U(0.05, 0.4));
+    const double x1 = x + c.U(0.2, 0.5) * m;
+    c.Rect(x, h * 0.12, x1, h * 0.3, value);
   }
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
+  c.Graffiti(h * 0.3, h * 0.45, 10, c.texel_m * 0.3);  // name and numbers
+  c.Fbm(1, 4, 0.03);
+  c.White(0.02);
 }
 
-MipTexture MakeFoliageTexture(int seed, double texel_m) {
-  Rng rng(0xf011ULL + seed);
-  const int w = 1024, h = 512;
-  const double m = 1.0 / texel_m;
-  auto img = Plain(w, h, 0.25f);
-  AddFbm(&img, w, h, static_cast<int>(6 * m), 7, 0.12, rng);
-  AddWhite(&img, 0.05, rng);
-  Clamp(&img);
-  return MipTexture(w, h, std::move(img));
+void PaintAsphalt(Canvas& c) {
+  const double m = c.m;
+  c.Fill(0.3f);
+  c.Fbm(4, 6, 0.05);
+  c.White(0.06);
+  for (int i = 0; i < 30; ++i) {  // patches and cracks
+    const double x = c.U(0, c.w), y = c.U(0, c.h);
+    const double width = c.U(0.02, 0.06) * m;
+    const double y1 = y + c.U(-2, 2) * m;
+    const double x1 = x + c.U(-2, 2) * m;
+    c.Line(x, y, x1, y1, width, 0.12f);
+  }
 }
+
+void PaintFoliage(Canvas& c) {
+  c.Fill(0.25f);
+  c.Fbm(6, 7, 0.12);
+  c.White(0.05);
+}
+
+// Streams: arbitrary distinct constants, one per kind, so that kinds with equal seeds differ.
+constexpr TextureRecipe kFacade{0x5eed0000ULL, 2048, 1024, PaintFacade};
+constexpr TextureRecipe kConcrete{0xc0c0000ULL, 2048, 512, PaintConcrete};
+constexpr TextureRecipe kContainer{0xc047ULL, 2048, 512, PaintContainers};
+constexpr TextureRecipe kHull{0x4011ULL, 512, 128, PaintHull};
+constexpr TextureRecipe kAsphalt{0xa5fULL, 1024, 1024, PaintAsphalt};
+constexpr TextureRecipe kFoliage{0xf011ULL, 1024, 512, PaintFoliage};
+constexpr uint64_t kNoiseStream = 0x401eULL, kGlintStream = 0x611ULL;
+// Keeps the normalisation of an all-zero noise image finite.
+constexpr double kTinyVariance = 1e-12;
+
+}  // namespace
+
+MipTexture MakeFacadeTexture(int seed, double texel_m) { return Bake(kFacade, seed, texel_m); }
+MipTexture MakeConcreteTexture(int seed, double texel_m) { return Bake(kConcrete, seed, texel_m); }
+MipTexture MakeContainerTexture(int seed, double texel_m) {
+  return Bake(kContainer, seed, texel_m);
+}
+MipTexture MakeHullTexture(int seed, double texel_m) { return Bake(kHull, seed, texel_m); }
+MipTexture MakeAsphaltTexture(int seed, double texel_m) { return Bake(kAsphalt, seed, texel_m); }
+MipTexture MakeFoliageTexture(int seed, double texel_m) { return Bake(kFoliage, seed, texel_m); }
 
 MipTexture MakeTexture(const std::string& kind, int seed, double texel_m) {
   if (kind == "facade") return MakeFacadeTexture(seed, texel_m);
@@ -347,23 +421,26 @@ MipTexture MakeTexture(const std::string& kind, int seed, double texel_m) {
 }
 
 MipTexture MakeNoiseTexture(int size, int seed, int cell, int octaves, double contrast) {
-  Rng rng(0x401eULL + seed);
-  auto img = Plain(size, size, 0.0f);
-  AddFbm(&img, size, size, cell, octaves, 1.0, rng);
+  Canvas c(kNoiseStream + seed, size, size, 1.0);
+  AddFbm(&c.img, size, size, cell, octaves, 1.0, c.rng);
+  // Normalised to mean 0.5 and std `contrast` (not clamped: the layers are combined later).
   double s2 = 0;
-  for (float p : img) s2 += p * p;
-  const float k = static_cast<float>(contrast / std::sqrt(s2 / img.size() + 1e-12));
-  for (auto& p : img) p = 0.5f + k * p;
-  return MipTexture(size, size, std::move(img));
+  for (float p : c.img) s2 += p * p;
+  const float k = static_cast<float>(contrast / std::sqrt(s2 / c.img.size() + kTinyVariance));
+  for (auto& p : c.img) p = 0.5f + k * p;
+  return c.Finish(false);
 }
 
 MipTexture MakeGlintTexture(int size, int seed, int count) {
-  Rng rng(0x611ULL + seed);
-  auto img = Plain(size, size, 0.0f);
-  for (int i = 0; i < count; ++i)
-    FillDisc(&img, size, size, Uniform(rng, 0, size), Uniform(rng, 0, size), Uniform(rng, 0.6, 1.6),
-             static_cast<float>(Uniform(rng, 0.5, 1.0)));
-  return MipTexture(size, size, std::move(img));
+  Canvas c(kGlintStream + seed, size, size, 1.0);
+  for (int i = 0; i < count; ++i) {
+    const float value = static_cast<float>(c.U(0.5, 1.0));
+    const double r = c.U(0.6, 1.6);
+    const double y = c.U(0, size);
+    const double x = c.U(0, size);
+    c.Disc(x, y, r, value);
+  }
+  return c.Finish(false);
 }
 
 }  // namespace stereocal::sim
