@@ -17,6 +17,12 @@ namespace stereocal {
 
 namespace fs = std::filesystem;
 
+namespace {
+// Latitudes beyond the poles are errors; longitudes may be unwrapped by a receiver by up to
+// one and a half turns.
+constexpr double kMaxAbsLatDeg = 90.0, kMaxAbsLonDeg = 540.0;
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 // LocalNed
 
@@ -27,7 +33,7 @@ struct LocalNed::Impl {
 LocalNed::LocalNed(double lat0_deg, double lon0_deg, double alt0_m)
     : lat0_(lat0_deg), lon0_(lon0_deg), alt0_(alt0_m) {
   if (!std::isfinite(lat0_deg) || !std::isfinite(lon0_deg) || !std::isfinite(alt0_m) ||
-      std::abs(lat0_deg) > 90.0) {
+      std::abs(lat0_deg) > kMaxAbsLatDeg) {
     throw InputError("LocalNed: invalid reference point lat " + FormatDouble(lat0_deg) + " lon " +
                      FormatDouble(lon0_deg) + " alt " + FormatDouble(alt0_m));
   }
@@ -242,11 +248,11 @@ void CheckTimesAndPositions(const std::vector<Sample>& samples, const std::strin
     if (!std::isfinite(s.lat_deg) || !std::isfinite(s.lon_deg) || !std::isfinite(s.alt_m)) {
       throw InputError(SampleWhere(source, lines, i) + ": position is not finite");
     }
-    if (std::abs(s.lat_deg) > 90.0) {
+    if (std::abs(s.lat_deg) > kMaxAbsLatDeg) {
       throw InputError(SampleWhere(source, lines, i) + ": latitude " + FormatDouble(s.lat_deg) +
                        " deg is outside [-90, 90]");
     }
-    if (std::abs(s.lon_deg) > 540.0) {
+    if (std::abs(s.lon_deg) > kMaxAbsLonDeg) {
       throw InputError(SampleWhere(source, lines, i) + ": longitude " + FormatDouble(s.lon_deg) +
                        " deg is outside [-540, 540]");
     }

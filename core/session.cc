@@ -22,6 +22,13 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / kPi, kRadPerDeg = kPi / 180.0;
+// tags.csv: id, family, size and lat/lon/alt of each of the 4 corners.
+constexpr size_t kTagsColumns = 3 + 4 * 3;
+// Tag ids above this are no family's (the largest, tagStandard52h13, has 48714 codes).
+constexpr int64_t kMaxTagId = 1000000;
+// PFM sides above this (a million pixels) are a corrupt header, not an image.
+constexpr long kMaxPfmSide = 1 << 20;
 const char* const kFormat = "stereocal-session/1";
 const char* const kFrameHeader = "#timestamp [ns],filename";
 const char* const kTagsHeader =
@@ -148,7 +155,7 @@ Rigid3 ReadBodyFromCam0(const YamlNode& node) {
   Eigen::Vector3d t = Eigen::Vector3d::Zero(), rpy_deg = Eigen::Vector3d::Zero();
   if (node.Has("t_m")) t = node["t_m"].Vec3("[x, y, z] in metres");
   if (node.Has("rpy_deg")) rpy_deg = node["rpy_deg"].Vec3("[roll, pitch, yaw] in degrees");
-  const Eigen::Vector3d rpy = rpy_deg * (kPi / 180.0);
+  const Eigen::Vector3d rpy = rpy_deg * kRadPerDeg;
   return Rigid3::FromRollPitchYaw(rpy.x(), rpy.y(), rpy.z(), t);
 }
 
@@ -320,7 +327,7 @@ void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, boo
   o << "]\n";
   if (info.baseline_m) o << "baseline_m: " << FormatDouble(*info.baseline_m) << "\n";
   if (info.body_from_cam0) {
-    const Eigen::Vector3d rpy_deg = info.body_from_cam0->RollPitchYaw() * (180.0 / kPi);
+    const Eigen::Vector3d rpy_deg = info.body_from_cam0->RollPitchYaw() * kDegPerRad;
     o << "body_from_cam0: {t_m: " << Vec3Text(info.body_from_cam0->translation)
       << ", rpy_deg: " << Vec3Text(rpy_deg) << "}\n";
   }
@@ -495,14 +502,14 @@ bool Session::HasTags() const {
 namespace {
 
 std::vector<TagBoard> ReadTags(const std::string& path) {
-  const std::vector<CsvRow> rows = ReadCsvRows(path, 15);
+  const std::vector<CsvRow> rows = ReadCsvRows(path, kTagsColumns);
   std::vector<TagBoard> tags;
   std::set<std::pair<std::string, int>> seen;
   for (const CsvRow& row : rows) {
     const std::string where = path + ":" + std::to_string(row.line);
     TagBoard t;
     const int64_t id = CsvInt64(path, row, 0, "id");
-    if (id < 0 || id > 1000000)
+    if (id < 0 || id > kMaxTagId)
       throw InputError(where + ": column 'id': " + std::to_string(id) + " is not a tag id");
     t.id = static_cast<int>(id);
     t.family = row.fields[1];
@@ -685,7 +692,7 @@ std::vector<float> ReadPfm(const std::string& path, int* width, int* height) {
   const bool h_ok = !hs.empty() && *end == '\0';
   const double scale = std::strtod(ss.c_str(), &end);
   const bool s_ok = !ss.empty() && *end == '\0' && std::isfinite(scale) && scale != 0;
-  if (!w_ok || !h_ok || w <= 0 || h <= 0 || w > (1 << 20) || h > (1 << 20)) {
+  if (!w_ok || !h_ok || w <= 0 || h <= 0 || w > kMaxPfmSide || h > kMaxPfmSide) {
     throw FileError(path, "invalid PFM size '" + ws + " " + hs + "'");
   }
   if (!s_ok) throw FileError(path, "invalid PFM scale '" + ss + "'");

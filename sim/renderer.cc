@@ -13,6 +13,18 @@ namespace stereocal::sim {
 
 namespace {
 
+// Newton unprojection: iteration cap (warm starts converge in 2-3 steps, cold ones in ~10), the
+// smallest Jacobian determinant of a point on the monotonic side, and the residual (normalised
+// image coordinates) counted as converged.
+constexpr int kMaxNewtonSteps = 60;
+constexpr double kMinJacobianDet = 1e-12, kConvergedResidual = 1e-13;
+// Tile cones are widened by this (rad) so that float round-off of the rays never culls a hit.
+constexpr double kTileConeSlackRad = 1e-4;
+// A camera within this factor of a bounding sphere's radius is treated as inside it.
+constexpr double kInsideSphereFactor = 1.0001;
+// Radiance 1 is full scale of the 8-bit sensor (before `exposure`).
+constexpr double kFullScaleDn = 255.0;
+
 // Unprojection through the true lens: Newton on core's forward distortion
 // (lens::detail::DistortWithJacobian, the same model lens::Project uses), warm-started from the
 // neighbouring sample's solution, which converges in 2-3 steps instead of ~10 from the distorted
@@ -32,15 +44,15 @@ struct Unprojector {
   bool Solve(double u, double v, double* x, double* y, bool warm) const {
     const double mx = (u - cx) / fx, my = (v - cy) / fy;
     double px = warm ? *x : mx, py = warm ? *y : my;
-    for (int it = 0; it < 60; ++it) {
+    for (int it = 0; it < kMaxNewtonSteps; ++it) {
       double xd, yd, J[4];
       if (!lens::detail::DistortWithJacobian(n_dist, cam.intrinsics.data() + 4, px, py, &xd, &yd,
                                              J))
         return false;
       const double ex = xd - mx, ey = yd - my;
       const double det = J[0] * J[3] - J[1] * J[2];
-      if (!(det > 1e-12)) return false;
-      if (std::abs(ex) + std::abs(ey) < 1e-13) {
+      if (!(det > kMinJacobianDet)) return false;
+      if (std::abs(ex) + std::abs(ey) < kConvergedResidual) {
         *x = px;
         *y = py;
         return true;
@@ -125,7 +137,7 @@ CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
           min_cos = std::min(min_cos, axis.dot(Eigen::Vector3d(c[0], c[1], c[2])));
         }
       tile_axis_[t] = axis;
-      tile_half_angle_[t] = std::acos(std::clamp(min_cos, -1.0, 1.0)) + 1e-4;
+      tile_half_angle_[t] = std::acos(std::clamp(min_cos, -1.0, 1.0)) + kTileConeSlackRad;
     }
 }
 
@@ -155,7 +167,7 @@ RenderedView RenderView(const FrameScene& scene, const CameraRays& rays,
   for (size_t i = 0; i < all.size(); ++i) {
     const Eigen::Vector3d w = R.transpose() * (all[i]->sphere_center - o);
     const double dist = w.norm();
-    if (dist <= all[i]->sphere_radius * 1.0001) {
+    if (dist <= all[i]->sphere_radius * kInsideSphereFactor) {
       cones[i] = {Eigen::Vector3d::UnitZ(), 0, true};
     } else {
       cones[i] = {w / dist, std::asin(all[i]->sphere_radius / dist), false};
@@ -206,7 +218,7 @@ RenderedView RenderView(const FrameScene& scene, const CameraRays& rays,
 
 std::vector<uint8_t> Expose(const RenderedView& view, const ImageSpec& spec, uint64_t noise_seed) {
   cv::Mat1f img(view.height, view.width, const_cast<float*>(view.radiance.data()));
-  cv::Mat1f work = img * spec.exposure * 255.0;
+  cv::Mat1f work = img * spec.exposure * kFullScaleDn;
   if (spec.blur_sigma_px > 0)
     cv::GaussianBlur(work, work, cv::Size(0, 0), spec.blur_sigma_px, spec.blur_sigma_px,
                      cv::BORDER_REFLECT);

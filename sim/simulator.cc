@@ -40,6 +40,10 @@ constexpr double kRoundTripTolerance = 1e-6;
 // centre (a near board may not fit a corner cell).
 constexpr int kBoardPoseAttempts = 20000;
 constexpr double kRelaxAttempts = 5000.0;
+// Board centres are spread over a kPoseGrid x kPoseGrid grid of the image; relaxed centres fall
+// in the central half of it.
+constexpr int kPoseGrid = 3;
+constexpr double kCentralBegin = 0.25, kCentralWidth = 0.5;
 // A tag board's rectangle is the one whose centre lies within this of the board's centre.
 constexpr double kSameCentreM = 1e-6;
 // Sample times t_begin + k dt past the end by less than this are still inside (round-off).
@@ -148,7 +152,8 @@ std::vector<Eigen::Vector3d> BoardOutline(const BoardGeometry& g, const Eigen::V
           {g.min_x, center.y(), 0}, {g.max_x, center.y(), 0}};
 }
 
-// Every outline point `margin_px` inside both images, and the printed side facing both cameras.
+// Every outline point `margin_px` inside both images, and the printed side (board z axis,
+// `normal_cam` in cam0) facing both cameras.
 bool BoardPoseFits(const StereoRig& rig, const Rigid3& cam0_from_board,
                    const Eigen::Vector3d& normal_cam, const std::vector<Eigen::Vector3d>& outline,
                    const Eigen::Vector3d& center_board, double margin_px) {
@@ -198,13 +203,14 @@ std::vector<Rigid3> GenerateBoardPoses(const Scenario& s, uint64_t seed) {
   const double W = rig.left.width, H = rig.left.height;
   std::vector<Rigid3> poses;
   for (int i = 0; i < on.poses; ++i) {
-    const int cell = i % 9;  // 3 x 3 grid of the image
+    const int cell = i % (kPoseGrid * kPoseGrid);
     bool found = false;
     for (int attempt = 0; attempt < kBoardPoseAttempts && !found; ++attempt) {
       const double relax = std::min(1.0, attempt / kRelaxAttempts);
-      const double cu = (cell % 3 + U(rng)) / 3.0, cv = (cell / 3 + U(rng)) / 3.0;
-      const double u = (1 - relax) * cu * W + relax * (0.25 + 0.5 * U(rng)) * W;
-      const double v = (1 - relax) * cv * H + relax * (0.25 + 0.5 * U(rng)) * H;
+      const double cu = (cell % kPoseGrid + U(rng)) / kPoseGrid;
+      const double cv = (cell / kPoseGrid + U(rng)) / kPoseGrid;
+      const double u = (1 - relax) * cu * W + relax * (kCentralBegin + kCentralWidth * U(rng)) * W;
+      const double v = (1 - relax) * cv * H + relax * (kCentralBegin + kCentralWidth * U(rng)) * H;
       const double dist =
           on.min_distance_m * std::pow(on.max_distance_m / on.min_distance_m, U(rng));
       Eigen::Vector3d ray;
