@@ -1,6 +1,7 @@
-# Navigation, geodesy and session folders (core/navigation.cc, core/session*.cc, apps/cmd_inspect.cc).
+# Navigation, geodesy, session folders and the YAML reader (core/navigation.cc, core/session*.cc,
+# core/yaml_reader.h, apps/cmd_inspect.cc).
 stereocal_test(nav_session_unit_tests LABEL unit
-  SOURCES navigation_test.cc session_test.cc
+  SOURCES navigation_test.cc session_test.cc yaml_reader_test.cc
   LIBS stereocal_core ${OpenCV_LIBS})
 target_include_directories(nav_session_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 stereocal_test(nav_session_cli_tests LABEL integration
