@@ -183,7 +183,7 @@ struct Scenario {
 };
 
 // Reads and validates a scenario file. Unknown keys, wrong types and impossible values throw
-// InputError("FILE: KEY: what is wrong").
+// InputError("FILE:LINE: KEY: what is wrong").
 Scenario LoadScenario(const std::string& path);
 
 // scenarios/<name>.yaml: $STEREOCAL_SCENARIOS, then <exe>/../../scenarios, <exe>/../scenarios,
