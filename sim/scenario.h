@@ -67,7 +67,7 @@ struct TagBoardSpec {
 
 struct SeaSpec {
   bool enabled = true;
-  double albedo = 0.16;        // base brightness of the water (0..1)
+  double albedo = 0.16;         // base brightness of the water (0..1)
   double wave_contrast = 0.07;  // relative brightness modulation of the waves
   double wave_length_m = 3.0;
   double wave_speed_mps = 1.2;
@@ -84,7 +84,7 @@ struct SkySpec {
 
 struct GroundSpec {
   bool enabled = false;
-  double down_m = 0;   // ground plane z (NED down)
+  double down_m = 0;  // ground plane z (NED down)
   double texel_m = 0.03;
   int seed = 0;
 };
@@ -111,7 +111,7 @@ struct TargetSpec {
   std::string name = "target0";
   Eigen::Vector3d size_m = Eigen::Vector3d(5.0, 2.0, 1.5);
   Eigen::Vector3d antenna_m = Eigen::Vector3d(0.5, 0.0, -2.0);  // boat frame, from hull centre
-  Trajectory trajectory;  // hull box centre
+  Trajectory trajectory;                                        // hull box centre
   int seed = 7;
 };
 
@@ -128,7 +128,7 @@ struct TimingSpec {
   double frame_rate_hz = 1.0;
   int frames = 100;
   double nav_rate_hz = 50;
-  double target_rate_hz = 10;    // target GNSS rate
+  double target_rate_hz = 10;      // target GNSS rate
   double nav_clock_offset_ms = 0;  // nav timestamps = true time + offset
   double right_delay_ms = 0;       // cam1 timestamp minus cam0 timestamp
   double margin_s = 5;             // nav/target tracks extend this far beyond the images
