@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
 #include "core/version.h"
@@ -60,48 +61,9 @@ void CheckOverwrite(const std::string& path, bool force) {
   }
 }
 
-namespace {
-std::string TempSiblingName(const fs::path& target) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  return (parent / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                    std::to_string(counter++)))
-      .string();
-}
-
-// A path without a trailing separator, so parent_path()/filename() mean what they say.
-fs::path Normalized(const std::string& path) {
-  fs::path p = fs::path(path).lexically_normal();
-  if (p.filename().empty() && p.has_parent_path()) p = p.parent_path();
-  return p;
-}
-}  // namespace
-
 void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force) {
   CheckOverwrite(path, force);
-  const fs::path target = Normalized(path);
-  std::error_code ec;
-  if (!target.parent_path().empty() && !fs::is_directory(target.parent_path(), ec)) {
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw FileError(path, "cannot create the parent folder: " + ec.message());
-  }
-  const std::string tmp = TempSiblingName(target);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileError(path, std::string("cannot write: ") + std::strerror(errno));
-    out << text;
-    out.close();
-    if (!out) {
-      fs::remove(tmp, ec);
-      throw FileError(path, "write failed (disk full?)");
-    }
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw FileError(path, "cannot rename the temporary file into place: " + ec.message());
-  }
+  WriteFileAtomic(path, text);
 }
 
 void CheckCamera(const CameraModel& camera, const std::string& path, const std::string& which) {
@@ -643,7 +605,7 @@ bool IsEmptyDir(const fs::path& dir) {
 }  // namespace
 
 void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) {
-  const fs::path dir = io_internal::Normalized(dir_in);
+  const fs::path dir = NormalizedPath(dir_in);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw FileError(dir_in, "exists and is not a directory");
@@ -679,7 +641,7 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
     fs::create_directories(dir.parent_path(), ec);
     if (ec) throw FileError(dir_in, "cannot create the parent folder: " + ec.message());
   }
-  const fs::path tmp = io_internal::TempSiblingName(dir);
+  const fs::path tmp = TempSiblingPath(dir);
   auto cleanup = [&] {
     std::error_code ec2;
     fs::remove_all(tmp, ec2);
@@ -729,7 +691,7 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
 }
 
 Calibration ReadCalDir(const std::string& dir_in) {
-  const fs::path dir = io_internal::Normalized(dir_in);
+  const fs::path dir = NormalizedPath(dir_in);
   std::error_code ec;
   if (!fs::exists(dir, ec)) throw FileError(dir_in, "does not exist");
   if (!fs::is_directory(dir, ec))
