@@ -1,9 +1,10 @@
 // stereocal convert --in PATH --out PATH [--to caldir|mrcal|opencv|ros] [--camera left|right]
-// [--force] Logic in core/calibration_io_convert.cc.
+// [--image-size WxH] [--t-unit m|mm] [--force]. Logic in core/calibration_io_convert.cc.
 #include <iostream>
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/opencv_options.h"
 #include "core/calibration_io.h"
 
 namespace stereocal::apps {
@@ -31,6 +32,7 @@ void AddConvertCommand(CLI::App& root, Runner* run) {
                   "write only this camera (needed for a stereo input into one .cameramodel or one "
                   "camera_info file)")
       ->check(CLI::IsMember({"left", "right"}));
+  AddOpenCvReadOptions(cmd, &opt->opencv);
   cmd->add_flag("--force", opt->force, "overwrite existing output");
   cmd->callback([run, opt] {
     *run = [opt] {

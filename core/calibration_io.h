@@ -34,9 +34,19 @@ void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
                            const Rigid3& cam_from_ref, bool force);
 
 // --- OpenCV stereo YAML (stereo_calib sample's layout, %YAML:1.0, opencv-matrix) ------------
-// Reads M1 D1 (and M2 D2 R T when present) plus image_size; the rectification (R1 R2 P1 P2 Q) and
-// E, F are derived on write (cv::stereoRectify, alpha 0).
-Calibration ReadOpenCvYaml(const std::string& path);
+// Reads M1 D1 (and M2 D2 R T when present; or the calibration sample's camera_matrix and
+// distortion_coefficients) plus the image size; the rectification (R1 R2 P1 P2 Q) and E, F are
+// derived on write (cv::stereoRectify, alpha 0). docs/formats.md gives the accepted size keys and
+// the rule that tells T in millimetres from T in metres.
+//
+// What a file may not say for itself: OpenCV's stereo_calib sample writes no image size, and T is
+// in the unit of the board's square size.
+struct OpenCvReadOptions {
+  int image_width = 0, image_height = 0;  // --image-size WxH; 0: the file's size
+  std::string t_unit;  // --t-unit: "m", "mm", or "" (the file's T_unit, else |T|)
+  void Check() const;  // InputError on a bad value
+};
+Calibration ReadOpenCvYaml(const std::string& path, const OpenCvReadOptions& options = {});
 void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force);
 
 // --- ROS camera_info YAML (camera_calibration_parsers layout) -------------------------------
@@ -69,6 +79,8 @@ CalFormat DetectCalFormat(const std::string& path);
 // Reads any of the above into a Calibration. A single .cameramodel or camera_info file gives a
 // single-camera calibration; a folder with ros left.yaml/right.yaml gives the stereo pair.
 Calibration ReadAnyCalibration(const std::string& path);
+// The same with the options for an OpenCV YAML input (calibration_io_convert.cc).
+Calibration ReadAnyCalibration(const std::string& path, const OpenCvReadOptions& opencv);
 
 // --- stereocal convert ------------------------------------------------------------------------
 struct ConvertOptions {
@@ -77,6 +89,8 @@ struct ConvertOptions {
   std::string to;      // "", "caldir", "mrcal", "opencv", "ros"; "" = from the output name
   std::string camera;  // "", "left", "right": write only that camera
   bool force = false;  // overwrite existing outputs
+  // An OpenCV YAML input's image size and unit of T.
+  OpenCvReadOptions opencv;
   void Check() const;  // InputError on a bad value
 };
 // Reads options.in and writes options.out; returns the paths written.

@@ -25,6 +25,12 @@ void ConvertOptions::Check() const {
   if (!(camera.empty() || camera == "left" || camera == "right")) {
     throw InputError("convert: --camera must be left or right, not '" + camera + "'");
   }
+  opencv.Check();
+}
+
+Calibration ReadAnyCalibration(const std::string& path, const OpenCvReadOptions& opencv) {
+  if (DetectCalFormat(path) == CalFormat::kOpenCv) return ReadOpenCvYaml(path, opencv);
+  return ReadAnyCalibration(path);
 }
 
 namespace {
@@ -59,7 +65,7 @@ void RequireSingle(const Calibration& cal, const ConvertOptions& o, const char* 
 
 std::vector<std::string> ConvertCalibration(const ConvertOptions& o) {
   o.Check();
-  const Calibration input = ReadAnyCalibration(o.in);
+  const Calibration input = ReadAnyCalibration(o.in, o.opencv);
   std::string to = o.to;
   if (to.empty()) {
     if (EndsWith(o.out, ".cameramodel")) {

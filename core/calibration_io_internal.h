@@ -43,13 +43,4 @@ std::string RosCameraInfoText(const CameraModel& camera, const std::string& came
 // P = [K | 0]).
 void RosCameraInfoTexts(const Calibration& cal, std::string* left, std::string* right);
 
-// cv::stereoRectify (CALIB_ZERO_DISPARITY, alpha 0) on the rig, in Eigen types so the header stays
-// free of OpenCV.
-struct Rectification {
-  Eigen::Matrix3d R1, R2;
-  Eigen::Matrix<double, 3, 4> P1, P2;
-  Eigen::Matrix4d Q;
-};
-Rectification StereoRectify(const StereoRig& rig);
-
 }  // namespace stereocal::io_internal

@@ -1,21 +1,31 @@
 // OpenCV stereo YAML (the layout of OpenCV's samples/cpp/stereo_calib.cpp, one file) through
-// cv::FileStorage, and the rectification every stereo writer needs (cv::stereoRectify).
+// cv::FileStorage; the rectification comes from core/rectify.h (cv::stereoRectify).
 //
 //   M1 D1 [M2 D2 R T E F R1 R2 P1 P2 Q] image_size
 //   R, T: right_from_left (x_right = R x_left + T), T in metres; M: K; D: k1 k2 p1 p2 [k3 [k4 k5
 //   k6]] E = [T]x R;  F = M2^-T E M1^-1 scaled to F(2,2) = 1 as cv::stereoCalibrate does R1 R2 P1
 //   P2 Q: cv::stereoRectify(..., CALIB_ZERO_DISPARITY, alpha = 0)
 // Also written: lensmodel1/lensmodel2 (mrcal names), because an OpenCV D cannot tell PINHOLE
-// from OPENCV4 with zeros; OpenCV's readers ignore unknown keys.
+// from OPENCV4 with zeros, and T_unit ("m"), because a baseline alone cannot always tell metres
+// from millimetres; OpenCV's readers ignore unknown keys.
+//
+// Read: the image size as image_size/imageSize ([w, h], or a 1x2 / 2x1 opencv-matrix as Python's
+// cv2.FileStorage writes a numpy array), or image_width + image_height (OpenCV's calibration
+// sample), or --image-size; the cameras as M1 D1 [M2 D2 R T] or camera_matrix +
+// distortion_coefficients (the calibration sample, one camera).
+
 // Eigen (through our headers) must come before opencv2/core/eigen.hpp.
 #include <Eigen/LU>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <optional>
 
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
+#include "core/rectify.h"
 
 namespace stereocal {
 
@@ -47,27 +57,6 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& t) {
 
 namespace io_internal {
 
-Rectification StereoRectify(const StereoRig& rig) {
-  cv::Mat R, T, R1, R2, P1, P2, Q;
-  cv::eigen2cv(rig.right_from_left.RotationMatrix(), R);
-  cv::eigen2cv(rig.right_from_left.translation, T);
-  const cv::Mat d1(rig.left.Distortion(), true), d2(rig.right.Distortion(), true);
-  try {
-    cv::stereoRectify(KMat(rig.left), d1.empty() ? cv::Mat() : d1, KMat(rig.right),
-                      d2.empty() ? cv::Mat() : d2, cv::Size(rig.left.width, rig.left.height), R, T,
-                      R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0);
-  } catch (const cv::Exception& e) {
-    throw RuntimeFailure(std::string("cv::stereoRectify failed: ") + e.what());
-  }
-  Rectification r;
-  cv::cv2eigen(R1, r.R1);
-  cv::cv2eigen(R2, r.R2);
-  cv::cv2eigen(P1, r.P1);
-  cv::cv2eigen(P2, r.P2);
-  cv::cv2eigen(Q, r.Q);
-  return r;
-}
-
 std::string OpenCvYamlText(const Calibration& cal) {
   const StereoRig& rig = cal.rig;
   if (cal.has_right && !rig.left.SameSize(rig.right)) {
@@ -96,6 +85,8 @@ std::string OpenCvYamlText(const Calibration& cal) {
     };
     put("R", R);
     put("T", t);
+    fs << "T_unit"
+       << "m";
     put("E", E);
     put("F", F);
     put("R1", rect.R1);
@@ -122,6 +113,12 @@ void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force
 }
 
 namespace {
+
+// |T| above this is millimetres (no stereo rig has a 5 m baseline) and below kMaxMetresBaseline
+// metres (none has a 2 mm one); in between the unit must be stated (--t-unit).
+constexpr double kMinMillimetresBaseline = 5.0;
+constexpr double kMaxMetresBaseline = 2.0;
+constexpr double kMillimetresPerMetre = 1000.0;
 
 cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key,
                    bool required) {
@@ -152,9 +149,16 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const cha
   return d;
 }
 
-CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, int index,
+// The keys of one camera: M1 D1 / M2 D2 (stereo_calib) or camera_matrix distortion_coefficients
+// (the calibration sample).
+struct CameraKeys {
+  std::string k, d, lensmodel, which;
+};
+
+CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, const CameraKeys& keys,
                        const cv::Size& size) {
-  const std::string M = "M" + std::to_string(index), D = "D" + std::to_string(index);
+  const std::string& M = keys.k;
+  const std::string& D = keys.d;
   const cv::Mat k = ReadMatrix(fs, path, M.c_str(), true);
   if (k.rows != 3 || k.cols != 3) {
     throw FileError(path, "'" + M + "' must be 3x3, is " + std::to_string(k.rows) + "x" +
@@ -183,7 +187,7 @@ CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, int i
   std::vector<double> p = {fx, fy, k.at<double>(0, 2), k.at<double>(1, 2)};
   for (int i = 0; i < n; ++i) p.push_back(d.at<double>(i));
   // lensmodelN (written by us) tells PINHOLE from an all-zero OPENCV4.
-  const cv::FileNode model_node = fs["lensmodel" + std::to_string(index)];
+  const cv::FileNode model_node = fs[keys.lensmodel];
   if (model_node.isString()) {
     const std::optional<LensModel> named = LensModelFromName(static_cast<std::string>(model_node));
     if (named == LensModel::kPinhole && n == 4 && p[4] == 0 && p[5] == 0 && p[6] == 0 &&
@@ -197,13 +201,140 @@ CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, int i
   camera.intrinsics = p;
   camera.width = size.width;
   camera.height = size.height;
-  io_internal::CheckCamera(camera, path, index == 1 ? "left (M1 D1)" : "right (M2 D2)");
+  io_internal::CheckCamera(camera, path, keys.which);
   return camera;
+}
+
+// image_size / imageSize as [w, h] (cv::Size) or a 1x2 / 2x1 opencv-matrix (a numpy array written
+// by cv2), else image_width + image_height; nothing when the file has no size.
+std::optional<cv::Size> FileImageSize(const cv::FileStorage& fs, const std::string& path) {
+  const char* const kBad =
+      "'image_size' must be [width, height] or a 1x2 / 2x1 opencv-matrix of two positive "
+      "integers";
+  cv::FileNode node = fs["image_size"];
+  if (node.empty()) node = fs["imageSize"];
+  if (!node.empty() && !node.isNone()) {
+    std::vector<double> wh;
+    if (node.isSeq() && node.size() == 2 && node[0].isInt() && node[1].isInt()) {
+      wh = {static_cast<double>(static_cast<int>(node[0])),
+            static_cast<double>(static_cast<int>(node[1]))};
+    } else if (node.isMap()) {
+      const cv::Mat m = ReadMatrix(fs, path, node.name().c_str(), true);
+      if ((m.rows == 1 && m.cols == 2) || (m.rows == 2 && m.cols == 1))
+        wh = {m.at<double>(0), m.at<double>(1)};
+    }
+    if (wh.size() != 2 || !(wh[0] >= 1 && wh[1] >= 1) || wh[0] != std::floor(wh[0]) ||
+        wh[1] != std::floor(wh[1])) {
+      throw FileError(path, kBad);
+    }
+    return cv::Size(static_cast<int>(wh[0]), static_cast<int>(wh[1]));
+  }
+  const cv::FileNode w = fs["image_width"], h = fs["image_height"];
+  if (w.empty() && h.empty()) return std::nullopt;
+  if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0) {
+    throw FileError(path, "'image_width' and 'image_height' must both be positive integers");
+  }
+  return cv::Size(static_cast<int>(w), static_cast<int>(h));
+}
+
+cv::Size ImageSize(const cv::FileStorage& fs, const std::string& path, const OpenCvReadOptions& o) {
+  const std::optional<cv::Size> in_file = FileImageSize(fs, path);
+  const bool given = o.image_width > 0;
+  const cv::Size option(o.image_width, o.image_height);
+  if (in_file && given && *in_file != option) {
+    throw FileError(path, "its image size " + std::to_string(in_file->width) + "x" +
+                              std::to_string(in_file->height) + " differs from --image-size " +
+                              std::to_string(option.width) + "x" + std::to_string(option.height));
+  }
+  if (in_file) return *in_file;
+  if (given) return option;
+  throw FileError(path,
+                  "has no image size (no 'image_size', nor 'image_width' and 'image_height'; "
+                  "OpenCV's stereo_calib sample writes none): give it with --image-size WxH");
+}
+
+// T in metres: --t-unit, else the file's T_unit, else from |T| (docs/formats.md).
+Eigen::Vector3d TranslationMetres(const cv::FileStorage& fs, const std::string& path,
+                                  const cv::Mat& t, const OpenCvReadOptions& o) {
+  Eigen::Vector3d T(t.at<double>(0), t.at<double>(1), t.at<double>(2));
+  std::string unit = o.t_unit;
+  const cv::FileNode file_unit = fs["T_unit"];
+  if (unit.empty() && file_unit.isString()) {
+    unit = static_cast<std::string>(file_unit);
+    if (unit != "m" && unit != "mm")
+      throw FileError(path, "'T_unit' must be m or mm, not '" + unit + "'");
+  }
+  if (unit.empty()) {
+    const double b = T.norm();
+    if (b > kMinMillimetresBaseline) {
+      unit = "mm";
+    } else if (b < kMaxMetresBaseline) {
+      unit = "m";
+    } else {
+      throw FileError(path, "|T| = " + io_internal::FormatDouble(b) +
+                                " could be metres or millimetres: give the unit with --t-unit "
+                                "m|mm (|T| < 2 is taken as metres, |T| > 5 as millimetres)");
+    }
+  }
+  return unit == "mm" ? Eigen::Vector3d(T / kMillimetresPerMetre) : T;
+}
+
+Rigid3 ReadRightFromLeft(const cv::FileStorage& fs, const std::string& path,
+                         const OpenCvReadOptions& o) {
+  const cv::Mat r = ReadMatrix(fs, path, "R", true);
+  const cv::Mat t = ReadMatrix(fs, path, "T", true);
+  if (t.total() != 3) throw FileError(path, "'T' must have 3 elements");
+  Eigen::Matrix3d R;
+  if (r.rows == 3 && r.cols == 3) {
+    cv::cv2eigen(r, R);
+  } else if (r.total() == 3) {
+    cv::Mat rm;
+    cv::Rodrigues(r.reshape(1, 3), rm);
+    cv::cv2eigen(rm, R);
+  } else {
+    throw FileError(path, "'R' must be 3x3 (or a 3-vector Rodrigues rotation)");
+  }
+  R = io_internal::NearestRotation(R, path, "R");
+  return Rigid3(R, TranslationMetres(fs, path, t, o));
+}
+
+Calibration ReadCalibration(const cv::FileStorage& fs, const std::string& path,
+                            const OpenCvReadOptions& o) {
+  const cv::Size size = ImageSize(fs, path, o);
+  Calibration cal;
+  const bool sample_layout = fs["M1"].empty() && !fs["camera_matrix"].empty();
+  if (sample_layout) {
+    cal.rig.left =
+        ReadCamera(fs, path, {"camera_matrix", "distortion_coefficients", "", "the"}, size);
+    cal.has_right = false;
+    return cal;
+  }
+  cal.rig.left = ReadCamera(fs, path, {"M1", "D1", "lensmodel1", "left (M1 D1)"}, size);
+  const bool has_m2 = !fs["M2"].empty();
+  const bool has_rt = !fs["R"].empty() || !fs["T"].empty();
+  if (has_m2 != has_rt) {
+    throw FileError(path, has_m2 ? "has M2 but no 'R'/'T' (right_from_left)"
+                                 : "has 'R'/'T' but no M2 D2 (right camera)");
+  }
+  cal.has_right = has_m2;
+  if (cal.has_right) {
+    cal.rig.right = ReadCamera(fs, path, {"M2", "D2", "lensmodel2", "right (M2 D2)"}, size);
+    cal.rig.right_from_left = ReadRightFromLeft(fs, path, o);
+  }
+  return cal;
 }
 
 }  // namespace
 
-Calibration ReadOpenCvYaml(const std::string& path) {
+void OpenCvReadOptions::Check() const {
+  if (image_width < 0 || image_height < 0 || (image_width > 0) != (image_height > 0))
+    throw InputError("--image-size: expected WxH with two positive integers");
+  if (!(t_unit.empty() || t_unit == "m" || t_unit == "mm"))
+    throw InputError("--t-unit must be m or mm, not '" + t_unit + "'");
+}
+
+Calibration ReadOpenCvYaml(const std::string& path, const OpenCvReadOptions& options) {
+  options.Check();
   io_internal::ReadTextFile(path);  // clear errors for missing files and directories
   cv::FileStorage fs;
   try {
@@ -214,50 +345,7 @@ Calibration ReadOpenCvYaml(const std::string& path) {
     throw FileError(path, std::string("malformed OpenCV YAML: ") + e.err);
   }
   try {
-    cv::FileNode size_node = fs["image_size"];
-    if (size_node.empty()) size_node = fs["imageSize"];
-    if (size_node.empty() || size_node.isNone()) {
-      throw FileError(path, "missing 'image_size' ([width, height])");
-    }
-    std::vector<int> wh;
-    if (size_node.isSeq() && size_node.size() == 2 && size_node[0].isInt() &&
-        size_node[1].isInt()) {
-      size_node >> wh;
-    }
-    if (wh.size() != 2 || wh[0] <= 0 || wh[1] <= 0) {
-      throw FileError(path, "'image_size' must be [width, height] with two positive integers");
-    }
-    const cv::Size size(wh[0], wh[1]);
-
-    Calibration cal;
-    cal.rig.left = ReadCamera(fs, path, 1, size);
-    const bool has_m2 = !fs["M2"].empty();
-    const bool has_rt = !fs["R"].empty() || !fs["T"].empty();
-    if (has_m2 != has_rt) {
-      throw FileError(path, has_m2 ? "has M2 but no 'R'/'T' (right_from_left)"
-                                   : "has 'R'/'T' but no M2 D2 (right camera)");
-    }
-    cal.has_right = has_m2;
-    if (cal.has_right) {
-      cal.rig.right = ReadCamera(fs, path, 2, size);
-      const cv::Mat r = ReadMatrix(fs, path, "R", true);
-      const cv::Mat t = ReadMatrix(fs, path, "T", true);
-      if (t.total() != 3) throw FileError(path, "'T' must have 3 elements");
-      Eigen::Matrix3d R;
-      if (r.rows == 3 && r.cols == 3) {
-        cv::cv2eigen(r, R);
-      } else if (r.total() == 3) {
-        cv::Mat rm;
-        cv::Rodrigues(r.reshape(1, 3), rm);
-        cv::cv2eigen(rm, R);
-      } else {
-        throw FileError(path, "'R' must be 3x3 (or a 3-vector Rodrigues rotation)");
-      }
-      R = io_internal::NearestRotation(R, path, "R");
-      cal.rig.right_from_left =
-          Rigid3(R, Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
-    }
-    return cal;
+    return ReadCalibration(fs, path, options);
   } catch (const cv::Exception& e) {
     throw FileError(path, std::string("malformed OpenCV YAML: ") + e.err);
   }

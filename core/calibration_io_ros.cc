@@ -1,5 +1,6 @@
 // ROS camera_info YAML (camera_calibration_parsers' layout) and Kalibr camchain YAML, through
-// yaml-cpp (cv::FileStorage cannot read either: no %YAML:1.0 header).
+// core's strict YAML reader (cv::FileStorage cannot read either: no %YAML:1.0 header): unknown keys
+// are errors, and messages name the file, the line and the key.
 //
 // ROS: distortion_model plumb_bob = k1 k2 p1 p2 k3 (always 5), rational_polynomial = k1 k2 p1 p2
 // k3 k4 k5 k6 (8). PINHOLE and OPENCV4 are written as plumb_bob with the missing terms zero and
@@ -10,14 +11,16 @@
 // Kalibr: cam0 / cam1 with camera_model pinhole, intrinsics [fu fv pu pv], distortion_model
 // radtan (k1 k2 r1 r2 = OpenCV's k1 k2 p1 p2) or none, resolution [w h], and on cam1 T_cn_cnm1,
 // the 4x4 transform from cam0 to cam1 coordinates (right_from_left).
-#include <yaml-cpp/yaml.h>
-
 #include <Eigen/LU>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
+#include "core/rectify.h"
+#include "core/yaml_reader.h"
 
 namespace stereocal {
 
@@ -87,68 +90,58 @@ void WriteRosCameraInfo(const std::string& left_path, const std::string& right_p
 
 namespace {
 
-YAML::Node LoadYaml(const std::string& path) {
+// camera_calibration_parsers' keys (what cameracalibrator.py writes).
+const std::initializer_list<const char*> kRosKeys = {
+    "image_width",          "image_height",     "camera_name",
+    "camera_matrix",        "distortion_model", "distortion_coefficients",
+    "rectification_matrix", "projection_matrix"};
+
+// The file through core's YamlNode (messages "FILE[:LINE]: KEY: problem"); "malformed" names a
+// syntax error, as for every calibration format.
+YamlNode LoadYaml(const std::string& path) {
   const std::string text = io_internal::ReadTextFile(path);
+  YAML::Node root;
   try {
-    YAML::Node root = YAML::Load(text);
-    if (!root.IsMap()) throw FileError(path, "malformed: the top level must be a YAML map");
-    return root;
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw FileError(path,
                     "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  const YamlNode node(root, path);
+  if (!root.IsMap()) node.Fail("malformed: the top level must be a YAML map");
+  return node;
 }
 
-// "where" names the field for messages, e.g. "camera_matrix.data".
-double Number(const YAML::Node& n, const std::string& path, const std::string& where) {
-  if (!n.IsScalar()) throw FileError(path, "'" + where + "' must be a number");
-  double v;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw FileError(path, "'" + where + "' must be a number, found '" + n.Scalar() + "'");
-  }
-  if (!std::isfinite(v)) throw FileError(path, "'" + where + "' is not finite");
-  return v;
-}
-
-int PositiveInt(const YAML::Node& n, const std::string& path, const std::string& where) {
-  int v = 0;
-  try {
-    v = n.as<int>();
-  } catch (const YAML::Exception&) {
-    throw FileError(path, "'" + where + "' must be a positive integer");
-  }
-  if (v <= 0)
-    throw FileError(path, "'" + where + "' must be a positive integer, is " + std::to_string(v));
-  return v;
-}
-
-YAML::Node Require(const YAML::Node& parent, const std::string& key, const std::string& path,
-                   const std::string& prefix = "") {
-  if (!parent.IsMap() || !parent[key]) throw FileError(path, "missing '" + prefix + key + "'");
+// A required child; a missing one is named with the parent's line.
+YamlNode Require(const YamlNode& parent, const char* key) {
+  if (!parent.Has(key)) YamlNode(parent.raw(), parent.file(), parent.Sub(key)).Fail("missing");
   return parent[key];
 }
 
-std::vector<double> NumberSeq(const YAML::Node& n, const std::string& path,
-                              const std::string& where) {
-  if (!n.IsSequence()) throw FileError(path, "'" + where + "' must be a list of numbers");
+int PositiveInt(const YamlNode& n) {
+  const long long v = n.Int();
+  if (v <= 0 || v > std::numeric_limits<int>::max())
+    n.Fail("must be a positive integer, is " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
+std::vector<double> NumberSeq(const YamlNode& n) {
   std::vector<double> out;
-  for (size_t i = 0; i < n.size(); ++i)
-    out.push_back(Number(n[i], path, where + "[" + std::to_string(i) + "]"));
+  for (size_t i = 0; i < n.SeqSize(); ++i) out.push_back(n.At(i).Double());
   return out;
 }
 
-// A {rows, cols, data} matrix of the given shape.
-Eigen::MatrixXd RosMatrix(const YAML::Node& root, const std::string& key, int rows, int cols,
-                          const std::string& path) {
-  const YAML::Node m = Require(root, key, path);
-  const std::vector<double> data =
-      NumberSeq(Require(m, "data", path, key + "."), path, key + ".data");
+// A {rows, cols, data} matrix of the given shape; rows and cols, when given, must say the same.
+Eigen::MatrixXd RosMatrix(const YamlNode& root, const char* key, int rows, int cols) {
+  const YamlNode m = Require(root, key);
+  m.ExpectMap({"rows", "cols", "data"});
+  const std::vector<double> data = NumberSeq(Require(m, "data"));
   if (static_cast<int>(data.size()) != rows * cols) {
-    throw FileError(path, "'" + key + ".data' must have " + std::to_string(rows * cols) +
-                              " numbers, has " + std::to_string(data.size()));
+    m["data"].Fail("must have " + std::to_string(rows * cols) + " numbers, has " +
+                   std::to_string(data.size()));
   }
+  if (m.Has("rows") && m["rows"].Int() != rows) m["rows"].Fail("must be " + std::to_string(rows));
+  if (m.Has("cols") && m["cols"].Int() != cols) m["cols"].Fail("must be " + std::to_string(cols));
   Eigen::MatrixXd out(rows, cols);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) out(r, c) = data[r * cols + c];
@@ -187,36 +180,43 @@ struct RosInfo {
   Eigen::Matrix<double, 3, 4> P;
 };
 
-RosInfo ReadRosInfo(const std::string& path) {
-  const YAML::Node root = LoadYaml(path);
-  RosInfo info;
-  const int width = PositiveInt(Require(root, "image_width", path), path, "image_width");
-  const int height = PositiveInt(Require(root, "image_height", path), path, "image_height");
-  const Eigen::MatrixXd K = RosMatrix(root, "camera_matrix", 3, 3, path);
-  const YAML::Node model_node = Require(root, "distortion_model", path);
-  const std::string model = model_node.IsScalar() ? model_node.Scalar() : "";
-  const YAML::Node dist = Require(root, "distortion_coefficients", path);
-  const std::vector<double> d = NumberSeq(Require(dist, "data", path, "distortion_coefficients."),
-                                          path, "distortion_coefficients.data");
+// distortion_model and its coefficients: plumb_bob 5, rational_polynomial 8.
+std::vector<double> RosDistortion(const YamlNode& root) {
+  const YamlNode model_node = Require(root, "distortion_model");
+  const std::string model = model_node.String();
   size_t expected = 0;
   if (model == "plumb_bob") {
     expected = 5;
   } else if (model == "rational_polynomial") {
     expected = 8;
   } else {
-    throw FileError(path, "unsupported distortion_model '" + model +
-                              "' (stereocal reads plumb_bob and rational_polynomial)");
+    model_node.Fail("unsupported distortion_model '" + model +
+                    "' (stereocal reads plumb_bob and rational_polynomial)");
   }
+  const YamlNode dist = Require(root, "distortion_coefficients");
+  dist.ExpectMap({"rows", "cols", "data"});
+  const std::vector<double> d = NumberSeq(Require(dist, "data"));
   if (d.size() != expected) {
-    throw FileError(path, "distortion_model " + model + " needs " + std::to_string(expected) +
-                              " distortion_coefficients, found " + std::to_string(d.size()));
+    dist["data"].Fail("distortion_model " + model + " needs " + std::to_string(expected) +
+                      " distortion_coefficients, found " + std::to_string(d.size()));
   }
+  return d;
+}
+
+RosInfo ReadRosInfo(const std::string& path) {
+  const YamlNode root = LoadYaml(path);
+  root.ExpectMap(kRosKeys);
+  RosInfo info;
+  const int width = PositiveInt(Require(root, "image_width"));
+  const int height = PositiveInt(Require(root, "image_height"));
+  const Eigen::MatrixXd K = RosMatrix(root, "camera_matrix", 3, 3);
+  const std::vector<double> d = RosDistortion(root);
   info.camera = CameraFromK(K, d, width, height, path, "camera_matrix");
-  info.R = root["rectification_matrix"]
-               ? Eigen::Matrix3d(RosMatrix(root, "rectification_matrix", 3, 3, path))
+  info.R = root.Has("rectification_matrix")
+               ? Eigen::Matrix3d(RosMatrix(root, "rectification_matrix", 3, 3))
                : Eigen::Matrix3d::Identity();
-  if (root["projection_matrix"]) {
-    info.P = RosMatrix(root, "projection_matrix", 3, 4, path);
+  if (root.Has("projection_matrix")) {
+    info.P = RosMatrix(root, "projection_matrix", 3, 4);
   } else {
     info.P.setZero();
     info.P.leftCols<3>() = K;
@@ -262,72 +262,79 @@ Calibration ReadRosStereoPair(const std::string& left_path, const std::string& r
 
 namespace {
 
-CameraModel ReadKalibrCamera(const YAML::Node& cam, const std::string& name,
-                             const std::string& path) {
-  const std::string p = name + ".";
-  const YAML::Node model_node = Require(cam, "camera_model", path, p);
-  const std::string model = model_node.IsScalar() ? model_node.Scalar() : "";
-  if (model != "pinhole") {
-    throw FileError(path,
-                    name + ": unsupported camera_model '" + model + "' (stereocal reads pinhole)");
-  }
-  const std::vector<double> k =
-      NumberSeq(Require(cam, "intrinsics", path, p), path, p + "intrinsics");
-  if (k.size() != 4) throw FileError(path, "'" + p + "intrinsics' must be [fu, fv, pu, pv]");
-  const YAML::Node dmodel_node = Require(cam, "distortion_model", path, p);
-  const std::string dmodel = dmodel_node.IsScalar() ? dmodel_node.Scalar() : "";
+// Kalibr's camchain keys of one camera (camchain-imucam files add the IMU ones).
+const std::initializer_list<const char*> kKalibrCameraKeys = {
+    "camera_model", "intrinsics", "distortion_model", "distortion_coeffs", "resolution", "rostopic",
+    "cam_overlaps", "T_cn_cnm1",  "T_cam_imu",        "timeshift_cam_imu", "line_delay"};
+
+CameraModel ReadKalibrCamera(const YamlNode& cam) {
+  cam.ExpectMap(kKalibrCameraKeys);
+  const YamlNode model_node = Require(cam, "camera_model");
+  const std::string model = model_node.String();
+  if (model != "pinhole")
+    model_node.Fail("unsupported camera_model '" + model + "' (stereocal reads pinhole)");
+  const std::vector<double> k = NumberSeq(Require(cam, "intrinsics"));
+  if (k.size() != 4) cam["intrinsics"].Fail("must be [fu, fv, pu, pv]");
+  const YamlNode dmodel_node = Require(cam, "distortion_model");
+  const std::string dmodel = dmodel_node.String();
   std::vector<double> d;
   if (dmodel == "radtan") {
-    d = NumberSeq(Require(cam, "distortion_coeffs", path, p), path, p + "distortion_coeffs");
+    d = NumberSeq(Require(cam, "distortion_coeffs"));
     if (d.size() != 4)
-      throw FileError(path,
-                      "'" + p + "distortion_coeffs' (radtan) must have 4 values [k1, k2, r1, r2]");
+      cam["distortion_coeffs"].Fail("(radtan) must have 4 values [k1, k2, r1, r2]");
   } else if (dmodel != "none") {
-    throw FileError(
-        path, name + ": unsupported distortion_model '" + dmodel +
-                  "' (stereocal reads radtan and none; equidistant/fov are other lens families)");
+    dmodel_node.Fail("unsupported distortion_model '" + dmodel +
+                     "' (stereocal reads radtan and none; equidistant/fov are other lens "
+                     "families)");
   }
-  const std::vector<double> res =
-      NumberSeq(Require(cam, "resolution", path, p), path, p + "resolution");
+  const std::vector<double> res = NumberSeq(Require(cam, "resolution"));
   if (res.size() != 2 || res[0] < 1 || res[1] < 1 || res[0] != std::floor(res[0]) ||
       res[1] != std::floor(res[1])) {
-    throw FileError(path, "'" + p + "resolution' must be [width, height] positive integers");
+    cam["resolution"].Fail("must be [width, height] positive integers");
   }
   Eigen::MatrixXd K = Eigen::Matrix3d::Identity();
   K(0, 0) = k[0];
   K(1, 1) = k[1];
   K(0, 2) = k[2];
   K(1, 2) = k[3];
-  return CameraFromK(K, d, static_cast<int>(res[0]), static_cast<int>(res[1]), path,
-                     p + "intrinsics");
+  return CameraFromK(K, d, static_cast<int>(res[0]), static_cast<int>(res[1]), cam.file(),
+                     cam.Sub("intrinsics"));
+}
+
+// cam1's T_cn_cnm1: right_from_left as a 4x4 transform.
+Rigid3 ReadKalibrTransform(const YamlNode& cam1) {
+  const YamlNode T = Require(cam1, "T_cn_cnm1");
+  if (T.SeqSize() != 4) T.Fail("must be a 4x4 matrix");
+  Eigen::Matrix4d m;
+  for (size_t r = 0; r < 4; ++r) {
+    const std::vector<double> row = NumberSeq(T.At(r));
+    if (row.size() != 4) T.At(r).Fail("must be a row of 4 numbers (a 4x4 matrix)");
+    for (int c = 0; c < 4; ++c) m(static_cast<int>(r), c) = row[c];
+  }
+  if (m(3, 3) != 1.0 || m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0)
+    T.Fail("last row must be [0, 0, 0, 1]");
+  const Eigen::Matrix3d R = CheckedRotation(m.topLeftCorner<3, 3>(), T.file(), "cam1.T_cn_cnm1");
+  return Rigid3(R, Eigen::Vector3d(m.topRightCorner<3, 1>()));
 }
 
 }  // namespace
 
 Calibration ReadKalibrCamchain(const std::string& path) {
-  const YAML::Node root = LoadYaml(path);
+  const YamlNode root = LoadYaml(path);
+  // camN keys only; cameras after cam1 are not part of the stereo pair and are ignored.
+  for (const auto& kv : root.raw()) {
+    const std::string key = kv.first.Scalar();
+    const bool camera = key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
+                        key.find_first_not_of("0123456789", 3) == std::string::npos;
+    if (!camera) YamlNode(kv.second, path, key).Fail("unknown key (allowed here: cam0, cam1, ...)");
+  }
   Calibration cal;
-  cal.rig.left = ReadKalibrCamera(Require(root, "cam0", path), "cam0", path);
-  cal.has_right = static_cast<bool>(root["cam1"]);
+  cal.rig.left = ReadKalibrCamera(Require(root, "cam0"));
+  cal.has_right = root.Has("cam1");
   if (!cal.has_right) return cal;
-  const YAML::Node cam1 = root["cam1"];
-  cal.rig.right = ReadKalibrCamera(cam1, "cam1", path);
-  const YAML::Node T = Require(cam1, "T_cn_cnm1", path, "cam1.");
-  if (!T.IsSequence() || T.size() != 4)
-    throw FileError(path, "'cam1.T_cn_cnm1' must be a 4x4 matrix");
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r) {
-    const std::vector<double> row =
-        NumberSeq(T[r], path, "cam1.T_cn_cnm1[" + std::to_string(r) + "]");
-    if (row.size() != 4) throw FileError(path, "'cam1.T_cn_cnm1' must be a 4x4 matrix");
-    for (int c = 0; c < 4; ++c) m(r, c) = row[c];
-  }
-  if (m.row(3).cwiseAbs().maxCoeff() != 1.0 || m(3, 3) != 1.0 || m(3, 0) != 0 || m(3, 1) != 0 ||
-      m(3, 2) != 0) {
-    throw FileError(path, "'cam1.T_cn_cnm1' last row must be [0, 0, 0, 1]");
-  }
-  const Eigen::Matrix3d R = CheckedRotation(m.topLeftCorner<3, 3>(), path, "cam1.T_cn_cnm1");
-  cal.rig.right_from_left = Rigid3(R, Eigen::Vector3d(m.topRightCorner<3, 1>()));
+  const YamlNode cam1 = root["cam1"];
+  cal.rig.right = ReadKalibrCamera(cam1);
+  cal.rig.right_from_left = ReadKalibrTransform(cam1);
   return cal;
 }
 

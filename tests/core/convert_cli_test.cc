@@ -185,3 +185,50 @@ TEST_CASE("convert exits 2 naming the file for bad input", "[integration][io]") 
                " --to kalibr")
             .exit_code == 2);
 }
+
+TEST_CASE("convert reads OpenCV YAML written by cv2 and OpenCV's samples", "[integration][io]") {
+  TempDir tmp("convert-opencv");
+  const auto fx = stereocal::test::Run(
+      std::string(STEREOCAL_PYTHON) + " " +
+      stereocal::test::SourcePath("tests/core/io_python/opencv_fixtures.py") + " " + tmp.path());
+  INFO(fx.output);
+  REQUIRE(fx.exit_code == 0);
+  // image_size as a numpy array (1x2 opencv-matrix).
+  auto r = RunCli("convert --in " + (tmp / "size_1x2.yml") + " --out " + (tmp / "a"));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(ReadCalDir(tmp / "a").rig.left.width == 1224);
+  // The calibration sample's layout: one camera, image_width/image_height.
+  r = RunCli("convert --in " + (tmp / "calib_sample.yml") + " --out " + (tmp / "mono.cameramodel"));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(ReadMrcalCameraModel(tmp / "mono.cameramodel").camera.height == 1024);
+  // No size (stereo_calib): exit 2 asking for --image-size; with it, T in mm is detected.
+  r = RunCli("convert --in " + (tmp / "stereo_mm.yml") + " --out " + (tmp / "b"));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output,
+             Catch::Contains(tmp / "stereo_mm.yml") && Catch::Contains("--image-size WxH"));
+  r = RunCli("convert --in " + (tmp / "stereo_mm.yml") + " --image-size 1224x1024 --out " +
+             (tmp / "b"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const Calibration b = ReadCalDir(tmp / "b");
+  CHECK(b.rig.left.width == 1224);
+  CHECK(b.rig.right_from_left.translation.x() == Approx(-1.8012));
+  // A malformed --image-size is a usage error.
+  CHECK(
+      RunCli("convert --in " + (tmp / "stereo_mm.yml") + " --image-size 1224 --out " + (tmp / "c"))
+          .exit_code == 2);
+  // |T| = 3: metres or millimetres? exit 2 asking for --t-unit; with it, converted.
+  r = RunCli("convert --in " + (tmp / "ambiguous.yml") + " --out " + (tmp / "d"));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--t-unit m|mm"));
+  r = RunCli("convert --in " + (tmp / "ambiguous.yml") + " --t-unit mm --out " + (tmp / "d"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(ReadCalDir(tmp / "d").rig.Baseline() == Approx(0.003));
+  CHECK(RunCli("convert --in " + (tmp / "ambiguous.yml") + " --t-unit cm --out " + (tmp / "e"))
+            .exit_code == 2);
+}
