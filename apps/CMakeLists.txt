@@ -1,10 +1,13 @@
 file(GLOB STEREOCAL_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
-add_executable(stereocal main.cc ${STEREOCAL_CMD_SOURCES})
+# demo, nightly and report run child processes, which only the CLI does (run_process.cc).
+add_executable(stereocal main.cc ${STEREOCAL_CMD_SOURCES} demo.cc nightly.cc run_process.cc)
 target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal PRIVATE
   stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval
   CLI11::CLI11 ${OpenCV_LIBS} Threads::Threads stereocal_warnings)
 # regress finds its default suite and baseline in the source tree and caches sessions in the build
-# tree; import-bag/export-bag run tools/bagio with the venv that tools/setup.sh makes in the source tree.
+# tree; import-bag/export-bag run tools/bagio with the venv that tools/setup.sh makes in the source
+# tree; report and nightly run report/ (env STEREOCAL_REPORT_DIR overrides) with STEREOCAL_PYTHON.
 target_compile_definitions(stereocal PRIVATE
-  STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEREOCAL_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  STEREOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEREOCAL_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  STEREOCAL_PYTHON="${STEREOCAL_PYTHON}")

@@ -10,36 +10,55 @@
 
 namespace stereocal::apps {
 
+namespace {
+
+// As summary.json writes it: a number, or null when undefined.
+std::string JsonNumber(double v) { return nlohmann::json(v).dump(); }
+
+void PrintSummary(const eval::Summary& s, const std::string& out) {
+  for (const auto& [name, c] : s.calibrations) {
+    std::cout << name << ": rectification median |dy| "
+              << JsonNumber(c.rectification.median_abs_dy_px) << " px (" << c.rectification.matches
+              << " matches)";
+    if (c.disparity) std::cout << ", bad-2 " << JsonNumber(c.disparity->all.bad2_pct) << " %";
+    std::cout << ", depth frames " << c.depth_vs_gnss.frames << (c.pass ? " [pass]" : " [FAIL]")
+              << "\n";
+  }
+  if (!s.depth_note.empty()) std::cout << "depth vs GNSS: " << s.depth_note << "\n";
+  std::cout << "written: " << out << "/summary.json\n";
+}
+
+}  // namespace
+
 void AddEvalCommand(CLI::App& root, Runner* run) {
-  auto o = std::make_shared<EvalOptions>();
+  auto o = std::make_shared<eval::EvalOptions>();
   auto cals = std::make_shared<std::vector<std::string>>();
   auto thresholds = std::make_shared<std::string>();
-  CLI::App* cmd = root.add_subcommand("eval", "evaluate calibrations on a session: projection difference, rectification, disparity, depth vs GNSS");
+  CLI::App* cmd = root.add_subcommand(
+      "eval",
+      "evaluate calibrations on a session: projection difference, rectification, disparity, "
+      "depth vs GNSS");
   cmd->add_option("--session", o->session, "session folder")->required();
-  cmd->add_option("--cal", *cals, "NAME=CALDIR (repeatable); `truth` is added when the session has truth/");
+  cmd->add_option("--cal", *cals,
+                  "NAME=CALDIR (repeatable); `truth` is added when the session has truth/");
   cmd->add_option("--out", o->out, "output folder (summary.json, CSVs, PNGs)")->required();
   cmd->add_option("--frames", o->frames, "evaluate this many stereo pairs, evenly spaced (0: all)");
-  cmd->add_option("--num-disparities", o->sgbm.num_disparities, "SGBM numDisparities (multiple of 16)");
+  cmd->add_option("--num-disparities", o->sgbm.num_disparities,
+                  "SGBM numDisparities (multiple of 16)");
   cmd->add_flag("--force", o->force, "overwrite a non-empty --out");
   cmd->add_option("--thresholds", *thresholds,
-                  "YAML thresholds (rect_median_abs_dy_px 0.05, depth_abs_error_sigmas 2, depth_bias_sigmas 1 by default); "
-                  "exit 3 when a calibration fails them");
+                  "YAML thresholds (rect_median_abs_dy_px 0.05, depth_abs_error_sigmas 2, "
+                  "depth_bias_sigmas 1 by default); exit 3 when a calibration fails them");
   AddPairToleranceOption(cmd, &o->pair_tolerance_ms);
   cmd->callback([run, o, cals, thresholds] {
     *run = [o, cals, thresholds] {
-      for (const auto& c : *cals) o->calibrations.push_back(ParseNamedCal(c));
-      if (!thresholds->empty()) o->thresholds = LoadEvalThresholds(*thresholds);
-      const nlohmann::json s = RunEval(*o);
-      for (const auto& [name, c] : s["calibrations"].items()) {
-        std::cout << name << ": rectification median |dy| " << c["rectification"]["median_abs_dy_px"] << " px ("
-                  << c["rectification"]["matches"] << " matches)";
-        if (!c["disparity"].is_null()) std::cout << ", bad-2 " << c["disparity"]["bad2_pct"] << " %";
-        std::cout << ", depth frames " << c["depth_vs_gnss"]["frames"] << (c["pass"].get<bool>() ? " [pass]" : " [FAIL]") << "\n";
-      }
-      if (s.contains("depth_note")) std::cout << "depth vs GNSS: " << s["depth_note"].get<std::string>() << "\n";
-      std::cout << "written: " << o->out << "/summary.json\n";
-      const std::string failures = EvalFailures(s);
-      if (!failures.empty()) throw QualityFailure("eval: thresholds failed (summary.json written):\n" + failures);
+      for (const auto& c : *cals) o->calibrations.push_back(eval::ParseNamedCal(c));
+      if (!thresholds->empty()) o->thresholds = eval::LoadEvalThresholds(*thresholds);
+      const eval::Summary s = eval::RunEval(*o);
+      PrintSummary(s, o->out);
+      const std::string failures = eval::EvalFailures(s);
+      if (!failures.empty())
+        throw QualityFailure("eval: thresholds failed (summary.json written):\n" + failures);
       return 0;
     };
   });

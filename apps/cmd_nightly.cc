@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "eval/nightly.h"
+#include "apps/nightly.h"
 
 namespace stereocal::apps {
 

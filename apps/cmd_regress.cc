@@ -14,10 +14,10 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/run_process.h"
 #include "core/error.h"
 #include "core/version.h"
 #include "eval/regress.h"
-#include "eval/report_demo.h"
 #include "sim/scenario.h"
 
 namespace stereocal::apps {
@@ -34,12 +34,12 @@ class RegressCache {
  public:
   RegressCache(std::string dir, std::string exe) : dir_(std::move(dir)), exe_(std::move(exe)) {}
 
-  std::string Session(const RegressSessionSpec& s) {
+  std::string Session(const eval::RegressSessionSpec& s) {
     Lock lock(dir_);
     return SessionLocked(s);
   }
 
-  std::string Reference(const RegressSessionSpec& s) {
+  std::string Reference(const eval::RegressSessionSpec& s) {
     Lock lock(dir_);
     const std::string session = SessionLocked(s);
     const std::string final_dir = dir_ + "/calibrations/reference-" + Key(s);
@@ -66,7 +66,7 @@ class RegressCache {
     }
   };
 
-  std::string SessionLocked(const RegressSessionSpec& s) {
+  std::string SessionLocked(const eval::RegressSessionSpec& s) {
     const std::string final_dir = dir_ + "/sessions/" + Key(s);
     if (fs::exists(final_dir + "/.complete")) return final_dir;
     std::cerr << "regress: rendering " << s.preset << " (seed " << s.seed << ", " << s.frames
@@ -101,7 +101,7 @@ class RegressCache {
     return final_dir;
   }
 
-  std::string Key(const RegressSessionSpec& s) const {
+  std::string Key(const eval::RegressSessionSpec& s) const {
     const std::string preset = sim::FindPreset(s.preset, exe_);
     std::string bytes = SoftwareVersion();
     for (const fs::path& p : {fs::path(preset), fs::path(preset).parent_path() / "rig.yaml"}) {
@@ -128,7 +128,7 @@ std::string DefaultPath(const std::string& relative) {
 }
 
 struct RegressArgs {
-  RegressOptions options;
+  eval::RegressOptions options;
   std::string cache;
   bool json = false;
 };
@@ -159,17 +159,19 @@ void AddRegressCommand(CLI::App& root, Runner* run) {
       "folder for rendered sessions and the reference calibration (default BUILD/regress-cache)");
   cmd->callback([run, a] {
     *run = [a] {
-      RegressOptions& o = a->options;
+      eval::RegressOptions& o = a->options;
       if (o.suite.empty()) o.suite = DefaultPath("tests/regression/disparity.yaml");
       if (o.baseline.empty()) o.baseline = DefaultPath("tests/baselines/disparity.json");
-      const std::string exe = fs::read_symlink("/proc/self/exe").string();
+      const std::string exe = SelfExe();
       auto cache = std::make_shared<RegressCache>(
           a->cache.empty() ? std::string(STEREOCAL_BUILD_DIR) + "/regress-cache" : a->cache, exe);
-      RegressProviders providers;
-      providers.session = [cache](const RegressSessionSpec& s) { return cache->Session(s); };
-      providers.reference = [cache](const RegressSessionSpec& s) { return cache->Reference(s); };
-      const RegressResult r = RunRegress(o, providers);
-      const std::string text = RegressReportText(r);
+      eval::RegressProviders providers;
+      providers.session = [cache](const eval::RegressSessionSpec& s) { return cache->Session(s); };
+      providers.reference = [cache](const eval::RegressSessionSpec& s) {
+        return cache->Reference(s);
+      };
+      const eval::RegressResult r = eval::RunRegress(o, providers);
+      const std::string text = eval::RegressReportText(r);
       if (a->json) {
         std::cerr << text;
         std::cout << r.ToJson().dump(2) << "\n";

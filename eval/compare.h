@@ -10,10 +10,10 @@
 #include "core/calibration_io.h"
 #include "eval/projection_diff.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 struct ParameterRow {
-  std::string name;   // e.g. "left.fx", "extr.ry_deg", "extr.tx_m"
+  std::string name;  // e.g. "left.fx", "extr.ry_deg", "extr.tx_m"
   double value = 0;
   double sigma = -1;  // < 0: unknown
 };
@@ -26,18 +26,18 @@ struct CompareOptions {
   std::string a, b, out;
   bool json = false;
   bool force = false;
-  ProjectionDiffOptions diff;
+  ProjectionDiffOptions diff;  // default focus radius min(W, H) / 6, as mrcal.projection_diff
+  OpenCvReadOptions opencv;    // an OpenCV YAML input's image size and unit of T
   void Check() const;
 };
 
-// Writes OUT/parameters.csv, projection_diff_{left,right}.csv/.png, compare.json; returns the
-// JSON printed by --json: {"left": {...}, "right": {...}, "parameters": [...]}.
+// Writes OUT/parameters.csv, projection_diff_{left,right}.csv/.png, compare.json (atomically;
+// RuntimeFailure naming a file that cannot be written); returns the JSON printed by --json:
+// {"left": {...}, "right": {...} or null, "parameters": [...]}, each side as summary.json's
+// projection differences (eval/summary.h, with focus_radius_px).
 nlohmann::json RunCompare(const CompareOptions& options);
-
-// Projection difference as JSON {"median_px", "p95_px", "max_px", "mean_px", "valid"}.
-nlohmann::json ProjectionDiffJson(const ProjectionDiffResult& r);
 
 // Creates an output directory; refuses a non-empty existing one unless `force`.
 void PrepareOutputDir(const std::string& dir, bool force);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "eval/projection_diff.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 void DepthVsGnssOptions::Check() const {
   if (!(sigma_d_px > 0)) throw InputError("depth vs GNSS: sigma_d must be positive");
@@ -20,7 +20,8 @@ namespace {
 // Ray (origin o, direction d) against the axis-aligned box |x_i| <= h_i (slab method): entry
 // distance, or -1 when missed.
 double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h) {
-  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  double t0 = -std::numeric_limits<double>::infinity(),
+         t1 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
     if (std::abs(d[i]) < 1e-12) {
       if (std::abs(o[i]) > h[i]) return -1;
@@ -36,14 +37,16 @@ double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::V
 }
 
 const TargetSample& Nearest(const std::vector<TargetSample>& s, int64_t t) {
-  auto it = std::lower_bound(s.begin(), s.end(), t, [](const TargetSample& a, int64_t b) { return a.t_ns < b; });
+  auto it = std::lower_bound(s.begin(), s.end(), t,
+                             [](const TargetSample& a, int64_t b) { return a.t_ns < b; });
   if (it == s.end()) return s.back();
   if (it != s.begin() && (t - std::prev(it)->t_ns) < (it->t_ns - t)) return *std::prev(it);
   return *it;
 }
 
 const NavSample& NearestNav(const std::vector<NavSample>& s, int64_t t) {
-  auto it = std::lower_bound(s.begin(), s.end(), t, [](const NavSample& a, int64_t b) { return a.t_ns < b; });
+  auto it = std::lower_bound(s.begin(), s.end(), t,
+                             [](const NavSample& a, int64_t b) { return a.t_ns < b; });
   if (it == s.end()) return s.back();
   if (it != s.begin() && (t - std::prev(it)->t_ns) < (it->t_ns - t)) return *std::prev(it);
   return *it;
@@ -53,42 +56,53 @@ const NavSample& NearestNav(const std::vector<NavSample>& s, int64_t t) {
 
 namespace {
 
-Eigen::Matrix3d R1Of(const Rectification& rect) {
-  Eigen::Matrix3d R1;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R1(i, j) = rect.R1.at<double>(i, j);
-  return R1;
-}
+// Nearer than this the hull box is behind or at the camera for the pinhole projection.
+constexpr double kMinCornerDepthM = 0.5;
+// Registration search: a coarse grid on every 4th pixel, then 1 px within +-7 px of its best.
+constexpr int kCoarseStepPx = 8;
+constexpr int kCoarsePixelStride = 4;
+constexpr int kFineRadiusPx = 7;
+constexpr int kMaxShiftPx = 300;  // the search never goes further, whatever the GNSS sigma
+// A stereo depth within max(3 band, 5 % of the range) of the hull's counts as on the hull.
+constexpr double kOnHullBands = 3.0;
+constexpr double kOnHullRangeFraction = 0.05;
 
-// The hull box (half sizes h, pose rect_from_boat) against the disparity map: silhouette, per-pixel
-// ray-cast hull depth, registration within the position uncertainty (sigma_h horizontal, sigma_v
-// vertical), per-pixel error. `fr` carries t_ns and heading_from_course in, the rest out.
-void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double sigma_h, double sigma_v,
-                 const Rectification& rect, const cv::Mat& disparity, const DepthVsGnssOptions& o, DepthFrame& fr) {
-  const Rigid3 boat_from_rect = rect_from_boat.Inverse();
-  if (!(h.minCoeff() > 0)) { fr.reason = "target hull size missing in session.yaml"; return; }
+struct HullPixel {
+  int u, v;
+  double z;  // hull depth along the rectified z axis
+};
+
+// The hull box's silhouette in the rectified left image (eroded against disparity bleeding at its
+// edges) with the ray-cast hull depth of each pixel, independent of the stereo data. Sets the box,
+// in_view or the reason in `fr`.
+std::vector<HullPixel> HullSilhouette(const Rigid3& rect_from_boat, const Eigen::Vector3d& h,
+                                      const Rectification& rect, const cv::Size& size,
+                                      const DepthVsGnssOptions& o, DepthFrame& fr) {
   const double f = rect.f_px, cx = rect.cx1, cy = rect.cy;
   std::vector<cv::Point> corners;
   for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d c((k & 1 ? 1 : -1) * h.x(), (k & 2 ? 1 : -1) * h.y(), (k & 4 ? 1 : -1) * h.z());
+    const Eigen::Vector3d c((k & 1 ? 1 : -1) * h.x(), (k & 2 ? 1 : -1) * h.y(),
+                            (k & 4 ? 1 : -1) * h.z());
     const Eigen::Vector3d p = rect_from_boat * c;
-    if (p.z() < 0.5) { fr.reason = "target behind or at the camera"; return; }
-    corners.emplace_back(static_cast<int>(std::lround(f * p.x() / p.z() + cx)), static_cast<int>(std::lround(f * p.y() / p.z() + cy)));
+    if (p.z() < kMinCornerDepthM) {
+      fr.reason = "target behind or at the camera";
+      return {};
+    }
+    corners.emplace_back(static_cast<int>(std::lround(f * p.x() / p.z() + cx)),
+                         static_cast<int>(std::lround(f * p.y() / p.z() + cy)));
   }
   std::vector<cv::Point> hull;
   cv::convexHull(corners, hull);
-  fr.box = cv::boundingRect(hull) & cv::Rect(0, 0, disparity.cols, disparity.rows);
-  if (fr.box.area() == 0) { fr.reason = "target outside the image"; return; }
+  fr.box = cv::boundingRect(hull) & cv::Rect(0, 0, size.width, size.height);
+  if (fr.box.area() == 0) {
+    fr.reason = "target outside the image";
+    return {};
+  }
   fr.in_view = true;
-  cv::Mat mask = cv::Mat::zeros(disparity.size(), CV_8U);
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
   cv::fillConvexPoly(mask, hull, cv::Scalar(255));
   if (o.erode_px > 0) cv::erode(mask, mask, cv::Mat(), cv::Point(-1, -1), o.erode_px);
-
-  // Hull depth per pixel of the silhouette (ray-cast), independent of the stereo data.
-  struct HullPixel {
-    int u, v;
-    double z;
-  };
+  const Rigid3 boat_from_rect = rect_from_boat.Inverse();
   std::vector<HullPixel> hull_px;
   for (int v = fr.box.y; v < fr.box.y + fr.box.height; ++v) {
     for (int u = fr.box.x; u < fr.box.x + fr.box.width; ++u) {
@@ -98,18 +112,25 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
       if (t > 0) hull_px.push_back({u, v, t});  // ray has z = 1: t is the depth along rectified z
     }
   }
-  if (static_cast<int>(hull_px.size()) < o.min_pixels) { fr.reason = "target silhouette too small"; return; }
-  fr.sigma_gnss_m = sigma_h;
-  const double z_hull = hull_px[hull_px.size() / 2].z;
+  return hull_px;
+}
 
-  // Registration: GNSS errors (metres, vertical worst) move the silhouette by tens to hundreds of
-  // pixels at short range while changing the range little. The silhouette is shifted over
-  // +-3 sigma of the relative GNSS error to where most pixels have a stereo depth near the hull
-  // depth (the "disparity blob"); coarse 8 px grid on every 4th pixel, then 1 px.
-  const double band = std::hypot(z_hull * z_hull / (f * rect.baseline_m) * o.sigma_d_px, fr.sigma_gnss_m);
-  const double tol = std::max(3 * band, 0.05 * z_hull);
-  const int mu = std::min(300, static_cast<int>(std::ceil(f * o.registration_sigmas * fr.sigma_gnss_m / z_hull)));
-  const int mv = std::min(300, static_cast<int>(std::ceil(f * o.registration_sigmas * sigma_v / z_hull)));
+// Registration: GNSS errors (metres, vertical worst) move the silhouette by tens to hundreds of
+// pixels at short range while changing the range little. The silhouette is shifted over
+// +-registration_sigmas of the relative GNSS error (sigma_h horizontal, sigma_v vertical) to where
+// most pixels have a stereo depth near the hull depth (the "disparity blob"); coarse grid, then
+// 1 px. Returns the shift (du, dv).
+cv::Point RegisterSilhouette(const std::vector<HullPixel>& hull_px, double sigma_h, double sigma_v,
+                             const Rectification& rect, const cv::Mat& disparity,
+                             const DepthVsGnssOptions& o) {
+  const double f = rect.f_px;
+  const double z_hull = hull_px[hull_px.size() / 2].z;
+  const double band = std::hypot(z_hull * z_hull / (f * rect.baseline_m) * o.sigma_d_px, sigma_h);
+  const double tol = std::max(kOnHullBands * band, kOnHullRangeFraction * z_hull);
+  const int mu = std::min(
+      kMaxShiftPx, static_cast<int>(std::ceil(f * o.registration_sigmas * sigma_h / z_hull)));
+  const int mv = std::min(
+      kMaxShiftPx, static_cast<int>(std::ceil(f * o.registration_sigmas * sigma_v / z_hull)));
   auto score = [&](int du, int dv, int stride) {
     int n = 0;
     for (size_t i = 0; i < hull_px.size(); i += stride) {
@@ -121,32 +142,43 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
     }
     return n;
   };
-  int best_du = 0, best_dv = 0, best = score(0, 0, 4);
-  if (mu > 8 || mv > 8) {
-    for (int dv = -mv; dv <= mv; dv += 8)
-      for (int du = -mu; du <= mu; du += 8) {
-        const int sc = score(du, dv, 4);
-        if (sc > best || (sc == best && std::abs(du) + std::abs(dv) < std::abs(best_du) + std::abs(best_dv))) {
-          best = sc; best_du = du; best_dv = dv;
+  int best_du = 0, best_dv = 0, best = score(0, 0, kCoarsePixelStride);
+  if (mu > kCoarseStepPx || mv > kCoarseStepPx) {
+    for (int dv = -mv; dv <= mv; dv += kCoarseStepPx)
+      for (int du = -mu; du <= mu; du += kCoarseStepPx) {
+        const int sc = score(du, dv, kCoarsePixelStride);
+        if (sc > best ||
+            (sc == best && std::abs(du) + std::abs(dv) < std::abs(best_du) + std::abs(best_dv))) {
+          best = sc;
+          best_du = du;
+          best_dv = dv;
         }
       }
   }
   // 1 px refinement, never beyond the search range.
   const int cu = best_du, cv = best_dv;
   best = score(cu, cv, 1);
-  for (int dv = std::max(-mv, cv - 7); dv <= std::min(mv, cv + 7); ++dv)
-    for (int du = std::max(-mu, cu - 7); du <= std::min(mu, cu + 7); ++du) {
+  for (int dv = std::max(-mv, cv - kFineRadiusPx); dv <= std::min(mv, cv + kFineRadiusPx); ++dv)
+    for (int du = std::max(-mu, cu - kFineRadiusPx); du <= std::min(mu, cu + kFineRadiusPx); ++du) {
       const int sc = score(du, dv, 1);
-      if (sc > best) { best = sc; best_du = du; best_dv = dv; }
+      if (sc > best) {
+        best = sc;
+        best_du = du;
+        best_dv = dv;
+      }
     }
-  fr.shift_u = best_du;
-  fr.shift_v = best_dv;
-  fr.box.x += best_du;
-  fr.box.y += best_dv;
+  return {best_du, best_dv};
+}
 
+// Per-pixel stereo depth minus hull depth over the registered silhouette, after the disparity-blob
+// refinement (stereo data only: keep the pixels near the median stereo depth, which drops sea or
+// background leaking through the silhouette).
+void CompareWithHull(const std::vector<HullPixel>& hull_px, cv::Point shift,
+                     const Rectification& rect, const cv::Mat& disparity,
+                     const DepthVsGnssOptions& o, DepthFrame& fr) {
   std::vector<double> zm, zs;
   for (const auto& hp : hull_px) {
-    const int u = hp.u + best_du, v = hp.v + best_dv;
+    const int u = hp.u + shift.x, v = hp.v + shift.y;
     if (u < 0 || v < 0 || u >= disparity.cols || v >= disparity.rows) continue;
     const float d = disparity.at<float>(v, u);
     if (!std::isfinite(d) || d <= 0) continue;
@@ -159,8 +191,6 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
     fr.pixels = static_cast<int>(zs.size());
     return;
   }
-  // Disparity-blob refinement using the stereo data only: keep the pixels near the median stereo
-  // depth (drops sea or background leaking through the silhouette).
   const double zs_med = Percentile(zs, 50);
   std::vector<double> err, zm_kept, zs_kept;
   for (size_t i = 0; i < zs.size(); ++i) {
@@ -170,11 +200,40 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
     zs_kept.push_back(zs[i]);
   }
   fr.pixels = static_cast<int>(err.size());
-  if (fr.pixels < o.min_pixels) { fr.reason = "disparity blob too small"; return; }
+  if (fr.pixels < o.min_pixels) {
+    fr.reason = "disparity blob too small";
+    return;
+  }
   fr.range_m = Percentile(zm_kept, 50);
   fr.stereo_range_m = Percentile(zs_kept, 50);
   fr.error_m = Percentile(err, 50);
-  fr.sigma_z_m = fr.range_m * fr.range_m / (f * rect.baseline_m) * o.sigma_d_px;
+  fr.sigma_z_m = fr.range_m * fr.range_m / (rect.f_px * rect.baseline_m) * o.sigma_d_px;
+}
+
+// The hull box (half sizes h, pose rect_from_boat) against the disparity map: silhouette,
+// registration within the position uncertainty (sigma_h horizontal, sigma_v vertical), per-pixel
+// error. `fr` carries t_ns and heading_from_course in, the rest out.
+void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double sigma_h,
+                 double sigma_v, const Rectification& rect, const cv::Mat& disparity,
+                 const DepthVsGnssOptions& o, DepthFrame& fr) {
+  if (!(h.minCoeff() > 0)) {
+    fr.reason = "target hull size missing in session.yaml";
+    return;
+  }
+  const std::vector<HullPixel> hull_px =
+      HullSilhouette(rect_from_boat, h, rect, disparity.size(), o, fr);
+  if (!fr.reason.empty()) return;
+  if (static_cast<int>(hull_px.size()) < o.min_pixels) {
+    fr.reason = "target silhouette too small";
+    return;
+  }
+  fr.sigma_gnss_m = sigma_h;
+  const cv::Point shift = RegisterSilhouette(hull_px, sigma_h, sigma_v, rect, disparity, o);
+  fr.shift_u = shift.x;
+  fr.shift_v = shift.y;
+  fr.box.x += shift.x;
+  fr.box.y += shift.y;
+  CompareWithHull(hull_px, shift, rect, disparity, o, fr);
 }
 
 }  // namespace
@@ -183,13 +242,21 @@ DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect
                               const cv::Mat& disparity, int64_t t_ns, const DepthVsGnssOptions& o) {
   DepthFrame fr;
   fr.t_ns = t_ns;
-  if (!ctx.nav->Covers(t_ns)) { fr.reason = "own-ship nav does not cover the frame"; return fr; }
-  if (!ctx.target->Covers(t_ns)) { fr.reason = "target GNSS does not cover the frame"; return fr; }
+  if (!ctx.nav->Covers(t_ns)) {
+    fr.reason = "own-ship nav does not cover the frame";
+    return fr;
+  }
+  if (!ctx.target->Covers(t_ns)) {
+    fr.reason = "target GNSS does not cover the frame";
+    return fr;
+  }
   const LocalNed& ned = ctx.nav->frame();
   const Eigen::Vector3d antenna_ned = ctx.target->PositionNed(ned, t_ns);
   // Heading = course over ground from +-0.5 s of the track (clamped to its coverage).
+  constexpr int64_t kCourseHalfWindowNs = 500'000'000;
   const auto& ts = ctx.target->samples();
-  const int64_t ta = std::max(ts.front().t_ns, t_ns - 500'000'000), tb = std::min(ts.back().t_ns, t_ns + 500'000'000);
+  const int64_t ta = std::max(ts.front().t_ns, t_ns - kCourseHalfWindowNs);
+  const int64_t tb = std::min(ts.back().t_ns, t_ns + kCourseHalfWindowNs);
   double yaw = 0;
   fr.heading_from_course = false;
   if (tb > ta) {
@@ -205,11 +272,12 @@ DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect
   const Eigen::Vector3d centre_ned = antenna_ned - nav_from_boat_rot.rotation * ctx.spec.antenna_m;
   const Rigid3 nav_from_boat(nav_from_boat_rot.rotation, centre_ned);
   const Rigid3 nav_from_cam0 = ctx.nav->NavFromBody(t_ns) * ctx.body_from_cam0;
-  const Rigid3 rect_from_cam0(R1Of(rect), Eigen::Vector3d::Zero());
+  const Rigid3 rect_from_cam0(rect.R1, Eigen::Vector3d::Zero());
   const Rigid3 rect_from_boat = rect_from_cam0 * nav_from_cam0.Inverse() * nav_from_boat;
   const TargetSample& tsn = Nearest(ts, t_ns);
   const NavSample& ns = NearestNav(ctx.nav->samples(), t_ns);
-  const double sigma_h = std::sqrt(tsn.std_h * tsn.std_h + 0.5 * (ns.std_north * ns.std_north + ns.std_east * ns.std_east));
+  const double sigma_h = std::sqrt(tsn.std_h * tsn.std_h +
+                                   0.5 * (ns.std_north * ns.std_north + ns.std_east * ns.std_east));
   const double sigma_v = std::sqrt(tsn.std_v * tsn.std_v + ns.std_down * ns.std_down);
   MeasureHull(rect_from_boat, 0.5 * ctx.spec.size_m, sigma_h, sigma_v, rect, disparity, o, fr);
   return fr;
@@ -235,9 +303,9 @@ PoseTrack ReadPoseCsv(const std::string& path, size_t columns, size_t ned_col, s
     const Eigen::Vector3d ned(CsvDouble(path, r, ned_col, names[0]),
                               CsvDouble(path, r, ned_col + 1, names[1]),
                               CsvDouble(path, r, ned_col + 2, names[2]));
-    p.nav_from_x.push_back(Rigid3::FromRollPitchYaw(CsvDouble(path, r, rpy_col, names[3]),
-                                                    CsvDouble(path, r, rpy_col + 1, names[4]),
-                                                    CsvDouble(path, r, rpy_col + 2, names[5]), ned));
+    p.nav_from_x.push_back(Rigid3::FromRollPitchYaw(
+        CsvDouble(path, r, rpy_col, names[3]), CsvDouble(path, r, rpy_col + 1, names[4]),
+        CsvDouble(path, r, rpy_col + 2, names[5]), ned));
   }
   if (p.t_ns.size() < 2) throw FileError(path, "fewer than 2 samples");
   return p;
@@ -250,26 +318,34 @@ PoseTrack ReadTruthNav(const std::string& path) {
 }
 
 PoseTrack ReadTruthTarget(const std::string& path) {
-  static const char* const kNames[6] = {"hull north", "hull east", "hull down", "roll", "pitch", "yaw"};
+  static const char* const kNames[6] = {"hull north", "hull east", "hull down",
+                                        "roll",       "pitch",     "yaw"};
   return ReadPoseCsv(path, 13, 7, 10, kNames);
 }
 
 DepthFrame MeasureTargetDepthTruth(const PoseTrack& nav_from_body, const PoseTrack& nav_from_boat,
                                    const Rigid3& body_from_cam0, const Eigen::Vector3d& size_m,
-                                   const Rectification& rect, const cv::Mat& disparity, int64_t t_ns,
-                                   const DepthVsGnssOptions& o) {
+                                   const Rectification& rect, const cv::Mat& disparity,
+                                   int64_t t_ns, const DepthVsGnssOptions& o) {
   DepthFrame fr;
   fr.t_ns = t_ns;
-  if (!nav_from_body.Covers(t_ns) || !nav_from_boat.Covers(t_ns)) { fr.reason = "truth tracks do not cover the frame"; return fr; }
-  const Rigid3 rect_from_cam0(R1Of(rect), Eigen::Vector3d::Zero());
-  const Rigid3 rect_from_boat = rect_from_cam0 * (nav_from_body.At(t_ns) * body_from_cam0).Inverse() * nav_from_boat.At(t_ns);
+  if (!nav_from_body.Covers(t_ns) || !nav_from_boat.Covers(t_ns)) {
+    fr.reason = "truth tracks do not cover the frame";
+    return fr;
+  }
+  const Rigid3 rect_from_cam0(rect.R1, Eigen::Vector3d::Zero());
+  const Rigid3 rect_from_boat =
+      rect_from_cam0 * (nav_from_body.At(t_ns) * body_from_cam0).Inverse() * nav_from_boat.At(t_ns);
   // True poses: a few centimetres of search for the silhouette's edge rounding only.
-  MeasureHull(rect_from_boat, 0.5 * size_m, 0.02, 0.02, rect, disparity, o, fr);
+  constexpr double kTruePoseSearchSigmaM = 0.02;
+  MeasureHull(rect_from_boat, 0.5 * size_m, kTruePoseSearchSigmaM, kTruePoseSearchSigmaM, rect,
+              disparity, o, fr);
   fr.sigma_gnss_m = 0;
   return fr;
 }
 
-std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames, const DepthVsGnssOptions& o) {
+std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames,
+                                     const DepthVsGnssOptions& o) {
   std::vector<DepthBin> bins;
   for (size_t b = 0; b + 1 < o.bin_edges_m.size(); ++b) {
     DepthBin bin;
@@ -296,7 +372,8 @@ std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames, cons
       // sigma_Z needs f and B: frames carry it per frame; take the value at the median range.
       std::vector<double> sz;
       for (const auto& f : frames)
-        if (f.reason.empty() && f.in_view && f.range_m >= bin.range_min_m && f.range_m < bin.range_max_m)
+        if (f.reason.empty() && f.in_view && f.range_m >= bin.range_min_m &&
+            f.range_m < bin.range_max_m)
           sz.push_back(f.sigma_z_m);
       bin.sigma_z_m = Percentile(sz, 50);
       const double band = std::hypot(bin.sigma_z_m, bin.sigma_gnss_m);
@@ -310,4 +387,4 @@ std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames, cons
   return bins;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

@@ -13,19 +13,19 @@
 #include <vector>
 
 #include "core/navigation.h"
+#include "core/rectify.h"
 #include "core/rigid3.h"
 #include "core/session.h"
-#include "eval/rectification.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 struct DepthVsGnssOptions {
-  double sigma_d_px = 0.25;       // disparity noise for the theoretical band
-  double blob_tolerance = 0.25;   // keep pixels within +-25 % of the median stereo depth (blob)
+  double sigma_d_px = 0.25;      // disparity noise for the theoretical band
+  double blob_tolerance = 0.25;  // keep pixels within +-25 % of the median stereo depth (blob)
   int min_pixels = 20;
-  int erode_px = 2;               // hull silhouette eroded against disparity bleeding at edges
-  double min_speed_mps = 0.3;     // below this the course over ground gives no heading
-  double registration_sigmas = 3; // silhouette search range: +- this many GNSS sigmas
+  int erode_px = 2;                // hull silhouette eroded against disparity bleeding at edges
+  double min_speed_mps = 0.3;      // below this the course over ground gives no heading
+  double registration_sigmas = 3;  // silhouette search range: +- this many GNSS sigmas
   std::vector<double> bin_edges_m = {0, 25, 50, 100, 200};
   void Check() const;
 };
@@ -33,15 +33,15 @@ struct DepthVsGnssOptions {
 struct DepthFrame {
   int64_t t_ns = 0;
   bool in_view = false;
-  std::string reason;          // why not measured, when not
-  int pixels = 0;              // pixels compared
-  double range_m = 0;          // median hull depth (GNSS + hull model), rectified z
-  double stereo_range_m = 0;   // median stereo depth over the same pixels
-  double error_m = 0;          // median per-pixel (stereo - hull)
-  double sigma_z_m = 0;        // Z^2 / (f B) * sigma_d
-  double sigma_gnss_m = 0;     // target + own-ship horizontal GNSS 1-sigma, combined
+  std::string reason;         // why not measured, when not
+  int pixels = 0;             // pixels compared
+  double range_m = 0;         // median hull depth (GNSS + hull model), rectified z
+  double stereo_range_m = 0;  // median stereo depth over the same pixels
+  double error_m = 0;         // median per-pixel (stereo - hull)
+  double sigma_z_m = 0;       // Z^2 / (f B) * sigma_d
+  double sigma_gnss_m = 0;    // target + own-ship horizontal GNSS 1-sigma, combined
   bool heading_from_course = true;
-  cv::Rect box;                // image region (rectified left), after registration
+  cv::Rect box;                  // image region (rectified left), after registration
   int shift_u = 0, shift_v = 0;  // registration shift of the silhouette (px)
 };
 
@@ -63,7 +63,8 @@ struct DepthContext {
 
 // One frame: `disparity` is the SGBM map of the rectified left image of `rect`.
 DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect,
-                              const cv::Mat& disparity, int64_t t_ns, const DepthVsGnssOptions& options = {});
+                              const cv::Mat& disparity, int64_t t_ns,
+                              const DepthVsGnssOptions& options = {});
 
 // Simulated sessions: the same measurement against the true hull pose (truth/nav_truth.csv and
 // truth/<target>_truth.csv, all in the simulator's NED), isolating the stereo error from the
@@ -82,9 +83,10 @@ PoseTrack ReadTruthTarget(const std::string& path);
 
 DepthFrame MeasureTargetDepthTruth(const PoseTrack& nav_from_body, const PoseTrack& nav_from_boat,
                                    const Rigid3& body_from_cam0, const Eigen::Vector3d& size_m,
-                                   const Rectification& rect, const cv::Mat& disparity, int64_t t_ns,
-                                   const DepthVsGnssOptions& options = {});
+                                   const Rectification& rect, const cv::Mat& disparity,
+                                   int64_t t_ns, const DepthVsGnssOptions& options = {});
 
-std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames, const DepthVsGnssOptions& options = {});
+std::vector<DepthBin> BinDepthFrames(const std::vector<DepthFrame>& frames,
+                                     const DepthVsGnssOptions& options = {});
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

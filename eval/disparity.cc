@@ -6,10 +6,11 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/session.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace {
 int SgbmMode(const std::string& mode) {
@@ -22,15 +23,19 @@ int SgbmMode(const std::string& mode) {
 }  // namespace
 
 void SgbmOptions::Check() const {
-  if (num_disparities <= 0 || num_disparities % 16 != 0) throw InputError("sgbm: num_disparities must be a positive multiple of 16");
+  if (num_disparities <= 0 || num_disparities % 16 != 0)
+    throw InputError("sgbm: num_disparities must be a positive multiple of 16");
   if (block_size < 1 || block_size % 2 == 0) throw InputError("sgbm: block_size must be odd");
-  if (p1 < 0 || p2 < 0 || (p2 > 0 && p2 <= p1)) throw InputError("sgbm: p1 and p2 must be >= 0 with p2 > p1 (0: the defaults)");
+  if (p1 < 0 || p2 < 0 || (p2 > 0 && p2 <= p1))
+    throw InputError("sgbm: p1 and p2 must be >= 0 with p2 > p1 (0: the defaults)");
   if (uniqueness < 0 || speckle_window < 0 || speckle_range < 0 || pre_filter_cap < 0)
-    throw InputError("sgbm: uniqueness_ratio, speckle_window, speckle_range and pre_filter_cap must be >= 0");
+    throw InputError(
+        "sgbm: uniqueness_ratio, speckle_window, speckle_range and pre_filter_cap must be >= 0");
   SgbmMode(mode);
 }
 
-cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, const SgbmOptions& o) {
+cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
+                         const SgbmOptions& o) {
   o.Check();
   const int channels = left_rect.channels();
   const int bs2 = o.block_size * o.block_size;
@@ -50,39 +55,42 @@ cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, co
   return d;
 }
 
-void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, const StereoRig& truth,
-                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy, cv::Mat* points) {
+void GroundTruthDisparity(const RectificationMaps& maps, const StereoRig& test,
+                          const StereoRig& truth, const cv::Mat& truth_depth, cv::Mat* disparity,
+                          cv::Mat* dy, cv::Mat* points) {
   CV_Assert(truth_depth.type() == CV_32F);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  disparity->create(rect.size, CV_32F);
-  dy->create(rect.size, CV_32F);
+  disparity->create(maps.size, CV_32F);
+  dy->create(maps.size, CV_32F);
   disparity->setTo(nan);
   dy->setTo(nan);
   if (points) {
-    points->create(rect.size, CV_32FC3);
+    points->create(maps.size, CV_32FC3);
     points->setTo(cv::Scalar::all(nan));
   }
-  Eigen::Matrix3d R2;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R2(i, j) = rect.R2.at<double>(i, j);
-  const double f = rect.P2.at<double>(0, 0), fy = rect.P2.at<double>(1, 1);
-  const double cx2 = rect.P2.at<double>(0, 2), cy2 = rect.P2.at<double>(1, 2);
+  const Eigen::Matrix3d& R2 = maps.rect.R2;
+  const double f = maps.rect.P2(0, 0), fy = maps.rect.P2(1, 1);
+  const double cx2 = maps.rect.P2(0, 2), cy2 = maps.rect.P2(1, 2);
   const Eigen::Matrix3d R_true = truth.right_from_left.RotationMatrix();
   const Eigen::Vector3d t_true = truth.right_from_left.translation;
-  cv::parallel_for_(cv::Range(0, rect.size.height), [&](const cv::Range& range) {
+  cv::parallel_for_(cv::Range(0, maps.size.height), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
       float* dp = disparity->ptr<float>(v);
       float* dyp = dy->ptr<float>(v);
-      for (int u = 0; u < rect.size.width; ++u) {
-        const Eigen::Vector2d q(rect.map1x.at<float>(v, u), rect.map1y.at<float>(v, u));
-        const int qi = static_cast<int>(std::lround(q.x())), qj = static_cast<int>(std::lround(q.y()));
+      for (int u = 0; u < maps.size.width; ++u) {
+        const Eigen::Vector2d q(maps.map1x.at<float>(v, u), maps.map1y.at<float>(v, u));
+        const int qi = static_cast<int>(std::lround(q.x())),
+                  qj = static_cast<int>(std::lround(q.y()));
         if (qi < 0 || qj < 0 || qi >= truth_depth.cols || qj >= truth_depth.rows) continue;
         const double z = truth_depth.at<float>(qj, qi);
         if (!std::isfinite(z) || z <= 0) continue;
         Eigen::Vector3d ray;
         if (!truth.left.Unproject(q, &ray)) continue;
         const Eigen::Vector3d p_left = z * ray;
-        if (points) points->at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(p_left.x()), static_cast<float>(p_left.y()), static_cast<float>(p_left.z()));
+        if (points)
+          points->at<cv::Vec3f>(v, u) =
+              cv::Vec3f(static_cast<float>(p_left.x()), static_cast<float>(p_left.y()),
+                        static_cast<float>(p_left.z()));
         const Eigen::Vector3d p_right = R_true * p_left + t_true;
         Eigen::Vector2d qr;
         if (!truth.right.Project(p_right, &qr)) continue;
@@ -101,8 +109,10 @@ void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, cons
 void WritePfmMat(const std::string& path, const cv::Mat& m) {
   CV_Assert(m.type() == CV_32F);
   std::vector<float> data(m.total());
-  for (int y = 0; y < m.rows; ++y) std::copy(m.ptr<float>(y), m.ptr<float>(y) + m.cols, data.begin() + static_cast<long>(y) * m.cols);
-  WritePfm(path, m.cols, m.rows, data);
+  for (int y = 0; y < m.rows; ++y)
+    std::copy(m.ptr<float>(y), m.ptr<float>(y) + m.cols,
+              data.begin() + static_cast<long>(y) * m.cols);
+  WriteFileAtomicWith(path, [&](const std::string& tmp) { WritePfm(tmp, m.cols, m.rows, data); });
 }
 
 cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity) {
@@ -112,7 +122,8 @@ cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity) {
       const float d = disparity.at<float>(y, x);
       const bool ok = std::isfinite(d);
       invalid.at<uint8_t>(y, x) = ok ? 0 : 255;
-      grey.at<uint8_t>(y, x) = static_cast<uint8_t>(ok ? std::clamp(d / max_disparity * 255.0, 0.0, 255.0) : 0);
+      grey.at<uint8_t>(y, x) =
+          static_cast<uint8_t>(ok ? std::clamp(d / max_disparity * 255.0, 0.0, 255.0) : 0);
     }
   }
   cv::Mat colour;
@@ -121,4 +132,4 @@ cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity) {
   return colour;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

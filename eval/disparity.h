@@ -9,10 +9,10 @@
 #include "eval/disparity_metrics.h"  // the metrics of these maps (ComputeDisparityMetrics)
 #include "eval/rectification.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
-// docs/evaluation-notes.md: for 1224 x 1024 at 1.8 m: numDisparities 208-256, blockSize 5, P1 = 8 bs^2,
-// P2 = 32 bs^2 (times channels), uniqueness 10, speckle window 100, range 2, disp12MaxDiff 1.
+// docs/evaluation-notes.md: for 1224 x 1024 at 1.8 m: numDisparities 208-256, blockSize 5, P1 = 8
+// bs^2, P2 = 32 bs^2 (times channels), uniqueness 10, speckle window 100, range 2, disp12MaxDiff 1.
 struct SgbmOptions {
   int min_disparity = 0;
   int num_disparities = 256;  // multiple of 16
@@ -28,9 +28,10 @@ struct SgbmOptions {
 };
 
 // Disparity in pixels (CV_32F), NaN where SGBM gives no estimate.
-cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, const SgbmOptions& options = {});
+cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
+                         const SgbmOptions& options = {});
 
-// Ground truth in the rectification `rect` made from calibration `test`, for a scene whose depth
+// Ground truth in the rectification `maps` made from calibration `test`, for a scene whose depth
 // along the true left camera's z axis is `truth_depth` (CV_32F in the original left image; +inf or
 // NaN where nothing). For each rectified left pixel: the source pixel (rect maps) with the truth
 // depth gives the 3D point (true left model), the true rig projects it into the right image, and
@@ -38,15 +39,15 @@ cv::Mat ComputeDisparity(const cv::Mat& left_rect, const cv::Mat& right_rect, co
 // disparity x_l - x_r and vertical disparity y_l - y_r (the true rectification error), NaN where
 // unknown. `points` (optional, CV_32FC3): the true 3D point of each pixel in the true left camera
 // frame (NaN where unknown), e.g. to find the pixels that see a known object.
-void GroundTruthDisparity(const Rectification& rect, const StereoRig& test, const StereoRig& truth,
-                          const cv::Mat& truth_depth, cv::Mat* disparity, cv::Mat* dy,
-                          cv::Mat* points = nullptr);
+void GroundTruthDisparity(const RectificationMaps& maps, const StereoRig& test,
+                          const StereoRig& truth, const cv::Mat& truth_depth, cv::Mat* disparity,
+                          cv::Mat* dy, cv::Mat* points = nullptr);
 
-
-// A CV_32F map as PFM (core's WritePfm: little endian, rows bottom-up).
+// A CV_32F map as PFM (core's WritePfm: little endian, rows bottom-up), written atomically;
+// FileError naming the file.
 void WritePfmMat(const std::string& path, const cv::Mat& m);
 
 // Colour image of a disparity map (turbo, 0..max_disparity, invalid black).
 cv::Mat ColourDisparity(const cv::Mat& disparity, double max_disparity);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

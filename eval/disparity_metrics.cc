@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "eval/projection_diff.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace {
 constexpr double kBadThresholdsPx[5] = {0.5, 1, 2, 3, 4};
@@ -163,4 +163,4 @@ cv::Mat ColourError(const cv::Mat& disparity, const cv::Mat& gt, double max_erro
   return colour;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

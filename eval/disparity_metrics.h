@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-namespace stereocal {
+namespace stereocal::eval {
 
 // Finished metrics of one mask. NaN where undefined (no ground-truth pixel, no valid estimate).
 struct DisparityMetrics {
@@ -73,4 +73,4 @@ cv::Mat TexturedMask(const cv::Mat& left_rect, const cv::Mat& gt, int min_dispar
 // ground truth white).
 cv::Mat ColourError(const cv::Mat& disparity, const cv::Mat& gt, double max_error_px);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

@@ -4,18 +4,21 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "eval/projection_diff.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace {
 
 cv::Mat KMat(const CameraModel& c) {
-  return (cv::Mat_<double>(3, 3) << c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1);
+  cv::Mat k;
+  cv::eigen2cv(c.K(), k);
+  return k;
 }
 cv::Mat DMat(const CameraModel& c) {
   const std::vector<double> d = c.Distortion();
@@ -25,42 +28,51 @@ cv::Mat DMat(const CameraModel& c) {
 
 }  // namespace
 
-Rectification Rectify(const StereoRig& rig, double alpha) {
-  if (!rig.left.SameSize(rig.right)) throw InputError("rectification: left and right image sizes differ");
-  Rectification r;
-  r.size = cv::Size(rig.left.width, rig.left.height);
-  const cv::Mat K1 = KMat(rig.left), K2 = KMat(rig.right), D1 = DMat(rig.left), D2 = DMat(rig.right);
-  const Eigen::Matrix3d Re = rig.right_from_left.RotationMatrix();
-  cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
-  for (int i = 0; i < 3; ++i) {
-    T.at<double>(i) = rig.right_from_left.translation[i];
-    for (int j = 0; j < 3; ++j) R.at<double>(i, j) = Re(i, j);
-  }
-  cv::stereoRectify(K1, D1, K2, D2, r.size, R, T, r.R1, r.R2, r.P1, r.P2, r.Q,
-                    cv::CALIB_ZERO_DISPARITY, alpha, r.size);
-  cv::initUndistortRectifyMap(K1, D1, r.R1, r.P1, r.size, CV_32FC1, r.map1x, r.map1y);
-  cv::initUndistortRectifyMap(K2, D2, r.R2, r.P2, r.size, CV_32FC1, r.map2x, r.map2y);
-  r.f_px = r.P1.at<double>(0, 0);
-  r.cx1 = r.P1.at<double>(0, 2);
-  r.cx2 = r.P2.at<double>(0, 2);
-  r.cy = r.P1.at<double>(1, 2);
-  r.baseline_m = rig.Baseline();
-  return r;
+RectificationMaps Rectify(const StereoRig& rig, double alpha) {
+  RectificationMaps m;
+  m.rect = StereoRectify(rig, alpha);
+  m.size = cv::Size(m.rect.width, m.rect.height);
+  cv::Mat R1, R2, P1, P2;
+  cv::eigen2cv(m.rect.R1, R1);
+  cv::eigen2cv(m.rect.R2, R2);
+  cv::eigen2cv(m.rect.P1, P1);
+  cv::eigen2cv(m.rect.P2, P2);
+  cv::initUndistortRectifyMap(KMat(rig.left), DMat(rig.left), R1, P1, m.size, CV_32FC1, m.map1x,
+                              m.map1y);
+  cv::initUndistortRectifyMap(KMat(rig.right), DMat(rig.right), R2, P2, m.size, CV_32FC1, m.map2x,
+                              m.map2y);
+  return m;
 }
 
-void RectifyPair(const Rectification& rect, const cv::Mat& left, const cv::Mat& right,
+void RectifyPair(const RectificationMaps& maps, const cv::Mat& left, const cv::Mat& right,
                  cv::Mat* left_rect, cv::Mat* right_rect) {
-  cv::remap(left, *left_rect, rect.map1x, rect.map1y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  cv::remap(right, *right_rect, rect.map2x, rect.map2y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(left, *left_rect, maps.map1x, maps.map1y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(right, *right_rect, maps.map2x, maps.map2y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
 }
 
 void RectificationQualityOptions::Check() const {
   if (max_features < 10) throw InputError("rectification quality: max_features < 10");
   if (!(ratio > 0 && ratio < 1)) throw InputError("rectification quality: ratio must be in (0, 1)");
-  if (refine_window < 5 || refine_window % 2 == 0) throw InputError("rectification quality: refine window must be odd and >= 5");
+  if (refine_window < 5 || refine_window % 2 == 0)
+    throw InputError("rectification quality: refine window must be odd and >= 5");
 }
 
 namespace {
+
+// Gauss-Newton of RefineMatch: at most this many steps, done when a step is below kConvergedPx; a
+// window whose smaller structure-tensor eigenvalue is below kMinEigenPerPixel x pixels has no 2D
+// texture to track.
+constexpr int kMaxRefineIterations = 30;
+constexpr double kConvergedPx = 1e-5;
+constexpr double kMinEigenPerPixel = 1e-3;
+// The black remap border, eroded by this much more, carries no features.
+constexpr int kBorderErodePx = 8;
+// Rectified matches have positive disparity; this much negative is allowed for calibration errors.
+constexpr float kMinDisparityPx = -5;
+// The dy surface has 6 coefficients; fit it with at least twice as many inliers.
+constexpr size_t kMinPolyMatches = 12;
+// The surface's RMS over the image is sampled on this grid.
+constexpr int kPolyRmsStepPx = 16;
 
 // Bicubic (Catmull-Rom) sample in double precision. Bilinear interpolation's phase error
 // (a sub-pixel shift of the interpolated signal that depends on frequency and phase) biases a
@@ -106,11 +118,12 @@ bool RefineMatch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& p
   Eigen::Vector2d s = s0;
   const double border = h + max_shift_px + 4;
   auto inside = [&](const cv::Mat& img, const Eigen::Vector2d& p) {
-    return p.x() >= border && p.y() >= border && p.x() < img.cols - 1 - border && p.y() < img.rows - 1 - border;
+    return p.x() >= border && p.y() >= border && p.x() < img.cols - 1 - border &&
+           p.y() < img.rows - 1 - border;
   };
   const int n = (2 * h + 1) * (2 * h + 1);
   std::vector<double> rv(n), lv(n), gx(n), gy(n);
-  for (int iter = 0; iter < 30; ++iter) {
+  for (int iter = 0; iter < kMaxRefineIterations; ++iter) {
     const Eigen::Vector2d cl(pl.x, pl.y), cr = cl + s;
     if (!inside(left, cl) || !inside(right, cr)) return false;
     double mean_r = 0, mean_l = 0;
@@ -143,11 +156,11 @@ bool RefineMatch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& p
     // Minimum eigenvalue: a flat or one-dimensional window gives no 2D shift.
     const double tr = A.trace(), det = A.determinant();
     const double min_eig = 0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det)));
-    if (!(min_eig > 1e-3 * n)) return false;
+    if (!(min_eig > kMinEigenPerPixel * n)) return false;
     const Eigen::Vector2d ds = -A.inverse() * b;
     s += ds;
     if ((s - s0).norm() > max_shift_px) return false;
-    if (ds.norm() < 1e-5) break;
+    if (ds.norm() < kConvergedPx) break;
   }
   *pr = cv::Point2f(static_cast<float>(pl.x + s.x()), static_cast<float>(pl.y + s.y()));
   return true;
@@ -160,15 +173,21 @@ RectificationQualityMeter::RectificationQualityMeter(const RectificationQualityO
 
 void RectificationQualityMeter::Add(const cv::Mat& left_rect, const cv::Mat& right_rect) {
   cv::Mat gl, gr;
-  if (left_rect.channels() == 3) cv::cvtColor(left_rect, gl, cv::COLOR_BGR2GRAY); else gl = left_rect;
-  if (right_rect.channels() == 3) cv::cvtColor(right_rect, gr, cv::COLOR_BGR2GRAY); else gr = right_rect;
+  if (left_rect.channels() == 3)
+    cv::cvtColor(left_rect, gl, cv::COLOR_BGR2GRAY);
+  else
+    gl = left_rect;
+  if (right_rect.channels() == 3)
+    cv::cvtColor(right_rect, gr, cv::COLOR_BGR2GRAY);
+  else
+    gr = right_rect;
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create(options_.max_features);
   std::vector<cv::KeyPoint> kl, kr;
   cv::Mat dl, dr;
   // Mask out the black border of the rectified images (no features on the remap edge).
   cv::Mat ml = gl > 0, mr = gr > 0;
-  cv::erode(ml, ml, cv::Mat(), cv::Point(-1, -1), 8);
-  cv::erode(mr, mr, cv::Mat(), cv::Point(-1, -1), 8);
+  cv::erode(ml, ml, cv::Mat(), cv::Point(-1, -1), kBorderErodePx);
+  cv::erode(mr, mr, cv::Mat(), cv::Point(-1, -1), kBorderErodePx);
   sift->detectAndCompute(gl, ml, kl, dl);
   sift->detectAndCompute(gr, mr, kr, dr);
   if (kl.size() < 2 || kr.size() < 2) return;
@@ -182,11 +201,13 @@ void RectificationQualityMeter::Add(const cv::Mat& left_rect, const cv::Mat& rig
     cv::Point2f pr = kr[m[0].trainIdx].pt;
     // Coarse bound only: rectified matches lie near the same row, and disparity is positive
     // (small negative values allowed for calibration errors).
-    if (std::abs(pl.y - pr.y) > options_.coarse_dy_px || pl.x - pr.x < -5) continue;
+    if (std::abs(pl.y - pr.y) > options_.coarse_dy_px || pl.x - pr.x < kMinDisparityPx) continue;
     if (pl.x < h || pl.y < h || pl.x > gl.cols - 1 - h || pl.y > gl.rows - 1 - h) continue;
     ++raw_;
-    if (!RefineMatch(gl, gr, pl, &pr, options_.refine_window, options_.max_refine_shift_px)) continue;
-    matches_.push_back({pl.x, pl.y, static_cast<double>(pl.x - pr.x), static_cast<double>(pl.y - pr.y)});
+    if (!RefineMatch(gl, gr, pl, &pr, options_.refine_window, options_.max_refine_shift_px))
+      continue;
+    matches_.push_back(
+        {pl.x, pl.y, static_cast<double>(pl.x - pr.x), static_cast<double>(pl.y - pr.y)});
   }
 }
 
@@ -204,7 +225,10 @@ RectificationQuality RectificationQualityMeter::Finish(cv::Size size) const {
   for (const auto& m : matches_) {
     abs_dy.push_back(std::abs(m.dy));
     dy.push_back(m.dy);
-    if (std::abs(m.dy) < options_.inlier_dy_px) { ss += m.dy * m.dy; ++n_in; }
+    if (std::abs(m.dy) < options_.inlier_dy_px) {
+      ss += m.dy * m.dy;
+      ++n_in;
+    }
     if (std::abs(m.dy) >= 1.0) ++n_ge1;
   }
   q.median_abs_dy_px = Percentile(abs_dy, 50);
@@ -215,7 +239,7 @@ RectificationQuality RectificationQualityMeter::Finish(cv::Size size) const {
   std::vector<int> idx;
   for (size_t i = 0; i < matches_.size(); ++i)
     if (std::abs(matches_[i].dy) < options_.inlier_dy_px) idx.push_back(static_cast<int>(i));
-  if (idx.size() >= 12) {
+  if (idx.size() >= kMinPolyMatches) {
     const double hx = (size.width - 1) / 2.0, hy = (size.height - 1) / 2.0;
     auto basis = [&](double x, double y) {
       const double xn = (x - hx) / hx, yn = (y - hy) / hy;
@@ -233,8 +257,8 @@ RectificationQuality RectificationQualityMeter::Finish(cv::Size size) const {
     q.poly.assign(c.data(), c.data() + 6);
     double s2 = 0;
     int n = 0;
-    for (int y = 0; y < size.height; y += 16) {
-      for (int x = 0; x < size.width; x += 16) {
+    for (int y = 0; y < size.height; y += kPolyRmsStepPx) {
+      for (int x = 0; x < size.width; x += kPolyRmsStepPx) {
         const double v = basis(x, y).dot(c);
         s2 += v * v;
         ++n;
@@ -245,4 +269,4 @@ RectificationQuality RectificationQualityMeter::Finish(cv::Size size) const {
   return q;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

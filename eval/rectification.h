@@ -9,41 +9,39 @@
 #include <vector>
 
 #include "core/camera_model.h"
+#include "core/rectify.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
-struct Rectification {
+// A rig's rectification (core/rectify.h, the one cv::stereoRectify wrapper) with the remap tables
+// of both images.
+struct RectificationMaps {
+  Rectification rect;
   cv::Size size;
-  cv::Mat R1, R2, P1, P2, Q;        // CV_64F, OpenCV's meaning (R1 = rect_left_from_left)
   cv::Mat map1x, map1y, map2x, map2y;  // CV_32F maps: rectified pixel -> original pixel
-  double f_px = 0;      // rectified focal length
-  double baseline_m = 0;  // |T|
-  double cx1 = 0, cx2 = 0, cy = 0;  // rectified principal points (cx2 may differ with alpha)
-  // Rectified left pixel and disparity -> depth along the rectified z axis.
-  double DepthFromDisparity(double d) const { return f_px * baseline_m / (d - (cx1 - cx2)); }
 };
 
 // alpha as cv::stereoRectify (0: only valid pixels, 1: all source pixels). CALIB_ZERO_DISPARITY.
 // Throws InputError when the models' image sizes differ from each other.
-Rectification Rectify(const StereoRig& rig, double alpha = 0.0);
+RectificationMaps Rectify(const StereoRig& rig, double alpha = 0.0);
 
 // Remap one image pair.
-void RectifyPair(const Rectification& rect, const cv::Mat& left, const cv::Mat& right,
+void RectifyPair(const RectificationMaps& maps, const cv::Mat& left, const cv::Mat& right,
                  cv::Mat* left_rect, cv::Mat* right_rect);
 
 struct RectificationQualityOptions {
   int max_features = 4000;
-  double ratio = 0.8;          // Lowe's ratio test
-  double coarse_dy_px = 20;    // the only geometric filter: |dy| < coarse bound before refinement
-  int refine_window = 21;      // refinement window (px), odd
+  double ratio = 0.8;        // Lowe's ratio test
+  double coarse_dy_px = 20;  // the only geometric filter: |dy| < coarse bound before refinement
+  int refine_window = 21;    // refinement window (px), odd
   double max_refine_shift_px = 2.0;  // refinement moving a point more than this drops the match
-  double inlier_dy_px = 5.0;   // RMS is over |dy| < this
+  double inlier_dy_px = 5.0;         // RMS is over |dy| < this
   void Check() const;
 };
 
 struct DyMatch {
-  double x = 0, y = 0;   // left rectified point
-  double dx = 0, dy = 0; // left - right: dx = x_l - x_r (disparity), dy = y_l - y_r
+  double x = 0, y = 0;    // left rectified point
+  double dx = 0, dy = 0;  // left - right: dx = x_l - x_r (disparity), dy = y_l - y_r
 };
 
 struct RectificationQuality {
@@ -53,7 +51,7 @@ struct RectificationQuality {
   // dy ~ c0 + c1 xn + c2 yn + c3 xn yn + c4 xn^2 + c5 yn^2, xn, yn in [-1, 1] over the image:
   // the systematic part (tilt: c1/c2, scale: c2) with the noise averaged away.
   std::vector<double> poly;
-  double poly_rms_px = 0;        // RMS of the fitted surface over the image (systematic dy)
+  double poly_rms_px = 0;  // RMS of the fitted surface over the image (systematic dy)
 };
 
 // Matches SIFT features between the rectified images (ratio test, coarse |dy| bound), refines each
@@ -76,4 +74,4 @@ class RectificationQualityMeter {
 bool RefineMatch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& pl, cv::Point2f* pr,
                  int window, double max_shift_px);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

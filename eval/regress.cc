@@ -2,7 +2,6 @@
 // not depend on --jobs), gates them against the baseline, writes the baseline and --out.
 #include "eval/regress.h"
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,17 +9,18 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/calibration_io.h"
-#include "core/calibration_io_internal.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/session.h"
+#include "core/timer.h"
 #include "core/version.h"
 #include "eval/compare.h"
 #include "eval/rectification.h"
 #include "eval/session_disparity.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace fs = std::filesystem;
 
@@ -40,7 +40,6 @@ int RegressResult::errors() const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 nlohmann::json Num(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -48,7 +47,7 @@ nlohmann::json Num(double v) {
 double FromJson(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : kNan; }
 
 void WriteBytes(const std::string& path, const std::vector<uchar>& bytes) {
-  io_internal::WriteTextFileAtomic(path, std::string(bytes.begin(), bytes.end()), true);
+  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
 void WritePng(const std::string& path, const cv::Mat& image) {
@@ -125,7 +124,7 @@ CaseMetrics RunSessionCase(const RegressCase& c, const std::string& suite,
       test.rig.right.height != H)
     throw error("calibration", cal_dir + ": image size differs from the session's " +
                                    std::to_string(W) + "x" + std::to_string(H));
-  const Rectification rect = Rectify(test.rig);
+  const RectificationMaps maps = Rectify(test.rig);
   const SessionTruthTracks tracks = LoadSessionTruthTracks(session);
   const std::vector<StereoPairFiles> frames = SelectEvenly(session.Pairs(), c.eval_frames);
   if (frames.empty()) throw error("session", session_dir + ": no stereo pairs");
@@ -140,7 +139,7 @@ CaseMetrics RunSessionCase(const RegressCase& c, const std::string& suite,
       throw error("session",
                   (left.empty() ? pair.left_path : pair.right_path) + ": cannot read the image");
     cv::Mat lr, rr;
-    RectifyPair(rect, left, right, &lr, &rr);
+    RectifyPair(maps, left, right, &lr, &rr);
     meter.Add(lr, rr);
     const cv::Mat disparity = ComputeDisparity(lr, rr, c.sgbm);
     const std::optional<cv::Mat> depth = ReadTruthDepth(session, pair.t_ns, W, H);
@@ -148,12 +147,12 @@ CaseMetrics RunSessionCase(const RegressCase& c, const std::string& suite,
       throw error("session",
                   session_dir + ": no truth depth for frame " + std::to_string(pair.t_ns));
     const SessionFrameTruth ft =
-        SessionFrameGroundTruth(rect, test.rig, truth.rig, *depth, lr, pair.t_ns, tracks, c.sgbm);
+        SessionFrameGroundTruth(maps, test.rig, truth.rig, *depth, lr, pair.t_ns, tracks, c.sgbm);
     AddSessionFrame(&m, disparity, ft);
     for (size_t t = 0; tracks.nav && t < tracks.targets.size(); ++t) {
       const DepthFrame f =
           MeasureTargetDepthTruth(*tracks.nav, tracks.targets[t], tracks.body_from_cam0,
-                                  tracks.sizes_m[t], rect, disparity, pair.t_ns);
+                                  tracks.sizes_m[t], maps.rect, disparity, pair.t_ns);
       if (f.in_view && f.reason.empty()) depth_errors.push_back(std::abs(f.error_m));
     }
     if (!out_dir.empty())
@@ -266,7 +265,7 @@ void WriteBaseline(const std::string& path, const RegressSuite& suite, const Reg
   for (size_t i = 0; i < r.cases.size(); ++i)
     if (r.cases[i].status != "error")
       base["cases"][r.cases[i].name] = BaselineCase(suite, suite.cases[i], r.cases[i]);
-  io_internal::WriteTextFileAtomic(path, base.dump(2) + "\n", true);
+  WriteFileAtomic(path, base.dump(2) + "\n");
 }
 
 std::string Fixed(double v, int prec) {
@@ -278,105 +277,137 @@ std::string Fixed(double v, int prec) {
 
 }  // namespace
 
-RegressResult RunRegress(const RegressOptions& o, const RegressProviders& providers) {
-  o.Check();
-  const auto t0 = Clock::now();
-  const RegressSuite suite = LoadRegressSuite(o.suite);
-  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
-  // Inputs first, one after another: a provider renders or calibrates once per spec (cached).
+namespace {
+
+// The folders each case reads: sessions made by the providers (cached, one after another) and
+// the calibration of every session case.
+struct CaseInputs {
+  std::vector<std::string> session_dirs, cal_dirs;  // per case; empty for pair cases
+};
+
+CaseInputs ResolveInputs(const RegressSuite& suite, const RegressProviders& providers) {
   const size_t n = suite.cases.size();
-  std::vector<std::string> session_dirs(n), cal_dirs(n);
+  CaseInputs in{std::vector<std::string>(n), std::vector<std::string>(n)};
   std::string reference_dir;
   for (size_t i = 0; i < n; ++i) {
     const RegressCase& c = suite.cases[i];
     if (!c.is_session) continue;
-    session_dirs[i] = c.session.dir.empty() ? providers.session(c.session) : c.session.dir;
+    in.session_dirs[i] = c.session.dir.empty() ? providers.session(c.session) : c.session.dir;
     if (c.calibration == "reference") {
       if (reference_dir.empty()) reference_dir = providers.reference(suite.reference);
-      cal_dirs[i] = reference_dir;
+      in.cal_dirs[i] = reference_dir;
     } else if (c.calibration != "truth") {
-      cal_dirs[i] = c.calibration;
+      in.cal_dirs[i] = c.calibration;
     }
   }
-  RegressResult r;
-  r.cases.resize(n);
-  ParallelFor(static_cast<int>(n), o.jobs, [&](int i) {
-    const RegressCase& c = suite.cases[i];
-    RegressCaseResult& res = r.cases[i];
-    res.name = c.name;
-    const auto tc = Clock::now();
-    std::string out_dir;
-    if (!o.out.empty()) {
-      out_dir = o.out + "/cases/" + c.name;
-      fs::create_directories(out_dir);
-    }
-    if (c.is_session)
-      res.inputs = {
-          {"session", session_dirs[i]},
-          {"calibration", c.calibration == "truth" ? session_dirs[i] + "/truth" : cal_dirs[i]}};
-    else
-      res.inputs = {{"left", c.left},         {"right", c.right},         {"gt", c.gt},
-                    {"gt_scale", c.gt_scale}, {"border_px", c.border_px}, {"mask", c.mask}};
-    try {
-      res.metrics = c.is_session
-                        ? RunSessionCase(c, suite.path, session_dirs[i], cal_dirs[i], out_dir)
-                        : RunPairCase(c, suite.path, out_dir);
-      res.status = "pass";
-    } catch (const InputError&) {
-      throw;  // exit 2: the message names the case and the key
-    } catch (const std::exception& e) {
-      res.status = "error";
-      res.error = e.what();
-    }
-    res.seconds = std::chrono::duration<double>(Clock::now() - tc).count();
-  });
+  return in;
+}
 
+RegressCaseResult RunCase(const RegressSuite& suite, size_t i, const CaseInputs& in,
+                          const std::string& out) {
+  const RegressCase& c = suite.cases[i];
+  RegressCaseResult res;
+  res.name = c.name;
+  const Stopwatch watch;
+  std::string out_dir;
+  if (!out.empty()) {
+    out_dir = out + "/cases/" + c.name;
+    fs::create_directories(out_dir);
+  }
+  if (c.is_session) {
+    res.inputs = {
+        {"session", in.session_dirs[i]},
+        {"calibration", c.calibration == "truth" ? in.session_dirs[i] + "/truth" : in.cal_dirs[i]}};
+  } else {
+    res.inputs = {{"left", c.left},         {"right", c.right},         {"gt", c.gt},
+                  {"gt_scale", c.gt_scale}, {"border_px", c.border_px}, {"mask", c.mask}};
+  }
+  try {
+    res.metrics = c.is_session
+                      ? RunSessionCase(c, suite.path, in.session_dirs[i], in.cal_dirs[i], out_dir)
+                      : RunPairCase(c, suite.path, out_dir);
+    res.status = "pass";
+  } catch (const InputError&) {
+    throw;  // exit 2: the message names the case and the key
+  } catch (const std::exception& e) {
+    res.status = "error";
+    res.error = e.what();
+  }
+  res.seconds = watch.Seconds();
+  return res;
+}
+
+// --update: the values worse than recorded at all (refused without --force).
+std::vector<RegressChange> RefusedUpdates(const nlohmann::json& baseline, const RegressResult& r) {
+  std::vector<RegressChange> refused;
+  for (const auto& c : r.cases) {
+    if (c.status == "error" || !baseline["cases"].contains(c.name)) continue;
+    for (const auto& [mask, metrics] : c.metrics)
+      for (const auto& [metric, value] : metrics) {
+        const nlohmann::json e = baseline["cases"][c.name]
+                                     .value(mask, nlohmann::json::object())
+                                     .value(metric, nlohmann::json());
+        const double old_v = e.is_object() ? FromJson(e.value("value", nlohmann::json())) : kNan;
+        if (AnyWorse(metric, old_v, value))
+          refused.push_back({c.name, mask, metric, old_v, value, e.value("tolerance", 0.0)});
+      }
+  }
+  return refused;
+}
+
+// Gates the cases against the baseline and records what the mode asks for: everything without a
+// baseline, everything with --update (worse values only with --force), else the new cases.
+void GateAndRecord(const RegressOptions& o, const RegressSuite& suite, RegressResult* r) {
   const bool have_baseline = fs::exists(o.baseline);
   const nlohmann::json baseline = have_baseline ? ReadBaseline(o.baseline) : nlohmann::json();
-  Gate(baseline, &r);
+  Gate(baseline, r);
   int recorded = 0;
-  for (const auto& c : r.cases) recorded += c.status == "recorded";
+  for (const auto& c : r->cases) recorded += c.status == "recorded";
   if (!have_baseline) {
-    WriteBaseline(o.baseline, suite, r, nlohmann::json());
-    r.baseline_written = true;
-    r.baseline_note = "no baseline at " + o.baseline + ": recorded " + std::to_string(recorded) +
-                      " cases (record mode)";
+    WriteBaseline(o.baseline, suite, *r, nlohmann::json());
+    r->baseline_written = true;
+    r->baseline_note = "no baseline at " + o.baseline + ": recorded " + std::to_string(recorded) +
+                       " cases (record mode)";
   } else if (o.update) {
-    for (size_t i = 0; i < n; ++i) {
-      const auto& c = r.cases[i];
-      if (c.status == "error" || !baseline["cases"].contains(c.name)) continue;
-      for (const auto& [mask, metrics] : c.metrics)
-        for (const auto& [metric, value] : metrics) {
-          const nlohmann::json e = baseline["cases"][c.name]
-                                       .value(mask, nlohmann::json::object())
-                                       .value(metric, nlohmann::json());
-          const double old_v = e.is_object() ? FromJson(e.value("value", nlohmann::json())) : kNan;
-          if (AnyWorse(metric, old_v, value))
-            r.refused.push_back({c.name, mask, metric, old_v, value, e.value("tolerance", 0.0)});
-        }
-    }
-    if (o.force || r.refused.empty()) {
-      r.refused.clear();
-      r.worse.clear();  // recorded on purpose
-      for (auto& c : r.cases)
+    r->refused = RefusedUpdates(baseline, *r);
+    if (o.force || r->refused.empty()) {
+      r->refused.clear();
+      r->worse.clear();  // recorded on purpose
+      for (auto& c : r->cases)
         if (c.status != "error") c.status = "recorded";
-      WriteBaseline(o.baseline, suite, r, baseline);
-      r.baseline_written = true;
-      r.baseline_note = "baseline updated: " + o.baseline;
+      WriteBaseline(o.baseline, suite, *r, baseline);
+      r->baseline_written = true;
+      r->baseline_note = "baseline updated: " + o.baseline;
     } else {
-      r.baseline_note = "baseline NOT updated: " + std::to_string(r.refused.size()) +
-                        " values are worse than recorded (use --update --force to record them)";
+      r->baseline_note = "baseline NOT updated: " + std::to_string(r->refused.size()) +
+                         " values are worse than recorded (use --update --force to record them)";
     }
   } else if (recorded > 0) {
-    WriteBaseline(o.baseline, suite, r, baseline);  // adds the new cases; recorded values unchanged
-    r.baseline_written = true;
-    r.baseline_note = "recorded " + std::to_string(recorded) + " new cases in " + o.baseline;
+    WriteBaseline(o.baseline, suite, *r,
+                  baseline);  // adds the new cases; recorded values unchanged
+    r->baseline_written = true;
+    r->baseline_note = "recorded " + std::to_string(recorded) + " new cases in " + o.baseline;
   } else {
-    r.baseline_note = "baseline " + o.baseline + " unchanged";
+    r->baseline_note = "baseline " + o.baseline + " unchanged";
   }
-  r.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+RegressResult RunRegress(const RegressOptions& o, const RegressProviders& providers) {
+  o.Check();
+  const Stopwatch watch;
+  const RegressSuite suite = LoadRegressSuite(o.suite);
+  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  const CaseInputs inputs = ResolveInputs(suite, providers);
+  RegressResult r;
+  r.cases.resize(suite.cases.size());
+  ParallelFor(static_cast<int>(suite.cases.size()), o.jobs,
+              [&](int i) { r.cases[i] = RunCase(suite, static_cast<size_t>(i), inputs, o.out); });
+  GateAndRecord(o, suite, &r);
+  r.wall_seconds = watch.Seconds();
   if (!o.out.empty()) {
-    io_internal::WriteTextFileAtomic(o.out + "/regress.json", r.ToJson().dump(2) + "\n", true);
+    WriteFileAtomic(o.out + "/regress.json", r.ToJson().dump(2) + "\n");
     WriteRegressHtml(o.out + "/index.html", suite, r);
   }
   return r;
@@ -455,4 +486,4 @@ std::string RegressReportText(const RegressResult& r) {
   return s.str();
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

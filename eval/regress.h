@@ -15,7 +15,7 @@
 #include "eval/disparity.h"
 #include "eval/disparity_metrics.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 // A session: a folder, or a simulator preset rendered on first use (seed, first `frames` pairs).
 struct RegressSessionSpec {
@@ -120,4 +120,4 @@ void WriteRegressHtml(const std::string& path, const RegressSuite& suite,
 // Human-readable tables (cases, worse, better) for the terminal.
 std::string RegressReportText(const RegressResult& result);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

@@ -7,11 +7,11 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/calibration_io_internal.h"
+#include "core/atomic_file.h"
 #include "core/version.h"
 #include "eval/regress.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace fs = std::filesystem;
 
@@ -172,11 +172,10 @@ void WriteRegressHtml(const std::string& path, const RegressSuite& suite, const 
       "th{background:#eee} td:first-child{text-align:left} .fail{color:#c00;font-weight:bold}"
       ".pass{color:#070} .row{display:flex;flex-wrap:wrap;gap:8px} img{max-width:100%} "
       "figure{margin:0;max-width:49%}";
-  io_internal::WriteTextFileAtomic(
-      path,
-      "<!DOCTYPE html><html><head><meta charset='utf-8'><title>stereocal regress</title><style>" +
-          style + "</style></head><body>" + body + "</body></html>\n",
-      true);
+  WriteFileAtomic(path,
+                  "<!DOCTYPE html><html><head><meta charset='utf-8'><title>stereocal "
+                  "regress</title><style>" +
+                      style + "</style></head><body>" + body + "</body></html>\n");
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

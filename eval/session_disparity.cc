@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 namespace fs = std::filesystem;
 
@@ -72,7 +72,7 @@ void MarkBox(const cv::Mat& points, const Rigid3& boat_from_cam, const Eigen::Ve
 
 }  // namespace
 
-SessionFrameTruth SessionFrameGroundTruth(const Rectification& rect, const StereoRig& test,
+SessionFrameTruth SessionFrameGroundTruth(const RectificationMaps& maps, const StereoRig& test,
                                           const StereoRig& truth, const cv::Mat& truth_depth,
                                           const cv::Mat& left_rect, int64_t t_ns,
                                           const SessionTruthTracks& tracks, const SgbmOptions& sgbm,
@@ -80,7 +80,7 @@ SessionFrameTruth SessionFrameGroundTruth(const Rectification& rect, const Stere
   SessionFrameTruth f;
   const bool with_targets = tracks.nav && !tracks.targets.empty();
   cv::Mat points;
-  GroundTruthDisparity(rect, test, truth, truth_depth, &f.gt, &f.gt_dy,
+  GroundTruthDisparity(maps, test, truth, truth_depth, &f.gt, &f.gt_dy,
                        with_targets ? &points : nullptr);
   f.textured = TexturedMask(left_rect, f.gt, sgbm.min_disparity, sgbm.num_disparities, o.texture);
   if (with_targets) {
@@ -109,4 +109,4 @@ nlohmann::json MaskedMetricsJson(
   return j;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

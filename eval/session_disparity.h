@@ -16,7 +16,7 @@
 #include "eval/disparity.h"
 #include "eval/disparity_metrics.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 // The true own-ship and hull poses of a simulated session (truth/nav_truth.csv,
 // truth/<target>_truth.csv) with the hull sizes and the mounting from session.yaml. Empty
@@ -53,7 +53,7 @@ struct SessionFrameTruth {
 
 // `left_rect` is the rectified left image, `sgbm` the matcher's settings (search range of the
 // textured mask).
-SessionFrameTruth SessionFrameGroundTruth(const Rectification& rect, const StereoRig& test,
+SessionFrameTruth SessionFrameGroundTruth(const RectificationMaps& maps, const StereoRig& test,
                                           const StereoRig& truth, const cv::Mat& truth_depth,
                                           const cv::Mat& left_rect, int64_t t_ns,
                                           const SessionTruthTracks& tracks, const SgbmOptions& sgbm,
@@ -67,4 +67,4 @@ void AddSessionFrame(MaskedDisparityMetrics* metrics, const cv::Mat& disparity,
 nlohmann::json MaskedMetricsJson(
     const std::vector<std::pair<std::string, DisparityMetrics>>& metrics, bool with_counts = false);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval

@@ -1,10 +1,13 @@
 #!/usr/bin/python3
 """Self-contained HTML report from a `stereocal eval` folder (summary.json, CSVs, PFM/PNG files).
 
-Runs under Debian's /usr/bin/python3 with numpy and matplotlib only. Every plot carries its units
-and thresholds. Exit codes: 0 ok, 2 input missing or invalid (no summary.json), 1 other failure.
+Runs under Debian's /usr/bin/python3 with numpy, matplotlib and python3-jsonschema. summary.json
+is validated against docs/schemas/summary.schema.json on read, and only the keys described there
+are used. Every plot carries its units and thresholds. Exit codes: 0 ok, 2 input missing or
+invalid (no summary.json, or one that does not match the schema: the file and the path of the
+first error are named), 1 other failure.
 
-    make_report.py --eval EVAL_DIR --out report.html
+    make_report.py --eval EVAL_DIR --out report.html [--schema summary.schema.json]
 """
 import argparse
 import base64
@@ -22,6 +25,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 ORDER = ["reference", "selfcal", "sre", "epipolar", "truth"]
+SCHEMA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "schemas",
+                      "summary.schema.json")
 
 
 def read_pfm(path):
@@ -85,11 +90,14 @@ def cal_names(summary):
 
 
 def section_summary(summary, names):
-    th = summary.get("thresholds", {})
+    th = summary["thresholds"]
     rows = []
+    focus = set()
     for n in names:
         c = summary["calibrations"][n]
         pd = c.get("projection_diff_to_truth") or {}
+        if pd:
+            focus.add(focus_text(pd.get("left")))
         rect = c.get("rectification") or {}
         disp = c.get("disparity") or {}
         dep = c.get("depth_vs_gnss") or {}
@@ -111,10 +119,12 @@ def section_summary(summary, names):
             )
         )
     return (
-        "<h2>Summary</h2><table><tr><th>calibration</th><th>proj. diff to truth, left median</th>"
+        "<h2>Summary</h2><table><tr><th>calibration</th><th>proj. diff to truth, left median "
+        "(rotation fitted {})</th>"
         "<th>right median</th><th>rect. median |dy| (threshold {})</th><th>signed median dy</th>"
         "<th>true median |dy| (geometry)</th><th>matches</th><th>bad-2 (all)</th><th>avgerr</th>"
         "<th>depth frames</th><th>result</th></tr>{}</table>".format(
+            html.escape(", ".join(sorted(focus)) or "-"),
             fmt(th.get("rect_median_abs_dy_px"), " px", 3), "".join(rows)
         )
     )
@@ -237,13 +247,22 @@ def section_parameters(eval_dir, names):
     )
 
 
-def section_projection_diff(eval_dir, names):
+def focus_text(pd):
+    """The radius of a projection difference's implied-rotation fit, as the report prints it."""
+    r = (pd or {}).get("focus_radius_px")
+    return "whole imager" if r is None else f"within {r:.1f} px of the imager centre"
+
+
+def section_projection_diff(eval_dir, names, summary):
     cells = []
+    focus = set()
     for n in names:
         for side in ("left", "right"):
             path = os.path.join(eval_dir, f"projdiff_{n}_{side}.csv")
             if not os.path.exists(path) or n == "truth":
                 continue
+            pd = (summary["calibrations"][n].get("projection_diff_to_truth") or {}).get(side)
+            focus.add(focus_text(pd))
             _, rows = read_csv(path)
             u, v, d = numeric(rows, 0), numeric(rows, 1), numeric(rows, 2)
             gw = len(np.unique(u))
@@ -259,14 +278,15 @@ def section_projection_diff(eval_dir, names):
             ax.set_xlabel("u [px]")
             ax.set_ylabel("v [px]")
             ax.set_title(f"{n} {side} vs truth: median {np.nanmedian(d):.4f} px, "
-                         f"p95 {np.nanpercentile(d, 95):.4f} px\n(implied rotation fitted; colour 0..p95)",
-                         fontsize=9)
+                         f"p95 {np.nanpercentile(d, 95):.4f} px\n(implied rotation fitted "
+                         f"{focus_text(pd)}; colour 0..p95)", fontsize=9)
             cells.append(fig_to_img(fig, f"projection difference {n} {side}"))
     if not cells:
         return "<h2>Projection difference to truth</h2><p>No truth calibration in this session.</p>"
     return ("<h2>Projection difference to truth</h2><p>mrcal's method: grid unprojected with the "
-            "truth model, implied rotation fitted over the whole imager, projected with the "
-            "calibration; |dq| in pixels.</p><div class='row'>" + "".join(cells) + "</div>")
+            "truth model, implied rotation fitted " + html.escape(", ".join(sorted(focus))) +
+            " (mrcal.projection_diff's default without uncertainties: min(W, H) / 6), projected "
+            "with the calibration; |dq| in pixels.</p><div class='row'>" + "".join(cells) + "</div>")
 
 
 def section_rectification(eval_dir, names, summary):
@@ -316,7 +336,7 @@ def section_rectification(eval_dir, names, summary):
             "of dy over the image (x, y normalised to [-1, 1]) in px.</p>" + img + table)
 
 
-def section_disparity(eval_dir, names):
+def section_disparity(eval_dir, names, summary):
     maps = []
     for n in names:
         p = os.path.join(eval_dir, f"disparity_{n}.pfm")
@@ -348,12 +368,10 @@ def section_disparity(eval_dir, names):
         ax.set_ylabel("v [px]")
     fig.colorbar(im, ax=list(axes), label="disparity [px]", shrink=0.8)
     return ("<h2>Disparity</h2><p>OpenCV StereoSGBM on each calibration's rectified pair (same frame); "
-            "turbo colour map, invalid black.</p>" + fig_to_img(fig, "disparity maps") + disparity_table(eval_dir, names))
+            "turbo colour map, invalid black.</p>" + fig_to_img(fig, "disparity maps") + disparity_table(names, summary))
 
 
-def disparity_table(eval_dir, names):
-    with open(os.path.join(eval_dir, "summary.json")) as f:
-        s = json.load(f)
+def disparity_table(names, s):
     rows = []
     cols = [("bad0_5_pct", " %", 2), ("bad1_pct", " %", 2), ("bad2_pct", " %", 2), ("bad4_pct", " %", 2),
             ("d1_pct", " %", 2), ("avgerr_px", " px", 3), ("rms_px", " px", 3), ("a90_px", " px", 2),
@@ -362,9 +380,8 @@ def disparity_table(eval_dir, names):
         d = s["calibrations"][n].get("disparity")
         if not d:
             continue
-        # One row per mask (all, textured, target); older summaries have only the `all` keys.
-        masks = d.get("masks") or {"all": d}
-        for mask, m in masks.items():
+        # One row per mask (all, textured, target).
+        for mask, m in d["masks"].items():
             rows.append(f"<tr><td>{html.escape(n)}</td><td>{html.escape(mask)}</td>" + "".join(
                 f"<td>{fmt(m.get(k), u, p)}</td>" for k, u, p in cols) + f"<td>{fmt(d.get('frames'), '', 0)}</td></tr>")
     if not rows:
@@ -484,44 +501,77 @@ def section_convergence(eval_dir, names):
     return "<h2>Self-calibration convergence</h2>" + "".join(cells)
 
 
-def section_timings(summary):
-    t = summary.get("timings", {})
+def section_timings(summary, names):
+    t = summary["timings"]
     rows = []
-    for n, v in t.items():
+    for n in names:
+        v = t.get(n)
         if isinstance(v, dict):
             rows.append(f"<tr><td>{html.escape(n)}</td>" + "".join(
                 f"<td>{fmt(v.get(k), ' s', 1)}</td>" for k in
                 ("rectification_quality_s", "sgbm_s", "ground_truth_s", "depth_s", "total_s")) + "</tr>")
+    # The calibrations' own timings (calibration.json timings_s): one column per stage, total last.
+    cals = summary["calibrations"]
+    stages = sorted({k for n in names for k in cals[n].get("calibration_timings", {})},
+                    key=lambda k: (k == "total", k))
     calt = []
-    for n, c in summary.get("calibrations", {}).items():
-        if "calibration_timings" in c:
-            calt.append(f"<li>{html.escape(n)}: {html.escape(json.dumps(c['calibration_timings']))}</li>")
+    for n in names:
+        ct = cals[n].get("calibration_timings")
+        if ct:
+            calt.append(f"<tr><td>{html.escape(n)}</td>" + "".join(
+                f"<td>{fmt(ct.get(k), ' s', 2) if k in ct else '-'}</td>" for k in stages) + "</tr>")
+    caltable = ("<h3>Calibration timings</h3><p>Each calibration's own timings (calibration.json "
+                "timings_s) per stage.</p><table><tr><th>calibration</th>" +
+                "".join(f"<th>{html.escape(k)}</th>" for k in stages) + "</tr>" + "".join(calt) +
+                "</table>") if calt else ""
     return ("<h2>Timings</h2><table><tr><th>calibration</th><th>rectification + matching</th><th>SGBM</th>"
             "<th>ground truth</th><th>depth vs GNSS</th><th>total</th></tr>" + "".join(rows) +
-            f"</table><p>eval total {fmt(t.get('total_s'), ' s', 1)}.</p>" +
-            ("<ul>" + "".join(calt) + "</ul>" if calt else ""))
+            f"</table><p>eval total {fmt(t.get('total_s'), ' s', 1)}.</p>" + caltable)
+
+
+def read_summary(spath, schema_path):
+    """summary.json, validated against the schema; (summary, None) or (None, exit code)."""
+    if not os.path.exists(spath):
+        print(f"make_report: {spath}: missing", file=sys.stderr)
+        return None, 2
+    try:
+        with open(spath) as f:
+            summary = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"make_report: {spath}: {e}", file=sys.stderr)
+        return None, 2
+    try:
+        import jsonschema
+    except ImportError:
+        print("make_report: python3-jsonschema is missing (run tools/setup.sh)", file=sys.stderr)
+        return None, 1
+    try:
+        with open(schema_path) as f:
+            schema = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"make_report: {schema_path}: cannot read the schema: {e}", file=sys.stderr)
+        return None, 1
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(summary),
+                    key=lambda e: [str(p) for p in e.absolute_path])
+    if errors:
+        where = "/".join(str(p) for p in errors[0].absolute_path) or "(top)"
+        print(f"make_report: {spath}: at {where}: {errors[0].message} "
+              f"({len(errors)} error(s) against {schema_path})", file=sys.stderr)
+        return None, 2
+    return summary, 0
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--eval", required=True, dest="eval_dir")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--schema", default=SCHEMA, help="summary.json's JSON Schema")
     a = ap.parse_args()
-    spath = os.path.join(a.eval_dir, "summary.json")
-    if not os.path.exists(spath):
-        print(f"make_report: {spath}: missing", file=sys.stderr)
-        return 2
-    try:
-        with open(spath) as f:
-            summary = json.load(f)
-    except (OSError, ValueError) as e:
-        print(f"make_report: {spath}: {e}", file=sys.stderr)
-        return 2
-    if summary.get("schema") != "stereocal-summary/1" or "calibrations" not in summary:
-        print(f"make_report: {spath}: not a stereocal-summary/1 file", file=sys.stderr)
-        return 2
+    summary, rc = read_summary(os.path.join(a.eval_dir, "summary.json"), a.schema)
+    if summary is None:
+        return rc
     names = cal_names(summary)
-    sw = summary.get("software", {})
+    sw = summary["software"]
     parts = [
         f"<h1>stereocal evaluation: {html.escape(str(summary.get('session')))}</h1>",
         f"<p>stereocal {html.escape(str(sw.get('version')))} ({html.escape(str(sw.get('git')))}); "
@@ -531,12 +581,12 @@ def main():
         section_summary(summary, names),
         section_selfcal(summary, names),
         section_parameters(a.eval_dir, names),
-        section_projection_diff(a.eval_dir, names),
+        section_projection_diff(a.eval_dir, names, summary),
         section_rectification(a.eval_dir, names, summary),
-        section_disparity(a.eval_dir, names),
+        section_disparity(a.eval_dir, names, summary),
         section_depth(a.eval_dir, names, summary),
         section_convergence(a.eval_dir, names),
-        section_timings(summary),
+        section_timings(summary, names),
     ]
     style = ("body{font-family:sans-serif;margin:20px;max-width:1350px} table{border-collapse:collapse;margin:8px 0}"
              "td,th{border:1px solid #bbb;padding:3px 6px;font-size:12px;text-align:right}"

@@ -10,11 +10,12 @@
 #include "tests/test_util.h"
 
 using namespace stereocal;
+using namespace stereocal::eval;
 
 namespace {
 
-void CheckPair(const std::string& scene, const std::string& l, const std::string& r, const std::string& g,
-               double scale) {
+void CheckPair(const std::string& scene, const std::string& l, const std::string& r,
+               const std::string& g, double scale) {
   const std::string dir = test::SourcePath("tests/data/middlebury/" + scene);
   const cv::Mat left = cv::imread(dir + "/" + l, cv::IMREAD_GRAYSCALE);
   const cv::Mat right = cv::imread(dir + "/" + r, cv::IMREAD_GRAYSCALE);
@@ -26,7 +27,8 @@ void CheckPair(const std::string& scene, const std::string& l, const std::string
   for (int y = 0; y < gt.rows; ++y)
     for (int x = 0; x < gt.cols; ++x) {
       const int v = gt8.at<uint8_t>(y, x);
-      gt.at<float>(y, x) = v == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(v / scale);
+      gt.at<float>(y, x) =
+          v == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(v / scale);
     }
   SgbmOptions o;
   o.num_disparities = 32;
@@ -36,15 +38,21 @@ void CheckPair(const std::string& scene, const std::string& l, const std::string
   const std::string pfm = tmp / "disparity.pfm";
   std::vector<float> data(disp.begin<float>(), disp.end<float>());
   WritePfm(pfm, disp.cols, disp.rows, data);
-  const auto res = test::Run(std::string(STEREOCAL_PYTHON) + " " + test::SourcePath("tests/eval/disparity_metrics.py") +
-                             " " + pfm + " " + dir + "/" + g + " " + std::to_string(scale));
+  const auto res = test::Run(std::string(STEREOCAL_PYTHON) + " " +
+                             test::SourcePath("tests/eval/disparity_metrics.py") + " " + pfm + " " +
+                             dir + "/" + g + " " + std::to_string(scale));
   INFO(res.output);
   REQUIRE(res.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(res.output);
   CHECK(j["gt_pixels"].get<long long>() == m.gt_pixels);
-  for (const auto& [key, value] : std::vector<std::pair<std::string, double>>{
-           {"bad1_pct", m.bad1_pct}, {"bad2_pct", m.bad2_pct}, {"bad3_pct", m.bad3_pct}, {"d1_pct", m.d1_pct},
-           {"avgerr_px", m.avgerr_px}, {"rms_px", m.rms_px}, {"density_pct", m.density_pct}}) {
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, double>>{{"bad1_pct", m.bad1_pct},
+                                                   {"bad2_pct", m.bad2_pct},
+                                                   {"bad3_pct", m.bad3_pct},
+                                                   {"d1_pct", m.d1_pct},
+                                                   {"avgerr_px", m.avgerr_px},
+                                                   {"rms_px", m.rms_px},
+                                                   {"density_pct", m.density_pct}}) {
     INFO(scene << " " << key);
     CHECK(j[key].get<double>() == Approx(value).epsilon(1e-9).margin(1e-9));
   }
@@ -52,8 +60,8 @@ void CheckPair(const std::string& scene, const std::string& l, const std::string
   // 15 % on the non-occluded, larger with invalids and the left border counted).
   CHECK(m.bad2_pct < 30);
   CHECK(m.density_pct > 70);
-  WARN(scene << ": bad1 " << m.bad1_pct << " % bad2 " << m.bad2_pct << " % avgerr " << m.avgerr_px << " px density "
-             << m.density_pct << " %");
+  WARN(scene << ": bad1 " << m.bad1_pct << " % bad2 " << m.bad2_pct << " % avgerr " << m.avgerr_px
+             << " px density " << m.density_pct << " %");
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "tests/eval/synthetic_session.h"
 
 using namespace stereocal;
+using namespace stereocal::eval;
 
 TEST_CASE("projection diff of a model with itself is zero", "[eval][projdiff]") {
   const CameraModel m = test::SyntheticTruthRig().left;
@@ -25,7 +26,8 @@ TEST_CASE("projection diff of a model with itself is zero", "[eval][projdiff]") 
   CHECK(r.max_px < 1e-6);
 }
 
-TEST_CASE("projection diff of a focal-length change equals the analytic radial scaling", "[eval][projdiff]") {
+TEST_CASE("projection diff of a focal-length change equals the analytic radial scaling",
+          "[eval][projdiff]") {
   // Pinhole, same principal point, fx' = 1.01 fx, fy' = fy: by symmetry the fitted rotation is the
   // identity to first order and |dq| = 0.01 |u - cx|.
   const CameraModel a(LensModel::kPinhole, {400, 400, 159.5, 119.5}, 320, 240);
@@ -41,7 +43,8 @@ TEST_CASE("projection diff of a focal-length change equals the analytic radial s
   CHECK(r.max_px == Approx(0.01 * 159.5).margin(5e-3));
 }
 
-TEST_CASE("projection diff absorbs most of a principal-point shift as a rotation", "[eval][projdiff]") {
+TEST_CASE("projection diff absorbs most of a principal-point shift as a rotation",
+          "[eval][projdiff]") {
   // A cx shift of f tan(0.3 deg) = 2.09 px is, to first order, a 0.3 degree yaw of the camera
   // frame: the fit finds that rotation and leaves only the second-order part (about
   // 2.09 px * tan^2(field angle), up to 0.33 px at the left/right edges).
@@ -76,10 +79,13 @@ void ShiftedPair(int width, int height, int dx8, int dy8, cv::Mat* left, cv::Mat
   // Texture with detail down to ~2 px (a camera's blur), made at the low resolution and
   // upsampled, so the reduction does not alias.
   cv::Mat hi;
-  cv::resize(test::NoiseTexture(std::max(width, height) + 40, 11, 2.0), hi, cv::Size(), 8, 8, cv::INTER_CUBIC);
+  cv::resize(test::NoiseTexture(std::max(width, height) + 40, 11, 2.0), hi, cv::Size(), 8, 8,
+             cv::INTER_CUBIC);
   const int m = 8 * 20;
-  cv::resize(hi(cv::Rect(m, m, 8 * width, 8 * height)), *left, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  cv::resize(hi(cv::Rect(m + dx8, m + dy8, 8 * width, 8 * height)), *right, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  cv::resize(hi(cv::Rect(m, m, 8 * width, 8 * height)), *left, cv::Size(width, height), 0, 0,
+             cv::INTER_AREA);
+  cv::resize(hi(cv::Rect(m + dx8, m + dy8, 8 * width, 8 * height)), *right, cv::Size(width, height),
+             0, 0, cv::INTER_AREA);
 }
 
 }  // namespace
@@ -152,9 +158,10 @@ TEST_CASE("ground-truth disparity of a fronto-parallel plane is f B / Z", "[eval
   rig.left = CameraModel(LensModel::kPinhole, {300, 300, 159.5, 119.5}, 320, 240);
   rig.right = rig.left;
   rig.right_from_left = Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.5, 0, 0));
-  const Rectification rect = Rectify(rig);
+  const RectificationMaps maps = Rectify(rig);
+  const Rectification& rect = maps.rect;
   cv::Mat depth(240, 320, CV_32F, cv::Scalar(6.0f)), gt, dy;
-  GroundTruthDisparity(rect, rig, rig, depth, &gt, &dy);
+  GroundTruthDisparity(maps, rig, rig, depth, &gt, &dy);
   // Rectified with alpha 0 from identical pinholes: f' = f (stereoRectify may rescale slightly;
   // use the rectified focal length).
   const double expected = rect.f_px * 0.5 / 6.0;
@@ -178,12 +185,17 @@ TEST_CASE("target depth accounts for hull size and antenna offset", "[eval][dept
   rig.left = CameraModel(LensModel::kPinhole, {1000, 1000, 319.5, 239.5}, 640, 480);
   rig.right = rig.left;
   rig.right_from_left = Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-1.8, 0, 0));
-  const Rectification rect = Rectify(rig);
+  const Rectification rect = StereoRectify(rig);
   const LocalNed ned(63.4, 10.4, 0.0);
   std::vector<NavSample> ns(2);
   ns[0].t_ns = 0;
   ns[1].t_ns = 10'000'000'000;
-  for (auto& s : ns) { s.lat_deg = 63.4; s.lon_deg = 10.4; s.std_north = 0.3; s.std_east = 0.3; }
+  for (auto& s : ns) {
+    s.lat_deg = 63.4;
+    s.lon_deg = 10.4;
+    s.std_north = 0.3;
+    s.std_east = 0.3;
+  }
   NavTrack nav(ns);
   nav.SetFrame(ned);
   std::vector<TargetSample> ts;
@@ -205,7 +217,8 @@ TEST_CASE("target depth accounts for hull size and antenna offset", "[eval][dept
   ctx.body_from_cam0 = Rigid3(body_from_cam, Eigen::Vector3d::Zero());
   const int64_t t = 5'000'000'000;  // boat at east 0: straight ahead
   for (double z_stereo : {49.0, 50.0}) {
-    const float d = static_cast<float>(rect.f_px * rect.baseline_m / z_stereo + (rect.cx1 - rect.cx2));
+    const float d =
+        static_cast<float>(rect.f_px * rect.baseline_m / z_stereo + (rect.cx1 - rect.cx2));
     cv::Mat disp(480, 640, CV_32F, cv::Scalar(d));
     const DepthFrame f = MeasureTargetDepth(ctx, rect, disp, t);
     INFO(f.reason);

@@ -252,21 +252,21 @@ TEST_CASE("regress: bad input exits 2 naming the case and the key", "[regress][r
   size.replace(size.find(Middlebury("tsukuba/im4.png")), Middlebury("tsukuba/im4.png").size(),
                venus_left);
   const std::vector<Bad> cases = {
-      {"missing file", "cases:\n" + missing, "case 'tsukuba': left:"},
-      {"gt_scale 0", "cases:\n" + scale0, "case 'tsukuba': gt_scale: must be > 0"},
-      {"wrong gt_scale", "cases:\n" + scale1, "case 'tsukuba': gt_scale:"},
-      {"size mismatch", "cases:\n" + size, "case 'tsukuba': right: size"},
+      {"missing file", "cases:\n" + missing, "case 'tsukuba'.left:"},
+      {"gt_scale 0", "cases:\n" + scale0, "case 'tsukuba'.gt_scale: must be > 0"},
+      {"wrong gt_scale", "cases:\n" + scale1, "case 'tsukuba'.gt_scale:"},
+      {"size mismatch", "cases:\n" + size, "case 'tsukuba'.right: size"},
       {"unknown key", "cases:\n" + Tsukuba("    colour: true\n"),
-       "case 'tsukuba': colour: unknown key"},
+       "case 'tsukuba'.colour: unknown key"},
       {"unknown tolerance metric", "cases:\n" + Tsukuba("    tolerances: {bad7_pct: 1}\n"),
-       "case 'tsukuba': tolerances.bad7_pct"},
+       "case 'tsukuba'.tolerances.bad7_pct"},
       {"mask of another size", "cases:\n" + Tsukuba("    mask: " + venus_left + "\n"),
-       "case 'tsukuba': mask: size"},
+       "case 'tsukuba'.mask: size"},
       {"bad session",
        "cases:\n  - name: s\n    session: {preset: s2-facade, frames: 0}\n    calibration: truth\n",
-       "case 's': session.frames"},
+       "case 's'.session.frames"},
       {"no calibration", "cases:\n  - name: s\n    session: {preset: s2-facade, frames: 1}\n",
-       "case 's': calibration: required"},
+       "case 's'.calibration: required"},
   };
   for (const auto& b : cases) {
     INFO(b.what);
@@ -339,6 +339,9 @@ TEST_CASE("eval --thresholds: exit 3 naming the calibration and the figure", "[e
   CHECK(res.exit_code == 3);
   CHECK(res.output.find("truth: rectification median |dy|") != std::string::npos);
   CHECK(fs::exists(tmp / "e1/summary.json"));
+  const auto valid = test::ValidateJson("summary", tmp / "e1/summary.json");
+  INFO(valid.output);
+  CHECK(valid.exit_code == 0);
   WriteText(tmp / "lax.yaml", "rect_median_abs_dy_px: 0.5\n");
   res = test::RunCli(base + (tmp / "lax.yaml") + " --out " + (tmp / "e2"));
   INFO(res.output);

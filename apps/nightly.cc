@@ -1,7 +1,6 @@
-#include "eval/nightly.h"
+#include "apps/nightly.h"
 
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -13,11 +12,13 @@
 #include <regex>
 #include <thread>
 
+#include "apps/run_process.h"
+#include "core/atomic_file.h"
 #include "core/calibration_io.h"
 #include "core/error.h"
-#include "eval/report_demo.h"
+#include "core/yaml_reader.h"
 
-namespace stereocal {
+namespace stereocal::apps {
 
 namespace fs = std::filesystem;
 
@@ -113,12 +114,9 @@ void PrepareOut(const std::string& out, const std::vector<std::string>& inputs, 
     if (!f) throw FileError(out, "is not writable");
   }
   fs::remove(probe, ec);
-  if (!fs::exists(marker)) {
-    const fs::path tmp = marker.string() + ".tmp";
-    std::ofstream(tmp) << nlohmann::json{{"format", "stereocal-nightly/1"}}.dump() << "\n";
-    fs::rename(tmp, marker, ec);
-    if (ec) throw FileError(marker.string(), "cannot write: " + ec.message());
-  }
+  if (!fs::exists(marker))
+    WriteFileAtomic(marker.string(),
+                    nlohmann::json{{"format", "stereocal-nightly/1"}}.dump() + "\n");
 }
 
 std::string ResolveProfile(const std::string& p) {
@@ -132,27 +130,13 @@ std::string ResolveProfile(const std::string& p) {
 }
 
 // A profile with a default storage provider (the Kubernetes one) makes Snakemake ask the bucket
-// even in a dry run; the offline dry run plans against the local OUT instead.
+// even in a dry run; the offline dry run plans against the local OUT instead. The profile is
+// Snakemake's file (any of its options may be there), so only this key is read, not all checked.
 bool ProfileUsesStorage(const std::string& dir) {
-  try {
-    const YAML::Node y = YAML::LoadFile(dir + "/config.yaml");
-    const YAML::Node p = y["default-storage-provider"];
-    return p && p.IsScalar() && p.as<std::string>() != "none";
-  } catch (const YAML::Exception& e) {
-    throw FileError(dir + "/config.yaml", std::string("not valid YAML: ") + e.what());
-  }
-}
-
-void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-  {
-    std::ofstream f(tmp);
-    f << j.dump(2) << "\n";
-    if (!f) throw FileError(tmp, "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "cannot write: " + ec.message());
+  const YamlNode config = LoadYamlFile(dir + "/config.yaml");
+  if (!config.raw().IsMap()) config.Fail("expected a map of Snakemake options");
+  return config.Has("default-storage-provider") &&
+         config["default-storage-provider"].String() != "none";
 }
 
 nlohmann::json ParseConfigValue(const std::string& v) {
@@ -218,33 +202,43 @@ void NightlyOptions::Check() const {
   }
 }
 
-int RunNightly(const NightlyOptions& o_in) {
-  NightlyOptions o = o_in;
-  o.Check();
-  if (o.night.empty()) o.night = TodayUtc();
-  const std::string wf = WorkflowDir();
-  const std::string snakefile = wf + "/nightly/Snakefile";
-  if (!fs::exists(snakefile)) throw FileError(snakefile, "not found (set STEREOCAL_WORKFLOW_DIR)");
-  const std::string snakemake = SnakemakePath();
-  if (access(snakemake.c_str(), X_OK) != 0)
-    throw FileError(snakemake, "not found: the workflow venv is missing; run tools/setup.sh");
-  const std::vector<std::string> sessions = ListSessions(o.sessions);
-  CheckReference(o.reference);
-  const std::string thresholds =
-      fs::absolute(o.thresholds.empty() ? wf + "/nightly/thresholds.yaml" : o.thresholds).string();
-  if (!fs::is_regular_file(thresholds)) throw FileError(thresholds, "thresholds file not found");
-  const std::string index_py = ReportDir() + "/make_index.py";
-  if (RunProcess({STEREOCAL_PYTHON, index_py, "check-thresholds", thresholds}) != 0)
-    throw FileError(thresholds, "thresholds rejected (see the message above)");
-  const std::string profile = o.profile.empty() ? "" : ResolveProfile(o.profile);
-  PrepareOut(o.out, {o.sessions, o.reference}, o.force);
+namespace {
 
-  const std::string out = fs::absolute(o.out).string();
-  const std::string night_dir = out + "/nights/" + o.night;
-  fs::create_directories(night_dir);
-  // With a storage profile every workflow path becomes a key under the bucket prefix, so the
-  // inputs must lie inside OUT (the local mirror of the bucket) and are given relative to it.
-  const bool storage = !profile.empty() && ProfileUsesStorage(profile);
+// What the night runs on, checked before anything is written.
+struct NightlyInputs {
+  std::string snakefile, snakemake, thresholds, profile;  // profile: "" for a local run
+  std::vector<std::string> sessions;
+};
+
+NightlyInputs CheckInputs(const NightlyOptions& o) {
+  NightlyInputs in;
+  const std::string wf = WorkflowDir();
+  in.snakefile = wf + "/nightly/Snakefile";
+  if (!fs::exists(in.snakefile))
+    throw FileError(in.snakefile, "not found (set STEREOCAL_WORKFLOW_DIR)");
+  in.snakemake = SnakemakePath();
+  if (access(in.snakemake.c_str(), X_OK) != 0)
+    throw FileError(in.snakemake, "not found: the workflow venv is missing; run tools/setup.sh");
+  in.sessions = ListSessions(o.sessions);
+  CheckReference(o.reference);
+  in.thresholds =
+      fs::absolute(o.thresholds.empty() ? wf + "/nightly/thresholds.yaml" : o.thresholds).string();
+  if (!fs::is_regular_file(in.thresholds))
+    throw FileError(in.thresholds, "thresholds file not found");
+  // The index script owns the thresholds' format; it checks them before hours of work start.
+  const std::string index_py = ReportDir() + "/make_index.py";
+  if (RunProcess({Python(), index_py, "check-thresholds", in.thresholds}) != 0)
+    throw FileError(in.thresholds, "thresholds rejected (see the message above)");
+  in.profile = o.profile.empty() ? "" : ResolveProfile(o.profile);
+  return in;
+}
+
+// OUT/nights/NIGHT/run-config.json, the workflow's configuration (a file rather than --config
+// KEY=VALUE: session folder names may hold any character). With a storage profile every workflow
+// path becomes a key under the bucket prefix, so the inputs must lie inside OUT (the local mirror
+// of the bucket) and are given relative to it.
+std::string WriteRunConfig(const NightlyOptions& o, const NightlyInputs& in, const std::string& out,
+                           const std::string& night_dir, bool storage) {
   auto path_for_workflow = [&](const std::string& p) {
     const fs::path abs = fs::absolute(p).lexically_normal();
     if (!storage) return abs.string();
@@ -254,32 +248,35 @@ int RunNightly(const NightlyOptions& o_in) {
                       "must lie inside --out " + out + " with a storage profile (docs/nightly.md)");
     return rel.string();
   };
-  nlohmann::json cfg = {
-      {"sessions_dir", path_for_workflow(o.sessions)},
-      {"sessions", sessions},
-      {"reference", path_for_workflow(o.reference)},
-      {"night", o.night},
-      {"stereocal", o.self_exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.self_exe},
-      {"python", STEREOCAL_PYTHON},
-      {"report_dir", ReportDir()},
-      {"thresholds", thresholds}};
+  nlohmann::json cfg = {{"sessions_dir", path_for_workflow(o.sessions)},
+                        {"sessions", in.sessions},
+                        {"reference", path_for_workflow(o.reference)},
+                        {"night", o.night},
+                        {"stereocal", o.self_exe.empty() ? SelfExe() : o.self_exe},
+                        {"python", Python()},
+                        {"report_dir", ReportDir()},
+                        {"thresholds", in.thresholds}};
   for (const auto& kv : o.config) {
     const size_t eq = kv.find('=');
     cfg[kv.substr(0, eq)] = ParseConfigValue(kv.substr(eq + 1));
   }
-  // A config file rather than --config KEY=VALUE: session folder names may hold any character.
   const std::string cfg_path = night_dir + "/run-config.json";
-  WriteJsonAtomic(cfg_path, cfg);
+  WriteFileAtomic(cfg_path, cfg.dump(2) + "\n");
+  return cfg_path;
+}
 
+std::vector<std::string> SnakemakeArgv(const NightlyOptions& o, const NightlyInputs& in,
+                                       const std::string& out, const std::string& cfg_path,
+                                       bool storage) {
   std::vector<std::string> argv = {
-      snakemake,      "--snakefile", snakefile,      "--directory",        out,
+      in.snakemake,   "--snakefile", in.snakefile,   "--directory",        out,
       "--configfile", cfg_path,      "--keep-going", "--rerun-incomplete", "--printshellcmds"};
   const int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (profile.empty()) {
+  if (in.profile.empty()) {
     argv.insert(argv.end(), {"--cores", std::to_string(jobs)});
   } else {
-    argv.insert(argv.end(), {"--profile", profile});
+    argv.insert(argv.end(), {"--profile", in.profile});
     if (o.jobs > 0) argv.insert(argv.end(), {"--jobs", std::to_string(o.jobs)});
   }
   if (o.force) argv.push_back("--forceall");
@@ -292,7 +289,25 @@ int RunNightly(const NightlyOptions& o_in) {
       argv.insert(argv.end(), {"--executor", "dryrun", "--default-storage-provider", "none"});
     }
   }
-  std::cout << "nightly: night " << o.night << ", " << sessions.size() << " session(s)\n$";
+  return argv;
+}
+
+}  // namespace
+
+int RunNightly(const NightlyOptions& o_in) {
+  NightlyOptions o = o_in;
+  o.Check();
+  if (o.night.empty()) o.night = TodayUtc();
+  const NightlyInputs in = CheckInputs(o);
+  PrepareOut(o.out, {o.sessions, o.reference}, o.force);
+
+  const std::string out = fs::absolute(o.out).string();
+  const std::string night_dir = out + "/nights/" + o.night;
+  fs::create_directories(night_dir);
+  const bool storage = !in.profile.empty() && ProfileUsesStorage(in.profile);
+  const std::string cfg_path = WriteRunConfig(o, in, out, night_dir, storage);
+  const std::vector<std::string> argv = SnakemakeArgv(o, in, out, cfg_path, storage);
+  std::cout << "nightly: night " << o.night << ", " << in.sessions.size() << " session(s)\n$";
   for (const auto& a : argv) std::cout << " '" << a << "'";
   std::cout << std::endl;
   const int rc = RunProcess(argv);
@@ -302,4 +317,4 @@ int RunNightly(const NightlyOptions& o_in) {
   return code;
 }
 
-}  // namespace stereocal
+}  // namespace stereocal::apps

@@ -1,11 +1,12 @@
 // `stereocal nightly`: validates a night's inputs and runs the Snakemake workflow
-// workflows/nightly/Snakefile on them (docs/nightly.md); the exit code sums the night up.
+// workflows/nightly/Snakefile on them (docs/nightly.md); the exit code sums the night up. In the
+// CLI rather than a library module: it starts processes (make_index.py, Snakemake).
 #pragma once
 
 #include <string>
 #include <vector>
 
-namespace stereocal {
+namespace stereocal::apps {
 
 struct NightlyOptions {
   std::string sessions;    // folder of the day's session folders
@@ -32,4 +33,4 @@ std::string SnakemakePath();
 // 0 (all sessions ok, no alert), 1 (a session or the workflow failed), 3 (an alert).
 int RunNightly(const NightlyOptions& options);
 
-}  // namespace stereocal
+}  // namespace stereocal::apps
