@@ -50,7 +50,7 @@ struct RegressSuite {
 
 // Reads and validates a suite file: unknown keys, wrong types, missing files, image/mask/ground
 // truth sizes that differ, a gt_scale that puts the ground truth outside the search range ->
-// InputError "SUITE: case 'NAME': KEY: problem".
+// InputError "SUITE[:LINE]: case 'NAME'.KEY: problem" (core/yaml_reader.h).
 RegressSuite LoadRegressSuite(const std::string& path);
 
 // A pair case's ground truth (CV_32F px, NaN = unknown): PGM/PNG (8 or 16 bit) or PFM, divided
