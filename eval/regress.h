@@ -15,7 +15,7 @@
 #include "eval/disparity.h"
 #include "eval/disparity_metrics.h"
 
-namespace stereocal {
+namespace stereocal::eval {
 
 // A session: a folder, or a simulator preset rendered on first use (seed, first `frames` pairs).
 struct RegressSessionSpec {
@@ -50,7 +50,7 @@ struct RegressSuite {
 
 // Reads and validates a suite file: unknown keys, wrong types, missing files, image/mask/ground
 // truth sizes that differ, a gt_scale that puts the ground truth outside the search range ->
-// InputError "SUITE: case 'NAME': KEY: problem".
+// InputError "SUITE[:LINE]: case 'NAME'.KEY: problem" (core/yaml_reader.h).
 RegressSuite LoadRegressSuite(const std::string& path);
 
 // A pair case's ground truth (CV_32F px, NaN = unknown): PGM/PNG (8 or 16 bit) or PFM, divided
@@ -120,4 +120,4 @@ void WriteRegressHtml(const std::string& path, const RegressSuite& suite,
 // Human-readable tables (cases, worse, better) for the terminal.
 std::string RegressReportText(const RegressResult& result);
 
-}  // namespace stereocal
+}  // namespace stereocal::eval
