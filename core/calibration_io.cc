@@ -601,61 +601,16 @@ namespace {
 const char* kCalDirFiles[] = {"left.cameramodel", "right.cameramodel", "calibration.json",
                               "opencv.yml",       "ros/left.yaml",     "ros/right.yaml"};
 
-nlohmann::json CameraJson(const CameraModel& camera) {
-  nlohmann::json names = nlohmann::json::array();
-  for (size_t i = 0; i < camera.intrinsics.size(); ++i)
-    names.push_back(IntrinsicName(static_cast<int>(i)));
-  return {{"lensmodel", LensModelName(camera.lens)},
-          {"intrinsics", camera.intrinsics},
-          {"intrinsic_names", names},
-          {"image_size", {camera.width, camera.height}}};
-}
-
-nlohmann::json CalibrationJson(const Calibration& cal) {
-  nlohmann::json j = cal.info.is_null() ? nlohmann::json::object() : cal.info;
-  if (!j.is_object()) throw std::invalid_argument("Calibration::info must be a JSON object");
-  j["format"] = "stereocal-calibration/1";
-  j["software"] = {{"name", "stereocal"}, {"version", SoftwareVersion()}, {"git", SoftwareGit()}};
-  j["has_right"] = cal.has_right;
-  j["left"] = CameraJson(cal.rig.left);
-  if (cal.has_right) {
-    j["right"] = CameraJson(cal.rig.right);
-    double rt[6];
-    cal.rig.right_from_left.ToRt(rt);
-    const Eigen::Quaterniond& q = cal.rig.right_from_left.rotation;
-    const Eigen::Vector3d& t = cal.rig.right_from_left.translation;
-    j["right_from_left"] = {{"rt", std::vector<double>(rt, rt + 6)},
-                            {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-                            {"translation_m", {t.x(), t.y(), t.z()}},
-                            {"baseline_m", t.norm()}};
-  } else {
-    j.erase("right");
-    j.erase("right_from_left");
-  }
-  return j;
-}
-
 bool IsEmptyDir(const fs::path& dir) {
   std::error_code ec;
   return fs::is_directory(dir, ec) && fs::directory_iterator(dir, ec) == fs::directory_iterator();
 }
 
-}  // namespace
-
-void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) {
-  const fs::path dir = io_internal::Normalized(dir_in);
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw FileError(dir_in, "exists and is not a directory");
-  }
-  const bool existing = fs::exists(dir, ec) && !IsEmptyDir(dir);
-  if (existing && !force) {
-    throw FileError(dir_in, "exists and is not empty; refusing to overwrite it (use --force)");
-  }
+// Every file of the CALDIR as text, by its name in the folder. All texts come first, so a failure
+// here (e.g. stereoRectify) leaves nothing on disk.
+std::map<std::string, std::string> CalDirTexts(const std::string& dir_in, const Calibration& cal) {
   io_internal::CheckCamera(cal.rig.left, dir_in, "left");
   if (cal.has_right) io_internal::CheckCamera(cal.rig.right, dir_in, "right");
-
-  // All texts first: a failure here (e.g. stereoRectify) leaves nothing on disk.
   std::map<std::string, std::string> files;
   files["left.cameramodel"] = io_internal::MrcalCameraModelText(
       cal.rig.left, Rigid3(), "left camera (cam0), the rig reference: extrinsics are identity");
@@ -664,7 +619,7 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
         cal.rig.right, cal.rig.right_from_left,
         "right camera (cam1): extrinsics are rt_right_left (right_from_left, ref = left camera)");
   }
-  files["calibration.json"] = CalibrationJson(cal).dump(2) + "\n";
+  files["calibration.json"] = CalibrationFileJson(cal).dump(2) + "\n";
   std::string ros_left, ros_right;
   try {
     files["opencv.yml"] = io_internal::OpenCvYamlText(cal);
@@ -674,44 +629,45 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
   }
   files["ros/left.yaml"] = ros_left;
   if (cal.has_right) files["ros/right.yaml"] = ros_right;
+  return files;
+}
 
+// The files written into a fresh temporary sibling of `dir`; returns its path.
+fs::path WriteTempCalDir(const std::string& dir_in, const fs::path& dir,
+                         const std::map<std::string, std::string>& files) {
+  std::error_code ec;
   if (!dir.parent_path().empty()) {
     fs::create_directories(dir.parent_path(), ec);
     if (ec) throw FileError(dir_in, "cannot create the parent folder: " + ec.message());
   }
   const fs::path tmp = io_internal::TempSiblingName(dir);
-  auto cleanup = [&] {
+  auto fail = [&](const std::string& what) {
     std::error_code ec2;
     fs::remove_all(tmp, ec2);
+    throw FileError(dir_in, what);
   };
   fs::create_directories(tmp / "ros", ec);
-  if (ec) {
-    cleanup();
-    throw FileError(dir_in, "cannot create a temporary folder next to it: " + ec.message());
-  }
+  if (ec) fail("cannot create a temporary folder next to it: " + ec.message());
   for (const auto& [name, text] : files) {
     std::ofstream out(tmp / name, std::ios::binary | std::ios::trunc);
     out << text;
     out.close();
-    if (!out) {
-      cleanup();
-      throw FileError(dir_in, "cannot write " + name + " (disk full or no permission?)");
-    }
+    if (!out) fail("cannot write " + name + " (disk full or no permission?)");
   }
+  return tmp;
+}
 
-  if (!existing) {
-    if (fs::exists(dir, ec)) fs::remove(dir, ec);  // an empty folder
-    fs::rename(tmp, dir, ec);
-    if (ec) {
-      cleanup();
-      throw FileError(dir_in, "cannot rename the temporary folder into place: " + ec.message());
-    }
-    return;
-  }
-  // --force on an existing folder: replace our files one by one and keep anything else the user
-  // put there (never delete a folder we did not create). Stale files of ours that the new
-  // calibration does not have (right.cameramodel of an old stereo calibration) are removed so
-  // the folder never mixes two calibrations.
+// --force on an existing folder: replace our files one by one and keep anything else the user
+// put there (never delete a folder we did not create). Stale files of ours that the new
+// calibration does not have (right.cameramodel of an old stereo calibration) are removed so
+// the folder never mixes two calibrations.
+void ReplaceCalDirFiles(const fs::path& tmp, const fs::path& dir,
+                        const std::map<std::string, std::string>& files) {
+  std::error_code ec;
+  auto cleanup = [&] {
+    std::error_code ec2;
+    fs::remove_all(tmp, ec2);
+  };
   fs::create_directories(dir / "ros", ec);
   for (const char* name : kCalDirFiles) {
     const fs::path target = dir / name;
@@ -726,6 +682,33 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
     }
   }
   cleanup();
+}
+
+}  // namespace
+
+void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) {
+  const fs::path dir = io_internal::Normalized(dir_in);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw FileError(dir_in, "exists and is not a directory");
+  }
+  const bool existing = fs::exists(dir, ec) && !IsEmptyDir(dir);
+  if (existing && !force) {
+    throw FileError(dir_in, "exists and is not empty; refusing to overwrite it (use --force)");
+  }
+  const std::map<std::string, std::string> files = CalDirTexts(dir_in, cal);
+  const fs::path tmp = WriteTempCalDir(dir_in, dir, files);
+  if (existing) {
+    ReplaceCalDirFiles(tmp, dir, files);
+    return;
+  }
+  if (fs::exists(dir, ec)) fs::remove(dir, ec);  // an empty folder
+  fs::rename(tmp, dir, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove_all(tmp, ec2);
+    throw FileError(dir_in, "cannot rename the temporary folder into place: " + ec.message());
+  }
 }
 
 Calibration ReadCalDir(const std::string& dir_in) {
@@ -759,6 +742,11 @@ Calibration ReadCalDir(const std::string& dir_in) {
       throw FileError(json_path.string(), std::string("malformed JSON: ") + e.what());
     }
     if (!cal.info.is_object()) throw FileError(json_path.string(), "must hold a JSON object");
+    try {
+      ParseCalibrationInfo(cal.info);  // the shared keys' types, checked once for every reader
+    } catch (const InputError& e) {
+      throw FileError(json_path.string(), e.what());
+    }
   }
   return cal;
 }

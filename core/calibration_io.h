@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration_json.h"
 #include "core/camera_model.h"
 
 namespace stereocal {
@@ -19,7 +20,9 @@ namespace stereocal {
 struct Calibration {
   StereoRig rig;
   bool has_right = true;
-  nlohmann::json info = nlohmann::json::object();  // calibration.json contents (may be empty)
+  // calibration.json contents (may be empty); ParseCalibrationInfo(info) is its typed view
+  // (core/calibration_json.h).
+  nlohmann::json info = nlohmann::json::object();
 };
 
 // --- mrcal .cameramodel -------------------------------------------------------------------
@@ -54,7 +57,8 @@ Calibration ReadRosStereoPair(const std::string& left_path, const std::string& r
 Calibration ReadKalibrCamchain(const std::string& path);
 
 // --- CALDIR ---------------------------------------------------------------------------------
-// Reads left/right .cameramodel and calibration.json (if present).
+// Reads left/right .cameramodel and calibration.json (if present; InputError naming the key when
+// a shared key has the wrong type, ParseCalibrationInfo).
 Calibration ReadCalDir(const std::string& dir);
 // Writes every file of a CALDIR. Refuses (InputError) when `dir` exists and is non-empty, unless
 // `force`. Writes into a temporary sibling and renames, so a failure never leaves a CALDIR that

@@ -873,6 +873,94 @@ TEST_CASE("CALDIR reader composes extrinsics with a non-identity reference", "[u
   CHECK_THAT(InputErrorOf([&] { ReadCalDir(tmp / "cal"); }), Catch::Contains("calibration.json"));
 }
 
+TEST_CASE("calibration.json: the typed view round-trips and names a shared key of the wrong type",
+          "[unit][io]") {
+  const nlohmann::json j = {{"format", "stereocal-calibration/1"},
+                            {"method", "sre"},
+                            {"lens_model", "LENSMODEL_OPENCV5"},
+                            {"inputs", {{"session", "s"}, {"init", "i"}, {"prior", "i"}}},
+                            {"state",
+                             {{"names", {"left.fx", "yaw"}},
+                              {"values", {1238.5, -0.03}},
+                              {"sigma", {0.5, nullptr}},
+                              {"free", {"left.fx"}},
+                              {"covariance", {{0.25}}},
+                              {"covariance_names", {"left.fx"}},
+                              {"variance_factor", 1.5},
+                              {"extra_state_key", 7}}},
+                            {"accepted", false},
+                            {"acceptance", {{"reasons", {"too few"}}}},
+                            {"timings_s", {{"solve", 1.5}, {"total", 2}}},
+                            {"triplets", {{"sre1", {{"used", 10}}}}}};
+  const CalibrationInfo info = ParseCalibrationInfo(j);
+  CHECK(info.method == "sre");
+  REQUIRE(info.state);
+  CHECK(info.state->names == std::vector<std::string>{"left.fx", "yaw"});
+  CHECK(info.state->SigmaOf("left.fx") == 0.5);
+  CHECK_FALSE(info.state->SigmaOf("yaw"));  // null: unknown
+  CHECK_FALSE(info.state->SigmaOf("pitch"));
+  CHECK(*info.accepted == false);
+  CHECK(info.timings_s.at("total") == 2);
+  CHECK(info.extra.at("triplets").at("sre1").at("used") == 10);
+  nlohmann::json back = ToJson(info);
+  CHECK(back.at("state").at("sigma")[1].is_number());  // NaN: nlohmann writes it as null
+  CHECK(nlohmann::json::parse(back.dump()) == j);
+  CHECK(ParseCalibrationInfo(nlohmann::json()).extra.empty());
+
+  auto error_of = [](nlohmann::json bad) {
+    try {
+      ParseCalibrationInfo(bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  nlohmann::json bad = j;
+  bad["state"]["sigma"] = {0.5};
+  CHECK_THAT(error_of(bad), Catch::Contains("'state.sigma' has 1 entries, 'state.names' 2"));
+  bad = j;
+  bad["state"]["names"][1] = 3;
+  CHECK_THAT(error_of(bad), Catch::Contains("'state.names[1]' must be a string"));
+  bad = j;
+  bad["accepted"] = "yes";
+  CHECK_THAT(error_of(bad), Catch::Contains("'accepted'"));
+  bad = j;
+  bad["timings_s"]["total"] = "2 s";
+  CHECK_THAT(error_of(bad), Catch::Contains("'timings_s.total' must be a number"));
+  CHECK_THAT(error_of(nlohmann::json::array()), Catch::Contains("JSON object"));
+}
+
+TEST_CASE("calibration.json as WriteCalDir writes it: schema, and ReadCalDir's key check",
+          "[unit][io]") {
+  std::mt19937 rng(14);
+  TempDir tmp("io");
+  Calibration stereo = RandomCalibration(LensModel::kOpenCV5, LensModel::kOpenCV5, rng);
+  stereo.info = {{"method", "test"}, {"timings_s", {{"total", 0.5}}}};
+  WriteCalDir(tmp / "stereo", stereo, false);
+  Calibration mono;
+  mono.rig.left = RandomCamera(LensModel::kOpenCV8, rng);
+  mono.has_right = false;
+  WriteCalDir(tmp / "mono", mono, false);
+  for (const char* dir : {"stereo", "mono"}) {
+    const auto v =
+        test::ValidateJson("calibration", tmp / (std::string(dir) + "/calibration.json"));
+    INFO(dir << ": " << v.output);
+    CHECK(v.exit_code == 0);
+  }
+  // A writer's info with a shared key of the wrong type is a bug, refused before any file.
+  Calibration wrong = stereo;
+  wrong.info["state"] = {{"names", "left.fx"}};
+  CHECK_THROWS_AS(WriteCalDir(tmp / "wrong", wrong, false), std::invalid_argument);
+  CHECK_FALSE(std::filesystem::exists(tmp / "wrong"));
+  // A file with one: the reader names the file and the key.
+  WriteText(tmp / "stereo/calibration.json", R"({"format": "stereocal-calibration/1",
+                                                 "state": {"names": ["a"], "values": [1],
+                                                           "sigma": "0.1"}})");
+  const std::string msg = InputErrorOf([&] { ReadCalDir(tmp / "stereo"); });
+  CHECK_THAT(msg, Catch::Contains("calibration.json"));
+  CHECK_THAT(msg, Catch::Contains("'state.sigma'"));
+}
+
 TEST_CASE("format detection and ReadAnyCalibration", "[unit][io]") {
   std::mt19937 rng(13);
   TempDir tmp("io");

@@ -1,0 +1,231 @@
+// calibration.json: the typed shared keys and the CALDIR writer's own (calibration_json.h).
+#include "core/calibration_json.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/calibration_io.h"
+#include "core/error.h"
+#include "core/version.h"
+
+namespace stereocal {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void Bad(const std::string& key, const std::string& what) {
+  throw InputError("'" + key + "' " + what);
+}
+
+std::string StringOf(const json& j, const std::string& key) {
+  if (!j.is_string()) Bad(key, "must be a string");
+  return j.get<std::string>();
+}
+
+// A number; null reads as NaN (nlohmann::json writes non-finite doubles as null).
+double NumberOf(const json& j, const std::string& key) {
+  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!j.is_number()) Bad(key, "must be a number");
+  return j.get<double>();
+}
+
+std::vector<double> NumbersOf(const json& j, const std::string& key) {
+  if (!j.is_array()) Bad(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (size_t i = 0; i < j.size(); ++i)
+    out.push_back(NumberOf(j[i], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::vector<std::string> StringsOf(const json& j, const std::string& key) {
+  if (!j.is_array()) Bad(key, "must be an array of strings");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < j.size(); ++i)
+    out.push_back(StringOf(j[i], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+const json& ObjectOf(const json& j, const std::string& key) {
+  if (!j.is_object()) Bad(key, "must be an object");
+  return j;
+}
+
+void CheckSameLength(const CalibrationState& s) {
+  auto check = [&](size_t n, const char* key) {
+    if (n != s.names.size())
+      Bad(std::string("state.") + key,
+          "has " + std::to_string(n) + " entries, 'state.names' " + std::to_string(s.names.size()));
+  };
+  check(s.values.size(), "values");
+  check(s.sigma.size(), "sigma");
+}
+
+CalibrationState ParseState(const json& j) {
+  ObjectOf(j, "state");
+  CalibrationState s;
+  for (const auto& [key, value] : j.items()) {
+    const std::string path = "state." + key;
+    if (key == "names") {
+      s.names = StringsOf(value, path);
+    } else if (key == "values") {
+      s.values = NumbersOf(value, path);
+    } else if (key == "sigma") {
+      s.sigma = NumbersOf(value, path);
+    } else if (key == "free") {
+      s.free = StringsOf(value, path);
+    } else if (key == "covariance") {
+      if (!value.is_array()) Bad(path, "must be an array of rows");
+      for (size_t r = 0; r < value.size(); ++r)
+        s.covariance.push_back(NumbersOf(value[r], path + "[" + std::to_string(r) + "]"));
+    } else if (key == "covariance_names") {
+      s.covariance_names = StringsOf(value, path);
+    } else if (key == "covariance_note") {
+      s.covariance_note = StringOf(value, path);
+    } else if (key == "variance_factor") {
+      s.variance_factor = NumberOf(value, path);
+    } else if (key == "baseline_m") {
+      s.baseline_m = NumberOf(value, path);
+    } else {
+      s.extra[key] = value;
+    }
+  }
+  CheckSameLength(s);
+  return s;
+}
+
+json StateJson(const CalibrationState& s) {
+  json j = s.extra.is_object() ? s.extra : json::object();
+  j["names"] = s.names;
+  j["values"] = s.values;
+  j["sigma"] = s.sigma;
+  j["covariance"] = s.covariance;
+  if (s.free) j["free"] = *s.free;
+  if (s.covariance_names) j["covariance_names"] = *s.covariance_names;
+  if (!s.covariance_note.empty()) j["covariance_note"] = s.covariance_note;
+  if (s.variance_factor) j["variance_factor"] = *s.variance_factor;
+  if (s.baseline_m) j["baseline_m"] = *s.baseline_m;
+  return j;
+}
+
+std::map<std::string, double> TimingsOf(const json& j) {
+  ObjectOf(j, "timings_s");
+  std::map<std::string, double> out;
+  for (const auto& [key, value] : j.items()) out[key] = NumberOf(value, "timings_s." + key);
+  return out;
+}
+
+json CameraJson(const CameraModel& camera) {
+  json names = json::array();
+  for (size_t i = 0; i < camera.intrinsics.size(); ++i)
+    names.push_back(IntrinsicName(static_cast<int>(i)));
+  return {{"lensmodel", LensModelName(camera.lens)},
+          {"intrinsics", camera.intrinsics},
+          {"intrinsic_names", names},
+          {"image_size", {camera.width, camera.height}}};
+}
+
+json RightFromLeftJson(const Rigid3& right_from_left) {
+  double rt[6];
+  right_from_left.ToRt(rt);
+  const Eigen::Quaterniond& q = right_from_left.rotation;
+  const Eigen::Vector3d& t = right_from_left.translation;
+  return {{"rt", std::vector<double>(rt, rt + 6)},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"translation_m", {t.x(), t.y(), t.z()}},
+          {"baseline_m", t.norm()}};
+}
+
+}  // namespace
+
+std::optional<double> CalibrationState::SigmaOf(const std::string& name) const {
+  for (size_t i = 0; i < names.size() && i < sigma.size(); ++i)
+    if (names[i] == name && std::isfinite(sigma[i])) return sigma[i];
+  return std::nullopt;
+}
+
+CalibrationInfo ParseCalibrationInfo(const json& j) {
+  CalibrationInfo info;
+  if (j.is_null()) return info;
+  if (!j.is_object()) throw InputError("must hold a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    if (key == "format") {
+      info.format = StringOf(value, key);
+    } else if (key == "method") {
+      info.method = StringOf(value, key);
+    } else if (key == "method_detail") {
+      info.method_detail = StringOf(value, key);
+    } else if (key == "software_version") {
+      info.software_version = StringOf(value, key);
+    } else if (key == "software_git") {
+      info.software_git = StringOf(value, key);
+    } else if (key == "lens_model") {
+      info.lens_model = StringOf(value, key);
+    } else if (key == "inputs") {
+      info.inputs = ObjectOf(value, key);
+    } else if (key == "options") {
+      info.options = ObjectOf(value, key);
+    } else if (key == "state") {
+      info.state = ParseState(value);
+    } else if (key == "accepted") {
+      if (!value.is_boolean()) Bad(key, "must be true or false");
+      info.accepted = value.get<bool>();
+    } else if (key == "acceptance") {
+      info.acceptance = ObjectOf(value, key);
+    } else if (key == "observability") {
+      info.observability = ObjectOf(value, key);
+    } else if (key == "timings_s") {
+      info.timings_s = TimingsOf(value);
+    } else {
+      info.extra[key] = value;
+    }
+  }
+  return info;
+}
+
+json ToJson(const CalibrationInfo& info) {
+  json j = info.extra.is_object() ? info.extra : json::object();
+  j["format"] = info.format;
+  const std::pair<const char*, const std::string*> strings[] = {
+      {"method", &info.method},
+      {"method_detail", &info.method_detail},
+      {"software_version", &info.software_version},
+      {"software_git", &info.software_git},
+      {"lens_model", &info.lens_model}};
+  for (const auto& [key, value] : strings)
+    if (!value->empty()) j[key] = *value;
+  const std::pair<const char*, const json*> objects[] = {{"inputs", &info.inputs},
+                                                         {"options", &info.options},
+                                                         {"acceptance", &info.acceptance},
+                                                         {"observability", &info.observability}};
+  for (const auto& [key, value] : objects)
+    if (!value->is_null()) j[key] = *value;
+  if (info.state) j["state"] = StateJson(*info.state);
+  if (info.accepted) j["accepted"] = *info.accepted;
+  if (!info.timings_s.empty()) j["timings_s"] = info.timings_s;
+  return j;
+}
+
+json CalibrationFileJson(const Calibration& cal) {
+  json j;
+  try {
+    j = ToJson(ParseCalibrationInfo(cal.info));
+  } catch (const InputError& e) {
+    throw std::invalid_argument(std::string("Calibration::info: ") + e.what());
+  }
+  j["format"] = kCalibrationFormat;
+  j["software"] = {{"name", "stereocal"}, {"version", SoftwareVersion()}, {"git", SoftwareGit()}};
+  j["has_right"] = cal.has_right;
+  j["left"] = CameraJson(cal.rig.left);
+  if (cal.has_right) {
+    j["right"] = CameraJson(cal.rig.right);
+    j["right_from_left"] = RightFromLeftJson(cal.rig.right_from_left);
+  } else {
+    j.erase("right");
+    j.erase("right_from_left");
+  }
+  return j;
+}
+
+}  // namespace stereocal
