@@ -1,7 +1,6 @@
 #include "selfcal/triplets.h"
 
 #include <algorithm>
-#include <chrono>
 #include <map>
 #include <mutex>
 #include <numeric>
@@ -12,9 +11,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <tuple>
-#include <unordered_map>
 
 #include "core/error.h"
+#include "core/timer.h"
+#include "selfcal/triplets_internal.h"
 
 namespace stereocal::selfcal {
 
@@ -30,18 +30,169 @@ void MatchingOptions::Check() const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
+// FLANN's accuracy/speed trade-off: 4 randomised kd-trees (SIFT) and 32 checks per query.
+constexpr int kKdTrees = 4;
+constexpr int kFlannChecks = 32;
+
+}  // namespace
+
+namespace triplets_internal {
+
+namespace {
+
+// Fundamental-matrix RANSAC: fewer points than this leave too few beyond the 7-point minimal set
+// to tell inliers from outliers; MAGSAC's confidence and iteration cap (OpenCV's usual values).
+constexpr size_t kMinFundamentalPoints = 15;
+constexpr double kRansacConfidence = 0.999;
+constexpr int kRansacMaxIterations = 2000;
+
+}  // namespace
+
+std::vector<Match> RatioMutualMatches(const std::vector<std::vector<cv::DMatch>>& ab,
+                                      const std::vector<std::vector<cv::DMatch>>& ba,
+                                      const std::vector<bool>& ok_a, const std::vector<bool>& ok_b,
+                                      double ratio) {
+  std::vector<int> best_ba(ok_b.size(), -1);
+  for (const auto& v : ba)
+    if (v.size() == 2 && v[0].distance < ratio * v[1].distance)
+      best_ba[v[0].queryIdx] = v[0].trainIdx;
+  std::vector<Match> out;
+  for (const auto& v : ab) {
+    if (v.size() < 2 || !(v[0].distance < ratio * v[1].distance)) continue;
+    const int i = v[0].queryIdx, j = v[0].trainIdx;
+    if (best_ba[j] != i) continue;
+    if (!ok_a[i] || !ok_b[j]) continue;
+    out.push_back({i, j, v[0].distance});
+  }
+  return out;
 }
 
-struct Features {
-  std::vector<Eigen::Vector2d> q;  // pixels (distorted, as detected)
-  std::vector<Eigen::Vector2d>
-      q_und;             // undistorted pixels with the current calibration (K of that camera)
-  std::vector<bool> ok;  // undistortion succeeded
-  cv::Mat desc;
-};
+Eigen::Matrix3d RigFundamental(const StereoRig& rig) {
+  const Eigen::Matrix3d R = rig.right_from_left.RotationMatrix();
+  const Eigen::Vector3d t = rig.right_from_left.translation;
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const Eigen::Matrix3d E = tx * R;
+  return rig.right.K().inverse().transpose() * E * rig.left.K().inverse();
+}
+
+double EpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& ql,
+                        const Eigen::Vector2d& qr) {
+  const Eigen::Vector3d line = F * ql.homogeneous();
+  return std::abs(qr.homogeneous().dot(line)) / std::max(1e-12, line.head<2>().norm());
+}
+
+std::vector<Match> EpipolarGate(const std::vector<Match>& matches, const Features& a,
+                                const Features& b, const Eigen::Matrix3d& F, double threshold_px) {
+  std::vector<Match> kept;
+  for (const Match& x : matches)
+    if (EpipolarDistance(F, a.q_und[x.i], b.q_und[x.j]) < threshold_px) kept.push_back(x);
+  return kept;
+}
+
+std::vector<bool> FundamentalInliers(const std::vector<Eigen::Vector2d>& pa,
+                                     const std::vector<Eigen::Vector2d>& pb,
+                                     const MatchingOptions& o) {
+  std::vector<bool> keep(pa.size(), false);
+  if (pa.size() < kMinFundamentalPoints) return keep;
+  std::vector<cv::Point2f> a, b;
+  for (size_t k = 0; k < pa.size(); ++k) {
+    a.emplace_back(static_cast<float>(pa[k].x()), static_cast<float>(pa[k].y()));
+    b.emplace_back(static_cast<float>(pb[k].x()), static_cast<float>(pb[k].y()));
+  }
+  cv::Mat mask;
+  cv::Mat F;
+  try {
+    F = cv::findFundamentalMat(a, b, cv::USAC_MAGSAC, o.ransac_threshold_px, kRansacConfidence,
+                               kRansacMaxIterations, mask);
+  } catch (const cv::Exception&) {
+    return keep;
+  }
+  if (F.empty() || mask.empty()) return keep;
+  for (size_t k = 0; k < pa.size(); ++k) keep[k] = mask.at<uchar>(static_cast<int>(k)) != 0;
+  return keep;
+}
+
+TripletImages ImagesOf(Constellation c, int k, int gap) {
+  TripletImages im;
+  if (c == Constellation::kSre1) {
+    im.epoch[0] = im.epoch[1] = k;
+    im.epoch[2] = k - gap;
+    im.camera[0] = 1;
+    im.camera[1] = im.camera[2] = 0;
+  } else {
+    im.epoch[0] = im.epoch[1] = k - gap;
+    im.epoch[2] = k;
+    im.camera[0] = 0;
+    im.camera[1] = im.camera[2] = 1;
+  }
+  return im;
+}
+
+std::vector<Candidate> JoinPairMatches(Constellation c, const PairMap& stereo,
+                                       const PairMap& temporal) {
+  std::vector<Candidate> cand;
+  const bool sre1 = c == Constellation::kSre1;
+  for (const auto& [il, jr] : stereo) {
+    // SRE1: a = right, b = left (joined to L_k-gap); SRE2: a = left, b = right (joined to R_k).
+    auto it = temporal.find(sre1 ? il : jr.first);
+    if (it == temporal.end()) continue;
+    const float score = jr.second + it->second.second;
+    if (sre1)
+      cand.push_back({jr.first, il, it->second.first, score});
+    else
+      cand.push_back({il, jr.first, it->second.first, score});
+  }
+  return cand;
+}
+
+std::vector<Candidate> VerifyThirdPair(const std::vector<Candidate>& candidates, const Features& a,
+                                       const Features& c, const MatchingOptions& o) {
+  std::vector<Eigen::Vector2d> pa, pc;
+  for (const Candidate& x : candidates) {
+    pa.push_back(a.q_und[x.ia]);
+    pc.push_back(c.q_und[x.ic]);
+  }
+  const std::vector<bool> keep = FundamentalInliers(pa, pc, o);
+  std::vector<Candidate> kept;
+  for (size_t i = 0; i < candidates.size(); ++i)
+    if (keep[i]) kept.push_back(candidates[i]);
+  return kept;
+}
+
+std::vector<Candidate> Bucket(std::vector<Candidate> candidates,
+                              const std::vector<Eigen::Vector2d>& qb, int bucket_px, int per_cell) {
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
+  std::map<std::pair<int, int>, int> cells;
+  std::vector<Candidate> kept;
+  for (const Candidate& x : candidates) {
+    const Eigen::Vector2d& q = qb[x.ib];
+    const auto cell =
+        std::make_pair(static_cast<int>(q.x()) / bucket_px, static_cast<int>(q.y()) / bucket_px);
+    if (cells[cell]++ >= per_cell) continue;
+    kept.push_back(x);
+  }
+  return kept;
+}
+
+}  // namespace triplets_internal
+
+namespace {
+
+using triplets_internal::Bucket;
+using triplets_internal::Candidate;
+using triplets_internal::EpipolarGate;
+using triplets_internal::Features;
+using triplets_internal::FundamentalInliers;
+using triplets_internal::ImagesOf;
+using triplets_internal::JoinPairMatches;
+using triplets_internal::Match;
+using triplets_internal::PairMap;
+using triplets_internal::RatioMutualMatches;
+using triplets_internal::RigFundamental;
+using triplets_internal::TripletImages;
+using triplets_internal::VerifyThirdPair;
 
 Features Detect(const std::string& path, const CameraModel& cam, const MatchingOptions& o) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
@@ -88,11 +239,6 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
   return f;
 }
 
-struct Match {
-  int i = 0, j = 0;
-  float distance = 0;
-};
-
 std::mutex& FlannSeedMutex() {
   static std::mutex m;
   return m;
@@ -102,19 +248,18 @@ std::mutex& FlannSeedMutex() {
 // over 3000 x 3000 x 128 floats per pair would dominate the time budget); binary descriptors:
 // FLANN multi-probe LSH (see below).
 std::vector<Match> MatchPair(const Features& a, const Features& b, const MatchingOptions& o) {
-  std::vector<Match> out;
-  if (a.desc.rows < 2 || b.desc.rows < 2) return out;
+  if (a.desc.rows < 2 || b.desc.rows < 2) return {};
   cv::Ptr<cv::DescriptorMatcher> m;
   if (o.features == "sift")
-    m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(4),
-                                           cv::makePtr<cv::flann::SearchParams>(32));
+    m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(kKdTrees),
+                                           cv::makePtr<cv::flann::SearchParams>(kFlannChecks));
   else
     // Multi-probe LSH (FLANN; 6 tables, 20-bit keys, probe level 1): brute-force Hamming over
     // 3000 x 3000 ORB descriptors took 80 ms per direction and pair, 68 s of matching on
     // s1-apriltags (126 pairs), against the 15 s budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 %
     // fewer triplets. The ratio test and the mutual check still apply.
     m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::LshIndexParams>(6, 20, 1),
-                                           cv::makePtr<cv::flann::SearchParams>(32));
+                                           cv::makePtr<cv::flann::SearchParams>(kFlannChecks));
   std::vector<std::vector<cv::DMatch>> ab, ba;
   // FLANN's kd-trees and LSH tables are built from std::rand() (cvflann::rand_int), one global
   // state shared by the matching threads: the trees, and so the approximate matches, followed the
@@ -131,73 +276,15 @@ std::vector<Match> MatchPair(const Features& a, const Features& b, const Matchin
   m->knnMatch(a.desc, ab, 2);
   train(a.desc);
   m->knnMatch(b.desc, ba, 2);
-  std::vector<int> best_ba(b.desc.rows, -1);
-  for (const auto& v : ba)
-    if (v.size() == 2 && v[0].distance < o.ratio * v[1].distance)
-      best_ba[v[0].queryIdx] = v[0].trainIdx;
-  for (const auto& v : ab) {
-    if (v.size() < 2 || !(v[0].distance < o.ratio * v[1].distance)) continue;
-    const int i = v[0].queryIdx, j = v[0].trainIdx;
-    if (best_ba[j] != i) continue;
-    if (!a.ok[i] || !b.ok[j]) continue;
-    out.push_back({i, j, v[0].distance});
-  }
-  return out;
+  return RatioMutualMatches(ab, ba, a.ok, b.ok, o.ratio);
 }
 
-// Inlier mask of a fundamental matrix fitted by USAC MAGSAC on undistorted pixels.
-std::vector<bool> FundamentalInliers(const std::vector<Eigen::Vector2d>& pa,
-                                     const std::vector<Eigen::Vector2d>& pb,
-                                     const MatchingOptions& o) {
-  std::vector<bool> keep(pa.size(), false);
-  if (pa.size() < 15) return keep;
-  std::vector<cv::Point2f> a, b;
-  for (size_t k = 0; k < pa.size(); ++k) {
-    a.emplace_back(static_cast<float>(pa[k].x()), static_cast<float>(pa[k].y()));
-    b.emplace_back(static_cast<float>(pb[k].x()), static_cast<float>(pb[k].y()));
-  }
-  cv::Mat mask;
-  cv::Mat F;
-  try {
-    F = cv::findFundamentalMat(a, b, cv::USAC_MAGSAC, o.ransac_threshold_px, 0.999, 2000, mask);
-  } catch (const cv::Exception&) {
-    return keep;
-  }
-  if (F.empty() || mask.empty()) return keep;
-  for (size_t k = 0; k < pa.size(); ++k) keep[k] = mask.at<uchar>(static_cast<int>(k)) != 0;
-  return keep;
-}
-
-// Fundamental matrix of the current calibration between undistorted pixels: x_r^T F x_l = 0.
-Eigen::Matrix3d RigFundamental(const StereoRig& rig) {
-  const Eigen::Matrix3d R = rig.right_from_left.RotationMatrix();
-  const Eigen::Vector3d t = rig.right_from_left.translation;
-  Eigen::Matrix3d tx;
-  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-  const Eigen::Matrix3d E = tx * R;
-  return rig.right.K().inverse().transpose() * E * rig.left.K().inverse();
-}
-
-double EpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& ql,
-                        const Eigen::Vector2d& qr) {
-  const Eigen::Vector3d line = F * ql.homogeneous();
-  return std::abs(qr.homogeneous().dot(line)) / std::max(1e-12, line.head<2>().norm());
-}
-
-// Pair matches i (in image a) -> j (in image b) after all checks, as a map.
-using PairMap = std::unordered_map<int, std::pair<int, float>>;
-
+// Pair matches of images a -> b after all checks: ratio test and mutual check, the epipolar gate
+// against the current calibration (F_rig, stereo pairs only) and fundamental-matrix RANSAC.
 PairMap VerifiedPair(const Features& a, const Features& b, const MatchingOptions& o,
                      const Eigen::Matrix3d* F_rig) {
   std::vector<Match> m = MatchPair(a, b, o);
-  if (F_rig) {
-    std::vector<Match> kept;
-    for (const Match& x : m)
-      if (EpipolarDistance(*F_rig, a.q_und[x.i], b.q_und[x.j]) < o.epipolar_threshold_px)
-        kept.push_back(x);
-    m.swap(kept);
-  }
-  PairMap out;
+  if (F_rig) m = EpipolarGate(m, a, b, *F_rig, o.epipolar_threshold_px);
   std::vector<bool> keep(m.size(), true);
   if (o.ransac) {
     std::vector<Eigen::Vector2d> pa, pb;
@@ -207,21 +294,17 @@ PairMap VerifiedPair(const Features& a, const Features& b, const MatchingOptions
     }
     keep = FundamentalInliers(pa, pb, o);
   }
+  PairMap out;
   for (size_t k = 0; k < m.size(); ++k)
     if (keep[k]) out[m[k].i] = {m[k].j, m[k].distance};
   return out;
 }
 
-struct Candidate {
-  int ia, ib, ic;  // keypoint indices in images a, b, c
-  float score;
-};
-
 // Features once per image (2 per epoch: left, right), in parallel over images; adds their count
 // to *total and the time taken to *seconds.
 std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
                                 const MatchingOptions& o, long* total, double* seconds) {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   const int n = static_cast<int>(epochs.size());
   std::vector<Features> feats(2 * n);
   std::mutex err_mutex;
@@ -241,7 +324,7 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
   });
   if (!err.empty()) throw InputError(err);
   for (const Features& f : feats) *total += static_cast<long>(f.q.size());
-  *seconds = Since(t0);
+  *seconds = watch.Seconds();
   return feats;
 }
 
@@ -271,6 +354,85 @@ std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const Ma
   return out;
 }
 
+// The pair matches triplets are joined from.
+struct TripletPairs {
+  std::vector<PairMap> stereo;      // [k]: L_k -> R_k, gated by the current calibration
+  std::vector<PairMap> temporal_l;  // [k]: L_k -> L_k-gap (SRE1)
+  std::vector<PairMap> temporal_r;  // [k]: R_k-gap -> R_k (SRE2)
+};
+
+TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
+                               const bool (&constellations)[kNumConstellations],
+                               const MatchingOptions& o, const Eigen::Matrix3d& F_rig) {
+  const int n = static_cast<int>(feats.size() / 2);
+  auto L = [&](int e) -> const Features& { return feats[2 * e]; };
+  auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };
+  TripletPairs p{std::vector<PairMap>(n), std::vector<PairMap>(n), std::vector<PairMap>(n)};
+  // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
+  cv::parallel_for_(cv::Range(0, 3 * n), [&](const cv::Range& r) {
+    for (int job = r.start; job < r.end; ++job) {
+      const int k = job % n, kind = job / n;
+      if (kind == 0)
+        p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
+      else if (k >= gap && kind == 1 && constellations[0])
+        p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
+      else if (k >= gap && kind == 2 && constellations[1])
+        p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
+    }
+  });
+  return p;
+}
+
+// (epoch, left keypoint, right keypoint) -> index of the stereo match in SreData, so triplets of
+// both constellations that share a stereo pair add one coplanarity residual.
+using StereoIndex = std::map<std::tuple<int, int, int>, int>;
+
+// One bucketed candidate as a triplet, and its stereo pair as a stereo match (once).
+void AddTriplet(const Candidate& x, Constellation c, int k, const TripletImages& im,
+                const std::vector<Features>& feats, const std::vector<StereoEpoch>& epochs,
+                StereoIndex* index, SreData* data) {
+  Triplet t;
+  t.constellation = c;
+  t.epoch = k;
+  const int ids[3] = {x.ia, x.ib, x.ic};
+  for (int i = 0; i < 3; ++i) {
+    t.obs[i].camera = im.camera[i];
+    t.obs[i].epoch = im.epoch[i];
+    t.obs[i].pose = epochs[im.epoch[i]].pose;
+    t.obs[i].q = feats[2 * im.epoch[i] + im.camera[i]].q[ids[i]];
+  }
+  data->triplets.push_back(t);
+  const int eb = im.epoch[1];
+  const bool sre1 = c == Constellation::kSre1;
+  const int il = sre1 ? x.ib : x.ia, jr = sre1 ? x.ia : x.ib;
+  const auto key = std::make_tuple(eb, il, jr);
+  if (index->count(key)) return;
+  (*index)[key] = static_cast<int>(data->stereo_matches.size());
+  StereoMatch sm;
+  sm.epoch = eb;
+  sm.ql = feats[2 * eb].q[il];
+  sm.qr = feats[2 * eb + 1].q[jr];
+  data->stereo_matches.push_back(sm);
+}
+
+// The triplets of one constellation at epoch k: joined, verified on their third pair, bucketed.
+void AddConstellationTriplets(Constellation c, int k, int gap, const std::vector<Features>& feats,
+                              const std::vector<StereoEpoch>& epochs, const TripletPairs& pairs,
+                              const MatchingOptions& o, StereoIndex* index, TripletBuild* out) {
+  const TripletImages im = ImagesOf(c, k, gap);
+  auto image = [&](int i) -> const Features& { return feats[2 * im.epoch[i] + im.camera[i]]; };
+  StageCounts& counts = out->counts[static_cast<int>(c)];
+  const PairMap& temporal = c == Constellation::kSre1 ? pairs.temporal_l[k] : pairs.temporal_r[k];
+  std::vector<Candidate> cand = JoinPairMatches(c, pairs.stereo[im.epoch[1]], temporal);
+  counts.matched += static_cast<long>(cand.size());
+  if (o.ransac) cand = VerifyThirdPair(cand, image(0), image(2), o);
+  counts.verified += static_cast<long>(cand.size());
+  for (const Candidate& x : Bucket(std::move(cand), image(1).q, o.bucket_px, o.per_cell)) {
+    AddTriplet(x, c, k, im, feats, epochs, index, &out->data);
+    ++counts.bucketed;
+  }
+}
+
 }  // namespace
 
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
@@ -279,10 +441,10 @@ StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, cons
   StereoMatchBuild out;
   const std::vector<Features> feats =
       DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   const Eigen::Matrix3d F_rig = RigFundamental(rig);
   out.matches = PairEpochs(feats, o, &F_rig);
-  out.matching_seconds = Since(t0);
+  out.matching_seconds = watch.Seconds();
   return out;
 }
 
@@ -290,7 +452,7 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
                                        const MatchingOptions& o, double* seconds) {
   o.Check();
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   long total = 0;
   double detect_seconds = 0;
   const std::vector<Features> feats = DetectAll(epochs, rig, o, &total, &detect_seconds);
@@ -299,7 +461,7 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
   std::vector<HeldOutMatch> out;
   for (const StereoMatch& m : PairEpochs(feats, o, nullptr))
     out.push_back({frame[m.epoch], m.ql, m.qr});
-  if (seconds) *seconds = Since(t0);
+  if (seconds) *seconds = watch.Seconds();
   return out;
 }
 
@@ -317,108 +479,15 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
   }
   const std::vector<Features> feats =
       DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
-
-  // Pair matches: stereo per epoch, temporal (k-gap -> k) per camera.
-  auto t0 = Clock::now();
-  const Eigen::Matrix3d F_rig = RigFundamental(rig);
-  auto L = [&](int e) -> const Features& { return feats[2 * e]; };
-  auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };
-  std::vector<PairMap> stereo(n), temporal_l(n),
-      temporal_r(n);  // temporal_x[k]: (k-gap) -> k ... see below
-  // Jobs: 0..n-1 stereo; n..2n-1 left temporal L_k -> L_k-gap; 2n..3n-1 right temporal R_k-gap ->
-  // R_k.
-  cv::parallel_for_(cv::Range(0, 3 * n), [&](const cv::Range& r) {
-    for (int job = r.start; job < r.end; ++job) {
-      const int k = job % n, kind = job / n;
-      if (kind == 0)
-        stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
-      else if (k >= gap && kind == 1 && constellations[0])
-        temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
-      else if (k >= gap && kind == 2 && constellations[1])
-        temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
-    }
-  });
-
-  // Triplets. SRE1 at k: a = R_k, b = L_k (common), c = L_k-gap.
-  //           SRE2 at k: a = L_k-gap, b = R_k-gap (common), c = R_k.
-  std::map<std::tuple<int, int, int>, int>
-      stereo_index;  // (epoch, left kp, right kp) -> stereo match
-  for (int k = gap; k < n; ++k) {
-    for (int c = 0; c < kNumConstellations; ++c) {
-      if (!constellations[c]) continue;
-      const bool sre1 = c == 0;
-      const int ea = sre1 ? k : k - gap, eb = ea, ec = sre1 ? k - gap : k;
-      const int cam_a = sre1 ? 1 : 0, cam_b = sre1 ? 0 : 1, cam_c = cam_b;
-      const Features& fa = cam_a == 0 ? L(ea) : R(ea);
-      const Features& fb = cam_b == 0 ? L(eb) : R(eb);
-      const Features& fc = cam_c == 0 ? L(ec) : R(ec);
-      std::vector<Candidate> cand;
-      const PairMap& st = stereo[eb];  // left kp -> right kp
-      if (sre1) {
-        for (const auto& [il, jr] : st) {
-          auto it = temporal_l[k].find(il);
-          if (it == temporal_l[k].end()) continue;
-          cand.push_back({jr.first, il, it->second.first, jr.second + it->second.second});
-        }
-      } else {
-        for (const auto& [il, jr] : st) {
-          auto it = temporal_r[k].find(jr.first);
-          if (it == temporal_r[k].end()) continue;
-          cand.push_back({il, jr.first, it->second.first, jr.second + it->second.second});
-        }
-      }
-      out.counts[c].matched += static_cast<long>(cand.size());
-      // Third pair of the triplet (a, c): fundamental-matrix RANSAC on the joined points.
-      if (o.ransac) {
-        std::vector<Eigen::Vector2d> pa, pc;
-        for (const Candidate& x : cand) {
-          pa.push_back(fa.q_und[x.ia]);
-          pc.push_back(fc.q_und[x.ic]);
-        }
-        const std::vector<bool> keep = FundamentalInliers(pa, pc, o);
-        std::vector<Candidate> kept;
-        for (size_t i = 0; i < cand.size(); ++i)
-          if (keep[i]) kept.push_back(cand[i]);
-        cand.swap(kept);
-      }
-      out.counts[c].verified += static_cast<long>(cand.size());
-      // Bucketing on the common image: best-scoring candidates first, at most per_cell per cell.
-      std::sort(cand.begin(), cand.end(),
-                [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
-      std::map<std::pair<int, int>, int> cells;
-      for (const Candidate& x : cand) {
-        const Eigen::Vector2d& qb = fb.q[x.ib];
-        const auto cell = std::make_pair(static_cast<int>(qb.x()) / o.bucket_px,
-                                         static_cast<int>(qb.y()) / o.bucket_px);
-        if (cells[cell]++ >= o.per_cell) continue;
-        Triplet t;
-        t.constellation = static_cast<Constellation>(c);
-        t.epoch = k;
-        const int ids[3] = {x.ia, x.ib, x.ic}, cams[3] = {cam_a, cam_b, cam_c},
-                  eps[3] = {ea, eb, ec};
-        const Features* fs[3] = {&fa, &fb, &fc};
-        for (int i = 0; i < 3; ++i) {
-          t.obs[i].camera = cams[i];
-          t.obs[i].epoch = eps[i];
-          t.obs[i].pose = epochs[eps[i]].pose;
-          t.obs[i].q = fs[i]->q[ids[i]];
-        }
-        out.data.triplets.push_back(t);
-        ++out.counts[c].bucketed;
-        const int il = sre1 ? x.ib : x.ia, jr = sre1 ? x.ia : x.ib;
-        const auto key = std::make_tuple(eb, il, jr);
-        if (!stereo_index.count(key)) {
-          stereo_index[key] = static_cast<int>(out.data.stereo_matches.size());
-          StereoMatch sm;
-          sm.epoch = eb;
-          sm.ql = L(eb).q[il];
-          sm.qr = R(eb).q[jr];
-          out.data.stereo_matches.push_back(sm);
-        }
-      }
-    }
-  }
-  out.matching_seconds = Since(t0);
+  const Stopwatch watch;
+  const TripletPairs pairs = MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig));
+  StereoIndex index;
+  for (int k = gap; k < n; ++k)
+    for (int c = 0; c < kNumConstellations; ++c)
+      if (constellations[c])
+        AddConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, epochs, pairs, o,
+                                 &index, &out);
+  out.matching_seconds = watch.Seconds();
   return out;
 }
 
