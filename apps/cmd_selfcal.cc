@@ -1,6 +1,8 @@
-// stereocal selfcal: SRE self-calibration of a sea session (selfcal/self_calibrator.h).
+// stereocal selfcal: self-calibration of a sea session (selfcal/self_calibrator.h: SRE,
+// selfcal/epipolar_calibrator.h: epipolar).
 #include <iomanip>
 #include <iostream>
+#include <memory>
 
 #include "apps/commands.h"
 #include "apps/pair_tolerance.h"
@@ -11,23 +13,138 @@ namespace stereocal::apps {
 
 namespace {
 
-int RunEpipolarSelfcal(const selfcal::SelfCalibrationOptions& opt,
-                       const selfcal::EpipolarRunOptions& run, bool json) {
-  const selfcal::EpipolarCalibrationResult r = selfcal::RunEpipolarCalibration(opt, run);
+struct SelfcalArgs {
+  selfcal::SelfCalibrationOptions options;
+  selfcal::EpipolarRunOptions epipolar;
+  std::string method = "sre";
+  bool json = false, no_ransac = false, no_whitening = false;
+};
+
+int PrintEpipolar(const selfcal::EpipolarCalibrationResult& r, const std::string& out, bool json) {
   if (json) {
-    std::cout << r.info.dump(2) << "\n";
+    std::cout << ToJson(r.info).dump(2) << "\n";
     return 0;
   }
-  const auto& d = r.info["relative_deg"];
-  std::cout << std::fixed << std::setprecision(4) << "selfcal (epipolar): wrote " << opt.out
+  const nlohmann::json& d = r.info.extra.at("relative_deg");
+  std::cout << std::fixed << std::setprecision(4) << "selfcal (epipolar): wrote " << out
             << "\n  relative roll pitch yaw [deg] = " << d["roll"].get<double>() << " "
             << d["pitch"].get<double>() << " " << d["yaw"].get<double>()
             << "\n  right/left focal ratio = " << std::setprecision(6)
-            << r.solution.x[selfcal::kEpiFocalRatio] << "\n  matches: " << r.info["matches"].dump()
-            << "\n  timings [s]: " << r.info["timings_s"].dump()
+            << r.solution.x[selfcal::kEpiFocalRatio]
+            << "\n  matches: " << r.info.extra.at("matches").dump()
+            << "\n  timings [s]: " << nlohmann::json(r.info.timings_s).dump()
             << "\n  weak: " << r.solution.weakest_direction
             << "\n  accepted: " << (r.acceptance.accepted ? "yes" : "no") << "\n";
   return 0;
+}
+
+int PrintSre(const selfcal::SelfCalibrationResult& r, const std::string& out, bool json) {
+  if (json) {
+    std::cout << ToJson(r.info).dump(2) << "\n";
+    return 0;
+  }
+  const selfcal::SreState& s = r.solution.state;
+  std::cout << std::fixed << std::setprecision(4) << "selfcal: wrote " << out << "\n"
+            << "  left  fx fy cx cy = " << s.left[0] << " " << s.left[1] << " " << s.left[2] << " "
+            << s.left[3] << "\n  right fx fy cx cy = " << s.right[0] << " " << s.right[1] << " "
+            << s.right[2] << " " << s.right[3]
+            << "\n  relative roll pitch yaw [deg] = " << s.rotation[0] * selfcal::kRadToDeg << " "
+            << s.rotation[1] * selfcal::kRadToDeg << " " << s.rotation[2] * selfcal::kRadToDeg
+            << "\n";
+  const nlohmann::json& t = r.info.extra.at("triplets");
+  for (const char* c : {"sre1", "sre2"})
+    if (t.contains(c)) std::cout << "  " << c << " triplets: " << t[c].dump() << "\n";
+  std::cout << "  timings [s]: " << nlohmann::json(r.info.timings_s).dump() << "\n";
+  for (const auto& w : r.info.observability.at("weakest"))
+    std::cout << "  weak: " << w["summary"].get<std::string>() << "\n";
+  return 0;
+}
+
+int RunSelfcal(SelfcalArgs args) {
+  selfcal::SelfCalibrationOptions& opt = args.options;
+  opt.matching.ransac = !args.no_ransac;
+  opt.whiten = !args.no_whitening;
+  if (args.method == "epipolar")
+    return PrintEpipolar(selfcal::RunEpipolarCalibration(opt, args.epipolar), opt.out, args.json);
+  return PrintSre(selfcal::RunSelfCalibration(opt), opt.out, args.json);
+}
+
+void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
+  cmd->add_option("--method", a->method,
+                  "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
+                  "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
+      ->check(CLI::IsMember({"sre", "epipolar"}))
+      ->capture_default_str();
+  cmd->add_option("--max-pairs", a->epipolar.max_pairs,
+                  "epipolar, batch: at most N stereo pairs, evenly spaced (0: all)")
+      ->capture_default_str();
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--session", o.session, "session folder (images, nav0, session.yaml)")
+      ->required();
+  cmd->add_option("--init", o.init, "initial CALDIR, e.g. the onshore reference")->required();
+  cmd->add_option("--out", o.out, "output CALDIR")->required();
+}
+
+void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--features", o.matching.features, "sift | orb | akaze")->capture_default_str();
+  cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
+      ->capture_default_str();
+  cmd->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
+      ->capture_default_str();
+  cmd->add_option("--free", o.free,
+                  "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
+                  "left.fx, yaw, ty, "
+                  "...; -NAME removes")
+      ->capture_default_str();
+  cmd->add_option(
+      "--prior", o.prior,
+      "CALDIR whose values and sigmas are the Gaussian prior (default: --init), or none");
+  cmd->add_option("--robust", o.robust, "cauchy:S | huber:S | none (S in sigmas)")
+      ->capture_default_str();
+  cmd->add_flag("--no-ransac", a->no_ransac,
+                "skip the fundamental-matrix RANSAC and the epipolar check");
+  cmd->add_flag("--no-whitening", a->no_whitening,
+                "equal weights for all residuals of a kind (thesis-like)");
+  cmd->add_option("--temporal-gap", o.temporal_gap,
+                  "epochs between temporal partners, or auto (>= 5 m motion)")
+      ->capture_default_str();
+  cmd->add_option("--frames", o.frames, "use only the first N stereo pairs (0: all)");
+  AddPairToleranceOption(cmd, &o.pair_tolerance_ms);
+}
+
+void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--pixel-sigma", o.solve.pixel_sigma, "keypoint noise, px")
+      ->capture_default_str();
+  cmd->add_option("--per-cell", o.matching.per_cell, "bucketing: triplets per 64 px cell")
+      ->capture_default_str();
+  cmd->add_option("--inject-outliers", o.inject_outliers,
+                  "robustness test: replace this fraction of the triplets and stereo matches by "
+                  "random pixels after matching (e.g. 0.2)");
+  cmd->add_option("--inject-seed", o.inject_seed, "random seed of --inject-outliers")
+      ->capture_default_str();
+  cmd->add_option("--nav-prior", o.solve.nav_prior,
+                  "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
+                  "white (independent per epoch)")
+      ->capture_default_str();
+  cmd->add_option("--focal-prior", o.focal_prior,
+                  "focal lengths' prior: structured (common scale, right/left ratio, pixel "
+                  "aspects) | independent")
+      ->capture_default_str();
+  cmd->add_flag("!--no-acceptance", o.acceptance,
+                "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
+                "false)");
+  cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
+                "do not hold what the data cannot support at the prior");
+}
+
+void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--threads", o.matching.num_threads, "threads")->capture_default_str();
+  cmd->add_flag("--force", o.force, "overwrite a non-empty --out");
+  cmd->add_flag("--json", a->json, "print calibration.json to stdout");
+  cmd->add_flag("-v,--verbose", o.verbose, "progress on stderr");
 }
 
 }  // namespace
@@ -36,103 +153,12 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
   CLI::App* cmd = root.add_subcommand("selfcal",
                                       "rig-free stereo self-calibration (Scale Restraint "
                                       "Equations) from a sea session and its navigation");
-  auto opt = std::make_shared<selfcal::SelfCalibrationOptions>();
-  auto json = std::make_shared<bool>(false);
-  auto no_ransac = std::make_shared<bool>(false);
-  auto no_whitening = std::make_shared<bool>(false);
-  auto method = std::make_shared<std::string>("sre");
-  cmd->add_option("--method", *method,
-                  "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
-                  "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
-      ->check(CLI::IsMember({"sre", "epipolar"}))
-      ->capture_default_str();
-  auto epi = std::make_shared<selfcal::EpipolarRunOptions>();
-  cmd->add_option("--max-pairs", epi->max_pairs,
-                  "epipolar, batch: at most N stereo pairs, evenly spaced (0: all)")
-      ->capture_default_str();
-  cmd->add_option("--session", opt->session, "session folder (images, nav0, session.yaml)")
-      ->required();
-  cmd->add_option("--init", opt->init, "initial CALDIR, e.g. the onshore reference")->required();
-  cmd->add_option("--out", opt->out, "output CALDIR")->required();
-  cmd->add_option("--features", opt->matching.features, "sift | orb | akaze")
-      ->capture_default_str();
-  cmd->add_option("--mode", opt->mode,
-                  "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
-      ->capture_default_str();
-  cmd->add_option("--constellations", opt->constellations, "sre1,sre2 or one of them")
-      ->capture_default_str();
-  cmd->add_option("--free", opt->free,
-                  "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
-                  "left.fx, yaw, ty, "
-                  "...; -NAME removes")
-      ->capture_default_str();
-  cmd->add_option(
-      "--prior", opt->prior,
-      "CALDIR whose values and sigmas are the Gaussian prior (default: --init), or none");
-  cmd->add_option("--robust", opt->robust, "cauchy:S | huber:S | none (S in sigmas)")
-      ->capture_default_str();
-  cmd->add_flag("--no-ransac", *no_ransac,
-                "skip the fundamental-matrix RANSAC and the epipolar check");
-  cmd->add_flag("--no-whitening", *no_whitening,
-                "equal weights for all residuals of a kind (thesis-like)");
-  cmd->add_option("--temporal-gap", opt->temporal_gap,
-                  "epochs between temporal partners, or auto (>= 5 m motion)")
-      ->capture_default_str();
-  cmd->add_option("--frames", opt->frames, "use only the first N stereo pairs (0: all)");
-  AddPairToleranceOption(cmd, &opt->pair_tolerance_ms);
-  cmd->add_option("--pixel-sigma", opt->solve.pixel_sigma, "keypoint noise, px")
-      ->capture_default_str();
-  cmd->add_option("--per-cell", opt->matching.per_cell, "bucketing: triplets per 64 px cell")
-      ->capture_default_str();
-  cmd->add_option("--inject-outliers", opt->inject_outliers,
-                  "robustness test: replace this fraction of the triplets and stereo matches by "
-                  "random pixels after matching (e.g. 0.2)");
-  cmd->add_option("--inject-seed", opt->inject_seed, "random seed of --inject-outliers")
-      ->capture_default_str();
-  cmd->add_option("--nav-prior", opt->solve.nav_prior,
-                  "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
-                  "white (independent per epoch)")
-      ->capture_default_str();
-  cmd->add_option("--focal-prior", opt->focal_prior,
-                  "focal lengths' prior: structured (common scale, right/left ratio, pixel "
-                  "aspects) | independent")
-      ->capture_default_str();
-  cmd->add_flag("!--no-acceptance", opt->acceptance,
-                "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
-                "false)");
-  cmd->add_flag("!--no-hold", opt->solve.hold_unsupported,
-                "do not hold what the data cannot support at the prior");
-  cmd->add_option("--threads", opt->matching.num_threads, "threads")->capture_default_str();
-  cmd->add_flag("--force", opt->force, "overwrite a non-empty --out");
-  cmd->add_flag("--json", *json, "print calibration.json to stdout");
-  cmd->add_flag("-v,--verbose", opt->verbose, "progress on stderr");
-  cmd->callback([run, opt, json, no_ransac, no_whitening, method, epi] {
-    *run = [opt, json, no_ransac, no_whitening, method, epi] {
-      opt->matching.ransac = !*no_ransac;
-      opt->whiten = !*no_whitening;
-      if (*method == "epipolar") return RunEpipolarSelfcal(*opt, *epi, *json);
-      const selfcal::SelfCalibrationResult r = selfcal::RunSelfCalibration(*opt);
-      if (*json) {
-        std::cout << r.info.dump(2) << "\n";
-        return 0;
-      }
-      const auto& s = r.solution.state;
-      std::cout << std::fixed << std::setprecision(4) << "selfcal: wrote " << opt->out << "\n"
-                << "  left  fx fy cx cy = " << s.left[0] << " " << s.left[1] << " " << s.left[2]
-                << " " << s.left[3] << "\n  right fx fy cx cy = " << s.right[0] << " " << s.right[1]
-                << " " << s.right[2] << " " << s.right[3]
-                << "\n  relative roll pitch yaw [deg] = " << s.rotation[0] * selfcal::kRadToDeg
-                << " " << s.rotation[1] * selfcal::kRadToDeg << " "
-                << s.rotation[2] * selfcal::kRadToDeg << "\n";
-      const auto& t = r.info["triplets"];
-      for (const char* c : {"sre1", "sre2"})
-        if (t.contains(c)) std::cout << "  " << c << " triplets: " << t[c].dump() << "\n";
-      std::cout << "  timings [s]: " << r.info["timings_s"].dump() << "\n";
-      for (const auto& w : r.info["observability"]["weakest"])
-        std::cout << "  weak: " << w["summary"].get<std::string>() << "\n";
-      return 0;
-    };
-  });
+  auto args = std::make_shared<SelfcalArgs>();
+  AddMethodAndFiles(cmd, args.get());
+  AddModelOptions(cmd, args.get());
+  AddSolveOptions(cmd, args.get());
+  AddRunFlags(cmd, args.get());
+  cmd->callback([run, args] { *run = [args] { return RunSelfcal(*args); }; });
 }
 
 }  // namespace stereocal::apps

@@ -50,11 +50,13 @@ namespace stereocal::selfcal {
 // Which stereo pairs (by index 0..num_pairs-1) a solve may use and which are held out for the
 // acceptance test: pair i is held out when i % every == every - 1 (so the first pairs are solve
 // pairs and a session of fewer than `every` pairs holds none out). Deterministic; every >= 2.
+// One pair in five: the held-out frames spread over the whole session, the solve keeps 80 %.
+constexpr int kHeldOutEvery = 5;
 struct FrameSplit {
   std::vector<int> solve, held_out;
 };
-FrameSplit SplitFrames(int num_pairs, int every = 5);
-bool IsHeldOut(int pair_index, int every = 5);
+FrameSplit SplitFrames(int num_pairs, int every = kHeldOutEvery);
+bool IsHeldOut(int pair_index, int every = kHeldOutEvery);
 
 // One matched, verified stereo match of a held-out frame.
 struct HeldOutMatch {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration_json.h"
 #include "selfcal/acceptance.h"
 #include "selfcal/epipolar_cost.h"
 #include "selfcal/self_calibrator.h"
@@ -76,8 +77,12 @@ struct EpipolarSolution {
   double seconds = 0;
 };
 
+// Fewer stereo matches than this for a solve (or a filter update): too little redundancy over up
+// to 6 parameters to reject outliers.
+constexpr int kMinEpipolarMatches = 20;
+
 // Batch solve on the matches (already matched and verified). Throws RuntimeFailure when fewer
-// than 20 matches remain or the solve fails, InputError on bad options.
+// than kMinEpipolarMatches remain or the solve fails, InputError on bad options.
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
                                const EpipolarSolveOptions& options);
 
@@ -97,7 +102,7 @@ EpipolarSolution SolveEpipolarIncremental(
 // selfcal options (session, init, out, prior, mode, free, robust, frames, pixel sigma, matching,
 // inject_outliers, force, verbose); the SRE-only ones are ignored. Errors as RunSelfCalibration.
 struct EpipolarCalibrationResult {
-  nlohmann::json info;
+  CalibrationInfo info;  // calibration.json as written (without the CALDIR writer's keys)
   EpipolarSolution solution;
   AcceptanceResult acceptance;
 };

@@ -5,10 +5,10 @@
 // the observability report.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
+#include "core/calibration_json.h"
 #include "selfcal/triplets.h"
 
 namespace stereocal::selfcal {
@@ -20,15 +20,15 @@ struct SelfCalibrationOptions {
   std::string prior = "";      // CALDIR of the prior ("" = init), or "none"
   std::string mode = "batch";  // batch | incremental
   std::string constellations = "sre1,sre2";
-  std::string free = "default";       // ParseFreeParams syntax
+  std::string free = "default";            // ParseFreeParams syntax
   std::string focal_prior = "structured";  // structured (focal_prior.h) | independent
-  std::string robust = "cauchy:2";    // RobustLoss::Parse syntax
-  std::string temporal_gap = "auto";  // N or auto (motion >= min_motion_m)
-  double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
+  std::string robust = "cauchy:2";         // RobustLoss::Parse syntax
+  std::string temporal_gap = "auto";       // N or auto (motion >= min_motion_m)
+  double min_motion_m = 5.0;               // auto gap: median left-camera motion over the gap
   int max_auto_gap = 8;
-  int frames = 0;      // use the first N stereo pairs (0 = all)
+  int frames = 0;                           // use the first N stereo pairs (0 = all)
   std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
-  bool whiten = true;  // false: thesis-like equal weights (ablation)
+  bool whiten = true;                       // false: thesis-like equal weights (ablation)
   // Robustness test: after matching, RANSAC and bucketing, replace this fraction of the
   // triplets (one of their three observations) and of the stereo matches (one side) by a uniform
   // random pixel, as the synthetic outlier test does. 0 in normal use.
@@ -45,7 +45,7 @@ struct SelfCalibrationOptions {
 };
 
 struct SelfCalibrationResult {
-  nlohmann::json info;  // calibration.json contents written
+  CalibrationInfo info;  // calibration.json as written (without the CALDIR writer's keys)
   SreSolution solution;
 };
 
@@ -61,12 +61,13 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreState& initial);
 
 // Prior sigmas for the free parameters: the prior CALDIR's calibration.json 'state' (names/sigma,
-// as stereocal calibrate and selfcal write) added in quadrature to DefaultDriftSigma; parameters
-// it lacks get DefaultDriftSigma alone. The reference's right_from_left rt sigmas map to
+// as stereocal calibrate and selfcal write; ParseCalibrationInfo) added in quadrature to
+// DefaultDriftSigma; parameters it lacks (or whose sigma is not finite) get DefaultDriftSigma
+// alone. The reference's right_from_left rt sigmas map to
 // pitch (rx), yaw (ry), roll (rz), ty, tz to first order.
 // structured_focal: the four focal lengths' prior as common scale, ratio and aspects
 // (focal_prior.h, MakeFocalPrior), used by the solve when all four are free.
-PriorSpec PriorFromCalibrationInfo(const nlohmann::json& info, const SreState& mean,
+PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const SreState& mean,
                                    const std::vector<std::string>& free_params,
                                    bool structured_focal = true);
 

@@ -1,0 +1,73 @@
+// What the two self-calibration commands share (self_calibrator.h: SRE, epipolar_calibrator.h):
+// the checked inputs and stereo pairs, the prior calibration, outlier injection, the
+// calibration.json header, the do-no-harm verdict on stderr and the CALDIR they write. Internal
+// to selfcal.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/calibration_io.h"
+#include "core/session.h"
+#include "selfcal/acceptance.h"
+#include "selfcal/self_calibrator.h"
+
+namespace stereocal::selfcal {
+
+// Refuses a non-empty `out` without --force, before any work.
+void CheckOutputFree(const std::string& out, bool force);
+
+// The session, the initial calibration and the stereo pairs a self-calibration starts from.
+struct RunInputs {
+  Session session;
+  Calibration init;                    // a stereo rig with the session's image size
+  std::optional<Calibration> prior;    // --prior (default: init); none: nullopt
+  std::vector<StereoPairFiles> pairs;  // the first --frames pairs of the session, at least 2
+};
+// Opens and checks them (InputError naming the file): init must be a stereo rig of one image
+// size matching the session's, the prior must match init's lens model and size.
+RunInputs LoadRunInputs(const SelfCalibrationOptions& options);
+
+// The CALDIR whose calibration.json gives the prior: --prior, or --init when not given.
+std::string PriorDir(const SelfCalibrationOptions& options);
+
+// Robustness test (SelfCalibrationOptions::inject_outliers): one observation of a fraction of the
+// triplets, one side of a fraction of the stereo matches, moved to a uniform random pixel. One
+// random sequence per run, so the triplets and the stereo matches draw from it in call order.
+class OutlierInjector {
+ public:
+  OutlierInjector(double fraction, unsigned seed, int width, int height);
+  int Inject(std::vector<Triplet>* triplets);  // returns how many were replaced
+  int Inject(std::vector<StereoMatch>* stereo_matches);
+
+ private:
+  Eigen::Vector2d RandomPixel();
+  double fraction_;
+  int width_, height_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<double> uniform_{0, 1};
+};
+
+// calibration.json keys every self-calibration writes: format, method, method_detail, software,
+// lens_model, inputs.
+CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& method_detail,
+                                  LensModel lens, const SelfCalibrationOptions& options);
+// 'relative_deg': the rig's roll, pitch, yaw (sre_state.h) in degrees.
+nlohmann::json RelativeDegJson(const SreState& state);
+// A matrix as rows, for calibration.json's 'state.covariance'.
+std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
+// 'accepted' and 'acceptance' (AcceptanceResult::ToJson) of `info`.
+void SetVerdict(const AcceptanceResult& acceptance, CalibrationInfo* info);
+// The verdict on stderr: accepted with the held-out figures, or not with the reasons.
+void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
+
+// Writes options.out (WriteCalDir) with `info` as calibration.json.
+void WriteSelfcalCalDir(const SelfCalibrationOptions& options, const StereoRig& rig,
+                        const CalibrationInfo& info);
+// Writes OUT/epochs.csv through a temporary sibling and a rename.
+void WriteEpochsCsv(const std::string& out, const std::string& text);
+
+}  // namespace stereocal::selfcal
