@@ -5,16 +5,16 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <memory>
-#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/timer.h"
 #include "selfcal/epipolar_calibrator.h"
 
 namespace stereocal::selfcal {
@@ -167,8 +167,17 @@ void EpipolarSolveOptions::Check() const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using State = std::array<double, kEpipolarStateSize>;
+
+// LM stopping rules: tight, as the state is small (up to 6 parameters) and extra iterations
+// cost little.
+constexpr double kFunctionTolerance = 1e-10;
+constexpr double kParameterTolerance = 1e-12;
+// The weakest direction names its second parameter when that one's component of the unit
+// eigenvector is above this.
+constexpr double kMinNamedComponent = 0.3;
+// The filter without a prior: a vanishing initial information, so its covariance exists.
+constexpr double kNoPriorInformation = 1e-12;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -223,98 +232,132 @@ Eigen::MatrixXd DataJacobian(ceres::Problem* P, const std::vector<ceres::Residua
   return J;
 }
 
+// Median |residual| (px) of the matches `which` at x, over those with a residual.
+double MedianAbsResidual(const std::vector<StereoMatch>& m, const std::vector<int>& which,
+                         const StereoRig& initial, const EpipolarFixed& f, const State& x) {
+  std::vector<double> r = RawResiduals(m, which, initial, f, x);
+  for (double& v : r) v = std::abs(v);
+  r.erase(std::remove_if(r.begin(), r.end(), [](double v) { return !std::isfinite(v); }), r.end());
+  return Median(r);
+}
+
+// One robust problem over the matches `use` (those whose left pixel unprojects) with the prior.
+struct CoreProblem {
+  std::unique_ptr<ceres::Problem> problem = std::make_unique<ceres::Problem>();
+  std::vector<ceres::ResidualBlockId> ids;
+  std::vector<int> used;  // match index of each residual block
+};
+
+CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vector<int>& use,
+                             const StereoRig& initial, const EpipolarFixed& fixed, double sigma,
+                             const Prior& prior, const std::vector<int>& free_idx,
+                             const EpipolarSolveOptions& o, State* x) {
+  CoreProblem cp;
+  ceres::Problem& P = *cp.problem;
+  // The problem owns the loss only once a residual block uses it; until then this does (the
+  // too-few-matches error below would otherwise leak it).
+  std::unique_ptr<ceres::LossFunction> loss_owner;
+  if (o.robust.kind == RobustLoss::Kind::kCauchy)
+    loss_owner = std::make_unique<ceres::CauchyLoss>(o.robust.scale);
+  if (o.robust.kind == RobustLoss::Kind::kHuber)
+    loss_owner = std::make_unique<ceres::HuberLoss>(o.robust.scale);
+  ceres::LossFunction* loss = loss_owner.get();
+  for (int i : use) {
+    ceres::CostFunction* c = MakeEpipolarCost(fixed, initial.left, m[i].ql, m[i].qr, 1 / sigma);
+    if (!c) continue;
+    cp.ids.push_back(P.AddResidualBlock(c, loss, x->data()));
+    cp.used.push_back(i);
+  }
+  if (!cp.ids.empty()) loss_owner.release();
+  if (static_cast<int>(cp.used.size()) < kMinEpipolarMatches)
+    throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
+                         std::to_string(cp.used.size()) +
+                         ", need >= " + std::to_string(kMinEpipolarMatches) + ")");
+  std::vector<int> fixed_dims;
+  for (int i = 0; i < kEpipolarStateSize; ++i)
+    if (std::find(free_idx.begin(), free_idx.end(), i) == free_idx.end()) fixed_dims.push_back(i);
+  if (!fixed_dims.empty())
+    P.SetManifold(x->data(), new ceres::SubsetManifold(kEpipolarStateSize, fixed_dims));
+  if (prior.enabled) {
+    // ceres::NormalPrior: |A (x - b)|^2 with A^T A the information, in the block's coordinates.
+    const int nf = static_cast<int>(free_idx.size());
+    const Eigen::MatrixXd L = prior.information.llt().matrixU();
+    ceres::Matrix A = ceres::Matrix::Zero(nf, kEpipolarStateSize);
+    for (int c = 0; c < nf; ++c) A.col(free_idx[c]) = L.col(c);
+    ceres::Vector b = Eigen::Map<const Eigen::VectorXd>(prior.mean.data(), kEpipolarStateSize);
+    P.AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, x->data());
+  }
+  return cp;
+}
+
+ceres::Solver::Summary SolveCoreProblem(ceres::Problem* P, const EpipolarSolveOptions& o) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = o.num_threads;
+  so.function_tolerance = kFunctionTolerance;
+  so.parameter_tolerance = kParameterTolerance;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, P, &summary);
+  if (!summary.IsSolutionUsable())
+    throw RuntimeFailure("epipolar: solve failed: " + summary.message);
+  return summary;
+}
+
+// Residuals at the solution: the matches within reject_threshold (the next solve's), and the
+// inliers' (inlier_threshold) residual blocks, chi2 and statistics into `res`.
+std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CoreProblem& cp,
+                                const StereoRig& initial, const EpipolarFixed& fixed, double sigma,
+                                const EpipolarSolveOptions& o, CoreResult* res,
+                                std::vector<ceres::ResidualBlockId>* inlier_ids) {
+  const std::vector<double> r = RawResiduals(m, cp.used, initial, fixed, res->x);
+  std::vector<int> keep;
+  std::vector<double> abs_in;
+  inlier_ids->clear();
+  res->chi2 = 0;
+  for (size_t i = 0; i < cp.used.size(); ++i) {
+    const double w = std::abs(r[i]) / sigma;
+    if (!std::isfinite(w)) continue;
+    if (w < o.reject_threshold) keep.push_back(cp.used[i]);
+    if (w < o.inlier_threshold) {
+      inlier_ids->push_back(cp.ids[i]);
+      abs_in.push_back(std::abs(r[i]));
+      res->chi2 += w * w;
+    }
+  }
+  res->used = static_cast<int>(cp.used.size());
+  res->inliers = static_cast<int>(inlier_ids->size());
+  res->median_after = Median(abs_in);
+  double ss = 0;
+  for (double v : abs_in) ss += v * v;
+  res->rms_after = abs_in.empty() ? 0 : std::sqrt(ss / abs_in.size());
+  return keep;
+}
+
+// Robust solves from x0 over the matches `use`, the outliers of each (beyond reject_threshold)
+// left out of the next; the last one's inliers give the data information.
 CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
                      const StereoRig& initial, const State& x0, const Prior& prior,
                      const EpipolarSolveOptions& o) {
   const EpipolarFixed fixed = EpipolarFixedFromRig(initial);
   const std::vector<int> free_idx = FreeIndices(o.free_params);
-  const int nf = static_cast<int>(free_idx.size());
   const double sigma = o.pixel_sigma * std::sqrt(2.0);  // vertical noise of both pixels
   CoreResult res;
   res.x = x0;
-  {
-    std::vector<double> r0 = RawResiduals(m, use, initial, fixed, x0);
-    for (double& v : r0) v = std::abs(v);
-    r0.erase(std::remove_if(r0.begin(), r0.end(), [](double v) { return !std::isfinite(v); }),
-             r0.end());
-    res.median_before = Median(r0);
-  }
-  std::vector<int> fixed_dims;
-  for (int i = 0; i < kEpipolarStateSize; ++i)
-    if (std::find(free_idx.begin(), free_idx.end(), i) == free_idx.end()) fixed_dims.push_back(i);
+  res.median_before = MedianAbsResidual(m, use, initial, fixed, x0);
   for (int outer = 0; outer < o.outer_iterations; ++outer) {
-    ceres::Problem P;
-    // The problem owns the loss only once a residual block uses it; until then this does (the
-    // too-few-matches error below would otherwise leak it).
-    std::unique_ptr<ceres::LossFunction> loss_owner;
-    if (o.robust.kind == RobustLoss::Kind::kCauchy)
-      loss_owner = std::make_unique<ceres::CauchyLoss>(o.robust.scale);
-    if (o.robust.kind == RobustLoss::Kind::kHuber)
-      loss_owner = std::make_unique<ceres::HuberLoss>(o.robust.scale);
-    ceres::LossFunction* loss = loss_owner.get();
-    std::vector<ceres::ResidualBlockId> ids;
-    std::vector<int> used;
-    for (int i : use) {
-      ceres::CostFunction* c = MakeEpipolarCost(fixed, initial.left, m[i].ql, m[i].qr, 1 / sigma);
-      if (!c) continue;
-      ids.push_back(P.AddResidualBlock(c, loss, res.x.data()));
-      used.push_back(i);
-    }
-    if (!ids.empty()) loss_owner.release();
-    if (used.size() < 20)
-      throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
-                           std::to_string(used.size()) + ", need >= 20)");
-    if (!fixed_dims.empty())
-      P.SetManifold(res.x.data(), new ceres::SubsetManifold(kEpipolarStateSize, fixed_dims));
-    if (prior.enabled) {
-      // ceres::NormalPrior: |A (x - b)|^2 with A^T A the information, in the block's coordinates.
-      const Eigen::MatrixXd L = prior.information.llt().matrixU();
-      ceres::Matrix A = ceres::Matrix::Zero(nf, kEpipolarStateSize);
-      for (int c = 0; c < nf; ++c) A.col(free_idx[c]) = L.col(c);
-      ceres::Vector b = Eigen::Map<const Eigen::VectorXd>(prior.mean.data(), kEpipolarStateSize);
-      P.AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, res.x.data());
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = o.max_iterations;
-    so.num_threads = o.num_threads;
-    so.function_tolerance = 1e-10;
-    so.parameter_tolerance = 1e-12;
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &P, &summary);
-    if (!summary.IsSolutionUsable())
-      throw RuntimeFailure("epipolar: solve failed: " + summary.message);
+    CoreProblem cp = BuildCoreProblem(m, use, initial, fixed, sigma, prior, free_idx, o, &res.x);
+    const ceres::Solver::Summary summary = SolveCoreProblem(cp.problem.get(), o);
     res.iterations += static_cast<int>(summary.iterations.size());
     res.termination = ceres::TerminationTypeToString(summary.termination_type);
-    // Residuals at the solution: reject beyond reject_threshold for the next solve; at the end,
-    // the inliers' Jacobian, chi2 and statistics.
-    const std::vector<double> r = RawResiduals(m, used, initial, fixed, res.x);
-    std::vector<int> keep;
     std::vector<ceres::ResidualBlockId> inlier_ids;
-    std::vector<double> abs_in;
-    res.chi2 = 0;
-    for (size_t i = 0; i < used.size(); ++i) {
-      const double w = std::abs(r[i]) / sigma;
-      if (!std::isfinite(w)) continue;
-      if (w < o.reject_threshold) keep.push_back(used[i]);
-      if (w < o.inlier_threshold) {
-        inlier_ids.push_back(ids[i]);
-        abs_in.push_back(std::abs(r[i]));
-        res.chi2 += w * w;
-      }
-    }
-    res.used = static_cast<int>(used.size());
-    res.inliers = static_cast<int>(inlier_ids.size());
-    res.median_after = Median(abs_in);
-    double ss = 0;
-    for (double v : abs_in) ss += v * v;
-    res.rms_after = abs_in.empty() ? 0 : std::sqrt(ss / abs_in.size());
+    use = TallyResiduals(m, cp, initial, fixed, sigma, o, &res, &inlier_ids);
     if (outer + 1 == o.outer_iterations) {
-      const Eigen::MatrixXd J = DataJacobian(&P, inlier_ids, nf);
+      const Eigen::MatrixXd J =
+          DataJacobian(cp.problem.get(), inlier_ids, static_cast<int>(free_idx.size()));
       res.data_information = J.transpose() * J;
     }
-    use = keep;
   }
   return res;
 }
@@ -375,7 +418,8 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
     std::sort(comp.begin(), comp.end());
     std::ostringstream w;
     w << o.free_params[comp[0].second];
-    if (nf > 1 && -comp[1].first > 0.3) w << " against " << o.free_params[comp[1].second];
+    if (nf > 1 && -comp[1].first > kMinNamedComponent)
+      w << " against " << o.free_params[comp[1].second];
     const double ev = es.eigenvalues()(0);
     w << ": data-only 1-sigma along it " << std::setprecision(3)
       << (ev > 0 ? 1 / std::sqrt(ev) : std::numeric_limits<double>::infinity())
@@ -389,7 +433,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
                                const EpipolarSolveOptions& o) {
   o.Check();
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   std::vector<int> all(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) all[i] = static_cast<int>(i);
   const Prior prior = DiagonalPrior(o);
@@ -405,7 +449,7 @@ EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const St
   sol.iterations = c.iterations;
   sol.termination = c.termination;
   Report(c, prior, o, &sol);
-  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  sol.seconds = watch.Seconds();
   return sol;
 }
 
@@ -413,7 +457,7 @@ EpipolarSolution SolveEpipolarIncremental(
     const std::vector<StereoMatch>& matches, const StereoRig& initial,
     const EpipolarSolveOptions& o, const std::function<void(const EpipolarEpoch&)>& on_epoch) {
   o.Check();
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   std::map<int, std::vector<int>> by_epoch;
   for (size_t i = 0; i < matches.size(); ++i)
     by_epoch[matches[i].epoch].push_back(static_cast<int>(i));
@@ -429,7 +473,7 @@ EpipolarSolution SolveEpipolarIncremental(
   Prior state = DiagonalPrior(o);
   state.enabled = true;
   state.mean = EpipolarStateFromRig(initial);
-  if (!o.prior_enabled) state.information = Eigen::MatrixXd::Identity(nf, nf) * 1e-12;
+  if (!o.prior_enabled) state.information = Eigen::MatrixXd::Identity(nf, nf) * kNoPriorInformation;
   Eigen::MatrixXd P = state.information.inverse();
   EpipolarSolution sol;
   sol.free_params = o.free_params;
@@ -437,7 +481,7 @@ EpipolarSolution SolveEpipolarIncremental(
   for (const auto& [epoch, idx] : by_epoch) {
     P += Eigen::MatrixXd(q.array().square().matrix().asDiagonal());  // predict
     state.information = P.inverse();
-    if (idx.size() < 20) continue;  // too few to update: the prediction stands
+    if (static_cast<int>(idx.size()) < kMinEpipolarMatches) continue;  // the prediction stands
     EpipolarSolveOptions oe = o;
     last = SolveCore(matches, idx, initial, state.mean, state, oe);
     Eigen::MatrixXd H = last.data_information + state.information;
@@ -454,7 +498,8 @@ EpipolarSolution SolveEpipolarIncremental(
     sol.iterations += last.iterations;
   }
   if (sol.used == 0)
-    throw RuntimeFailure("epipolar: no epoch had >= 20 stereo matches to update the filter");
+    throw RuntimeFailure("epipolar: no epoch had >= " + std::to_string(kMinEpipolarMatches) +
+                         " stereo matches to update the filter");
   sol.x = state.mean;
   sol.termination = last.termination;
   sol.median_abs_after_px = last.median_after;
@@ -470,7 +515,7 @@ EpipolarSolution SolveEpipolarIncremental(
     sol.sigma[r.name] = r.posterior_sigma;
     sol.observability.push_back(r);
   }
-  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  sol.seconds = watch.Seconds();
   return sol;
 }
 

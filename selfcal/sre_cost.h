@@ -62,26 +62,28 @@ bool UnitRay(int n, const T* intr, const T* q, Vec3<T>* ray) {
 // Jets sized exactly (speed): a ray depends on one camera's intrinsics and its pixel only, but the
 // cost's Jets carry the derivatives of every parameter block (35 for OPENCV5 SRE). The
 // undistortion (the costliest part of a residual) runs in a small Jet over (intrinsics, pixel)
-// (kSmall = 12 + 2) and the result is chained into the big Jet: d ray = sum_i d ray/d p_i d p_i.
+// (kMaxIntrinsics + 2 derivatives) and the result is chained into the big Jet:
+// d ray = sum_i d ray/d p_i d p_i.
 template <int K>
 bool UnitRay(int n, const ceres::Jet<double, K>* intr, const ceres::Jet<double, K>* q,
              Vec3<ceres::Jet<double, K>>* ray) {
-  constexpr int kSmall = 14;
+  constexpr int kPixelU = kMaxIntrinsics, kPixelV = kMaxIntrinsics + 1;  // small Jet's slots
+  constexpr int kSmall = kMaxIntrinsics + 2;
   if constexpr (K <= kSmall) {
     return UnitRayGeneric(n, intr, q, ray);
   } else {
     using S = ceres::Jet<double, kSmall>;
-    if (n > 12) return UnitRayGeneric(n, intr, q, ray);
-    S is[12], qs[2];
+    if (n > kMaxIntrinsics) return UnitRayGeneric(n, intr, q, ray);
+    S is[kMaxIntrinsics], qs[2];
     for (int i = 0; i < n; ++i) is[i] = S(intr[i].a, i);
-    qs[0] = S(q[0].a, 12);
-    qs[1] = S(q[1].a, 13);
+    qs[0] = S(q[0].a, kPixelU);
+    qs[1] = S(q[1].a, kPixelV);
     Vec3<S> rs;
     if (!UnitRayGeneric(n, is, qs, &rs)) return false;
     for (int j = 0; j < 3; ++j) {
       ceres::Jet<double, K>& out = (*ray)[j];
       out.a = rs[j].a;
-      out.v = rs[j].v[12] * q[0].v + rs[j].v[13] * q[1].v;
+      out.v = rs[j].v[kPixelU] * q[0].v + rs[j].v[kPixelV] * q[1].v;
       for (int i = 0; i < n; ++i) out.v += rs[j].v[i] * intr[i].v;
     }
     return true;

@@ -5,14 +5,15 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 
+#include "core/timer.h"
 #include "selfcal/sre_cost.h"
 
 namespace stereocal::selfcal {
@@ -73,7 +74,27 @@ void SreSolveOptions::Check() const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// Select()'s max_epoch when every epoch's triplets take part (batch solves).
+constexpr int kAllEpochs = 1 << 30;
+// Fewer usable triplets than this in a constellation that has some: its gates left too little to
+// be worth a solve (refused with the counts, RuntimeFailure).
+constexpr int kMinUsableTriplets = 10;
+// StateSane: a solve that moves a focal length by more than this fraction, a principal point by
+// more than this fraction of the image, or the relative rotation by more than this many radians
+// (28 deg) has left any plausible drift of a stereo rig: it diverged.
+constexpr double kSaneFocalChange = 0.2;
+constexpr double kSanePrincipalPointShift = 0.25;
+constexpr double kSaneRotationRad = 0.5;
+// Observability report: the weakest directions and, in each, the largest components (those below
+// kMinComponent of the unit eigenvector are too small to name).
+constexpr int kNumWeakDirections = 4;
+constexpr int kMaxComponents = 4;
+constexpr double kMinComponent = 0.3;
+// The epipolar distances' reported high quantile (SreSolution::epipolar_stereo_px[1]).
+constexpr double kEpipolarHighQuantile = 0.99;
+// LM stopping rules besides the relative cost decrease (SolveOnce's function_tolerance).
+constexpr double kParameterTolerance = 1e-8;
+constexpr double kGradientTolerance = 1e-12;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -112,7 +133,7 @@ int NumEpochs(const SreData& data) {
 // or whose temporal pair is farther than temporal_epipolar_gate_px, are left out
 // (TripletEpipolarPx: the scale restraint does not see an off-plane observation).
 Selection Select(const SreData& data, const SreState& s, const Corrections& corr,
-                 const SreSolveOptions& o, int max_epoch = 1 << 30, double reject = 0,
+                 const SreSolveOptions& o, int max_epoch = kAllEpochs, double reject = 0,
                  double epipolar_gate_px = 0) {
   Selection sel;
   for (size_t i = 0; i < data.triplets.size(); ++i) {
@@ -211,8 +232,8 @@ FreeLayout Layout(const SreState& s, const std::vector<std::string>& free_params
 struct Built {
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ceres::ResidualBlockId> data_ids;
-  std::vector<double*> free_blocks;  // non-constant rig blocks, in block order
-  std::vector<double*> nav_blocks;   // estimated navigation corrections
+  std::vector<double*> free_blocks;                   // non-constant rig blocks, in block order
+  std::vector<double*> nav_blocks;                    // estimated navigation corrections
   std::vector<ceres::ResidualBlockId> nav_prior_ids;  // their prior (white or Gauss-Markov)
 };
 
@@ -231,26 +252,31 @@ double EpochTime(const SreData& data, int epoch) {
                                                             : static_cast<double>(epoch);
 }
 
-Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
-            const FreeLayout& layout, const SreSolveOptions& o) {
-  Built b;
-  ceres::Problem::Options po;
-  b.problem = std::make_unique<ceres::Problem>(po);
-  ceres::Problem& P = *b.problem;
-  ceres::LossFunction* loss = nullptr;
-  if (o.robust.kind == RobustLoss::Kind::kCauchy) loss = new ceres::CauchyLoss(o.robust.scale);
-  if (o.robust.kind == RobustLoss::Kind::kHuber) loss = new ceres::HuberLoss(o.robust.scale);
-  double* blocks[kNumBlocks];
-  for (int k = 0; k < kNumBlocks; ++k) blocks[k] = s->BlockData(k);
-  std::vector<bool> nav_used(corr->size(), false);
+ceres::LossFunction* MakeLoss(const RobustLoss& robust) {
+  if (robust.kind == RobustLoss::Kind::kCauchy) return new ceres::CauchyLoss(robust.scale);
+  if (robust.kind == RobustLoss::Kind::kHuber) return new ceres::HuberLoss(robust.scale);
+  return nullptr;
+}
+
+// One SRE residual per selected triplet; marks the epochs whose navigation corrections they use.
+void AddSreResiduals(const SreData& data, const Selection& sel, SreState* s, Corrections* corr,
+                     ceres::LossFunction* loss, ceres::Problem* P, Built* b,
+                     std::vector<bool>* nav_used) {
   for (const Weighted& w : sel.sre) {
     const Triplet& t = data.triplets[w.index];
     double* cab = (*corr)[t.obs[1].epoch].data();
     double* cc = (*corr)[t.obs[2].epoch].data();
-    nav_used[t.obs[1].epoch] = nav_used[t.obs[2].epoch] = true;
-    b.data_ids.push_back(P.AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss, blocks[0],
-                                            blocks[1], blocks[2], blocks[3], cab, cc));
+    (*nav_used)[t.obs[1].epoch] = (*nav_used)[t.obs[2].epoch] = true;
+    b->data_ids.push_back(P->AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss,
+                                              s->BlockData(0), s->BlockData(1), s->BlockData(2),
+                                              s->BlockData(3), cab, cc));
   }
+}
+
+// The used epochs' navigation corrections: estimated with their prior ("white" per epoch or the
+// Gauss-Markov chain), or held at zero.
+void AddNavPriors(const SreData& data, const std::vector<bool>& nav_used, const SreSolveOptions& o,
+                  Corrections* corr, ceres::Problem* P, Built* b) {
   const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
   const bool gm = o.nav_prior == "gauss-markov";
   int prev = -1;
@@ -258,76 +284,106 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
     if (!nav_used[e]) continue;
     double* c = (*corr)[e].data();
     if (!o.estimate_nav) {
-      P.SetParameterBlockConstant(c);
+      P->SetParameterBlockConstant(c);
       continue;
     }
-    b.nav_blocks.push_back(c);
+    b->nav_blocks.push_back(c);
     if (!gm) {
-      b.nav_prior_ids.push_back(P.AddResidualBlock(
+      b->nav_prior_ids.push_back(P->AddResidualBlock(
           new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, {sa, sa, sa, sp, sp, sp}),
           nullptr, c));
     } else if (prev < 0) {
-      b.nav_prior_ids.push_back(P.AddResidualBlock(MakeNavStartPrior(o.nav_error), nullptr, c));
+      b->nav_prior_ids.push_back(P->AddResidualBlock(MakeNavStartPrior(o.nav_error), nullptr, c));
     } else {
       // Epochs without a used triplet are skipped: the step spans their time (the process is
       // Markov, so this is the exact marginal of the sampled chain).
       const double dt = EpochTime(data, static_cast<int>(e)) - EpochTime(data, prev);
-      b.nav_prior_ids.push_back(
-          P.AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr, (*corr)[prev].data(), c));
+      b->nav_prior_ids.push_back(
+          P->AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr, (*corr)[prev].data(), c));
     }
     prev = static_cast<int>(e);
   }
+}
+
+void AddCoplanarityResiduals(const SreData& data, const Selection& sel, SreState* s,
+                             ceres::LossFunction* loss, ceres::Problem* P, Built* b) {
   for (const Weighted& w : sel.cop) {
     const StereoMatch& m = data.stereo_matches[w.index];
-    b.data_ids.push_back(P.AddResidualBlock(MakeCoplanarityCost(*s, m.ql, m.qr, 1.0 / w.sigma),
-                                            loss, blocks[0], blocks[1], blocks[2], blocks[3]));
+    b->data_ids.push_back(P->AddResidualBlock(MakeCoplanarityCost(*s, m.ql, m.qr, 1.0 / w.sigma),
+                                              loss, s->BlockData(0), s->BlockData(1),
+                                              s->BlockData(2), s->BlockData(3)));
   }
-  if (b.data_ids.empty() && !loss) {
-    // nothing to own the loss
-  } else if (b.data_ids.empty()) {
-    delete loss;
+}
+
+// The parameter at (block, offset) of the lens model's state.
+ParamRef ParamAt(LensModel lens, int block, int offset) {
+  for (const ParamRef& p : AllParams(lens))
+    if (p.block == block && p.offset == offset) return p;
+  throw std::logic_error("selfcal: no parameter at block " + std::to_string(block) + " offset " +
+                         std::to_string(offset));
+}
+
+// Quadratic prior on rig block k's free coordinates (no loss function: a robust loss would let
+// the data overrule the prior); fx, fy are left to the structured focal prior when it applies.
+void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const SreSolveOptions& o,
+                   bool focal_structured, ceres::Problem* P) {
+  std::vector<double> mean, sigma;
+  std::vector<int> index;
+  for (int i : free_index) {
+    const ParamRef ref = ParamAt(s->lens, k, i);
+    if (focal_structured && (k == kLeftIntrinsics || k == kRightIntrinsics) && i < 2) continue;
+    auto it = o.prior.sigma.find(ref.name);
+    if (it == o.prior.sigma.end() || !(it->second > 0))
+      throw InputError("selfcal: no prior sigma for free parameter '" + ref.name + "'");
+    index.push_back(i);
+    mean.push_back(GetParam(o.prior.mean, ref));
+    sigma.push_back(it->second);
   }
+  if (!index.empty())
+    P->AddResidualBlock(new PriorCost(s->BlockSize(k), index, mean, sigma), nullptr,
+                        s->BlockData(k));
+}
+
+// Rig blocks: constant, partly constant (SubsetManifold) or free, with their priors.
+void SetRigBlocks(SreState* s, const FreeLayout& layout, const SreSolveOptions& o,
+                  ceres::Problem* P, Built* b) {
   const bool focal_structured = FocalStructured(o);
   for (int k = 0; k < kNumBlocks; ++k) {
-    if (!P.HasParameterBlock(blocks[k])) P.AddParameterBlock(blocks[k], s->BlockSize(k));
-    const std::vector<int>& fi = layout.free_index[k];
+    double* block = s->BlockData(k);
     const int size = s->BlockSize(k);
+    if (!P->HasParameterBlock(block)) P->AddParameterBlock(block, size);
+    const std::vector<int>& fi = layout.free_index[k];
     if (fi.empty()) {
-      P.SetParameterBlockConstant(blocks[k]);
+      P->SetParameterBlockConstant(block);
       continue;
     }
-    b.free_blocks.push_back(blocks[k]);
+    b->free_blocks.push_back(block);
     if (static_cast<int>(fi.size()) < size) {
       std::vector<int> constant;
       for (int i = 0; i < size; ++i)
         if (std::find(fi.begin(), fi.end(), i) == fi.end()) constant.push_back(i);
-      P.SetManifold(blocks[k], new ceres::SubsetManifold(size, constant));
+      P->SetManifold(block, new ceres::SubsetManifold(size, constant));
     }
-    if (o.prior.enabled) {
-      std::vector<double> mean, sigma;
-      std::vector<int> index;
-      for (int i : fi) {
-        const ParamRef* ref = nullptr;
-        std::vector<ParamRef> all = AllParams(s->lens);
-        for (const ParamRef& p : all)
-          if (p.block == k && p.offset == i) ref = &p;
-        // fx, fy under the structured focal prior: added below over both blocks.
-        if (focal_structured && (k == kLeftIntrinsics || k == kRightIntrinsics) && i < 2) continue;
-        auto it = o.prior.sigma.find(ref->name);
-        if (it == o.prior.sigma.end() || !(it->second > 0))
-          throw InputError("selfcal: no prior sigma for free parameter '" + ref->name + "'");
-        index.push_back(i);
-        mean.push_back(GetParam(o.prior.mean, *ref));
-        sigma.push_back(it->second);
-      }
-      // Quadratic: no loss function (a robust loss would let the data overrule the prior).
-      if (!index.empty())
-        P.AddResidualBlock(new PriorCost(size, index, mean, sigma), nullptr, blocks[k]);
-    }
+    if (o.prior.enabled) AddBlockPrior(s, k, fi, o, focal_structured, P);
   }
   if (focal_structured)
-    P.AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
-                       blocks[kLeftIntrinsics], blocks[kRightIntrinsics]);
+    P->AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
+                        s->BlockData(kLeftIntrinsics), s->BlockData(kRightIntrinsics));
+}
+
+// The weighted problem at state *s and corrections *corr (both are its parameter blocks).
+Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
+            const FreeLayout& layout, const SreSolveOptions& o) {
+  Built b;
+  b.problem = std::make_unique<ceres::Problem>(ceres::Problem::Options());
+  ceres::Problem& P = *b.problem;
+  ceres::LossFunction* loss = MakeLoss(o.robust);
+  std::vector<bool> nav_used(corr->size(), false);
+  AddSreResiduals(data, sel, s, corr, loss, &P, &b, &nav_used);
+  AddNavPriors(data, nav_used, o, corr, &P, &b);
+  AddCoplanarityResiduals(data, sel, s, loss, &P, &b);
+  if (b.data_ids.empty()) delete loss;  // no residual block owns it
+  SetRigBlocks(s, layout, o, &P, &b);
   return b;
 }
 
@@ -338,14 +394,17 @@ bool StateSane(const SreState& s, const SreState& init) {
   for (int c = 0; c < 2; ++c) {
     const std::vector<double>& a = c == 0 ? s.left : s.right;
     const std::vector<double>& b = c == 0 ? init.left : init.right;
-    if (std::abs(a[0] / b[0] - 1) > 0.2 || std::abs(a[1] / b[1] - 1) > 0.2) return false;
-    if (std::abs(a[2] - b[2]) > 0.25 * s.width || std::abs(a[3] - b[3]) > 0.25 * s.height)
+    if (std::abs(a[0] / b[0] - 1) > kSaneFocalChange ||
+        std::abs(a[1] / b[1] - 1) > kSaneFocalChange)
+      return false;
+    if (std::abs(a[2] - b[2]) > kSanePrincipalPointShift * s.width ||
+        std::abs(a[3] - b[3]) > kSanePrincipalPointShift * s.height)
       return false;
   }
   const double t2 = s.baseline_dir[0] * s.baseline_dir[0] + s.baseline_dir[1] * s.baseline_dir[1];
   if (t2 >= s.baseline_length * s.baseline_length) return false;
   for (double a : s.rotation)
-    if (std::abs(a) > 0.5) return false;  // > 28 deg relative rotation: not a stereo rig
+    if (std::abs(a) > kSaneRotationRad) return false;  // not a stereo rig any more
   return true;
 }
 
@@ -392,7 +451,7 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
   }
   const Eigen::MatrixXd Hs = scale.asDiagonal() * H * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
-  for (int k = 0; k < std::min(n, 4); ++k) {
+  for (int k = 0; k < std::min(n, kNumWeakDirections); ++k) {
     WeakDirection w;
     const double ev = std::max(es.eigenvalues()[k], 1e-30);
     w.data_sigma_in_prior_sigmas = 1.0 / std::sqrt(ev);
@@ -406,7 +465,7 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
     std::vector<std::string> with, against;
     for (int i = 0; i < n; ++i) {
       const int j = order[i];
-      if (i >= 4 || (i > 0 && std::abs(v[j]) < 0.3)) break;
+      if (i >= kMaxComponents || (i > 0 && std::abs(v[j]) < kMinComponent)) break;
       w.components.push_back({layout.names[j], v[j]});
       (v[j] > 0 ? with : against).push_back(DisplayName(layout.names[j]));
     }
@@ -432,8 +491,8 @@ ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* 
   so.max_num_iterations = o.max_iterations;
   so.num_threads = o.num_threads;
   so.function_tolerance = function_tolerance;
-  so.parameter_tolerance = 1e-8;
-  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = kParameterTolerance;
+  so.gradient_tolerance = kGradientTolerance;
   so.minimizer_progress_to_stdout = o.verbose;
   so.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -441,12 +500,8 @@ ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* 
   return summary;
 }
 
-void Finish(const SreData& data, const SreState& init, const Selection& sel_before,
-            const FreeLayout& layout, const SreSolveOptions& o, Corrections corr,
-            SreSolution* sol) {
-  // Final weights and statistics at the solution.
-  const Selection after = Select(data, sol->state, corr, o);
-  sol->nav_corrections = corr;
+// RMS of the estimated navigation corrections (epochs that have one).
+void NavCorrectionRms(const Corrections& corr, SreSolution* sol) {
   double sp = 0, sa = 0;
   int ne = 0;
   for (const auto& c : corr) {
@@ -459,30 +514,34 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
     sol->nav_position_correction_rms = std::sqrt(sp / (3 * ne));
     sol->nav_attitude_correction_rms_deg = std::sqrt(sa / (3 * ne)) * kRadToDeg;
   }
-  sol->sre_before = Stats(sel_before.sre);
-  sol->coplanarity_before = Stats(sel_before.cop);
-  sol->sre_after = Stats(after.sre);
-  sol->coplanarity_after = Stats(after.cop);
-  {
-    std::vector<double> ab, cb;
-    for (const Weighted& w : after.sre) {
-      const Triplet& t = data.triplets[w.index];
-      double a, c;
-      if (TripletEpipolarPx(sol->state, t.obs, corr[t.obs[1].epoch].data(),
-                            corr[t.obs[2].epoch].data(), &a, &c)) {
-        ab.push_back(a);
-        cb.push_back(c);
-      }
+}
+
+// Median and kEpipolarHighQuantile of the used triplets' epipolar distances at the solution.
+void EpipolarQuantiles(const SreData& data, const Selection& after, const Corrections& corr,
+                       SreSolution* sol) {
+  std::vector<double> ab, cb;
+  for (const Weighted& w : after.sre) {
+    const Triplet& t = data.triplets[w.index];
+    double a, c;
+    if (TripletEpipolarPx(sol->state, t.obs, corr[t.obs[1].epoch].data(),
+                          corr[t.obs[2].epoch].data(), &a, &c)) {
+      ab.push_back(a);
+      cb.push_back(c);
     }
-    auto quantiles = [](std::vector<double> v, double* out) {
-      if (v.empty()) return;
-      std::sort(v.begin(), v.end());
-      out[0] = v[v.size() / 2];
-      out[1] = v[std::min(v.size() - 1, static_cast<size_t>(0.99 * v.size()))];
-    };
-    quantiles(std::move(ab), sol->epipolar_stereo_px);
-    quantiles(std::move(cb), sol->epipolar_temporal_px);
   }
+  auto quantiles = [](std::vector<double> v, double* out) {
+    if (v.empty()) return;
+    std::sort(v.begin(), v.end());
+    out[0] = v[v.size() / 2];
+    out[1] = v[std::min(v.size() - 1, static_cast<size_t>(kEpipolarHighQuantile * v.size()))];
+  };
+  quantiles(std::move(ab), sol->epipolar_stereo_px);
+  quantiles(std::move(cb), sol->epipolar_temporal_px);
+}
+
+// Used and inlier counts per constellation and of the coplanarity residuals.
+void InlierCounts(const SreData& data, const Selection& after, const SreSolveOptions& o,
+                  SreSolution* sol) {
   for (int c = 0; c < kNumConstellations; ++c) {
     sol->used[c] = after.used[c];
     sol->inliers[c] = 0;
@@ -494,15 +553,10 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
   sol->coplanarity_inliers = 0;
   for (const Weighted& w : after.cop)
     if (std::abs(w.raw / w.sigma) < o.inlier_threshold) ++sol->coplanarity_inliers;
+}
 
-  // Covariance and observability on the final problem (weights of the final state).
-  const auto t_obs = Clock::now();
-  SreState s = sol->state;
-  Built b = Build(data, &s, &corr, after, layout, o);
-  sol->free_params = layout.names;
-  sol->weakest = Observability(*b.problem, b, layout, s, o);
-  const auto t_cov = Clock::now();
-  // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
+// A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
+double VarianceFactor(const Selection& after, const SreSolveOptions& o, int num_free) {
   double chi2 = 0;
   int m = 0;
   for (const auto* v : {&after.sre, &after.cop})
@@ -513,40 +567,65 @@ void Finish(const SreData& data, const SreState& init, const Selection& sel_befo
         ++m;
       }
     }
+  return m > num_free ? chi2 / (m - num_free) : 1.0;
+}
+
+// ceres::Covariance of the free rig parameters, scaled by max(1, variance factor), and their
+// sigmas; left empty when Ceres cannot compute it.
+void Covariance(const Built& b, const FreeLayout& layout, const SreSolveOptions& o,
+                SreSolution* sol) {
+  if (!o.compute_covariance || b.free_blocks.empty()) return;
   const int n = static_cast<int>(layout.names.size());
-  sol->variance_factor = m > n ? chi2 / (m - n) : 1.0;
-  if (o.compute_covariance && !b.free_blocks.empty()) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = b.nav_blocks.empty() ? ceres::DENSE_SVD : ceres::SPARSE_QR;
-    co.num_threads = o.num_threads;
-    if (b.nav_blocks.empty()) co.null_space_rank = -1;
-    ceres::Covariance cov(co);
-    std::vector<const double*> blocks(b.free_blocks.begin(), b.free_blocks.end());
-    if (cov.Compute(blocks, b.problem.get())) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
-      if (cov.GetCovarianceMatrixInTangentSpace(blocks, C.data())) {
-        sol->covariance = C * std::max(1.0, sol->variance_factor);
-        for (int i = 0; i < n; ++i)
-          sol->sigma[layout.names[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
-      }
-    }
-  }
+  ceres::Covariance::Options co;
+  co.algorithm_type = b.nav_blocks.empty() ? ceres::DENSE_SVD : ceres::SPARSE_QR;
+  co.num_threads = o.num_threads;
+  if (b.nav_blocks.empty()) co.null_space_rank = -1;
+  ceres::Covariance cov(co);
+  std::vector<const double*> blocks(b.free_blocks.begin(), b.free_blocks.end());
+  if (!cov.Compute(blocks, b.problem.get())) return;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
+  if (!cov.GetCovarianceMatrixInTangentSpace(blocks, C.data())) return;
+  sol->covariance = C * std::max(1.0, sol->variance_factor);
+  for (int i = 0; i < n; ++i)
+    sol->sigma[layout.names[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
+}
+
+// Statistics, covariance and observability at the solution (weights of the final state).
+void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& layout,
+            const SreSolveOptions& o, Corrections corr, SreSolution* sol) {
+  const Selection after = Select(data, sol->state, corr, o);
+  sol->nav_corrections = corr;
+  NavCorrectionRms(corr, sol);
+  sol->sre_before = Stats(sel_before.sre);
+  sol->coplanarity_before = Stats(sel_before.cop);
+  sol->sre_after = Stats(after.sre);
+  sol->coplanarity_after = Stats(after.cop);
+  EpipolarQuantiles(data, after, corr, sol);
+  InlierCounts(data, after, o, sol);
+
+  Stopwatch watch;
+  SreState s = sol->state;
+  Built b = Build(data, &s, &corr, after, layout, o);
+  sol->free_params = layout.names;
+  sol->weakest = Observability(*b.problem, b, layout, s, o);
+  const double observability_seconds = watch.Lap();
+  sol->variance_factor = VarianceFactor(after, o, static_cast<int>(layout.names.size()));
+  Covariance(b, layout, o, sol);
   if (o.verbose)
-    std::cerr << "selfcal: observability " << std::chrono::duration<double>(t_cov - t_obs).count()
-              << " s, covariance " << std::chrono::duration<double>(Clock::now() - t_cov).count()
-              << " s\n";
-  (void)init;
+    std::cerr << "selfcal: observability " << observability_seconds << " s, covariance "
+              << watch.Seconds() << " s\n";
 }
 
 void CheckCounts(const Selection& sel, const SreData& data) {
   int present[kNumConstellations] = {0, 0};
   for (const Triplet& t : data.triplets) ++present[static_cast<int>(t.constellation)];
   for (int c = 0; c < kNumConstellations; ++c) {
-    if (present[c] > 0 && sel.used[c] < 10) {
+    if (present[c] > 0 && sel.used[c] < kMinUsableTriplets) {
       std::ostringstream s;
       s << "selfcal: too few usable triplets in constellation "
         << ConstellationName(static_cast<Constellation>(c)) << " (" << sel.used[c] << " of "
-        << present[c] << " pass the range and parallax gates; need >= 10)";
+        << present[c] << " pass the range and parallax gates; need >= " << kMinUsableTriplets
+        << ")";
       throw RuntimeFailure(s.str());
     }
   }
@@ -676,18 +755,18 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 namespace {
 
 SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o) {
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
   sol.state = init;
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, 1 << 30, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
   CheckCounts(first, data);
   Selection sel = first;
   for (int outer = 0; outer < o.outer_iterations; ++outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
     if (outer > 0)
-      sel = Select(data, sol.state, corr, o, 1 << 30, o.reject_threshold, EpipolarGatePx(o));
+      sel = Select(data, sol.state, corr, o, kAllEpochs, o.reject_threshold, EpipolarGatePx(o));
     CheckCounts(sel, data);
     Built built;
     SreState s = sol.state;
@@ -698,8 +777,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
     // (s1-apriltags, SIFT; docs/selfcal.md "Speed"). Every solve but the last only sets the
     // weights and the outlier gate of the next: 1e-4; the last: 1e-5.
     const double ftol = outer + 1 < o.outer_iterations ? 1e-4 : 1e-5;
-    const ceres::Solver::Summary summary =
-        SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
+    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
     sol.iterations += static_cast<int>(summary.iterations.size());
     sol.termination = ceres::TerminationTypeToString(summary.termination_type);
     if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
@@ -711,8 +789,8 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
     corr = c;
     if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.FullReport() << "\n";
   }
-  Finish(data, init, first, layout, o, corr, &sol);
-  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  Finish(data, first, layout, o, corr, &sol);
+  sol.seconds = watch.Seconds();
   return sol;
 }
 
@@ -721,7 +799,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
 SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const SreSolveOptions& o,
                                 const std::function<void(const EpochEstimate&)>& on_epoch) {
   o.Check();
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
   sol.state = init;
@@ -730,7 +808,7 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
   std::sort(epochs.begin(), epochs.end());
   epochs.erase(std::unique(epochs.begin(), epochs.end()), epochs.end());
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, 1 << 30, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
   CheckCounts(first, data);
   for (int k : epochs) {
     const Selection sel =
@@ -754,8 +832,8 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
     corr = c;
     if (on_epoch) on_epoch({k, static_cast<int>(sel.sre.size()), s});
   }
-  Finish(data, init, first, layout, o, corr, &sol);
-  sol.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  Finish(data, first, layout, o, corr, &sol);
+  sol.seconds = watch.Seconds();
   return sol;
 }
 
