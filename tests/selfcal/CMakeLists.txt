@@ -6,9 +6,10 @@ target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
 # triplets_test.cc reaches the triplet builder's phases (selfcal/triplets_internal.h, OpenCV types).
 target_include_directories(selfcal_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# CLI errors (bad session, nav, sizes, options): runs the stereocal binary.
+# CLI errors (bad session, nav, sizes, options), end-to-end runs and calibrate's calibration.json
+# as the prior: runs the stereocal binary.
 stereocal_test(selfcal_integration_tests LABEL integration
-  SOURCES cli_test.cc e2e_test.cc epipolar_cli_test.cc
+  SOURCES cli_test.cc e2e_test.cc epipolar_cli_test.cc calibration_json_test.cc
   LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 

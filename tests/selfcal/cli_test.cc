@@ -6,6 +6,7 @@
 #include "core/calibration_io.h"
 #include "core/navigation.h"
 #include "core/session.h"
+#include "tests/selfcal/check_schema.h"
 #include "tests/selfcal/synthetic.h"
 #include "tests/test_util.h"
 
@@ -47,6 +48,7 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
   Calibration cal;
   cal.rig = selfcal::test::TrueRig();
   WriteCalDir(tmp / "init", cal, true);
+  selfcal::test::CheckCalibrationSchema(tmp / "init");  // the CALDIR writer's keys alone
 
   SECTION("missing session") {
     const auto r = RunCli("selfcal --session " + tmp / "nope" + " --init " + tmp / "init" +

@@ -10,9 +10,11 @@
 
 #include "core/calibration_io.h"
 #include "selfcal/sre_state.h"
+#include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
 
 using namespace stereocal;
+using stereocal::selfcal::test::CheckCalibrationSchema;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
 
@@ -40,6 +42,7 @@ TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig"
   CHECK(est.info["triplets"]["sre1"]["used"].get<int>() > 50);
   CHECK(est.info["triplets"]["sre2"]["used"].get<int>() > 50);
   CHECK(est.info["observability"]["weakest"].size() > 0);
+  CheckCalibrationSchema(tmp / "out");
   // Output exists: a second run without --force is refused.
   CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" + " --out " +
                tmp / "out")
@@ -86,4 +89,6 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
         0.02);
   CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
   CHECK(est.info["options"]["nav_prior"] == "gauss-markov");
+  CheckCalibrationSchema(tmp / "a");
+  CheckCalibrationSchema(tmp / "b");
 }

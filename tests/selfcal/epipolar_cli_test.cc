@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
+using stereocal::selfcal::test::CheckCalibrationSchema;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
 
@@ -62,6 +64,7 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   // Started at the truth: nothing to improve, so the do-no-harm test keeps the initial one.
   CHECK(j["accepted"] == false);
   CHECK(r.output.find("not accepted") != std::string::npos);
+  CheckCalibrationSchema(tmp / "epi");
   // SRE needs the navigation and says so.
   r = RunCli("selfcal --session " + nonav + " --init " + s + "/truth --out " + tmp / "sre_nonav");
   CHECK(r.exit_code == 2);
@@ -80,12 +83,14 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   CHECK(line.rfind("#epoch,t_ns,num_matches,roll,pitch,yaw,right.focal_ratio", 0) == 0);
   while (std::getline(csv, line)) ++rows;
   CHECK(rows == 8);
+  CheckCalibrationSchema(tmp / "inc");
 
   // Both methods on the same session, in one eval.
   r = RunCli("selfcal --session " + s + " --init " + s + "/truth --out " + tmp / "sre" +
              " --temporal-gap 4");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
+  CheckCalibrationSchema(tmp / "sre");
   r = RunCli("eval --session " + s + " --cal sre=" + tmp / "sre" +
              " --cal epipolar=" + tmp / "epi" + " --frames 2 --out " + tmp / "eval");
   INFO(r.output);
