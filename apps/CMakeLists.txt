@@ -1,5 +1,7 @@
-file(GLOB STEREOCAL_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
-add_executable(stereocal main.cc ${STEREOCAL_CMD_SOURCES})
+# The stereocal CLI: main.cc dispatches to one cmd_<command>.cc per subcommand (commands.h).
+add_executable(stereocal main.cc
+  cmd_bag.cc cmd_calibrate.cc cmd_compare.cc cmd_convert.cc cmd_demo.cc cmd_eval.cc cmd_inspect.cc
+  cmd_nightly.cc cmd_regress.cc cmd_report.cc cmd_selfcal.cc cmd_simulate.cc)
 target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal PRIVATE
   stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval

@@ -1,7 +1,10 @@
 # stereocal_core: geometry, lens models, camera/rig, navigation, session and calibration files.
 # OpenCV is used privately (opencv.yml writing needs stereoRectify) and never in public headers.
-file(GLOB STEREOCAL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(stereocal_core STATIC ${STEREOCAL_CORE_SOURCES})
+# Sources are listed, not globbed: a file added or removed shows in review, and a listed file that
+# is missing stops the configure step.
+add_library(stereocal_core STATIC
+  calibration_io.cc calibration_io_convert.cc calibration_io_opencv.cc calibration_io_ros.cc
+  camera_model.cc lens_model.cc navigation.cc rigid3.cc session.cc session_inspect.cc version.cc)
 target_include_directories(stereocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stereocal_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp

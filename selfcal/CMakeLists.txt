@@ -1,9 +1,12 @@
 # stereocal_selfcal: SRE self-calibration (docs/selfcal.md): features and three-view matching
 # (OpenCV), SRE + coplanarity residuals, Ceres solve, priors, covariance, observability.
-file(GLOB STEREOCAL_SELFCAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(stereocal_selfcal STATIC ${STEREOCAL_SELFCAL_SOURCES})
+add_library(stereocal_selfcal STATIC
+  acceptance.cc epipolar_calibrator.cc epipolar_solver.cc focal_prior.cc nav_error.cc
+  self_calibrator.cc sre_cost.cc sre_solver.cc sre_state.cc triplets.cc)
 target_include_directories(stereocal_selfcal PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stereocal_selfcal PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Ceres is public: sre_cost.h (and epipolar_cost.h through it) defines Ceres cost functors.
+# OpenCV stays private: no selfcal header includes it.
 target_link_libraries(stereocal_selfcal
-  PUBLIC stereocal_core
-  PRIVATE Ceres::ceres ${OpenCV_LIBS} Threads::Threads stereocal_warnings)
+  PUBLIC stereocal_core Ceres::ceres
+  PRIVATE ${OpenCV_LIBS} Threads::Threads stereocal_warnings)

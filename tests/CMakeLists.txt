@@ -27,8 +27,12 @@ function(stereocal_test name)
   endif()
 endfunction()
 
-foreach(module core sim zhang selfcal eval bagio nightly)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+# Every test folder is listed: a missing one stops the configure step instead of dropping its
+# tests from the count.
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(zhang)
+add_subdirectory(selfcal)
+add_subdirectory(eval)
+add_subdirectory(bagio)
+add_subdirectory(nightly)

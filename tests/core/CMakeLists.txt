@@ -4,6 +4,6 @@ stereocal_test(core_unit_tests LABEL unit
 target_include_directories(core_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Calibration files and `stereocal convert` (owned with core/calibration_io.cc).
-include(${CMAKE_CURRENT_SOURCE_DIR}/io_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/io_tests.cmake)
 # Navigation, geodesy and session folders (owned with core/navigation.cc, core/session.cc).
-include(${CMAKE_CURRENT_SOURCE_DIR}/nav_session_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/nav_session_tests.cmake)
