@@ -1,15 +1,22 @@
-// Shared test helpers: temporary folders, running the CLI, central differences.
+// Shared test helpers: temporary folders, writing files, expected input errors, running the CLI,
+// JSON Schema checks, central differences. One copy of each for every test folder.
 #pragma once
+
+#include <sys/wait.h>
 
 #include <Eigen/Core>
 #include <array>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
-#include <sys/wait.h>
+#include <vector>
+
+#include "core/error.h"
 
 namespace stereocal::test {
 
@@ -35,6 +42,28 @@ class TempDir {
  private:
   std::string path_;
 };
+
+// Writes `text` to `path` byte for byte (making the parent folders) and returns `path`.
+inline std::string WriteFile(const std::string& path, const std::string& text) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  return path;
+}
+
+// Expects `f` to throw InputError whose message contains every string in `parts`.
+template <typename F>
+void ExpectInputError(F f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    FAIL("no InputError thrown");
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    INFO("message: " << msg);
+    for (const std::string& p : parts) CHECK(msg.find(p) != std::string::npos);
+  }
+}
 
 struct CommandResult {
   int exit_code = -1;
@@ -63,9 +92,18 @@ inline std::string SourcePath(const std::string& relative) {
   return std::string(STEREOCAL_SOURCE_DIR) + "/" + relative;
 }
 
+// The first `frames` stereo pairs of a simulator preset as a session folder at `out`, through the
+// CLI (2 threads, quiet); the test stops when the simulator fails.
+inline void SimulateSession(const std::string& out, const std::string& preset, int frames) {
+  const CommandResult r = RunCli("simulate --preset " + preset + " --frames " +
+                                 std::to_string(frames) + " --threads 2 --quiet --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
 // Validates a written JSON file against docs/schemas/<schema>.schema.json with the independent
-// validator (tools/validate_json.py, python3-jsonschema). Exit code 0 valid, 3 invalid, 2 unreadable;
-// the output names each offending path.
+// validator (tools/validate_json.py, python3-jsonschema). Exit code 0 valid, 3 invalid, 2
+// unreadable; the output names each offending path.
 inline CommandResult ValidateJson(const std::string& schema, const std::string& json_path) {
   return Run(std::string(STEREOCAL_PYTHON) + " " + SourcePath("tools/validate_json.py") + " " +
              SourcePath("docs/schemas/" + schema + ".schema.json") + " '" + json_path + "'");

@@ -53,10 +53,7 @@ std::string SimSession() {
   if (fs::exists(session / "session.yaml")) return session.string();
   fs::create_directories(dir);
   const fs::path tmp = dir / ("making-" + std::to_string(::getpid()));
-  const auto r =
-      RunCli("simulate --preset s2-facade --frames 4 --threads 2 --quiet --out " + tmp.string());
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
+  test::SimulateSession(tmp.string(), "s2-facade", 4);
   std::error_code ec;
   fs::rename(tmp, session, ec);  // another test process may have won the race: fine
   if (ec) fs::remove_all(tmp, ec);

@@ -26,6 +26,7 @@ extern "C" {
 
 using namespace stereocal;
 using stereocal::test::TempDir;
+using stereocal::test::WriteFile;
 
 namespace {
 
@@ -102,11 +103,6 @@ void RequireSamePose(const Rigid3& a, const Rigid3& b, double tol = 1e-12) {
   REQUIRE(RotationAngleBetween(a.rotation, b.rotation) <= tol);
   for (int i = 0; i < 3; ++i)
     RequireRelClose(a.translation[i], b.translation[i], tol, "translation");
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
 }
 
 std::string ReadText(const std::string& path) {
@@ -370,7 +366,7 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 TEST_CASE("hand-written cameramodel parses", "[unit][io]") {
   TempDir dir("io");
   const std::string path = dir / "good.cameramodel";
-  WriteText(path, kGoodModel);
+  WriteFile(path, kGoodModel);
   const MrcalCameraModel m = ReadMrcalCameraModel(path);
   CHECK(m.camera.lens == LensModel::kOpenCV4);
   CHECK(m.camera.intrinsics ==
@@ -409,7 +405,7 @@ TEST_CASE("bad cameramodel files give errors naming the file and the problem", "
   };
   for (const Case& c : cases) {
     const std::string path = dir / (c.name + ".cameramodel");
-    WriteText(path, c.text);
+    WriteFile(path, c.text);
     const std::string msg = InputErrorOf([&] { ReadMrcalCameraModel(path); });
     INFO(c.name << ": " << msg);
     CHECK_THAT(msg, Catch::Contains(path));
@@ -579,7 +575,7 @@ TEST_CASE("bad OpenCV YAML gives errors naming the file", "[unit][io]") {
     CHECK_THAT(msg, Catch::Contains(c.expect));
   }
   const std::string broken = dir / "broken.yml";
-  WriteText(broken, "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 3\n   cols: [3\n");
+  WriteFile(broken, "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 3\n   cols: [3\n");
   CHECK_THAT(InputErrorOf([&] { ReadOpenCvYaml(broken); }), Catch::Contains(broken));
 }
 
@@ -670,7 +666,7 @@ TEST_CASE("bad ROS camera_info gives errors naming the file and the field", "[un
   };
   for (const Case& c : cases) {
     const std::string path = dir / (c.name + ".yaml");
-    WriteText(path, c.text);
+    WriteFile(path, c.text);
     const std::string msg = InputErrorOf([&] { ReadRosCameraInfo(path); });
     INFO(c.name << ": " << msg);
     CHECK_THAT(msg, Catch::Contains(path));
@@ -709,7 +705,7 @@ TEST_CASE("Kalibr camchain is read", "[unit][io]") {
   // EuRoC-like cam0/cam1 values in Kalibr's camchain layout.
   TempDir dir("io");
   const std::string path = dir / "camchain.yaml";
-  WriteText(path, kKalibr);
+  WriteFile(path, kKalibr);
   CHECK(DetectCalFormat(path) == CalFormat::kKalibr);
   const Calibration cal = ReadKalibrCamchain(path);
   REQUIRE(cal.has_right);
@@ -733,15 +729,15 @@ TEST_CASE("Kalibr camchain is read", "[unit][io]") {
   CHECK(cal.rig.Baseline() == Approx(0.110078).margin(1e-6));
 
   const std::string equi = dir / "equidistant.yaml";
-  WriteText(equi, Replace(kKalibr, "distortion_model: radtan", "distortion_model: equidistant"));
+  WriteFile(equi, Replace(kKalibr, "distortion_model: radtan", "distortion_model: equidistant"));
   std::string msg = InputErrorOf([&] { ReadKalibrCamchain(equi); });
   CHECK_THAT(msg, Catch::Contains(equi));
   CHECK_THAT(msg, Catch::Contains("unsupported") && Catch::Contains("equidistant"));
   const std::string omni = dir / "omni.yaml";
-  WriteText(omni, Replace(kKalibr, "camera_model: pinhole", "camera_model: omni"));
+  WriteFile(omni, Replace(kKalibr, "camera_model: pinhole", "camera_model: omni"));
   CHECK_THAT(InputErrorOf([&] { ReadKalibrCamchain(omni); }), Catch::Contains("omni"));
   const std::string no_t = dir / "no_t.yaml";
-  WriteText(no_t, Replace(kKalibr, "  T_cn_cnm1:", "  T_other:"));
+  WriteFile(no_t, Replace(kKalibr, "  T_cn_cnm1:", "  T_other:"));
   CHECK_THAT(InputErrorOf([&] { ReadKalibrCamchain(no_t); }), Catch::Contains("T_cn_cnm1"));
 }
 
@@ -829,7 +825,7 @@ TEST_CASE("CALDIR refuses an existing folder without force and replaces with for
   CHECK(ReadCalDir(empty).has_right);
 
   // --force with a single camera: the old right camera files go, a user's notes stay.
-  WriteText(dir + "/notes.txt", "mine");
+  WriteFile(dir + "/notes.txt", "mine");
   Calibration mono;
   mono.rig.left = RandomCamera(LensModel::kOpenCV5, rng);
   mono.has_right = false;
@@ -848,7 +844,7 @@ TEST_CASE("CALDIR refuses an existing folder without force and replaces with for
 
   // Writing over a file that is not a folder is refused even with force.
   const std::string file = tmp / "file";
-  WriteText(file, "x");
+  WriteFile(file, "x");
   CHECK_THAT(InputErrorOf([&] { WriteCalDir(file, mono, true); }),
              Catch::Contains("not a directory"));
 }
@@ -869,7 +865,7 @@ TEST_CASE("CALDIR reader composes extrinsics with a non-identity reference", "[u
   CHECK_THAT(InputErrorOf([&] { ReadCalDir(tmp / "nope"); }), Catch::Contains("does not exist"));
   std::filesystem::create_directories(tmp / "empty");
   CHECK_THAT(InputErrorOf([&] { ReadCalDir(tmp / "empty"); }), Catch::Contains("left.cameramodel"));
-  WriteText(tmp / "cal/calibration.json", "{ not json");
+  WriteFile(tmp / "cal/calibration.json", "{ not json");
   CHECK_THAT(InputErrorOf([&] { ReadCalDir(tmp / "cal"); }), Catch::Contains("calibration.json"));
 }
 
@@ -893,7 +889,7 @@ TEST_CASE("format detection and ReadAnyCalibration", "[unit][io]") {
   const Calibration mono = ReadAnyCalibration(tmp / "cal/right.cameramodel");
   CHECK(!mono.has_right);
   RequireSameCamera(cal.rig.right, mono.rig.left);
-  WriteText(tmp / "x.txt", "hello: world\n");
+  WriteFile(tmp / "x.txt", "hello: world\n");
   const std::string msg = InputErrorOf([&] { DetectCalFormat(tmp / "x.txt"); });
   CHECK_THAT(msg, Catch::Contains("x.txt"));
   CHECK_THAT(msg, Catch::Contains("unknown calibration format"));

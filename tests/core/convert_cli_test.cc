@@ -11,6 +11,7 @@
 using namespace stereocal;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
+using stereocal::test::WriteFile;
 
 namespace {
 
@@ -51,11 +52,6 @@ void RequireSame(const Calibration& a, const Calibration& b) {
   REQUIRE(RotationAngleBetween(a.rig.right_from_left.rotation, b.rig.right_from_left.rotation) <
           1e-12);
   REQUIRE((a.rig.right_from_left.translation - b.rig.right_from_left.translation).norm() < 1e-12);
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
 }
 
 }  // namespace
@@ -136,7 +132,7 @@ TEST_CASE("convert exits 2 naming the file for bad input", "[integration][io]") 
     'imagersize': [ 1224, 1024 ],
 }
 )";
-  WriteText(tmp / "good.cameramodel", good_model);
+  WriteFile(tmp / "good.cameramodel", good_model);
   REQUIRE(RunCli("convert --in " + (tmp / "good.cameramodel") + " --out " + (tmp / "good.yml"))
               .exit_code == 0);
 
@@ -169,7 +165,7 @@ TEST_CASE("convert exits 2 naming the file for bad input", "[integration][io]") 
       {"unknown.txt", "hello\n", "unknown calibration format"},
   };
   for (const Case& c : cases) {
-    WriteText(tmp / c.file, c.text);
+    WriteFile(tmp / c.file, c.text);
     const auto r =
         RunCli("convert --in " + (tmp / c.file) + " --out " + (tmp / (c.file + ".out.yml")));
     INFO(c.file << ": " << r.output);

@@ -10,7 +10,9 @@
 #include "tests/test_util.h"
 
 using namespace stereocal;
+using stereocal::test::ExpectInputError;
 using stereocal::test::TempDir;
+using stereocal::test::WriteFile;
 
 namespace {
 
@@ -41,11 +43,6 @@ Eigen::Vector3d NedByFormula(double lat0, double lon0, double h0, double lat, do
   return {north, east, -up};
 }
 
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
 const char* kNavHeader =
     "#timestamp [ns],lat [deg],lon [deg],alt [m],roll [rad],pitch [rad],yaw [rad],std_north [m],"
     "std_east [m],std_down [m]\n";
@@ -55,19 +52,6 @@ std::string NavLine(int64_t t, double lat = 63.43, double lon = 10.39, double ya
   o.precision(17);
   o << t << "," << lat << "," << lon << ",1.5,0.01,-0.02," << yaw << ",0.02,0.02,0.05\n";
   return o.str();
-}
-
-// Expects `f` to throw InputError whose message contains every string in `parts`.
-template <typename F>
-void ExpectInputError(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    FAIL("no InputError thrown");
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    INFO("message: " << msg);
-    for (const std::string& p : parts) CHECK(msg.find(p) != std::string::npos);
-  }
 }
 
 Eigen::Matrix3d Rz(double a) {

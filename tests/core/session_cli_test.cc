@@ -10,15 +10,10 @@
 using namespace stereocal;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
+using stereocal::test::WriteFile;
 namespace fs = std::filesystem;
 
 namespace {
-
-void WriteFile(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
 
 std::string Contents(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

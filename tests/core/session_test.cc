@@ -14,30 +14,14 @@
 #include "tests/test_util.h"
 
 using namespace stereocal;
+using stereocal::test::ExpectInputError;
 using stereocal::test::TempDir;
+using stereocal::test::WriteFile;
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-void WriteFile(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-template <typename F>
-void ExpectInputError(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    FAIL("no InputError thrown");
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    INFO("message: " << msg);
-    for (const std::string& p : parts) CHECK(msg.find(p) != std::string::npos);
-  }
-}
 
 SessionInfo FullInfo() {
   SessionInfo info;

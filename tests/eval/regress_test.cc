@@ -39,8 +39,6 @@ RegressRun Regress(const std::string& args, const test::TempDir& tmp, const std:
   return r;
 }
 
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
 std::string ReadText(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;
@@ -148,10 +146,11 @@ TEST_CASE(
 
 TEST_CASE("regress: --jobs 1 and --jobs 4 give the same numbers", "[regress][regression]") {
   test::TempDir tmp("regress-jobs");
-  WriteText(tmp / "suite.yaml",
-            "cases:\n" + Tsukuba() + Venus() +
-                "  - name: approach\n    session: {preset: traffic-approach, seed: 1, frames: 1}\n"
-                "    calibration: truth\n");
+  test::WriteFile(
+      tmp / "suite.yaml",
+      "cases:\n" + Tsukuba() + Venus() +
+          "  - name: approach\n    session: {preset: traffic-approach, seed: 1, frames: 1}\n"
+          "    calibration: truth\n");
   const RegressRun a =
       Regress("--suite " + (tmp / "suite.yaml") + " --baseline " + (tmp / "b.json") + " --jobs 1",
               tmp, "a");
@@ -184,7 +183,7 @@ TEST_CASE("regress: deliberately worse SGBM settings fail the gate (exit 3) nami
       suite.replace(pos, std::string(from).size(),
                     "block_size: 1, p1: 2, p2: 4, uniqueness_ratio: 0, speckle_window: 0");
   }
-  WriteText(tmp / "suite.yaml", suite);
+  test::WriteFile(tmp / "suite.yaml", suite);
   const RegressRun r = Regress(
       "--suite " + (tmp / "suite.yaml") + " --baseline " + (tmp / "baseline.json"), tmp, "run");
   INFO(r.log);
@@ -207,8 +206,8 @@ TEST_CASE(
   fs::copy_file(CommittedBaseline(), tmp / "baseline.json");
   const std::string session_spec = "    session: {preset: s2-facade, seed: 1, frames: 2}\n";
   // Where the suite's s2-facade session is (rendered into the cache on first use).
-  WriteText(tmp / "find.yaml", "cases:\n  - name: find\n" + session_spec +
-                                   "    calibration: truth\n    eval_frames: 1\n");
+  test::WriteFile(tmp / "find.yaml", "cases:\n  - name: find\n" + session_spec +
+                                         "    calibration: truth\n    eval_frames: 1\n");
   const RegressRun find =
       Regress("--suite " + (tmp / "find.yaml") + " --baseline " + (tmp / "find.json"), tmp, "find");
   INFO(find.log);
@@ -219,8 +218,9 @@ TEST_CASE(
   const Eigen::Quaterniond yaw(Eigen::AngleAxisd(0.05 * M_PI / 180.0, Eigen::Vector3d::UnitY()));
   cal.rig.right_from_left = cal.rig.right_from_left * Rigid3(yaw, Eigen::Vector3d::Zero());
   WriteCalDir(tmp / "yawed", cal, false);
-  WriteText(tmp / "suite.yaml", "cases:\n" + Tsukuba() + "  - name: s2-facade-truth\n" +
-                                    session_spec + "    calibration: " + (tmp / "yawed") + "\n");
+  test::WriteFile(tmp / "suite.yaml", "cases:\n" + Tsukuba() + "  - name: s2-facade-truth\n" +
+                                          session_spec + "    calibration: " + (tmp / "yawed") +
+                                          "\n");
   const RegressRun r = Regress(
       "--suite " + (tmp / "suite.yaml") + " --baseline " + (tmp / "baseline.json"), tmp, "run");
   INFO(r.log);
@@ -270,7 +270,7 @@ TEST_CASE("regress: bad input exits 2 naming the case and the key", "[regress][r
   };
   for (const auto& b : cases) {
     INFO(b.what);
-    WriteText(tmp / "suite.yaml", b.suite);
+    test::WriteFile(tmp / "suite.yaml", b.suite);
     const auto res =
         test::RunCli("regress --suite " + (tmp / "suite.yaml") + " --baseline " + (tmp / "b.json"));
     INFO(res.output);
@@ -285,7 +285,7 @@ TEST_CASE("regress: bad input exits 2 naming the case and the key", "[regress][r
 TEST_CASE("regress: record mode, improvements, and --update refusing worse values without --force",
           "[regress][regression]") {
   test::TempDir tmp("regress-update");
-  WriteText(tmp / "suite.yaml", "cases:\n" + Tsukuba());
+  test::WriteFile(tmp / "suite.yaml", "cases:\n" + Tsukuba());
   const std::string args = "--suite " + (tmp / "suite.yaml") + " --baseline " + (tmp / "b.json");
   const RegressRun rec = Regress(args, tmp, "rec");
   INFO(rec.log);
@@ -297,7 +297,7 @@ TEST_CASE("regress: record mode, improvements, and --update refusing worse value
   auto set_recorded = [&](double value) {
     nlohmann::json b = nlohmann::json::parse(ReadText(tmp / "b.json"));
     b["cases"]["tsukuba"]["all"]["bad2_pct"]["value"] = value;
-    WriteText(tmp / "b.json", b.dump(2));
+    test::WriteFile(tmp / "b.json", b.dump(2));
   };
   auto recorded = [&] {
     return nlohmann::json::parse(
@@ -333,17 +333,17 @@ TEST_CASE("eval --thresholds: exit 3 naming the calibration and the figure", "[e
   test::WriteSyntheticSession(tmp / "session");
   const std::string base =
       "eval --session " + (tmp / "session") + " --num-disparities 64 --thresholds ";
-  WriteText(tmp / "strict.yaml", "rect_median_abs_dy_px: 1.0e-9\n");
+  test::WriteFile(tmp / "strict.yaml", "rect_median_abs_dy_px: 1.0e-9\n");
   auto res = test::RunCli(base + (tmp / "strict.yaml") + " --out " + (tmp / "e1"));
   INFO(res.output);
   CHECK(res.exit_code == 3);
   CHECK(res.output.find("truth: rectification median |dy|") != std::string::npos);
   CHECK(fs::exists(tmp / "e1/summary.json"));
-  WriteText(tmp / "lax.yaml", "rect_median_abs_dy_px: 0.5\n");
+  test::WriteFile(tmp / "lax.yaml", "rect_median_abs_dy_px: 0.5\n");
   res = test::RunCli(base + (tmp / "lax.yaml") + " --out " + (tmp / "e2"));
   INFO(res.output);
   CHECK(res.exit_code == 0);
-  WriteText(tmp / "typo.yaml", "rect_median_dy: 0.5\n");
+  test::WriteFile(tmp / "typo.yaml", "rect_median_dy: 0.5\n");
   res = test::RunCli(base + (tmp / "typo.yaml") + " --out " + (tmp / "e3"));
   CHECK(res.exit_code == 2);
   CHECK(res.output.find("typo.yaml: rect_median_dy: unknown key") != std::string::npos);

@@ -19,9 +19,7 @@ using stereocal::test::TempDir;
 TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig",
           "[selfcal][e2e]") {
   TempDir tmp("selfcal-e2e");
-  const auto sim =
-      RunCli("simulate --preset s2-facade --frames 12 --threads 2 --quiet --out " + tmp / "s");
-  REQUIRE(sim.exit_code == 0);
+  stereocal::test::SimulateSession(tmp / "s", "s2-facade", 12);
   // Init = truth: a run must not walk away from it (the drift figures are in docs/selfcal.md).
   const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" +
                         " --out " + tmp / "out" + " --temporal-gap 4");
@@ -60,9 +58,7 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
           "[selfcal][e2e]") {
   TempDir tmp("selfcal-forward");
   // The forward-motion preset with a turn (scenarios/harbour-turn.yaml), its first 14 pairs.
-  const auto sim =
-      RunCli("simulate --preset harbour-turn --frames 14 --threads 2 --quiet --out " + tmp / "s");
-  REQUIRE(sim.exit_code == 0);
+  stereocal::test::SimulateSession(tmp / "s", "harbour-turn", 14);
   const std::string base =
       "selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" + " --temporal-gap 3";
   const auto a = RunCli(base + " --threads 1 --out " + tmp / "a");

@@ -26,9 +26,7 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
           "[selfcal][epipolar][e2e]") {
   TempDir tmp("epipolar-e2e");
   const std::string s = tmp / "s";
-  REQUIRE(
-      RunCli("simulate --preset s2-facade --frames 10 --threads 2 --quiet --out " + s).exit_code ==
-      0);
+  stereocal::test::SimulateSession(s, "s2-facade", 10);
   const std::string base = "selfcal --method epipolar --session " + s + " --init " + s + "/truth";
 
   // Bad input: exit 2 with the option or file named.

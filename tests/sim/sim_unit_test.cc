@@ -17,12 +17,6 @@ using namespace stereocal::sim;
 
 namespace {
 
-std::string WriteFile(const test::TempDir& dir, const std::string& name, const std::string& text) {
-  const std::string p = dir / name;
-  std::ofstream(p) << text;
-  return p;
-}
-
 // A small valid scenario with an inline rig.
 const char* kInlineRig = R"(rig:
   width: 320
@@ -114,28 +108,34 @@ TEST_CASE("RightFromLeft: toe-in puts the right camera at +x, turned towards the
 TEST_CASE("invalid scenario files name the file and the key") {
   test::TempDir dir("sim-bad");
   const std::string base = std::string("kind: sea\n") + kInlineRig;
-  const auto unknown = WriteFile(dir, "unknown.yaml", base + "imagez: {supersample: 2}\n");
+  const auto unknown = test::WriteFile(dir / "unknown.yaml", base + "imagez: {supersample: 2}\n");
   CHECK(ErrorOf(unknown).find("unknown.yaml") != std::string::npos);
   CHECK(ErrorOf(unknown).find("imagez") != std::string::npos);
-  const auto nested = WriteFile(dir, "nested.yaml", base + "image: {supersampel: 2}\n");
+  const auto nested = test::WriteFile(dir / "nested.yaml", base + "image: {supersampel: 2}\n");
   CHECK(ErrorOf(nested).find("image.supersampel") != std::string::npos);
-  const auto type = WriteFile(dir, "type.yaml", base + "timing: {frames: lots}\n");
+  const auto type = test::WriteFile(dir / "type.yaml", base + "timing: {frames: lots}\n");
   CHECK(ErrorOf(type).find("timing.frames") != std::string::npos);
-  const auto value = WriteFile(dir, "value.yaml", base + "image: {supersample: 0}\n");
+  const auto value = test::WriteFile(dir / "value.yaml", base + "image: {supersample: 0}\n");
   CHECK(ErrorOf(value).find("image.supersample") != std::string::npos);
-  const auto neg = WriteFile(dir, "neg.yaml", base + "nav_error: {position_m: {gm_sigma: [0.4, -1, 0.8]}}\n");
+  const auto neg = test::WriteFile(dir / "neg.yaml",
+                                   base + "nav_error: {position_m: {gm_sigma: [0.4, -1, 0.8]}}\n");
   CHECK(ErrorOf(neg).find("nav_error.position_m.gm_sigma") != std::string::npos);
-  const auto order = WriteFile(dir, "order.yaml", base +
-      "ownship: {waypoints: [{t_s: 5, ned_m: [0, 0, 0]}, {t_s: 5, ned_m: [1, 0, 0]}]}\n");
+  const auto order = test::WriteFile(
+      dir / "order.yaml",
+      base + "ownship: {waypoints: [{t_s: 5, ned_m: [0, 0, 0]}, {t_s: 5, ned_m: [1, 0, 0]}]}\n");
   CHECK(ErrorOf(order).find("ownship.waypoints[1].t_s") != std::string::npos);
-  const auto lens = WriteFile(dir, "lens.yaml", "kind: sea\nrig: {lens_model: OPENCV5, left: {intrinsics: [1, 2]}, "
-                                                "right: {intrinsics: [1, 2]}}\n");
+  const auto lens =
+      test::WriteFile(dir / "lens.yaml",
+                      "kind: sea\nrig: {lens_model: OPENCV5, left: {intrinsics: [1, 2]}, "
+                      "right: {intrinsics: [1, 2]}}\n");
   CHECK(ErrorOf(lens).find("rig.left.intrinsics") != std::string::npos);
-  const auto tex = WriteFile(dir, "tex.yaml", base + "boxes: [{center_ned_m: [1, 2, 3], size_m: [1, 1, 1], texture: marble}]\n");
+  const auto tex = test::WriteFile(
+      dir / "tex.yaml",
+      base + "boxes: [{center_ned_m: [1, 2, 3], size_m: [1, 1, 1], texture: marble}]\n");
   CHECK(ErrorOf(tex).find("boxes[0].texture") != std::string::npos);
-  const auto rig = WriteFile(dir, "norig.yaml", "kind: sea\nrig: missing-rig.yaml\n");
+  const auto rig = test::WriteFile(dir / "norig.yaml", "kind: sea\nrig: missing-rig.yaml\n");
   CHECK(ErrorOf(rig).find("missing-rig.yaml") != std::string::npos);
-  const auto ok = WriteFile(dir, "ok.yaml", base);
+  const auto ok = test::WriteFile(dir / "ok.yaml", base);
   CHECK(ErrorOf(ok).empty());
 }
 
