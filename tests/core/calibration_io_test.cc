@@ -949,7 +949,7 @@ TEST_CASE("calibration.json as WriteCalDir writes it: schema, and ReadCalDir's k
   CHECK_THROWS_AS(WriteCalDir(tmp / "wrong", wrong, false), std::invalid_argument);
   CHECK_FALSE(std::filesystem::exists(tmp / "wrong"));
   // A file with one: the reader names the file and the key.
-  WriteText(tmp / "stereo/calibration.json", R"({"format": "stereocal-calibration/1",
+  WriteFile(tmp / "stereo/calibration.json", R"({"format": "stereocal-calibration/1",
                                                  "state": {"names": ["a"], "values": [1],
                                                            "sigma": "0.1"}})");
   const std::string msg = InputErrorOf([&] { ReadCalDir(tmp / "stereo"); });

@@ -342,8 +342,7 @@ TEST_CASE("eval --thresholds: exit 3 naming the calibration and the figure", "[e
   const auto valid = test::ValidateJson("summary", tmp / "e1/summary.json");
   INFO(valid.output);
   CHECK(valid.exit_code == 0);
-  test::WriteFile(tmp / "lax.yaml", "rect_median_abs_dy_px: 0.5
-");
+  test::WriteFile(tmp / "lax.yaml", "rect_median_abs_dy_px: 0.5\n");
   res = test::RunCli(base + (tmp / "lax.yaml") + " --out " + (tmp / "e2"));
   INFO(res.output);
   CHECK(res.exit_code == 0);
