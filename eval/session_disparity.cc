@@ -28,18 +28,6 @@ SessionTruthTracks LoadSessionTruthTracks(const Session& session) {
   return t;
 }
 
-std::vector<StereoPairFiles> SelectEvenly(const std::vector<StereoPairFiles>& pairs, int n) {
-  if (n <= 0 || n >= static_cast<int>(pairs.size())) return pairs;
-  std::vector<StereoPairFiles> selected;
-  for (int i = 0; i < n; ++i) {
-    const size_t k = n == 1 ? pairs.size() / 2
-                            : static_cast<size_t>(std::lround(static_cast<double>(i) *
-                                                              (pairs.size() - 1) / (n - 1)));
-    selected.push_back(pairs[k]);
-  }
-  return selected;
-}
-
 std::optional<cv::Mat> ReadTruthDepth(const Session& session, int64_t t_ns, int width, int height) {
   const std::string path = session.TruthDir() + "/depth/cam0/" + std::to_string(t_ns) + ".pfm";
   if (!fs::exists(path)) return std::nullopt;

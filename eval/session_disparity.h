@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/rigid3.h"
+#include "core/select.h"
 #include "core/session.h"
 #include "eval/depth_gnss.h"
 #include "eval/disparity.h"
@@ -29,10 +30,6 @@ struct SessionTruthTracks {
   std::vector<Eigen::Vector3d> sizes_m;  // hull box
 };
 SessionTruthTracks LoadSessionTruthTracks(const Session& session);
-
-// `n` pairs evenly spaced over the session (first and last included; one: the middle); all when
-// n is 0 or not smaller than the number of pairs.
-std::vector<StereoPairFiles> SelectEvenly(const std::vector<StereoPairFiles>& pairs, int n);
 
 // truth/depth/cam0/<t_ns>.pfm as CV_32F (metres along the true left z axis), or nothing when the
 // file does not exist. InputError when its size is not width x height.
