@@ -23,11 +23,13 @@ struct InspectArgs {
 
 void AddInspectCommand(CLI::App& root, Runner* run) {
   CLI::App* cmd = root.add_subcommand(
-      "inspect", "validate a session folder (session.yaml, frames, images, nav, targets) and summarise it");
+      "inspect",
+      "validate a session folder (session.yaml, frames, images, nav, targets) and summarise it");
   auto args = std::make_shared<InspectArgs>();
   cmd->add_option("--session", args->session, "session folder")->required();
   cmd->add_flag("--json", args->json, "print the summary as JSON on stdout");
-  cmd->add_flag("--strict", args->strict, "treat warnings (e.g. nav not covering every pair) as errors");
+  cmd->add_flag("--strict", args->strict,
+                "treat warnings (e.g. nav not covering every pair) as errors");
   AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
   cmd->callback([run, args] {
     *run = [args] {

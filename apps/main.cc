@@ -9,8 +9,9 @@
 
 int main(int argc, char** argv) {
   using namespace stereocal;
-  CLI::App app{"stereocal: stereo calibration (Zhang/mrcal/OpenCV) vs SRE self-calibration, "
-               "evaluated on rectification, disparity and depth"};
+  CLI::App app{
+      "stereocal: stereo calibration (Zhang/mrcal/OpenCV) vs SRE self-calibration, "
+      "evaluated on rectification, disparity and depth"};
   app.require_subcommand(1);
   app.set_version_flag("--version", SoftwareVersion() + " (" + SoftwareGit() + ")");
   apps::Runner run;

@@ -7,20 +7,28 @@ namespace stereocal {
 
 int NumIntrinsics(LensModel model) {
   switch (model) {
-    case LensModel::kPinhole: return 4;
-    case LensModel::kOpenCV4: return 8;
-    case LensModel::kOpenCV5: return 9;
-    case LensModel::kOpenCV8: return 12;
+    case LensModel::kPinhole:
+      return 4;
+    case LensModel::kOpenCV4:
+      return 8;
+    case LensModel::kOpenCV5:
+      return 9;
+    case LensModel::kOpenCV8:
+      return 12;
   }
   return 0;
 }
 
 std::string LensModelName(LensModel model) {
   switch (model) {
-    case LensModel::kPinhole: return "LENSMODEL_PINHOLE";
-    case LensModel::kOpenCV4: return "LENSMODEL_OPENCV4";
-    case LensModel::kOpenCV5: return "LENSMODEL_OPENCV5";
-    case LensModel::kOpenCV8: return "LENSMODEL_OPENCV8";
+    case LensModel::kPinhole:
+      return "LENSMODEL_PINHOLE";
+    case LensModel::kOpenCV4:
+      return "LENSMODEL_OPENCV4";
+    case LensModel::kOpenCV5:
+      return "LENSMODEL_OPENCV5";
+    case LensModel::kOpenCV8:
+      return "LENSMODEL_OPENCV8";
   }
   return "LENSMODEL_UNKNOWN";
 }
@@ -39,11 +47,16 @@ std::optional<LensModel> LensModelFromName(const std::string& name_in) {
 
 std::optional<LensModel> LensModelForDistortionCount(int n) {
   switch (n) {
-    case 0: return LensModel::kPinhole;
-    case 4: return LensModel::kOpenCV4;
-    case 5: return LensModel::kOpenCV5;
-    case 8: return LensModel::kOpenCV8;
-    default: return std::nullopt;
+    case 0:
+      return LensModel::kPinhole;
+    case 4:
+      return LensModel::kOpenCV4;
+    case 5:
+      return LensModel::kOpenCV5;
+    case 8:
+      return LensModel::kOpenCV8;
+    default:
+      return std::nullopt;
   }
 }
 

@@ -20,7 +20,8 @@ class LocalNed {
   LocalNed(const LocalNed&);
   LocalNed& operator=(const LocalNed&);
   Eigen::Vector3d FromGeodetic(double lat_deg, double lon_deg, double alt_m) const;
-  void ToGeodetic(const Eigen::Vector3d& ned, double* lat_deg, double* lon_deg, double* alt_m) const;
+  void ToGeodetic(const Eigen::Vector3d& ned, double* lat_deg, double* lon_deg,
+                  double* alt_m) const;
   double lat0() const { return lat0_; }
   double lon0() const { return lon0_; }
   double alt0() const { return alt0_; }
@@ -71,7 +72,8 @@ class NavTrack {
   size_t Bracket(int64_t t_ns) const;  // index i with t_i <= t <= t_{i+1}
 };
 
-// Target GNSS sample (targetN/data.csv): #timestamp [ns],lat [deg],lon [deg],alt [m],std_h [m],std_v [m]
+// Target GNSS sample (targetN/data.csv): #timestamp [ns],lat [deg],lon [deg],alt [m],std_h
+// [m],std_v [m]
 struct TargetSample {
   int64_t t_ns = 0;
   double lat_deg = 0, lon_deg = 0, alt_m = 0;
@@ -81,7 +83,8 @@ struct TargetSample {
 class TargetTrack {
  public:
   static TargetTrack Load(const std::string& csv_path);
-  static void Save(const std::string& csv_path, const std::vector<TargetSample>& samples, bool force);
+  static void Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
+                   bool force);
   explicit TargetTrack(std::vector<TargetSample> samples, const std::string& source = "");
   const std::vector<TargetSample>& samples() const { return samples_; }
   bool Covers(int64_t t_ns) const {
@@ -109,8 +112,10 @@ struct CsvRow {
 std::vector<CsvRow> ReadCsvRows(const std::string& path, size_t num_columns);
 // Field `column` of `row` as a finite double / an int64; `name` is the column name for the
 // message ("path:line: column 'lat [deg]': 'abc' is not a number").
-double CsvDouble(const std::string& path, const CsvRow& row, size_t column, const std::string& name);
-int64_t CsvInt64(const std::string& path, const CsvRow& row, size_t column, const std::string& name);
+double CsvDouble(const std::string& path, const CsvRow& row, size_t column,
+                 const std::string& name);
+int64_t CsvInt64(const std::string& path, const CsvRow& row, size_t column,
+                 const std::string& name);
 // Shortest decimal text that reads back to exactly `v` (%.15g when exact, else %.17g).
 std::string FormatDouble(double v);
 

@@ -11,8 +11,10 @@ struct Rigid3 {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
   Rigid3() = default;
-  Rigid3(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) : rotation(q.normalized()), translation(t) {}
-  Rigid3(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) : rotation(Eigen::Quaterniond(R).normalized()), translation(t) {}
+  Rigid3(const Eigen::Quaterniond& q, const Eigen::Vector3d& t)
+      : rotation(q.normalized()), translation(t) {}
+  Rigid3(const Eigen::Matrix3d& R, const Eigen::Vector3d& t)
+      : rotation(Eigen::Quaterniond(R).normalized()), translation(t) {}
 
   Eigen::Matrix3d RotationMatrix() const { return rotation.toRotationMatrix(); }
   Eigen::Matrix4d Matrix() const;
@@ -21,7 +23,9 @@ struct Rigid3 {
   Rigid3 operator*(const Rigid3& b_from_a) const {
     return Rigid3(rotation * b_from_a.rotation, rotation * b_from_a.translation + translation);
   }
-  Eigen::Vector3d operator*(const Eigen::Vector3d& x_a) const { return rotation * x_a + translation; }
+  Eigen::Vector3d operator*(const Eigen::Vector3d& x_a) const {
+    return rotation * x_a + translation;
+  }
   Rigid3 Inverse() const {
     const Eigen::Quaterniond qi = rotation.conjugate();
     return Rigid3(qi, -(qi * translation));

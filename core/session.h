@@ -190,8 +190,8 @@ struct SessionInspection {
   std::vector<CameraStats> cameras;
   int pairs = 0;
   int64_t pair_tolerance_ns = 0;
-  std::string pair_tolerance_text;  // value and where it came from (Session::PairToleranceText)
-  int64_t max_abs_pair_dt_ns = 0;  // largest |right - left| among pairs
+  std::string pair_tolerance_text;   // value and where it came from (Session::PairToleranceText)
+  int64_t max_abs_pair_dt_ns = 0;    // largest |right - left| among pairs
   int64_t begin_ns = 0, end_ns = 0;  // over all camera frames
   std::optional<TrackStats> nav;
   std::vector<TrackStats> targets;

@@ -80,13 +80,12 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
   using namespace detail;
   const int n = s.num_intrinsics();
   const Mat3<double> R_lr = LeftFromRightRotation(s.rotation);
-  const Vec3<double> c_r =
-      RightCentreInLeft(s.baseline_dir, s.baseline_length, s.baseline_sign);
+  const Vec3<double> c_r = RightCentreInLeft(s.baseline_dir, s.baseline_length, s.baseline_sign);
   Vec3<double> v[3], C[3];
   for (int i = 0; i < 3; ++i) {
     const double q[2] = {obs[i].q.x(), obs[i].q.y()};
-    if (!RayInNav(n, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q,
-                  i < 2 ? corr_ab : corr_c, &v[i], &C[i]))
+    if (!RayInNav(n, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q, i < 2 ? corr_ab : corr_c,
+                  &v[i], &C[i]))
       return false;
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);

@@ -154,7 +154,7 @@ struct SreSolution {
   int coplanarity_used = 0, coplanarity_inliers = 0;
   int iterations = 0;
   std::string termination;
-  std::vector<WeakDirection> weakest;  // ascending data information
+  std::vector<WeakDirection> weakest;      // ascending data information
   std::vector<CoordinateSupport> support;  // every free parameter and focal coordinate
   std::vector<std::array<double, 6>>
       nav_corrections;  // per epoch: rotation vector (rad), offset (m)

@@ -4,7 +4,8 @@
 
 namespace stereocal::sim {
 
-ErrorGenerator::ErrorGenerator(const ErrorModel& model, uint64_t seed) : model_(model), rng_(seed) {}
+ErrorGenerator::ErrorGenerator(const ErrorModel& model, uint64_t seed)
+    : model_(model), rng_(seed) {}
 
 Eigen::Vector3d ErrorGenerator::Next(double dt_s, Eigen::Vector3d* gm_part) {
   if (!started_) {

@@ -28,8 +28,12 @@ class CameraRays {
   int tiles_x() const { return tx_; }
   int tiles_y() const { return ty_; }
 
-  const float* SubRay(int x, int y, int k) const { return &sub_[(static_cast<size_t>(y) * w_ + x) * ss_ * ss_ * 3 + 3 * k]; }
-  const float* CenterRay(int x, int y) const { return &center_[(static_cast<size_t>(y) * w_ + x) * 3]; }
+  const float* SubRay(int x, int y, int k) const {
+    return &sub_[(static_cast<size_t>(y) * w_ + x) * ss_ * ss_ * 3 + 3 * k];
+  }
+  const float* CenterRay(int x, int y) const {
+    return &center_[(static_cast<size_t>(y) * w_ + x) * 3];
+  }
   bool Valid(int x, int y) const { return valid_[static_cast<size_t>(y) * w_ + x] != 0; }
   float PixelAngle(int x, int y) const { return angle_[static_cast<size_t>(y) * w_ + x]; }
   const Eigen::Vector3d& TileAxis(int t) const { return tile_axis_[t]; }
@@ -52,14 +56,15 @@ struct RenderedView {
 };
 
 // Renders the view of a camera at `world_from_cam`.
-RenderedView RenderView(const FrameScene& scene, const CameraRays& rays, const Rigid3& world_from_cam,
-                        bool want_depth);
+RenderedView RenderView(const FrameScene& scene, const CameraRays& rays,
+                        const Rigid3& world_from_cam, bool want_depth);
 
 // Sensor: exposure, Gaussian blur (optics), Gaussian read noise, 8-bit quantisation. `noise_seed`
 // makes the noise a function of (seed, frame, camera) only.
 std::vector<uint8_t> Expose(const RenderedView& view, const ImageSpec& spec, uint64_t noise_seed);
 
 // 8-bit grey PNG.
-void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels, int compression);
+void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+              int compression);
 
 }  // namespace stereocal::sim

@@ -12,14 +12,14 @@
 namespace stereocal::sim {
 
 struct SimulateOptions {
-  std::string out;      // session folder
+  std::string out;  // session folder
   uint64_t seed = 1;
-  int frames = -1;      // > 0: render only the first `frames` frames (shortens the sequence)
-  bool force = false;   // replace an existing non-empty folder
-  int threads = 0;      // 0: hardware concurrency
-  bool progress = true; // frames done / total and ETA on stderr
-  bool plan_only = false; // compute poses and target visibility only; write nothing
-  void Check() const;   // throws InputError
+  int frames = -1;         // > 0: render only the first `frames` frames (shortens the sequence)
+  bool force = false;      // replace an existing non-empty folder
+  int threads = 0;         // 0: hardware concurrency
+  bool progress = true;    // frames done / total and ETA on stderr
+  bool plan_only = false;  // compute poses and target visibility only; write nothing
+  void Check() const;      // throws InputError
 };
 
 struct SimulateSummary {

@@ -21,9 +21,9 @@ namespace stereocal::zhang {
 struct BoardSpec {
   enum class Type { kChessboard, kAprilTagGrid };
   Type type = Type::kChessboard;
-  int cols = 0, rows = 0;   // inner corners (chessboard) or tags (apriltag-grid)
-  double square_m = 0;      // chessboard square or tag edge
-  double tag_spacing = 0;   // apriltag-grid: gap / tag edge
+  int cols = 0, rows = 0;  // inner corners (chessboard) or tags (apriltag-grid)
+  double square_m = 0;     // chessboard square or tag edge
+  double tag_spacing = 0;  // apriltag-grid: gap / tag edge
   std::string family = "tag36h11";
 
   // Parses the --board syntax above; throws InputError naming the text and what is wrong.

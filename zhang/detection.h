@@ -1,8 +1,8 @@
 // Board detection in images and the corners cache (CALDIR/corners.vnl).
 //
 // Chessboards: OpenCV findChessboardCornersSB (default) or the classic findChessboardCorners,
-// both refined by cornerSubPix (winSize (5,5), i.e. a 11x11 pixel window, 30 iterations / eps 0.1: the
-// settings of OpenCV's own calibration test. Measured on tests/data/opencv_stereo_chess: with
+// both refined by cornerSubPix (winSize (5,5), i.e. a 11x11 pixel window, 30 iterations / eps 0.1:
+// the settings of OpenCV's own calibration test. Measured on tests/data/opencv_stereo_chess: with
 // winSize (5,5) the published RMS 0.196 / fx 532.8 is reproduced; winSize (2,2), a literal 5x5
 // window, gives RMS 0.347 / fx 532.0). AprilTag grids:
 // libapriltag. Images are processed in parallel (one detector per worker).
@@ -23,7 +23,7 @@
 
 namespace stereocal::zhang {
 
-enum class Detector { kSectorBased, kClassic };  // chessboard detectors ("sb", "classic")
+enum class Detector { kSectorBased, kClassic };      // chessboard detectors ("sb", "classic")
 Detector DetectorFromName(const std::string& name);  // throws InputError
 std::string DetectorName(Detector d);
 
@@ -32,7 +32,7 @@ std::string DetectorName(Detector d);
 // cornerSubPix alone after the classic one (OpenCV's own recipe, whose published answers the
 // classic detector reproduces).
 enum class Refinement { kAuto, kCornerSubPix, kSaddle };
-Refinement RefinementFromName(const std::string& name);  // throws InputError
+Refinement RefinementFromName(const std::string& name);    // throws InputError
 Refinement EffectiveRefinement(Detector d, Refinement r);  // resolves kAuto
 
 struct DetectionOptions {
@@ -67,8 +67,7 @@ struct ImageInput {
 // Detects the board in every image (parallel). Throws InputError naming the file when an image
 // cannot be read.
 std::vector<ImageDetection> DetectBoards(const std::vector<ImageInput>& images,
-                                         const BoardSpec& board,
-                                         const DetectionOptions& options);
+                                         const BoardSpec& board, const DetectionOptions& options);
 
 // Writes the corners cache (see the file comment). Detections of every camera go into one file.
 // Grid points follow mrcal's order (BoardSpec::GridIndex); only regular-grid boards can be

@@ -14,10 +14,10 @@ Eigen::Vector3d WarpedBoardPoint(const Problem& problem, int id, const double* w
   return p;
 }
 
-bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs,
-                        int id, Eigen::Vector2d* q) {
-  const Eigen::Vector3d p_ref = sol.ref_from_board[obs.frame] *
-                                WarpedBoardPoint(problem, id, sol.board_warp);
+bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs, int id,
+                        Eigen::Vector2d* q) {
+  const Eigen::Vector3d p_ref =
+      sol.ref_from_board[obs.frame] * WarpedBoardPoint(problem, id, sol.board_warp);
   const Eigen::Vector3d p_cam = obs.camera == 0 ? p_ref : sol.right_from_left * p_ref;
   return sol.camera[obs.camera].Project(p_cam, q);
 }

@@ -21,9 +21,9 @@ struct Observation {
   int camera = 0;  // 0 left / reference, 1 right
   int frame = 0;   // index into Problem::frame_t_ns
   std::string path;
-  std::vector<int> ids;                  // board point indices
-  std::vector<Eigen::Vector2d> pixels;   // observed corners
-  std::vector<bool> outlier;             // set by the solve
+  std::vector<int> ids;                 // board point indices
+  std::vector<Eigen::Vector2d> pixels;  // observed corners
+  std::vector<bool> outlier;            // set by the solve
 };
 
 struct Problem {
@@ -51,14 +51,14 @@ struct Solution {
 Eigen::Vector3d WarpedBoardPoint(const Problem& problem, int id, const double* warp);
 
 // Pixel of board point `id` of `obs` under the solution; false outside the lens model's domain.
-bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs,
-                        int id, Eigen::Vector2d* q);
+bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs, int id,
+                        Eigen::Vector2d* q);
 
 // Per-backend solves. Throw RuntimeFailure when the solve fails.
 struct BackendOptions {
   LensModel lens = LensModel::kOpenCV5;
-  bool outlier_rejection = true;   // mrcal only (OpenCV has none)
-  bool optimize_board_warp = true; // mrcal only, as mrcal-calibrate-cameras does by default
+  bool outlier_rejection = true;    // mrcal only (OpenCV has none)
+  bool optimize_board_warp = true;  // mrcal only, as mrcal-calibrate-cameras does by default
   bool opencv_fix_intrinsics_in_stereo = false;  // stereoCalibrate CALIB_FIX_INTRINSIC
   // Tangential p1 p2 (and k3) held at 0: the radial-only model BoofCV and others fit.
   // OpenCV only (CALIB_ZERO_TANGENT_DIST | CALIB_FIX_K3); mrcal cannot hold single parameters.

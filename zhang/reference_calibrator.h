@@ -28,9 +28,9 @@ struct ReferenceCalibrationOptions {
   LensModel lens = LensModel::kOpenCV5;
   std::optional<BoardSpec> board;  // default: session.yaml `target`
   DetectionOptions detection;
-  bool single = false;             // calibrate cam0 only, even in a stereo session
+  bool single = false;                      // calibrate cam0 only, even in a stereo session
   std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
-  int min_views = 3;               // per camera, images showing the board
+  int min_views = 3;                        // per camera, images showing the board
   // A solve whose RMS exceeds this did not converge to a calibration (RuntimeFailure).
   double max_rms_px = 5.0;
   // Stereo with a nominal baseline in session.yaml: a solved baseline off by more than this
@@ -39,8 +39,8 @@ struct ReferenceCalibrationOptions {
   bool outlier_rejection = true;    // mrcal
   bool optimize_board_warp = true;  // mrcal
   bool opencv_fix_intrinsics_in_stereo = false;
-  bool radial_only = false;         // opencv: p1 = p2 = k3 = 0 (see BackendOptions)
-  bool verbose = false;             // progress on stderr
+  bool radial_only = false;  // opencv: p1 = p2 = k3 = 0 (see BackendOptions)
+  bool verbose = false;      // progress on stderr
   void Check() const;
 };
 
@@ -51,9 +51,9 @@ struct CameraImages {
 };
 
 struct ReferenceCalibration {
-  Calibration calibration;                   // rig (+ has_right) and info = calibration.json
+  Calibration calibration;  // rig (+ has_right) and info = calibration.json
   BoardSpec board;
-  std::vector<ImageDetection> detections;    // every image of every camera (corners.vnl)
+  std::vector<ImageDetection> detections;  // every image of every camera (corners.vnl)
 };
 
 class ReferenceCalibrator {

@@ -83,8 +83,9 @@ void CheckNothingWritten(const std::string& out) {
 
 }  // namespace
 
-TEST_CASE("export-bag then import-bag gives the session back (ros1, ros2, mcap, raw and compressed)",
-          "[integration][bagio]") {
+TEST_CASE(
+    "export-bag then import-bag gives the session back (ros1, ros2, mcap, raw and compressed)",
+    "[integration][bagio]") {
   const std::string sim = SimSession();
   const nlohmann::json original = InspectJson(sim);
   TempDir tmp("bagio-rt");

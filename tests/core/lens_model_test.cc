@@ -80,7 +80,8 @@ TEST_CASE("Projection equals mrcal_project and cv::projectPoints", "[unit][core]
       }
       std::vector<cv::Point2d> cv_q;
       cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
-      cv::projectPoints(cv_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cam.Distortion(), cv_q);
+      cv::projectPoints(cv_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cam.Distortion(),
+                        cv_q);
       for (size_t i = 0; i < points.size(); ++i) {
         Eigen::Vector2d q;
         REQUIRE(cam.Project(points[i], &q));

@@ -1,4 +1,5 @@
-// Geodesy (against CartConvert and closed-form WGS84 formulas), nav/target CSV files, interpolation.
+// Geodesy (against CartConvert and closed-form WGS84 formulas), nav/target CSV files,
+// interpolation.
 #include "core/navigation.h"
 
 #include <catch2/catch.hpp>
@@ -32,8 +33,10 @@ Eigen::Vector3d EcefFromGeodetic(double lat_deg, double lon_deg, double h) {
           (n * (1.0 - kE2) + h) * std::sin(phi)};
 }
 
-// NED of a point relative to a reference: ECEF difference rotated into the reference's tangent plane.
-Eigen::Vector3d NedByFormula(double lat0, double lon0, double h0, double lat, double lon, double h) {
+// NED of a point relative to a reference: ECEF difference rotated into the reference's tangent
+// plane.
+Eigen::Vector3d NedByFormula(double lat0, double lon0, double h0, double lat, double lon,
+                             double h) {
   const Eigen::Vector3d d = EcefFromGeodetic(lat, lon, h) - EcefFromGeodetic(lat0, lon0, h0);
   const double sp = std::sin(lat0 * kDeg), cp = std::cos(lat0 * kDeg);
   const double sl = std::sin(lon0 * kDeg), cl = std::cos(lon0 * kDeg);
@@ -70,13 +73,10 @@ Eigen::Matrix3d Rx(double a) {
 TEST_CASE("LocalNed agrees with GeographicLib's CartConvert tool", "[unit][core][nav]") {
   // Reference near Trondheim harbour; points from a few metres to ~10 km and 1 km up.
   const double lat0 = 63.4305, lon0 = 10.3951, h0 = 12.0;
-  const std::vector<std::array<double, 3>> points = {{63.4305, 10.3951, 12.0},
-                                                     {63.4306, 10.3952, 13.0},
-                                                     {63.4400, 10.4000, 0.0},
-                                                     {63.5200, 10.3951, 12.0},
-                                                     {63.4305, 10.5950, 12.0},
-                                                     {63.3500, 10.2500, -20.0},
-                                                     {63.4800, 10.5000, 1000.0}};
+  const std::vector<std::array<double, 3>> points = {
+      {63.4305, 10.3951, 12.0},  {63.4306, 10.3952, 13.0}, {63.4400, 10.4000, 0.0},
+      {63.5200, 10.3951, 12.0},  {63.4305, 10.5950, 12.0}, {63.3500, 10.2500, -20.0},
+      {63.4800, 10.5000, 1000.0}};
   TempDir tmp("geo");
   std::ostringstream in;
   in.precision(12);
@@ -84,7 +84,8 @@ TEST_CASE("LocalNed agrees with GeographicLib's CartConvert tool", "[unit][core]
   WriteFile(tmp / "points.txt", in.str());
   std::ostringstream cmd;
   cmd.precision(12);
-  cmd << "CartConvert -l " << lat0 << " " << lon0 << " " << h0 << " -p 9 < " << (tmp / "points.txt");
+  cmd << "CartConvert -l " << lat0 << " " << lon0 << " " << h0 << " -p 9 < "
+      << (tmp / "points.txt");
   const auto result = test::Run(cmd.str());
   INFO("CartConvert (Debian package geographiclib-tools) output: " << result.output);
   REQUIRE(result.exit_code == 0);
@@ -131,7 +132,8 @@ TEST_CASE("LocalNed agrees with the closed-form WGS84 ECEF formula", "[unit][cor
   }
   // Straight up is straight "down = -h".
   CHECK((frame.FromGeodetic(lat0, lon0, h0 + 100.0) - Eigen::Vector3d(0, 0, -100.0)).norm() < 1e-9);
-  // A small step north equals the meridian arc M(phi) * dphi, M = a (1 - e^2) / (1 - e^2 sin^2)^1.5.
+  // A small step north equals the meridian arc M(phi) * dphi, M = a (1 - e^2) / (1 - e^2
+  // sin^2)^1.5.
   const double dlat = 1e-5;
   const double s = std::sin(lat0 * kDeg);
   const double meridian_radius = kA * (1.0 - kE2) / std::pow(1.0 - kE2 * s * s, 1.5);
@@ -143,8 +145,9 @@ TEST_CASE("LocalNed agrees with the closed-form WGS84 ECEF formula", "[unit][cor
 
 TEST_CASE("LocalNed geodetic -> NED -> geodetic round trip", "[unit][core][nav]") {
   const LocalNed frame(-33.8568, 151.2153, 5.0);  // a southern / eastern reference too
-  for (const Eigen::Vector3d& ned : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1234.5, -876.25, 3.0),
-                                    Eigen::Vector3d(-9000, 7000, -150), Eigen::Vector3d(10, 10000, 20)}) {
+  for (const Eigen::Vector3d& ned :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1234.5, -876.25, 3.0),
+        Eigen::Vector3d(-9000, 7000, -150), Eigen::Vector3d(10, 10000, 20)}) {
     double lat = 0, lon = 0, alt = 0;
     frame.ToGeodetic(ned, &lat, &lon, &alt);
     CHECK((frame.FromGeodetic(lat, lon, alt) - ned).norm() < 1e-6);
@@ -159,10 +162,12 @@ TEST_CASE("LocalNed geodetic -> NED -> geodetic round trip", "[unit][core][nav]"
   copy = LocalNed(10, 10, 0);
   const LocalNed copy2(frame);
   CHECK(copy2.lat0() == frame.lat0());
-  CHECK((copy2.FromGeodetic(-33.85, 151.22, 0) - frame.FromGeodetic(-33.85, 151.22, 0)).norm() == 0);
+  CHECK((copy2.FromGeodetic(-33.85, 151.22, 0) - frame.FromGeodetic(-33.85, 151.22, 0)).norm() ==
+        0);
 }
 
-TEST_CASE("NavTrack interpolates positions linearly in NED and attitude by SLERP", "[unit][core][nav]") {
+TEST_CASE("NavTrack interpolates positions linearly in NED and attitude by SLERP",
+          "[unit][core][nav]") {
   const LocalNed frame(63.43, 10.39, 0.0);
   double lat1 = 0, lon1 = 0, alt1 = 0;
   frame.ToGeodetic(Eigen::Vector3d(100.0, 50.0, -2.0), &lat1, &lon1, &alt1);
@@ -205,7 +210,8 @@ TEST_CASE("NavTrack interpolates positions linearly in NED and attitude by SLERP
     s[1].yaw = 1.0 * kDeg;
     s[1].roll = 0.0;
     const NavTrack wrap(s);
-    CHECK((wrap.NavFromBody(6'000'000'000).RotationMatrix() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    CHECK((wrap.NavFromBody(6'000'000'000).RotationMatrix() - Eigen::Matrix3d::Identity()).norm() <
+          1e-12);
     CHECK((wrap.NavFromBody(3'500'000'000).RotationMatrix() - Rz(-0.5 * kDeg)).norm() < 1e-12);
   }
   SECTION("a query outside the covered time names the source and the times") {
@@ -217,11 +223,13 @@ TEST_CASE("NavTrack interpolates positions linearly in NED and attitude by SLERP
     NavTrack moved = track;
     const LocalNed other(63.43, 10.38, 0.0);
     moved.SetFrame(other);
-    CHECK((moved.PositionNed(samples[0].t_ns) - other.FromGeodetic(63.43, 10.39, 0.0)).norm() < 1e-9);
+    CHECK((moved.PositionNed(samples[0].t_ns) - other.FromGeodetic(63.43, 10.39, 0.0)).norm() <
+          1e-9);
   }
 }
 
-TEST_CASE("NavTrack Save/Load round trip is bit exact, CRLF and blank lines tolerated", "[unit][core][nav]") {
+TEST_CASE("NavTrack Save/Load round trip is bit exact, CRLF and blank lines tolerated",
+          "[unit][core][nav]") {
   TempDir tmp("nav");
   std::vector<NavSample> samples;
   for (int i = 0; i < 5; ++i) {
@@ -267,10 +275,12 @@ TEST_CASE("NavTrack Save/Load round trip is bit exact, CRLF and blank lines tole
 
   // CRLF line ends, spaces and trailing blank lines.
   const std::string crlf = tmp / "crlf.csv";
-  WriteFile(crlf, std::string("#timestamp [ns],lat [deg],lon [deg],alt [m],roll [rad],pitch [rad],yaw [rad],"
-                              "std_north [m],std_east [m],std_down [m]\r\n") +
-                      "100, 63.43, 10.39, 1.0, 0, 0, 0.5, 0.1, 0.1, 0.1\r\n"
-                      "200,63.4301,10.39,1.0,0,0,0.5,0.1,0.1,0.1\r\n\r\n\n");
+  WriteFile(
+      crlf,
+      std::string("#timestamp [ns],lat [deg],lon [deg],alt [m],roll [rad],pitch [rad],yaw [rad],"
+                  "std_north [m],std_east [m],std_down [m]\r\n") +
+          "100, 63.43, 10.39, 1.0, 0, 0, 0.5, 0.1, 0.1, 0.1\r\n"
+          "200,63.4301,10.39,1.0,0,0,0.5,0.1,0.1,0.1\r\n\r\n\n");
   const NavTrack t = NavTrack::Load(crlf);
   REQUIRE(t.samples().size() == 2);
   CHECK(t.samples()[0].lat_deg == 63.43);
@@ -352,10 +362,13 @@ TEST_CASE("TargetTrack: load, interpolate in NED, errors", "[unit][core][nav]") 
   CHECK((track.PositionNed(frame, 500'000'000) - Eigen::Vector3d(50.0, -10.0, 0.0)).norm() < 1e-6);
   CHECK(track.Covers(0));
   CHECK(!track.Covers(-1));
-  ExpectInputError([&] { track.PositionNed(frame, 3'000'000'000); }, {path, "3000000000 ns", "outside"});
+  ExpectInputError([&] { track.PositionNed(frame, 3'000'000'000); },
+                   {path, "3000000000 ns", "outside"});
 
   const std::string bad = tmp / "bad.csv";
-  WriteFile(bad, "#timestamp [ns],lat [deg],lon [deg],alt [m],std_h [m],std_v [m]\n0,63.43,10.39,0,0.03\n");
+  WriteFile(
+      bad,
+      "#timestamp [ns],lat [deg],lon [deg],alt [m],std_h [m],std_v [m]\n0,63.43,10.39,0,0.03\n");
   ExpectInputError([&] { TargetTrack::Load(bad); }, {bad + ":2", "expected 6", "found 5"});
   WriteFile(bad, "0,63.43,10.39,0,0.03,0.05\n0,63.43,10.39,0,0.03,0.05\n");
   ExpectInputError([&] { TargetTrack::Load(bad); }, {bad + ":2", "strictly increasing"});

@@ -40,8 +40,8 @@ TEST_CASE("Rigid3 rt round trip, Rodrigues against Eigen AngleAxis", "[unit][cor
     CHECK((back.Matrix() - t.Matrix()).norm() < 1e-12);
   }
   const double tiny[6] = {1e-14, -2e-14, 3e-15, 1, 2, 3};
-  CHECK(RotationVectorFromQuaternion(Rigid3::FromRt(tiny).rotation).isApprox(
-      Eigen::Vector3d(1e-14, -2e-14, 3e-15), 1e-6));
+  CHECK(RotationVectorFromQuaternion(Rigid3::FromRt(tiny).rotation)
+            .isApprox(Eigen::Vector3d(1e-14, -2e-14, 3e-15), 1e-6));
 }
 
 TEST_CASE("Roll/pitch/yaw convention: nav_from_body = Rz(yaw) Ry(pitch) Rx(roll)", "[unit][core]") {

@@ -1,4 +1,5 @@
-// `stereocal inspect`: summary of a valid session, JSON output, exit 2 with the message on bad input.
+// `stereocal inspect`: summary of a valid session, JSON output, exit 2 with the message on bad
+// input.
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -21,7 +22,8 @@ std::string Contents(const std::string& path) {
 }
 
 // 10 stereo pairs at 10 Hz from t = 1 s; nav at 10 Hz over [nav_t0, nav_t1]; one target at 1 Hz.
-void MakeSession(const std::string& dir, int64_t nav_t0 = 900'000'000, int64_t nav_t1 = 2'100'000'000) {
+void MakeSession(const std::string& dir, int64_t nav_t0 = 900'000'000,
+                 int64_t nav_t1 = 2'100'000'000) {
   SessionInfo info;
   info.width = 64;
   info.height = 48;
@@ -45,7 +47,8 @@ void MakeSession(const std::string& dir, int64_t nav_t0 = 900'000'000, int64_t n
     nav.push_back(s);
   }
   w.WriteNav(nav);
-  w.WriteTarget("target0", {{0, 63.431, 10.391, 0, 0.03, 0.06}, {3'000'000'000, 63.431, 10.392, 0, 0.03, 0.06}});
+  w.WriteTarget("target0", {{0, 63.431, 10.391, 0, 0.03, 0.06},
+                            {3'000'000'000, 63.431, 10.392, 0, 0.03, 0.06}});
   w.TruthDir();
   w.Finish();
 }
@@ -101,7 +104,8 @@ TEST_CASE("stereocal inspect: nav coverage gives a warning, or an error when not
   const auto r = RunCli("inspect --session " + dir);
   INFO("output: " << r.output);
   CHECK(r.exit_code == 0);
-  CHECK(r.output.find("warning: nav0/data.csv covers only 5 of 10 stereo pairs") != std::string::npos);
+  CHECK(r.output.find("warning: nav0/data.csv covers only 5 of 10 stereo pairs") !=
+        std::string::npos);
   const auto strict = RunCli("inspect --session " + dir + " --strict");
   CHECK(strict.exit_code == 2);
   CHECK(strict.output.find("covers only 5 of 10") != std::string::npos);
@@ -130,7 +134,8 @@ TEST_CASE("stereocal inspect exits 2 naming the file and the problem", "[integra
   }
   SECTION("wrong column count in target") {
     MakeSession(dir);
-    WriteFile(dir + "/target0/data.csv", Contents(dir + "/target0/data.csv") + "4000000000,63.43,10.39\n");
+    WriteFile(dir + "/target0/data.csv",
+              Contents(dir + "/target0/data.csv") + "4000000000,63.43,10.39\n");
     CheckFails(dir, {dir + "/target0/data.csv:4", "expected 6", "found 3"});
   }
   SECTION("missing image file") {

@@ -16,8 +16,9 @@ TEST_CASE("report renders in headless Chromium with its plots", "[eval][browser]
   test::TempDir tmp("browser");
   test::WriteSyntheticSession(tmp / "session");
   WriteCalDir(tmp / "reference", test::PerturbedCalibration(test::SyntheticTruthRig()), false);
-  auto res = test::RunCli("eval --session " + (tmp / "session") + " --cal reference=" + (tmp / "reference") +
-                          " --out " + (tmp / "eval") + " --num-disparities 64");
+  auto res = test::RunCli("eval --session " + (tmp / "session") +
+                          " --cal reference=" + (tmp / "reference") + " --out " + (tmp / "eval") +
+                          " --num-disparities 64");
   INFO(res.output);
   REQUIRE(res.exit_code == 0);
   res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
@@ -25,10 +26,12 @@ TEST_CASE("report renders in headless Chromium with its plots", "[eval][browser]
   REQUIRE(res.exit_code == 0);
   const std::string shot = fs::absolute(tmp / "screenshot.png").string();
   fs::create_directories(tmp / "chromium-profile");
-  res = test::Run("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-                  "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
-                  fs::absolute(tmp / "chromium-profile").string() + " --screenshot=" + shot +
-                  " --window-size=1400,3000 file://" + fs::absolute(tmp / "report.html").string());
+  res = test::Run(
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+      "--no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
+      fs::absolute(tmp / "chromium-profile").string() + " --screenshot=" + shot +
+      " --window-size=1400,3000 file://" + fs::absolute(tmp / "report.html").string());
   INFO(res.output);
   REQUIRE(res.exit_code == 0);
   CHECK(res.output.find("Uncaught") == std::string::npos);
@@ -48,5 +51,6 @@ TEST_CASE("report renders in headless Chromium with its plots", "[eval][browser]
     }
   CHECK(colours.size() > 500);
   CHECK(non_white > static_cast<long long>(0.06 * img.total() / 4));
-  if (const char* keep = std::getenv("STEREOCAL_SCREENSHOT")) fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+  if (const char* keep = std::getenv("STEREOCAL_SCREENSHOT"))
+    fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
 }

@@ -17,18 +17,22 @@ namespace stereocal::test {
 
 inline StereoRig SyntheticTruthRig(int w = 320, int h = 240) {
   StereoRig rig;
-  rig.left = CameraModel(LensModel::kOpenCV5, {300, 300, 161.3, 118.7, -0.20, 0.08, 0.0004, -0.0003, -0.01}, w, h);
-  rig.right = CameraModel(LensModel::kOpenCV5, {302, 301.5, 158.9, 121.2, -0.18, 0.06, -0.0002, 0.0005, -0.005}, w, h);
+  rig.left = CameraModel(LensModel::kOpenCV5,
+                         {300, 300, 161.3, 118.7, -0.20, 0.08, 0.0004, -0.0003, -0.01}, w, h);
+  rig.right = CameraModel(LensModel::kOpenCV5,
+                          {302, 301.5, 158.9, 121.2, -0.18, 0.06, -0.0002, 0.0005, -0.005}, w, h);
   // Right camera 0.5 m to the right (x_right = x_left - 0.5), toed in by 1 degree.
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(-1.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                            Eigen::AngleAxisd(0.2 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(-1.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      Eigen::AngleAxisd(0.2 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
   rig.right_from_left = Rigid3(R, R * Eigen::Vector3d(-0.5, 0.01, 0.0));
   return rig;
 }
 
 // Plane z = z0 + slope * x in the left camera frame; texture: multi-scale noise over the plane.
-inline void RenderPlane(const CameraModel& cam, const Rigid3& left_from_cam, double z0, double slope,
-                        const cv::Mat& texture, double tex_px_per_m, cv::Mat* image, cv::Mat* depth_left) {
+inline void RenderPlane(const CameraModel& cam, const Rigid3& left_from_cam, double z0,
+                        double slope, const cv::Mat& texture, double tex_px_per_m, cv::Mat* image,
+                        cv::Mat* depth_left) {
   cv::Mat mx(cam.height, cam.width, CV_32F), my(cam.height, cam.width, CV_32F);
   if (depth_left) depth_left->create(cam.height, cam.width, CV_32F);
   for (int v = 0; v < cam.height; ++v) {
@@ -115,8 +119,10 @@ inline Calibration PerturbedCalibration(const StereoRig& truth) {
   Calibration c;
   c.rig = truth;
   c.rig.right.intrinsics[0] *= 1.003;
-  const Eigen::Matrix3d dR = Eigen::AngleAxisd(0.05 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  c.rig.right_from_left = Rigid3(dR * truth.right_from_left.RotationMatrix(), truth.right_from_left.translation);
+  const Eigen::Matrix3d dR =
+      Eigen::AngleAxisd(0.05 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  c.rig.right_from_left =
+      Rigid3(dR * truth.right_from_left.RotationMatrix(), truth.right_from_left.translation);
   c.info = {{"method", "test-perturbed"}};
   return c;
 }

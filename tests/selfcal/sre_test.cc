@@ -56,7 +56,8 @@ SreSolveOptions NoisyOptions(const SreState& reference) {
   return o;
 }
 
-// The self-calibration targets (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3 px).
+// The self-calibration targets (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3
+// px).
 void CheckWithinThresholds(const SreState& est, const SreState& truth) {
   CHECK(std::abs(est.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.01);
   CHECK(std::abs(est.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg < 0.02);

@@ -78,7 +78,8 @@ std::string ReadBytes(const std::string& path) {
 std::map<std::string, std::string> Tree(const std::string& dir) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = ReadBytes(e.path().string());
+    if (e.is_regular_file())
+      out[fs::relative(e.path(), dir).string()] = ReadBytes(e.path().string());
   return out;
 }
 
@@ -161,13 +162,13 @@ TEST_CASE("onshore: findChessboardCornersSB finds the board and the corners matc
   SECTION("plain calibrateCamera recovers the true focal length within 0.2 %") {
     cv::Mat K, D;
     std::vector<cv::Mat> rvecs, tvecs;
-    const double rep = cv::calibrateCamera(object_points, image_points, cv::Size(cam.width, cam.height), K, D,
-                                           rvecs, tvecs);
-    INFO("reprojection RMS " << rep << ", fx " << K.at<double>(0, 0) << " vs " << cam.fx() << ", fy "
-                             << K.at<double>(1, 1) << " vs " << cam.fy());
-    std::cout << "sim test: calibrateCamera fx " << K.at<double>(0, 0) << " fy " << K.at<double>(1, 1)
-              << " (true " << cam.fx() << "), cx " << K.at<double>(0, 2) << " cy " << K.at<double>(1, 2)
-              << ", reprojection RMS " << rep << "\n";
+    const double rep = cv::calibrateCamera(object_points, image_points,
+                                           cv::Size(cam.width, cam.height), K, D, rvecs, tvecs);
+    INFO("reprojection RMS " << rep << ", fx " << K.at<double>(0, 0) << " vs " << cam.fx()
+                             << ", fy " << K.at<double>(1, 1) << " vs " << cam.fy());
+    std::cout << "sim test: calibrateCamera fx " << K.at<double>(0, 0) << " fy "
+              << K.at<double>(1, 1) << " (true " << cam.fx() << "), cx " << K.at<double>(0, 2)
+              << " cy " << K.at<double>(1, 2) << ", reprojection RMS " << rep << "\n";
     CHECK(std::abs(K.at<double>(0, 0) / cam.fx() - 1) < 0.002);
     CHECK(std::abs(K.at<double>(1, 1) / cam.fy() - 1) < 0.002);
     CHECK(std::abs(K.at<double>(0, 2) - cam.cx()) < 3);
@@ -178,11 +179,12 @@ TEST_CASE("onshore: findChessboardCornersSB finds the board and the corners matc
 TEST_CASE("apriltag-grid board: libapriltag detects the rendered tags, corners within 0.2 px RMS") {
   test::TempDir dir("sim-tags");
   const std::string scen = dir / "tags.yaml";
-  std::ofstream(scen) << "kind: onshore\nrig: " << test::SourcePath("scenarios/rig.yaml") << "\n"
-                      << "image: {supersample: 3, blur_sigma_px: 0.6, read_noise_dn: 1.5}\n"
-                         "ground: {enabled: true, down_m: 12}\n"
-                         "onshore: {poses: 3, distance_m: [3, 6], max_tilt_deg: 35, board: {type: apriltag-grid, "
-                         "tags: [6, 4], tag_size_m: 0.2, tag_spacing: 0.3, first_id: 5}}\n";
+  std::ofstream(scen)
+      << "kind: onshore\nrig: " << test::SourcePath("scenarios/rig.yaml") << "\n"
+      << "image: {supersample: 3, blur_sigma_px: 0.6, read_noise_dn: 1.5}\n"
+         "ground: {enabled: true, down_m: 12}\n"
+         "onshore: {poses: 3, distance_m: [3, 6], max_tilt_deg: 35, board: {type: apriltag-grid, "
+         "tags: [6, 4], tag_size_m: 0.2, tag_spacing: 0.3, first_id: 5}}\n";
   const auto r = test::RunCli("simulate --quiet --scenario " + scen + " --out " + (dir / "s"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -240,7 +242,7 @@ TEST_CASE("apriltag-grid board: libapriltag detects the rendered tags, corners w
   REQUIRE(n > 0);
   const double rms = std::sqrt(sum2 / n);
   INFO("tag corner RMS vs truth " << rms << " px over " << found << " tags, mean offset "
-                                     << (mean / n).transpose());
+                                  << (mean / n).transpose());
   std::cout << "sim test: apriltag " << found << " tags, corner RMS vs truth " << rms << " px\n";
   CHECK(rms < 0.2);
   CHECK((mean / n).norm() < 0.05);  // no systematic offset left
@@ -248,7 +250,8 @@ TEST_CASE("apriltag-grid board: libapriltag detects the rendered tags, corners w
 
 TEST_CASE("s2-facade: depth maps agree with the scene geometry, sky is +inf") {
   test::TempDir dir("sim-depth");
-  const auto r = test::RunCli("simulate --preset s2-facade --frames 1 --quiet --out " + (dir / "s"));
+  const auto r =
+      test::RunCli("simulate --preset s2-facade --frames 1 --quiet --out " + (dir / "s"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string sdir = dir / "s";
@@ -264,7 +267,8 @@ TEST_CASE("s2-facade: depth maps agree with the scene geometry, sky is +inf") {
   REQUIRE(w == cam.width);
   REQUIRE(h == cam.height);
   const Rigid3 cam_from_nav =
-      (TrueNavFromBody(sdir + "/truth/nav_truth.csv", t) * *session.info().body_from_cam0).Inverse();
+      (TrueNavFromBody(sdir + "/truth/nav_truth.csv", t) * *session.info().body_from_cam0)
+          .Inverse();
   int behind = 0;
   auto check_point = [&](const Eigen::Vector3d& p_nav, int* tested, int* good) {
     const Eigen::Vector3d pc = cam_from_nav * p_nav;
@@ -282,7 +286,8 @@ TEST_CASE("s2-facade: depth maps agree with the scene geometry, sky is +inf") {
     // Anything else must be an occluder in front of the known surface, never a surface behind it.
     if (!(ratio < 1.01)) {
       ++behind;
-      std::cout << "sim test: depth behind the known surface at " << x << "," << y << ": " << ratio << " point " << p_nav.transpose() << " z " << pc.z() << "\n";
+      std::cout << "sim test: depth behind the known surface at " << x << "," << y << ": " << ratio
+                << " point " << p_nav.transpose() << " z " << pc.z() << "\n";
     }
   };
   // Front faces (towards the ferry, -x of each box) of the scenario's boxes, read independently.
@@ -291,7 +296,8 @@ TEST_CASE("s2-facade: depth maps agree with the scene geometry, sky is +inf") {
   for (const auto& b : scen["boxes"]) {
     const Eigen::Vector3d c(b["center_ned_m"][0].as<double>(), b["center_ned_m"][1].as<double>(),
                             b["center_ned_m"][2].as<double>());
-    const Eigen::Vector3d s(b["size_m"][0].as<double>(), b["size_m"][1].as<double>(), b["size_m"][2].as<double>());
+    const Eigen::Vector3d s(b["size_m"][0].as<double>(), b["size_m"][1].as<double>(),
+                            b["size_m"][2].as<double>());
     const double yaw = (b["yaw_deg"] ? b["yaw_deg"].as<double>() : 0.0) * M_PI / 180;
     const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     // Central part of each front face: the sides of a neighbour standing further forward, the
@@ -318,13 +324,15 @@ TEST_CASE("s2-facade: depth maps agree with the scene geometry, sky is +inf") {
 TEST_CASE("simulate: invalid input exits 2 naming the file and key") {
   test::TempDir dir("sim-cli");
   const std::string bad = dir / "bad.yaml";
-  std::ofstream(bad) << "kind: sea\nrig: " << test::SourcePath("scenarios/rig.yaml") << "\nimage: {blurr_sigma_px: 1}\n";
+  std::ofstream(bad) << "kind: sea\nrig: " << test::SourcePath("scenarios/rig.yaml")
+                     << "\nimage: {blurr_sigma_px: 1}\n";
   auto r = test::RunCli("simulate --scenario " + bad + " --out " + (dir / "o"));
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("bad.yaml") != std::string::npos);
   CHECK(r.output.find("image.blurr_sigma_px") != std::string::npos);
   const std::string bad2 = dir / "bad2.yaml";
-  std::ofstream(bad2) << "kind: sea\nrig: " << test::SourcePath("scenarios/rig.yaml") << "\nimage: {supersample: 9}\n";
+  std::ofstream(bad2) << "kind: sea\nrig: " << test::SourcePath("scenarios/rig.yaml")
+                      << "\nimage: {supersample: 9}\n";
   r = test::RunCli("simulate --scenario " + bad2 + " --out " + (dir / "o"));
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("image.supersample") != std::string::npos);

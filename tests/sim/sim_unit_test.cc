@@ -40,8 +40,8 @@ std::string ErrorOf(const std::string& path) {
 }  // namespace
 
 TEST_CASE("every preset loads and its target boat is in view most of the time") {
-  for (const char* name : {"onshore", "s1-apriltags", "s2-facade", "traffic-approach", "traffic-crossing",
-                           "traffic-overtaken", "joyride"}) {
+  for (const char* name : {"onshore", "s1-apriltags", "s2-facade", "traffic-approach",
+                           "traffic-crossing", "traffic-overtaken", "joyride"}) {
     INFO(name);
     const Scenario s = LoadScenario(test::SourcePath(std::string("scenarios/") + name + ".yaml"));
     const StereoRig rig = s.TrueRig();
@@ -59,7 +59,8 @@ TEST_CASE("every preset loads and its target boat is in view most of the time") 
     for (int i = 0; i < s.timing.frames; ++i) {
       const double t = s.FrameTime(i);
       const Rigid3 cam0_from_world = (s.ownship.NavFromBody(t) * s.rig.body_from_cam0).Inverse();
-      const Eigen::Vector3d p = cam0_from_world * s.targets[0].trajectory.NavFromBody(t).translation;
+      const Eigen::Vector3d p =
+          cam0_from_world * s.targets[0].trajectory.NavFromBody(t).translation;
       Eigen::Vector2d q;
       Eigen::Vector3d v;
       if (rig.left.Project(p, &q) && q.x() > 0 && q.y() > 0 && q.x() < 1223 && q.y() < 1023 &&
@@ -187,8 +188,8 @@ TEST_CASE("mip textures: bilinear at level 0, averages at coarse levels, wrap") 
   MipTexture tex(16, 16, t);
   CHECK(tex.Sample(0.5f, 0.5f, 0.5f) == Approx(0.0));
   CHECK(tex.Sample(1.5f, 0.5f, 0.5f) == Approx(1.0));
-  CHECK(tex.Sample(1.0f, 0.5f, 0.5f) == Approx(0.5));          // halfway between texel centres
-  CHECK(tex.Sample(16.5f, 0.5f, 0.5f) == Approx(0.0));         // wraps
+  CHECK(tex.Sample(1.0f, 0.5f, 0.5f) == Approx(0.5));               // halfway between texel centres
+  CHECK(tex.Sample(16.5f, 0.5f, 0.5f) == Approx(0.0));              // wraps
   CHECK(tex.Sample(3.3f, 7.9f, 4.0f) == Approx(0.5).margin(1e-6));  // coarse level: the mean
   CHECK_THROWS(MipTexture(15, 16, std::vector<float>(15 * 16)));
 }
@@ -202,7 +203,8 @@ TEST_CASE("onshore board poses cover the imager, 4-25 m, tilted up to 45 deg, in
   int cells[3][3] = {};
   double max_tilt = 0, dmin = 1e9, dmax = 0;
   for (const auto& p : poses) {
-    const Eigen::Vector3d c = p * Eigen::Vector3d(0.5 * (b.cols - 2) * b.square_m, 0.5 * (b.rows - 2) * b.square_m, 0);
+    const Eigen::Vector3d c =
+        p * Eigen::Vector3d(0.5 * (b.cols - 2) * b.square_m, 0.5 * (b.rows - 2) * b.square_m, 0);
     dmin = std::min(dmin, c.norm());
     dmax = std::max(dmax, c.norm());
     const Eigen::Vector3d n = p.rotation * Eigen::Vector3d::UnitZ();
@@ -216,10 +218,12 @@ TEST_CASE("onshore board poses cover the imager, 4-25 m, tilted up to 45 deg, in
         REQUIRE(rig.right.Project(rig.right_from_left * x, &qr));
         Eigen::Vector3d vl;
         REQUIRE(rig.left.Unproject(ql, &vl));
-        CHECK((vl.normalized() - x.normalized()).norm() < 1e-6);  // not folded back by the distortion
+        CHECK((vl.normalized() - x.normalized()).norm() <
+              1e-6);  // not folded back by the distortion
         CHECK((ql.x() > 0 && ql.y() > 0 && ql.x() < 1223 && ql.y() < 1023));
         CHECK((qr.x() > 0 && qr.y() > 0 && qr.x() < 1223 && qr.y() < 1023));
-        cells[std::min(2, static_cast<int>(ql.y() / 1024 * 3))][std::min(2, static_cast<int>(ql.x() / 1224 * 3))]++;
+        cells[std::min(2, static_cast<int>(ql.y() / 1024 * 3))]
+             [std::min(2, static_cast<int>(ql.x() / 1224 * 3))]++;
       }
   }
   for (auto& row : cells)

@@ -14,11 +14,16 @@ namespace {
 struct SyntheticRig {
   BoardSpec board = BoardSpec::Parse("chessboard:9x6:0.03");
   CameraModel left{LensModel::kOpenCV5,
-                   {802.0, 799.0, 322.5, 238.0, -0.21, 0.05, 0.0008, -0.0005, 0.01}, 640, 480};
+                   {802.0, 799.0, 322.5, 238.0, -0.21, 0.05, 0.0008, -0.0005, 0.01},
+                   640,
+                   480};
   CameraModel right{LensModel::kOpenCV5,
-                    {805.0, 803.0, 317.0, 243.5, -0.19, 0.04, -0.0004, 0.0006, 0.0}, 640, 480};
-  Rigid3 right_from_left{Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.1, 1, 0.05).normalized())),
-                         Eigen::Vector3d(-0.06, 0.002, 0.001)};
+                    {805.0, 803.0, 317.0, 243.5, -0.19, 0.04, -0.0004, 0.0006, 0.0},
+                    640,
+                    480};
+  Rigid3 right_from_left{
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.1, 1, 0.05).normalized())),
+      Eigen::Vector3d(-0.06, 0.002, 0.001)};
 
   std::vector<std::vector<ImageDetection>> Detections(int n, double sigma, bool stereo) const {
     const auto left_from_board = test::BoardPoses(n, 0.75, board, 5, 0.03);
@@ -26,7 +31,8 @@ struct SyntheticRig {
     for (const auto& p : left_from_board) right_from_board.push_back(right_from_left * p);
     std::vector<std::vector<ImageDetection>> out;
     out.push_back(test::SyntheticDetections(left, left_from_board, board, sigma, 1, "left"));
-    if (stereo) out.push_back(test::SyntheticDetections(right, right_from_board, board, sigma, 2, "right"));
+    if (stereo)
+      out.push_back(test::SyntheticDetections(right, right_from_board, board, sigma, 2, "right"));
     return out;
   }
 };
@@ -83,7 +89,8 @@ TEST_CASE("With 0.3 px noise errors are consistent with the reported 1-sigma", "
     CHECK(std::abs(r.calibration.rig.left.intrinsics[i] - rig.left.intrinsics[i]) < 5 * s);
   }
   const double stx = Sigma(info, "right_from_left.tx");
-  CHECK(std::abs(r.calibration.rig.right_from_left.translation.x() - rig.right_from_left.translation.x()) < 5 * stx);
+  CHECK(std::abs(r.calibration.rig.right_from_left.translation.x() -
+                 rig.right_from_left.translation.x()) < 5 * stx);
   CHECK(info["state"]["covariance"].size() == info["state"]["names"].size());
 }
 

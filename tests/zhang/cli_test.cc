@@ -1,6 +1,7 @@
 // `stereocal calibrate` on bad input (exit codes, messages naming the files) and on a short
 // simulated onshore session compared with the simulator's truth.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -8,7 +9,6 @@
 #include <opencv2/imgproc.hpp>
 #include <regex>
 #include <sstream>
-#include <cmath>
 
 #include "core/calibration_io.h"
 #include "core/session.h"
@@ -27,7 +27,8 @@ TEST_CASE("calibrate: no board in any image is exit 2 and lists the images", "[z
   const auto r = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") +
                         " --detector classic --quiet");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Catch::Contains("no chessboard:9x6:0.03 board found in any of the 13 images"));
+  CHECK_THAT(r.output,
+             Catch::Contains("no chessboard:9x6:0.03 board found in any of the 13 images"));
   CHECK_THAT(r.output, Catch::Contains("frame01.jpg"));
   CHECK_THAT(r.output, Catch::Contains("frame13.jpg"));
   CHECK_FALSE(fs::exists(tmp / "cal"));
@@ -65,16 +66,18 @@ TEST_CASE("calibrate: a square size that does not match the rig is exit 2", "[zh
   TempDir tmp("zhang-cli");
   // OpenCV's stereo pairs are about 3.33 squares apart: with 25 mm squares that is 0.083 m.
   // A board given as 1 m squares then implies a 3.3 m baseline, against session.yaml's 0.083.
-  test::MakeSession(tmp / "s", {test::OpenCvStereoImages("left"), test::OpenCvStereoImages("right")},
-                    640, 480, test::Chessboard(9, 6, 1.0), 0.083);
+  test::MakeSession(tmp / "s",
+                    {test::OpenCvStereoImages("left"), test::OpenCvStereoImages("right")}, 640, 480,
+                    test::Chessboard(9, 6, 1.0), 0.083);
   const auto r = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") +
                         " --detector classic --backend opencv --quiet");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("does not match the images"));
   CHECK_FALSE(fs::exists(tmp / "cal"));
   // The right square size passes the check.
-  const auto ok = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") +
-                         " --detector classic --backend opencv --board chessboard:9x6:0.025 --quiet");
+  const auto ok =
+      RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") +
+             " --detector classic --backend opencv --board chessboard:9x6:0.025 --quiet");
   INFO(ok.output);
   CHECK(ok.exit_code == 0);
 }
@@ -114,17 +117,20 @@ TEST_CASE("calibrate: refuses to overwrite without --force, --json, bad options"
   CHECK(RunCli(base + " --force --lensmodel LENSMODEL_FOO").exit_code == 2);
   CHECK(RunCli(base + " --force --board chessboard:9x6").exit_code == 2);
   CHECK(RunCli(base + " --force --detector fast").exit_code == 2);
-  CHECK(RunCli("calibrate --session " + (tmp / "nothing") + " --out " + (tmp / "c2")).exit_code == 2);
+  CHECK(RunCli("calibrate --session " + (tmp / "nothing") + " --out " + (tmp / "c2")).exit_code ==
+        2);
 }
 
-TEST_CASE("calibrate: short simulated onshore session against the simulator's truth", "[zhang][cli][sim]") {
+TEST_CASE("calibrate: short simulated onshore session against the simulator's truth",
+          "[zhang][cli][sim]") {
   TempDir tmp("zhang-onshore");
   // 24 of the preset's 40 pairs keep the test short; the full-session figures (tighter) come
   // from bench/bench_calibrate.sh.
   const auto sim = RunCli("simulate --preset onshore --frames 24 --quiet --out " + (tmp / "s"));
   INFO(sim.output);
   REQUIRE(sim.exit_code == 0);
-  const auto r = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") + " --quiet");
+  const auto r =
+      RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") + " --quiet");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const Calibration cal = ReadCalDir(tmp / "cal");
@@ -132,13 +138,15 @@ TEST_CASE("calibrate: short simulated onshore session against the simulator's tr
   const MrcalCameraModel tr = ReadMrcalCameraModel(tmp / "s/truth/right.cameramodel");
   REQUIRE(cal.has_right);
   const Rigid3 true_right_from_left = tr.cam_from_ref * tl.cam_from_ref.Inverse();
-  for (const auto& [est, tru] : {std::pair{cal.rig.left, tl.camera}, std::pair{cal.rig.right, tr.camera}}) {
+  for (const auto& [est, tru] :
+       {std::pair{cal.rig.left, tl.camera}, std::pair{cal.rig.right, tr.camera}}) {
     CHECK(std::abs(est.fx() / tru.fx() - 1) < 0.001);
     CHECK(std::abs(est.fy() / tru.fy() - 1) < 0.001);
     CHECK(std::hypot(est.cx() - tru.cx(), est.cy() - tru.cy()) < 1.5);
   }
-  const double rot_deg = RotationAngleBetween(cal.rig.right_from_left.rotation,
-                                              true_right_from_left.rotation) * 180 / M_PI;
+  const double rot_deg =
+      RotationAngleBetween(cal.rig.right_from_left.rotation, true_right_from_left.rotation) * 180 /
+      M_PI;
   CHECK(rot_deg < 0.02);
   CHECK(std::abs(cal.rig.Baseline() - true_right_from_left.translation.norm()) < 0.005);
   // Median projection difference (mrcal's method, mrcal's own implementation) to the truth.
@@ -148,12 +156,13 @@ TEST_CASE("calibrate: short simulated onshore session against the simulator's tr
     f << "import sys, numpy as np, mrcal\n"
          "for a, b in ((sys.argv[1] + '/left.cameramodel', sys.argv[2] + '/left.cameramodel'),\n"
          "             (sys.argv[1] + '/right.cameramodel', sys.argv[2] + '/right.cameramodel')):\n"
-         "    d = mrcal.projection_diff((mrcal.cameramodel(a), mrcal.cameramodel(b)), gridn_width=40,"
+         "    d = mrcal.projection_diff((mrcal.cameramodel(a), mrcal.cameramodel(b)), "
+         "gridn_width=40,"
          " use_uncertainties=False)[0]\n"
          "    print(np.median(d))\n";
   }
-  const auto pd = test::Run(std::string(STEREOCAL_PYTHON) + " " + script + " " + (tmp / "cal") + " " +
-                            (tmp / "s/truth"));
+  const auto pd = test::Run(std::string(STEREOCAL_PYTHON) + " " + script + " " + (tmp / "cal") +
+                            " " + (tmp / "s/truth"));
   INFO(pd.output);
   REQUIRE(pd.exit_code == 0);
   std::istringstream in(pd.output);
@@ -168,7 +177,8 @@ TEST_CASE("calibrate: short simulated onshore session against the simulator's tr
   CHECK(info["residuals"]["rms_px"].get<double>() > 0.01);
 }
 
-TEST_CASE("calibrate: AprilTag grid on a short simulated onshore session, opencv backend", "[zhang][cli][sim]") {
+TEST_CASE("calibrate: AprilTag grid on a short simulated onshore session, opencv backend",
+          "[zhang][cli][sim]") {
   TempDir tmp("zhang-april");
   // The onshore preset with its board replaced by a 6x3 AprilTag grid (tag36h11, 0.4 m tags,
   // gap 0.25 of a tag: not a regular grid, so mrcal refuses it and opencv solves it).
@@ -176,7 +186,8 @@ TEST_CASE("calibrate: AprilTag grid on a short simulated onshore session, opencv
   REQUIRE(in.good());
   std::stringstream text;
   text << in.rdbuf();
-  std::string scenario = std::regex_replace(text.str(), std::regex("\n  board: \\{[^\n]*\\}"),
+  std::string scenario = std::regex_replace(
+      text.str(), std::regex("\n  board: \\{[^\n]*\\}"),
       "\n  board: {type: apriltag-grid, tags: [6, 3], tag_size_m: 0.4, tag_spacing: 0.25}");
   scenario = std::regex_replace(scenario, std::regex("\nrig: rig.yaml"),
                                 "\nrig: " + test::SourcePath("scenarios/rig.yaml"));
@@ -185,10 +196,12 @@ TEST_CASE("calibrate: AprilTag grid on a short simulated onshore session, opencv
     std::ofstream f(tmp / "april.yaml");
     f << scenario;
   }
-  const auto sim = RunCli("simulate --scenario " + (tmp / "april.yaml") + " --frames 10 --quiet --out " + (tmp / "s"));
+  const auto sim = RunCli("simulate --scenario " + (tmp / "april.yaml") +
+                          " --frames 10 --quiet --out " + (tmp / "s"));
   INFO(sim.output);
   REQUIRE(sim.exit_code == 0);
-  const auto refused = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "c1") + " --quiet");
+  const auto refused =
+      RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "c1") + " --quiet");
   CHECK(refused.exit_code == 2);
   CHECK_THAT(refused.output, Catch::Contains("use --backend opencv"));
   const auto r = RunCli("calibrate --session " + (tmp / "s") + " --out " + (tmp / "cal") +

@@ -33,7 +33,8 @@ Rendered Render(const cv::Matx33d& H, int squares_x, int squares_y, double blur_
       for (int j = 0; j < ss; ++j)
         for (int i = 0; i < ss; ++i) {
           // Pixel centres at integers: the pixel covers [x - 0.5, x + 0.5).
-          const cv::Vec3d p = Hinv * cv::Vec3d(x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss, 1);
+          const cv::Vec3d p =
+              Hinv * cv::Vec3d(x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss, 1);
           const double u = p[0] / p[2], v = p[1] / p[2];
           double val = 230;  // white border
           if (u >= 0 && v >= 0 && u < squares_x && v < squares_y)
@@ -67,9 +68,10 @@ double Rms(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b)
 
 }  // namespace
 
-TEST_CASE("Saddle fit finds blurred oblique corners to 0.02 px, better than cornerSubPix", "[zhang]") {
+TEST_CASE("Saddle fit finds blurred oblique corners to 0.02 px, better than cornerSubPix",
+          "[zhang]") {
   // A board of 9 x 7 squares tilted about 50 degrees (strong perspective, sheared corners).
-  const cv::Matx33d H(34.0, 6.0, 70.0,  //
+  const cv::Matx33d H(34.0, 6.0, 70.0,   //
                       -3.0, 30.0, 60.0,  //
                       0.012, 0.0009, 1.0);
   const Rendered r = Render(H, 9, 7, 0.7, 1.5, 3);

@@ -1,11 +1,12 @@
 // Zhang's closed form (zhang/zhang_init.h) on noise-free synthetic corners, and the board specs.
+#include "zhang/zhang_init.h"
+
 #include <catch2/catch.hpp>
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
 #include "tests/zhang/synthetic.h"
 #include "zhang/board.h"
-#include "zhang/zhang_init.h"
 
 using namespace stereocal;
 using namespace stereocal::zhang;
@@ -69,7 +70,8 @@ TEST_CASE("Zhang closed form with three views only and the minimum of the data",
   CHECK(std::abs(z->K(1, 2) / truth.cy() - 1) < 1e-6);
 }
 
-TEST_CASE("Zhang closed form: radial k1 k2 by linear least squares, close to the truth", "[zhang]") {
+TEST_CASE("Zhang closed form: radial k1 k2 by linear least squares, close to the truth",
+          "[zhang]") {
   // With distortion the linear K is biased, so k1 k2 are only approximate (a seed); check that
   // the linear estimate has the right sign and size for a typical barrel lens.
   const BoardSpec board = BoardSpec::Parse("chessboard:9x6:0.03");
@@ -89,7 +91,8 @@ TEST_CASE("Zhang closed form refuses degenerate views", "[zhang]") {
   // Fronto-parallel boards at different distances: K is not observable from them.
   std::vector<Rigid3> poses;
   for (int i = 0; i < 4; ++i)
-    poses.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.12, -0.07, 0.5 + 0.1 * i));
+    poses.emplace_back(Eigen::Quaterniond::Identity(),
+                       Eigen::Vector3d(-0.12, -0.07, 0.5 + 0.1 * i));
   const auto dets = test::SyntheticDetections(truth, poses, board, 0.0, 1, "v");
   const auto views = ViewsOf(dets, board);
   REQUIRE(views.size() == 4);
@@ -113,7 +116,8 @@ TEST_CASE("FitHomography agrees with cv::findHomography on exact data", "[zhang]
       a.push_back(x);
       b.push_back(y.hnormalized());
       ca.emplace_back(static_cast<float>(x.x()), static_cast<float>(x.y()));
-      cb.emplace_back(static_cast<float>(y.hnormalized().x()), static_cast<float>(y.hnormalized().y()));
+      cb.emplace_back(static_cast<float>(y.hnormalized().x()),
+                      static_cast<float>(y.hnormalized().y()));
     }
   const auto ours = FitHomography(a, b);
   REQUIRE(ours);
