@@ -33,7 +33,7 @@ std::string SourceDir() {
 std::string FindPython() {
   const char* env = std::getenv("STEREOCAL_VENV");
   const std::string venv = env ? std::string(env) : SourceDir() + "/.venv";
-  const std::string python = venv + "/bin/python";
+  std::string python = venv + "/bin/python";
   if (::access(python.c_str(), X_OK) != 0) {
     throw RuntimeFailure(
         "the Python environment for ROS bags is missing: " + python + " does not exist. Run `" +
@@ -50,6 +50,7 @@ int RunBagio(const std::vector<std::string>& args) {
   std::vector<std::string> argv_s = {python, "-m", "bagio"};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_s.size() + 1);
   for (std::string& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   const char* old_path = std::getenv("PYTHONPATH");

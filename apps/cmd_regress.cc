@@ -42,7 +42,7 @@ class RegressCache {
   std::string Reference(const eval::RegressSessionSpec& s) {
     Lock lock(dir_);
     const std::string session = SessionLocked(s);
-    const std::string final_dir = dir_ + "/calibrations/reference-" + Key(s);
+    std::string final_dir = dir_ + "/calibrations/reference-" + Key(s);
     if (fs::exists(final_dir + "/.complete")) return final_dir;
     std::cerr << "regress: calibrating the reference on " << session << " (cached in " << final_dir
               << ")\n";
@@ -67,7 +67,7 @@ class RegressCache {
   };
 
   std::string SessionLocked(const eval::RegressSessionSpec& s) {
-    const std::string final_dir = dir_ + "/sessions/" + Key(s);
+    std::string final_dir = dir_ + "/sessions/" + Key(s);
     if (fs::exists(final_dir + "/.complete")) return final_dir;
     std::cerr << "regress: rendering " << s.preset << " (seed " << s.seed << ", " << s.frames
               << " pairs) into " << final_dir << "\n";

@@ -7,7 +7,9 @@
 #include "core/error.h"
 #include "core/version.h"
 
-int main(int argc, char** argv) {
+// A function-try-block: setting up the commands may throw too (std::bad_alloc), and nothing may
+// escape main without a message and an exit code.
+int main(int argc, char** argv) try {
   using namespace stereocal;
   CLI::App app{
       "stereocal: stereo calibration (Zhang/mrcal/OpenCV) vs SRE self-calibration, "
@@ -48,4 +50,10 @@ int main(int argc, char** argv) {
     std::cerr << "stereocal: internal error: " << e.what() << "\n";
     return 1;
   }
+} catch (const std::exception& e) {
+  std::cerr << "stereocal: internal error: " << e.what() << "\n";
+  return 1;
+} catch (...) {
+  std::cerr << "stereocal: internal error\n";
+  return 1;
 }

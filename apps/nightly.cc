@@ -260,7 +260,7 @@ std::string WriteRunConfig(const NightlyOptions& o, const NightlyInputs& in, con
     const size_t eq = kv.find('=');
     cfg[kv.substr(0, eq)] = ParseConfigValue(kv.substr(eq + 1));
   }
-  const std::string cfg_path = night_dir + "/run-config.json";
+  std::string cfg_path = night_dir + "/run-config.json";
   WriteFileAtomic(cfg_path, cfg.dump(2) + "\n");
   return cfg_path;
 }

@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 
 int RunProcess(const std::vector<std::string>& argv, bool stdout_to_stderr) {
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
@@ -34,7 +35,7 @@ std::string SelfExe() { return fs::read_symlink("/proc/self/exe").string(); }
 
 std::string ReportDir() {
   const char* env = std::getenv("STEREOCAL_REPORT_DIR");
-  const std::string dir = env && *env ? env : std::string(STEREOCAL_SOURCE_DIR) + "/report";
+  std::string dir = env && *env ? env : std::string(STEREOCAL_SOURCE_DIR) + "/report";
   if (!fs::exists(dir + "/make_report.py")) {
     throw RuntimeFailure(
         dir + "/make_report.py: not found (set STEREOCAL_REPORT_DIR to the report/ folder)");

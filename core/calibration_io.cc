@@ -602,7 +602,7 @@ fs::path WriteTempCalDir(const std::string& dir_in, const fs::path& dir,
     fs::create_directories(dir.parent_path(), ec);
     if (ec) throw FileError(dir_in, "cannot create the parent folder: " + ec.message());
   }
-  const fs::path tmp = TempSiblingPath(dir);
+  fs::path tmp = TempSiblingPath(dir);
   auto fail = [&](const std::string& what) {
     std::error_code ec2;
     fs::remove_all(tmp, ec2);

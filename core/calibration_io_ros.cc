@@ -107,7 +107,7 @@ YamlNode LoadYaml(const std::string& path) {
     throw FileError(path,
                     "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  const YamlNode node(root, path);
+  YamlNode node(root, path);
   if (!root.IsMap()) node.Fail("malformed: the top level must be a YAML map");
   return node;
 }
@@ -195,7 +195,7 @@ std::vector<double> RosDistortion(const YamlNode& root) {
   }
   const YamlNode dist = Require(root, "distortion_coefficients");
   dist.ExpectMap({"rows", "cols", "data"});
-  const std::vector<double> d = NumberSeq(Require(dist, "data"));
+  std::vector<double> d = NumberSeq(Require(dist, "data"));
   if (d.size() != expected) {
     dist["data"].Fail("distortion_model " + model + " needs " + std::to_string(expected) +
                       " distortion_coefficients, found " + std::to_string(d.size()));

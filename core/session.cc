@@ -135,7 +135,7 @@ SourceBag ReadSourceBag(const YamlNode& node) {
 
 std::string ReadFormat(const YamlNode& root) {
   const YamlNode node = root.Required("format", std::string("must be ") + kFormat);
-  const std::string format = node.String();
+  std::string format = node.String();
   if (format != kFormat) node.Fail("'" + format + "' is not " + kFormat);
   return format;
 }
@@ -479,6 +479,7 @@ std::vector<std::string> Session::TargetNames() const {
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> names;
+  names.reserve(found.size());
   for (const auto& f : found) names.push_back(f.second);
   return names;
 }

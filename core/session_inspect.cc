@@ -68,7 +68,7 @@ std::vector<StereoPairFiles> InspectPairs(const Session& session, SessionInspect
     r->warnings.push_back("only one camera: no stereo pairs");
     return {};
   }
-  const std::vector<StereoPairFiles> pairs = session.Pairs(r->pair_tolerance_ns);
+  std::vector<StereoPairFiles> pairs = session.Pairs(r->pair_tolerance_ns);
   r->pairs = static_cast<int>(pairs.size());
   for (const StereoPairFiles& p : pairs) {
     r->max_abs_pair_dt_ns =

@@ -28,9 +28,10 @@ enum class YamlKeyStyle { kBare, kQuoted };
 // path ("ownship.waypoints[2].t_s").
 class YamlNode {
  public:
-  YamlNode(YAML::Node n, std::string file, std::string key = "",
+  // YAML::Node is a handle with no move constructor: taken by reference and copied once.
+  YamlNode(const YAML::Node& n, std::string file, std::string key = "",
            YamlKeyStyle style = YamlKeyStyle::kBare)
-      : YamlNode(std::move(n), std::move(file), std::move(key), style, -1) {}
+      : YamlNode(n, std::move(file), std::move(key), style, -1) {}
 
   // "FILE:LINE: KEY: what". LINE is where yaml-cpp saw the node; a missing key reports the line
   // of the map it is missing from.
@@ -194,8 +195,9 @@ class YamlNode {
 
  private:
   // `fallback_line`: the line of the enclosing node, for nodes yaml-cpp has no mark for.
-  YamlNode(YAML::Node n, std::string file, std::string key, YamlKeyStyle style, int fallback_line)
-      : n_(std::move(n)), file_(std::move(file)), key_(std::move(key)), style_(style) {
+  YamlNode(const YAML::Node& n, std::string file, std::string key, YamlKeyStyle style,
+           int fallback_line)
+      : n_(n), file_(std::move(file)), key_(std::move(key)), style_(style) {
     line_ = n_.IsDefined() && n_.Mark().line >= 0 ? n_.Mark().line : fallback_line;
   }
 

@@ -75,6 +75,9 @@ struct CalibrationChecks {
   std::optional<bool> depth_truth_bins;  // simulated sessions with targets only
 };
 
+// clang-tidy 14 reports its implicit special members as throwing; every member is a standard
+// container, optional or nlohmann::json, whose moves do not throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct CalibrationSummary {
   std::string dir;                    // absolute CALDIR
   std::optional<std::string> method;  // calibration.json `method`; null when it has none

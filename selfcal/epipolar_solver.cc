@@ -188,6 +188,7 @@ double Median(std::vector<double> v) {
 std::vector<int> FreeIndices(const std::vector<std::string>& free) {
   const auto& all = EpipolarParamNames();
   std::vector<int> idx;
+  idx.reserve(free.size());
   for (const std::string& n : free)
     idx.push_back(static_cast<int>(std::find(all.begin(), all.end(), n) - all.begin()));
   return idx;
@@ -268,7 +269,7 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
     cp.ids.push_back(P.AddResidualBlock(c, loss, x->data()));
     cp.used.push_back(i);
   }
-  if (!cp.ids.empty()) loss_owner.release();
+  if (!cp.ids.empty()) static_cast<void>(loss_owner.release());  // the problem owns it now
   if (static_cast<int>(cp.used.size()) < kMinEpipolarMatches)
     throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
                          std::to_string(cp.used.size()) +
@@ -414,6 +415,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   if (es.info() == Eigen::Success && nf > 0) {
     const Eigen::VectorXd v = es.eigenvectors().col(0);
     std::vector<std::pair<double, int>> comp;
+    comp.reserve(nf);
     for (int i = 0; i < nf; ++i) comp.emplace_back(-std::abs(v(i)), i);
     std::sort(comp.begin(), comp.end());
     std::ostringstream w;

@@ -49,8 +49,8 @@ std::string NavErrorModel::ToString() const {
 }
 
 ceres::CostFunction* MakeNavStartPrior(const NavErrorModel& m) {
-  std::vector<double> sigma;
-  for (int i = 0; i < 6; ++i) sigma.push_back(m.Sigma(i));
+  std::vector<double> sigma(6);
+  for (int i = 0; i < 6; ++i) sigma[i] = m.Sigma(i);
   return new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, sigma);
 }
 

@@ -54,7 +54,7 @@ Rigid3 ReadPose(const Node& n) {
 std::vector<double> ReadIntrinsics(const Node& n, LensModel lens) {
   n.ExpectMap({"intrinsics"});
   if (!n.Has("intrinsics")) n.Fail("intrinsics missing");
-  const auto v = n["intrinsics"].Doubles(NumIntrinsics(lens));
+  auto v = n["intrinsics"].Doubles(NumIntrinsics(lens));
   if (!(v[0] > 0 && v[1] > 0)) n["intrinsics"].Fail("focal lengths must be positive");
   return v;
 }
@@ -541,7 +541,7 @@ std::string FindPreset(const std::string& name, const std::string& exe_path) {
                      "' is not a preset name (use --scenario FILE for files)");
   std::string searched;
   for (const auto& d : PresetDirs(exe_path)) {
-    const std::string p = d + "/" + name + ".yaml";
+    std::string p = d + "/" + name + ".yaml";
     if (std::filesystem::is_regular_file(p)) return p;
     searched += "\n  " + p;
   }

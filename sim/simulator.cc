@@ -207,8 +207,9 @@ std::vector<Rigid3> GenerateBoardPoses(const Scenario& s, uint64_t seed) {
     bool found = false;
     for (int attempt = 0; attempt < kBoardPoseAttempts && !found; ++attempt) {
       const double relax = std::min(1.0, attempt / kRelaxAttempts);
-      const double cu = (cell % kPoseGrid + U(rng)) / kPoseGrid;
-      const double cv = (cell / kPoseGrid + U(rng)) / kPoseGrid;
+      const int row = cell / kPoseGrid, col = cell % kPoseGrid;
+      const double cu = (col + U(rng)) / kPoseGrid;
+      const double cv = (row + U(rng)) / kPoseGrid;
       const double u = (1 - relax) * cu * W + relax * (kCentralBegin + kCentralWidth * U(rng)) * W;
       const double v = (1 - relax) * cv * H + relax * (kCentralBegin + kCentralWidth * U(rng)) * H;
       const double dist =

@@ -66,8 +66,10 @@ float MipTexture::Sample(float u, float v, float footprint) const {
 float MipTexture::SampleFast(float u, float v, float footprint) const {
   if (levels_.empty()) return 0.5f;
   const int last = static_cast<int>(levels_.size()) - 1;
-  const int l =
-      footprint > 1.0f ? std::min(last, static_cast<int>(std::log2(footprint) + 0.5f)) : 0;
+  // log2 of a footprint > 1 is positive, where +0.5 and truncation round as lround does; kept so
+  // the rendered bytes stay as recorded.
+  const float level = footprint > 1.0f ? std::log2(footprint) + 0.5f : 0.0f;
+  const int l = std::min(last, static_cast<int>(level));  // NOLINT(bugprone-incorrect-roundings)
   const float s = 1.0f / (1 << l);
   return Bilinear(l, u * s, v * s);
 }

@@ -70,6 +70,7 @@ std::vector<cv::Point3f> ObjectPointsOf(const Problem& p, const std::vector<int>
 
 std::vector<cv::Point2f> ToCvPixels(const std::vector<Eigen::Vector2d>& pixels) {
   std::vector<cv::Point2f> px;
+  px.reserve(pixels.size());
   for (const auto& q : pixels)
     px.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
   return px;

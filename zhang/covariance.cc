@@ -109,7 +109,7 @@ NormalEquations AccumulateNormalEquations(const Problem& problem, const Solution
 // cannot constrain gives a near-singular J^T J, which must not produce NaNs.
 Eigen::MatrixXd MarginalPseudoInverse(const Eigen::MatrixXd& JtJ, int keep) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
-  const Eigen::VectorXd ev = es.eigenvalues();
+  const Eigen::VectorXd& ev = es.eigenvalues();
   // (a positive floor: an all-zero J^T J gives a zero covariance, not a division by zero)
   const double tol = kPseudoInverseTolerance * std::max(1e-300, ev.maxCoeff());
   Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());

@@ -8,7 +8,8 @@ Eigen::Vector3d WarpedBoardPoint(const Problem& problem, int id, const double* w
     const int g = problem.board.GridIndex(id);
     const int w = problem.board.GridWidth(), h = problem.board.GridHeight();
     const double u = 2.0 * (g % w) / (w - 1) - 1.0;
-    const double v = 2.0 * (g / w) / (h - 1) - 1.0;
+    const int row = g / w;
+    const double v = 2.0 * row / (h - 1) - 1.0;
     p.z() += warp[0] * (1 - u * u) + warp[1] * (1 - v * v);
   }
   return p;

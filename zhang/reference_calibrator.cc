@@ -54,11 +54,12 @@ Rigid3 AverageRigid(const std::vector<Rigid3>& poses) {
 }
 
 // Median of the translations is more robust than the mean against one bad view.
-Rigid3 RobustStereoSeed(std::vector<Rigid3> poses) {
+Rigid3 RobustStereoSeed(const std::vector<Rigid3>& poses) {
   if (poses.size() < 3) return AverageRigid(poses);
   Eigen::Vector3d med;
   for (int a = 0; a < 3; ++a) {
     std::vector<double> v;
+    v.reserve(poses.size());
     for (const auto& p : poses) v.push_back(p.translation[a]);
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     med[a] = v[v.size() / 2];
@@ -201,6 +202,9 @@ SelectedDetections SelectDetections(const std::vector<std::vector<ImageDetection
 // ---- initialise (Zhang) ----
 
 // One camera's closed form: its camera seed and the board pose of each frame it saw.
+// clang-tidy 14 reports its implicit special members as throwing; the members are a CameraModel
+// and a std::map, whose moves do not throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct CameraSeed {
   CameraModel camera;
   std::map<int, Rigid3> cam_from_board;  // by frame

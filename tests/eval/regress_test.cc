@@ -348,6 +348,8 @@ TEST_CASE("eval --thresholds: exit 3 naming the calibration and the figure", "[e
   CHECK(res.exit_code == 0);
   test::WriteFile(tmp / "typo.yaml", "rect_median_dy: 0.5\n");
   res = test::RunCli(base + (tmp / "typo.yaml") + " --out " + (tmp / "e3"));
+  INFO(res.output);
   CHECK(res.exit_code == 2);
-  CHECK(res.output.find("typo.yaml: rect_median_dy: unknown key") != std::string::npos);
+  // The reader names the file, the line and the key: "typo.yaml:1: rect_median_dy: unknown key".
+  CHECK(res.output.find("typo.yaml:1: rect_median_dy: unknown key") != std::string::npos);
 }

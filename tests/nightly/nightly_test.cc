@@ -37,7 +37,12 @@ nlohmann::json Comparable(const std::string& path) {
   nlohmann::json s = ReadJson(path);
   s.erase("timings");
   s.erase("session_dir");
-  for (auto& [name, c] : s["calibrations"].items()) c.erase("dir");
+  // Wall-clock figures differ from run to run: the eval's own timings and each calibration's
+  // timings_s, which summary.json carries as calibration_timings.
+  for (auto& [name, c] : s["calibrations"].items()) {
+    c.erase("dir");
+    c.erase("calibration_timings");
+  }
   return s;
 }
 
