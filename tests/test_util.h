@@ -65,6 +65,28 @@ void ExpectInputError(F f, const std::vector<std::string>& parts) {
   }
 }
 
+// The message of the InputError `f` throws, or "" when it throws none (for checks that some
+// inputs pass and others fail).
+inline std::string InputErrorMessage(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The message of the InputError `f` throws; fails the test when it throws none.
+inline std::string InputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  FAIL("no InputError thrown");
+  return "";
+}
+
 struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together

@@ -25,6 +25,7 @@ extern "C" {
 }
 
 using namespace stereocal;
+using stereocal::test::InputErrorOf;
 using stereocal::test::TempDir;
 using stereocal::test::WriteFile;
 
@@ -110,18 +111,6 @@ std::string ReadText(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// The message of the InputError thrown by f (fails the test if none is thrown).
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  FAIL("no InputError thrown");
-  return "";
 }
 
 Eigen::Vector3d PointInView(const CameraModel& cam, std::mt19937& rng) {

@@ -16,6 +16,7 @@
 #include "tests/test_util.h"
 
 using namespace stereocal;
+using stereocal::test::InputErrorOf;
 using stereocal::test::TempDir;
 
 namespace {
@@ -41,16 +42,6 @@ class Fixtures {
  private:
   TempDir dir_;
 };
-
-std::string InputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  FAIL("no InputError thrown");
-  return "";
-}
 
 void RequireFixtureRig(const Calibration& cal, double t_tolerance = 1e-15) {
   REQUIRE(cal.has_right);

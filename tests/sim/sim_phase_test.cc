@@ -16,17 +16,9 @@
 
 using namespace stereocal;
 using namespace stereocal::sim;
+using stereocal::test::InputErrorMessage;
 
 namespace {
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // A scenario without files: the inline test rig of sim_unit_test.cc, at sea, nothing around.
 Scenario EmptySea() {
@@ -67,18 +59,20 @@ TEST_CASE("ReadTrajectory: waypoints in order, seaway amplitudes, errors name th
   CHECK(t.pitch_period_s == Trajectory().pitch_period_s);  // default kept
   CHECK(t.Position(5).x() == Approx(50));
 
-  const std::string order = ErrorOf([] {
+  const std::string order = InputErrorMessage([] {
     internal::ReadTrajectory(ParseYaml(
         "waypoints: [{t_s: 5, ned_m: [0, 0, 0]}, {t_s: 5, ned_m: [1, 0, 0]}]\n", "o.yaml"));
   });
   CHECK_THAT(order, Catch::Contains("o.yaml:1") && Catch::Contains("waypoints[1].t_s") &&
                         Catch::Contains("strictly increasing"));
-  CHECK_THAT(ErrorOf([] { internal::ReadTrajectory(ParseYaml("waypoints: []\n", "e.yaml")); }),
-             Catch::Contains("waypoints") && Catch::Contains("at least one"));
-  CHECK_THAT(ErrorOf([] { internal::ReadTrajectory(ParseYaml("roll_amp_deg: 1\n", "m.yaml")); }),
-             Catch::Contains("m.yaml") && Catch::Contains("waypoints missing"));
   CHECK_THAT(
-      ErrorOf([] {
+      InputErrorMessage([] { internal::ReadTrajectory(ParseYaml("waypoints: []\n", "e.yaml")); }),
+      Catch::Contains("waypoints") && Catch::Contains("at least one"));
+  CHECK_THAT(
+      InputErrorMessage([] { internal::ReadTrajectory(ParseYaml("roll_amp_deg: 1\n", "m.yaml")); }),
+      Catch::Contains("m.yaml") && Catch::Contains("waypoints missing"));
+  CHECK_THAT(
+      InputErrorMessage([] {
         internal::ReadTrajectory(ParseYaml("waypoints: [{t_s: 0, ned_m: [0, 0]}]\n", "n.yaml"));
       }),
       Catch::Contains("waypoints[0].ned_m") && Catch::Contains("3 numbers"));
@@ -92,12 +86,13 @@ TEST_CASE("ReadTiming: start time in ns, defaults kept, ranges checked") {
   CHECK(t.frames == 12);
   CHECK(t.right_delay_ms == 0.5);
   CHECK(t.frame_rate_hz == TimingSpec().frame_rate_hz);
-  CHECK_THAT(
-      ErrorOf([] { internal::ReadTiming(ParseYaml("{frames: 0}", "t.yaml"), TimingSpec()); }),
-      Catch::Contains("frames") && Catch::Contains("out of range"));
-  CHECK_THAT(
-      ErrorOf([] { internal::ReadTiming(ParseYaml("{frame_rate: 2}", "t.yaml"), TimingSpec()); }),
-      Catch::Contains("frame_rate") && Catch::Contains("unknown key"));
+  CHECK_THAT(InputErrorMessage(
+                 [] { internal::ReadTiming(ParseYaml("{frames: 0}", "t.yaml"), TimingSpec()); }),
+             Catch::Contains("frames") && Catch::Contains("out of range"));
+  CHECK_THAT(InputErrorMessage([] {
+               internal::ReadTiming(ParseYaml("{frame_rate: 2}", "t.yaml"), TimingSpec());
+             }),
+             Catch::Contains("frame_rate") && Catch::Contains("unknown key"));
 }
 
 TEST_CASE("ReadRigReference: a file name is relative to the scenario file, or the rig is inline") {
@@ -110,9 +105,9 @@ TEST_CASE("ReadRigReference: a file name is relative to the scenario file, or th
   const RigSpec from_file = internal::ReadRigReference(ParseYaml("myrig.yaml", scenario), scenario);
   CHECK(from_file.width == 320);
   CHECK(from_file.baseline_m == 0.5);
-  CHECK_THAT(
-      ErrorOf([&] { internal::ReadRigReference(ParseYaml("nope.yaml", scenario), scenario); }),
-      Catch::Contains(dir / "nope.yaml"));
+  CHECK_THAT(InputErrorMessage(
+                 [&] { internal::ReadRigReference(ParseYaml("nope.yaml", scenario), scenario); }),
+             Catch::Contains(dir / "nope.yaml"));
   const Scenario s = EmptySea();
   CHECK(s.rig.left[0] == 320);
   CHECK(s.rig.baseline_m == 1.0);
