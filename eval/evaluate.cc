@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/calibration_io.h"
+#include "core/calibration_json.h"
 #include "core/error.h"
 #include "core/session.h"
 #include "core/timer.h"
@@ -396,19 +397,18 @@ DepthSection SummarizeDepth(const EvalOptions& o, const std::vector<DepthFrame>&
   return d;
 }
 
-// calibration.json's own figures: method, a self-calibration's verdict and its timings.
-void CopyCalibrationInfo(const nlohmann::json& info, CalibrationSummary* c) {
-  if (!info.is_object()) return;
-  if (info.contains("method") && info["method"].is_string())
-    c->method = info["method"].get<std::string>();
+// calibration.json's own figures: method, a self-calibration's verdict and its timings, read
+// through the one typed view of the file (core/calibration_json.h).
+void CopyCalibrationInfo(const nlohmann::json& info_json, CalibrationSummary* c) {
+  if (!info_json.is_object()) return;
+  const CalibrationInfo info = ParseCalibrationInfo(info_json);
+  if (!info.method.empty()) c->method = info.method;
   // A self-calibration's do-no-harm verdict (selfcal/acceptance.h), shown beside its figures.
-  if (info.contains("accepted") && info["accepted"].is_boolean()) {
-    c->accepted = info["accepted"].get<bool>();
-    if (info.contains("acceptance")) c->acceptance = info["acceptance"];
+  if (info.accepted) {
+    c->accepted = info.accepted;
+    c->acceptance = info.acceptance;
   }
-  if (info.contains("timings_s") && info["timings_s"].is_object())
-    for (const auto& [stage, seconds] : info["timings_s"].items())
-      if (seconds.is_number()) c->calibration_timings_s[stage] = seconds.get<double>();
+  c->calibration_timings_s = info.timings_s;
 }
 
 CalibrationSummary SummarizeCalibration(const FrameContext& ctx, const CalibrationFrames& acc) {
