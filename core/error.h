@@ -19,6 +19,14 @@ class RuntimeFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The data cannot support an estimate (e.g. a self-calibration whose matches all fail the range
+// and parallax gates): thrown by a solver, caught by a caller that turns it into a "not accepted"
+// answer with this message as the reason; uncaught it is a RuntimeFailure (exit 1).
+class InsufficientData : public RuntimeFailure {
+ public:
+  using RuntimeFailure::RuntimeFailure;
+};
+
 class QualityFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

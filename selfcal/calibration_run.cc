@@ -129,9 +129,21 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-void SetVerdict(const AcceptanceResult& acceptance, CalibrationInfo* info) {
+AcceptanceResult NotSupported(const std::string& solver_message) {
+  std::string why = solver_message;
+  for (const char* prefix : {"selfcal: ", "epipolar: "})
+    if (why.rfind(prefix, 0) == 0) why = why.substr(std::string(prefix).size());
+  AcceptanceResult a;
+  a.reasons.push_back("the data cannot support a self-calibration: " + why);
+  return a;
+}
+
+void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
+                CalibrationInfo* info) {
   info->accepted = acceptance.accepted;
   info->acceptance = acceptance.ToJson();
+  info->acceptance["recommendation"] =
+      acceptance.accepted ? "this calibration" : "the initial calibration (" + init + ")";
 }
 
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init) {

@@ -59,8 +59,13 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
 nlohmann::json RelativeDegJson(const SreState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
-// 'accepted' and 'acceptance' (AcceptanceResult::ToJson) of `info`.
-void SetVerdict(const AcceptanceResult& acceptance, CalibrationInfo* info);
+// The verdict when the solver found too little data (InsufficientData): not accepted, the
+// solver's message (without its "selfcal: " / "epipolar: " prefix) as the reason.
+AcceptanceResult NotSupported(const std::string& solver_message);
+// 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
+// or the initial one, `init`) of `info`.
+void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
+                CalibrationInfo* info);
 // The verdict on stderr: accepted with the held-out figures, or not with the reasons.
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
 

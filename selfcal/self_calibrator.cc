@@ -1,5 +1,7 @@
 #include "selfcal/self_calibrator.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -303,7 +305,48 @@ SreTriplets BuildSreData(const SelfCalibrationOptions& opt, const RunInputs& in,
 struct SreSolve {
   SreSolution solution;
   std::vector<EpochEstimate> estimates;  // incremental mode
+  // Non-empty: the data cannot support a solve (the solver's reason); `solution` is then the
+  // initial state with the prior's uncertainty (UnsolvedSolution).
+  std::string insufficient;
 };
+
+// What is known when the data support no estimate: the initial state, and as its uncertainty the
+// prior's (the reference's own sigma with the drift since, PriorFromCalibrationInfo); the focal
+// lengths' block from the structured prior's coordinates (focal_prior.h). Without a prior
+// nothing is free and every sigma is 0 (the initial values, unchanged).
+SreSolution UnsolvedSolution(const SreState& state0, const SreSolveOptions& so) {
+  SreSolution sol;
+  sol.state = state0;
+  sol.termination = "not solved: insufficient data";
+  if (!so.prior.enabled) return sol;
+  sol.free_params = so.free_params;
+  const int n = static_cast<int>(sol.free_params.size());
+  sol.covariance = Eigen::MatrixXd::Zero(n, n);
+  std::array<int, 4> focal_index = {-1, -1, -1, -1};  // left.fx, left.fy, right.fx, right.fy
+  const char* const focal_names[4] = {"left.fx", "left.fy", "right.fx", "right.fy"};
+  for (int i = 0; i < n; ++i) {
+    for (int h = 0; h < 4; ++h)
+      if (sol.free_params[i] == focal_names[h]) focal_index[h] = i;
+    auto it = so.prior.sigma.find(sol.free_params[i]);
+    const double sigma = it != so.prior.sigma.end() ? it->second : 0.0;
+    sol.covariance(i, i) = sigma * sigma;
+  }
+  const bool structured = so.prior.focal.enabled &&
+                          std::all_of(focal_index.begin(), focal_index.end(), [](int i) { return i >= 0; });
+  if (structured) {
+    // Coordinates c = M log f: cov(log f) = M^-1 diag(sigma_c^2) M^-T, cov(f) = f cov(log f) f.
+    const Eigen::Matrix4d m_inv = FocalCoordMatrix().inverse();
+    Eigen::Vector4d var_c, f;
+    for (int h = 0; h < 4; ++h) var_c[h] = so.prior.focal.sigma[h] * so.prior.focal.sigma[h];
+    f << state0.left[0], state0.left[1], state0.right[0], state0.right[1];
+    const Eigen::Matrix4d cov_log = m_inv * var_c.asDiagonal() * m_inv.transpose();
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        sol.covariance(focal_index[a], focal_index[b]) = f[a] * f[b] * cov_log(a, b);
+  }
+  for (int i = 0; i < n; ++i) sol.sigma[sol.free_params[i]] = std::sqrt(sol.covariance(i, i));
+  return sol;
+}
 
 // Batch or incremental; a divergence leaves the last state in OUT.failed/last_state.json, never
 // in OUT.
@@ -317,6 +360,9 @@ SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const Sre
       out.solution = SolveSreIncremental(
           data, state0, so, [&](const EpochEstimate& e) { out.estimates.push_back(e); });
     }
+  } catch (const InsufficientData& e) {
+    out.insufficient = e.what();
+    out.solution = UnsolvedSolution(state0, so);
   } catch (const SolveFailure& f) {
     SaveFailed(opt.out, f.last_state, f.what());
     throw RuntimeFailure(std::string(f.what()) + " (last state in " + opt.out +
@@ -336,8 +382,13 @@ struct SreVerdict {
 // initial and the new calibration, and every supported coordinate's move against the 1-sigma
 // the data support (focal lengths in the focal coordinates when their prior is structured).
 SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
-                  const StereoRig& initial, const SreState& state0, const SreSolution& sol) {
+                  const StereoRig& initial, const SreState& state0, const SreSolve& solved) {
   SreVerdict v;
+  if (!solved.insufficient.empty()) {
+    v.acceptance = NotSupported(solved.insufficient);
+    return v;
+  }
+  const SreSolution& sol = solved.solution;
   if (!opt.acceptance) {
     v.acceptance.reasons.push_back("acceptance test switched off (--no-acceptance)");
     return v;
@@ -482,11 +533,8 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
   info.options = SreOptionsJson(opt, so, epochs, t);
   info.state = SreCalibrationState(state0, sol);
   info.observability = SreObservabilityJson(sol);
-  SetVerdict(verdict.acceptance, &info);
+  SetVerdict(verdict.acceptance, opt.init, &info);
   info.acceptance["held_out_pairs"] = epochs.split.held_out.size();
-  info.acceptance["recommendation"] = verdict.acceptance.accepted
-                                          ? "this calibration"
-                                          : "the initial calibration (" + opt.init + ")";
   info.extra["relative_deg"] = RelativeDegJson(sol.state);
   info.extra["residuals"] = SreResidualsJson(sol);
   info.extra["triplets"] = TripletsJson(t.build, use, sol);
@@ -559,12 +607,14 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt) {
   const SreSolveOptions so = MakeSolveOptions(opt, in, state0);
   SreTriplets triplets = BuildSreData(opt, in.run, epochs, use);
   SreSolve solved = Solve(opt, triplets.build.data, state0, so);
-  const SreVerdict verdict = Accept(opt, epochs, in.run.init.rig, state0, solved.solution);
+  const SreVerdict verdict = Accept(opt, epochs, in.run.init.rig, state0, solved);
 
   SelfCalibrationResult res;
   res.info = SreInfo(opt, so, epochs, triplets, use, state0, solved.solution, verdict);
   res.info.timings_s["total"] = total.Seconds();
-  WriteSelfcalCalDir(opt, solved.solution.state.ToRig(), res.info);
+  // Unsolved: the CALDIR holds the initial calibration itself, not a round trip through the state.
+  WriteSelfcalCalDir(opt, solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig,
+                     res.info);
   if (opt.mode == "incremental")
     WriteEpochsCsv(opt.out, SreEpochsCsv(solved.estimates, state0.lens));
   ReportVerdict(verdict.acceptance, opt.init);

@@ -50,8 +50,10 @@ struct SelfCalibrationResult {
 };
 
 // Runs the whole pipeline and writes options.out. Errors: InputError (bad session/nav/init,
-// exit 2), RuntimeFailure (too few triplets in a named constellation, divergence: exit 1; the
-// last state then goes to OUT.failed/last_state.json, never to OUT).
+// exit 2), RuntimeFailure (too few matched triplets in a named constellation, divergence: exit 1;
+// the last state then goes to OUT.failed/last_state.json, never to OUT). Too few triplets left
+// after the range and parallax gates is not an error: OUT then holds the initial calibration,
+// "not accepted" with the reason.
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 
 // The acceptance test's moves (acceptance.h rule 2): every coordinate of sol.support (focal

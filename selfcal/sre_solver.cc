@@ -626,10 +626,10 @@ void CheckCounts(const Selection& sel, const SreData& data) {
         << ConstellationName(static_cast<Constellation>(c)) << " (" << sel.used[c] << " of "
         << present[c] << " pass the range and parallax gates; need >= " << kMinUsableTriplets
         << ")";
-      throw RuntimeFailure(s.str());
+      throw InsufficientData(s.str());
     }
   }
-  if (sel.sre.empty()) throw RuntimeFailure("selfcal: no usable triplet");
+  if (sel.sre.empty()) throw InsufficientData("selfcal: no usable triplet");
 }
 
 }  // namespace

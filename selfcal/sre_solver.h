@@ -171,8 +171,9 @@ class SolveFailure : public RuntimeFailure {
   SreState last_state;
 };
 
-// Batch solve. Throws SolveFailure on divergence, RuntimeFailure when a constellation in use has
-// no triplet left after the gates (named), InputError on bad options.
+// Batch solve. Throws SolveFailure on divergence, InsufficientData when a constellation in use
+// has too few triplets left after the range and parallax gates (named), InputError on bad
+// options.
 SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& options);
 
 // Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last

@@ -88,3 +88,37 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
   CheckCalibrationSchema(tmp / "a");
   CheckCalibrationSchema(tmp / "b");
 }
+
+TEST_CASE("selfcal on a session whose only structure is far away is not accepted and keeps the "
+          "initial calibration",
+          "[selfcal][e2e]") {
+  TempDir tmp("selfcal-far");
+  // joyride: open water, the shoreline 650-900 m away and one boat; 10 pairs. At that range the
+  // scale restraints carry no information (every triplet fails the parallax gate), which is an
+  // answer, not a failure: exit 0, "not accepted" with the reason, the initial rig in the CALDIR.
+  stereocal::test::SimulateSession(tmp / "s", "joyride", 10);
+  const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" +
+                        " --out " + tmp / "out");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("not accepted") != std::string::npos);
+  const Calibration est = ReadCalDir(tmp / "out");
+  const Calibration init = ReadCalDir(tmp / "s/truth");
+  CHECK(est.info["accepted"] == false);
+  const std::string reason = est.info["acceptance"]["reasons"][0];
+  CHECK(reason.find("cannot support") != std::string::npos);
+  CHECK(reason.find("parallax") != std::string::npos);
+  CHECK(est.info["acceptance"]["recommendation"].get<std::string>().find(tmp / "s/truth") !=
+        std::string::npos);
+  for (int i = 0; i < 4; ++i) {
+    CHECK(est.rig.left.intrinsics[i] == init.rig.left.intrinsics[i]);
+    CHECK(est.rig.right.intrinsics[i] == init.rig.right.intrinsics[i]);
+  }
+  CHECK((est.rig.right_from_left.translation - init.rig.right_from_left.translation).norm() == 0);
+  // Nothing was estimated, so the uncertainty is the prior's, not a claim of certainty.
+  const auto& names = est.info["state"]["names"];
+  const auto& sigma = est.info["state"]["sigma"];
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == "yaw" || names[i] == "left.fx") CHECK(sigma[i].get<double>() > 0);
+  CheckCalibrationSchema(tmp / "out");
+}
