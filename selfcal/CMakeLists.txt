@@ -1,7 +1,8 @@
 # stereocal_selfcal: SRE self-calibration (docs/selfcal.md): features and three-view matching
 # (OpenCV), SRE + coplanarity residuals, Ceres solve, priors, covariance, observability.
 add_library(stereocal_selfcal STATIC
-  acceptance.cc calibration_run.cc epipolar_calibrator.cc epipolar_solver.cc focal_prior.cc nav_error.cc
+  acceptance.cc calibration_run.cc epipolar_calibrator.cc epipolar_consider.cc epipolar_solver.cc
+  focal_prior.cc nav_error.cc
   self_calibrator.cc sre_cost.cc sre_solver.cc sre_state.cc triplets.cc)
 target_include_directories(stereocal_selfcal PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stereocal_selfcal PRIVATE ${OpenCV_INCLUDE_DIRS})

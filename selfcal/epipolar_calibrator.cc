@@ -24,7 +24,9 @@ constexpr const char* kEpipolarMethodDetail =
     "calibration; Ceres LM with robust loss and quadratic priors; no navigation";
 constexpr const char* kEpipolarCovarianceNote =
     "(data information + prior information)^-1 of the free parameters, scaled by max(1, "
-    "a posteriori variance factor); roll pitch yaw in radians (left_from_right = Ry(yaw) "
+    "a posteriori variance factor), plus the consider covariance G C_h G^T of the held parameters "
+    "(G: the estimate's sensitivity to them, C_h: the prior calibration's covariance with the "
+    "drift at sea; observability.consider_sigma); roll pitch yaw in radians (left_from_right = Ry(yaw) "
     "Rx(pitch) Rz(roll)); right.focal_ratio = right.fy / left.fy (right.fx keeps its "
     "fx/fy); everything else is held at the initial calibration (sigma 0)";
 
@@ -46,12 +48,19 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
 // sigma is both focal lengths' relative sigmas in quadrature.
 void SetPrior(const Calibration& pc, EpipolarSolveOptions* so) {
   const SreState mean = SreState::FromRig(pc.rig);
+  const CalibrationInfo info = ParseCalibrationInfo(pc.info);
   const PriorSpec p = PriorFromCalibrationInfo(
-      ParseCalibrationInfo(pc.info), mean,
+      info, mean,
       {"roll", "pitch", "yaw", "left.fy", "right.fy", "right.cx", "right.cy"});
   so->prior_mean = EpipolarStateFromRig(pc.rig);
   for (const char* n : {"roll", "pitch", "yaw", "right.cx", "right.cy"})
     so->prior_sigma[n] = p.sigma.at(n);
+  std::vector<int> free_index;
+  const auto& names = EpipolarParamNames();
+  for (const std::string& n : so->free_params)
+    free_index.push_back(static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin()));
+  so->held = HeldUncertaintyFromCalibration(info, mean,
+                                            EpipolarHeldNames(mean.lens, free_index));
   so->prior_sigma["right.focal_ratio"] =
       so->prior_mean[kEpiFocalRatio] *
       std::hypot(p.sigma.at("left.fy") / mean.left[1], p.sigma.at("right.fy") / mean.right[1]);
@@ -192,6 +201,7 @@ nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
                    {"prior_sigma", Num(r.prior_sigma)},
                    {"data_sigma", Num(r.data_sigma)},
                    {"posterior_sigma", Num(r.posterior_sigma)},
+                   {"consider_sigma", Num(r.consider_sigma)},
                    {"held_by_prior", r.held_by_prior}});
   return {{"parameters", per},
           {"weakest", sol.weakest_direction},

@@ -18,6 +18,7 @@
 
 #include "core/calibration_json.h"
 #include "selfcal/acceptance.h"
+#include "selfcal/epipolar_consider.h"
 #include "selfcal/epipolar_cost.h"
 #include "selfcal/self_calibrator.h"
 #include "selfcal/triplets.h"
@@ -53,20 +54,28 @@ struct EpipolarSolveOptions {
   double rotation_walk_deg = 0.001;
   double focal_ratio_walk = 1e-5;
   double principal_point_walk_px = 0.01;
+  // Uncertainty of the held parameters (epipolar_consider.h); its consider covariance is added to
+  // the batch solve's posterior. Empty: none (no prior calibration).
+  HeldUncertainty held;
   void Check() const;  // throws InputError
 };
 
 struct EpipolarParamReport {
   std::string name;
   double prior_sigma = 0, data_sigma = 0, posterior_sigma = 0;  // data_sigma: inf if unseen
-  bool held_by_prior = false;                                   // data_sigma > prior_sigma
+  // The held parameters' share (epipolar_consider.h); total 1-sigma = hypot(posterior, consider).
+  double consider_sigma = 0;
+  bool held_by_prior = false;  // data_sigma > prior_sigma
 };
 
 struct EpipolarSolution {
   std::array<double, kEpipolarStateSize> x{};
   std::vector<std::string> free_params;
-  std::map<std::string, double> sigma;  // posterior 1-sigma (scaled by max(1, variance factor))
-  Eigen::MatrixXd covariance;           // free_params order
+  // 1-sigma and covariance (free_params order): the posterior (scaled by max(1, variance factor))
+  // plus the held parameters' consider covariance.
+  std::map<std::string, double> sigma;
+  Eigen::MatrixXd covariance;
+  Eigen::MatrixXd consider_covariance;  // that share alone (empty: none)
   double variance_factor = 1;
   int used = 0, inliers = 0;
   double median_abs_before_px = 0, median_abs_after_px = 0, rms_after_px = 0;  // inliers

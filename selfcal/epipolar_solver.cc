@@ -204,6 +204,7 @@ struct Prior {
 // Result of one robust solve (with outlier rejection between the outer iterations).
 struct CoreResult {
   State x{};
+  std::vector<int> inlier_matches;   // match indices of the last solve's inliers
   Eigen::MatrixXd data_information;  // J^T J of the inlier data residuals (whitened, free)
   int used = 0, inliers = 0, iterations = 0;
   double chi2 = 0;  // sum of squared whitened inlier residuals
@@ -317,12 +318,14 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
   std::vector<double> abs_in;
   inlier_ids->clear();
   res->chi2 = 0;
+  res->inlier_matches.clear();
   for (size_t i = 0; i < cp.used.size(); ++i) {
     const double w = std::abs(r[i]) / sigma;
     if (!std::isfinite(w)) continue;
     if (w < o.reject_threshold) keep.push_back(cp.used[i]);
     if (w < o.inlier_threshold) {
       inlier_ids->push_back(cp.ids[i]);
+      res->inlier_matches.push_back(cp.used[i]);
       abs_in.push_back(std::abs(r[i]));
       res->chi2 += w * w;
     }
@@ -430,6 +433,24 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   }
 }
 
+// The held parameters' consider covariance (epipolar_consider.h) added to the posterior; not
+// scaled by the variance factor (it is the held values' uncertainty, not the data's noise).
+void AddConsider(const std::vector<StereoMatch>& m, const CoreResult& c, const StereoRig& initial,
+                 const Prior& prior, const EpipolarSolveOptions& o, EpipolarSolution* sol) {
+  const std::vector<int> free_idx = FreeIndices(o.free_params);
+  const int nf = static_cast<int>(free_idx.size());
+  const Eigen::MatrixXd G = HeldSensitivity(
+      m, c.inlier_matches, initial, c.x, free_idx, o.held.names, o.pixel_sigma * std::sqrt(2.0),
+      prior.enabled ? prior.information : Eigen::MatrixXd::Zero(nf, nf));
+  sol->consider_covariance = G * o.held.covariance * G.transpose();
+  sol->covariance += sol->consider_covariance;
+  for (int i = 0; i < nf; ++i) {
+    sol->sigma[o.free_params[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
+    sol->observability[i].consider_sigma =
+        std::sqrt(std::max(0.0, sol->consider_covariance(i, i)));
+  }
+}
+
 }  // namespace
 
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
@@ -451,6 +472,7 @@ EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const St
   sol.iterations = c.iterations;
   sol.termination = c.termination;
   Report(c, prior, o, &sol);
+  if (!o.held.empty()) AddConsider(matches, c, initial, prior, o, &sol);
   sol.seconds = watch.Seconds();
   return sol;
 }

@@ -130,6 +130,54 @@ TEST_CASE("epipolar: a free right principal point is held by the prior against y
   CHECK(sol.weakest_direction.find("right.cx") != std::string::npos);
 }
 
+TEST_CASE("epipolar: the consider covariance of a held parameter equals re-solving and covers "
+          "its error",
+          "[epipolar]") {
+  const StereoRig truth = test::TrueRig();
+  const std::vector<StereoMatch> m = ToStereo(test::MakeMatches(truth, 10, 200, 0.3, 11));
+  // The initial calibration's right cy is 0.5 px off and held: pitch absorbs it.
+  auto with_right_cy = [](const StereoRig& rig, double offset_px) {
+    SreState s = SreState::FromRig(rig);
+    s.right[3] += offset_px;
+    return s.ToRig();
+  };
+  const StereoRig init = with_right_cy(PerturbedInit(truth), 0.5);
+  EpipolarSolveOptions o = Options(init, true);
+  const EpipolarSolution plain = SolveEpipolar(m, init, o);
+  o.held.names = {"right.cy", "left.cx"};
+  o.held.covariance = Eigen::Vector2d(0.5 * 0.5, 0.2 * 0.2).asDiagonal();
+  const EpipolarSolution with = SolveEpipolar(m, init, o);
+  // The estimate is the same; only its covariance grows.
+  for (int k = 0; k < kEpipolarStateSize; ++k) CHECK(with.x[k] == plain.x[k]);
+
+  // Independent of the linearisation: the whole solve repeated with the held value moved.
+  std::vector<int> free_index;
+  for (int k : {kEpiRoll, kEpiPitch, kEpiYaw, kEpiFocalRatio}) free_index.push_back(k);
+  const Eigen::MatrixXd G = HeldSensitivity(m, std::vector<int>(), init, with.x, free_index,
+                                            o.held.names, 1.0, Eigen::MatrixXd::Zero(4, 4));
+  CHECK(G.rows() == 4);
+  CHECK(G.cwiseAbs().maxCoeff() == 0);  // no matches: no sensitivity
+  EpipolarSolveOptions plain_o = Options(init, true);
+  const double d = 0.05;
+  const EpipolarSolution up = SolveEpipolar(m, with_right_cy(init, d), plain_o);
+  const EpipolarSolution down = SolveEpipolar(m, with_right_cy(init, -d), plain_o);
+  const double dpitch_dcy = (up.x[kEpiPitch] - down.x[kEpiPitch]) / (2 * d);
+  INFO("d pitch / d right.cy by re-solving: " << dpitch_dcy << " rad/px");
+  REQUIRE(std::abs(dpitch_dcy) > 1e-4);  // ~ 1 / fy: the coupling is real
+  const double consider_pitch = std::sqrt(with.consider_covariance(1, 1));
+  const double expected_pitch_share = 0.5 * std::abs(dpitch_dcy);
+  // right.cy dominates the pitch share (left.cx barely moves pitch).
+  CHECK(consider_pitch == Approx(expected_pitch_share).epsilon(0.05));
+
+  // Coverage: the pitch error is many of the plain sigmas but within 3 of the considered ones.
+  const double err = std::abs(with.x[kEpiPitch] - EpipolarStateFromRig(truth)[kEpiPitch]);
+  INFO("pitch error " << err << " rad, plain sigma " << plain.sigma.at("pitch")
+                      << ", with the held right cy " << with.sigma.at("pitch"));
+  CHECK(err > 3 * plain.sigma.at("pitch"));
+  CHECK(err < 3 * with.sigma.at("pitch"));
+  CHECK(with.observability[1].consider_sigma == Approx(consider_pitch));
+}
+
 TEST_CASE("epipolar: the per-epoch filter converges to the truth", "[epipolar]") {
   const StereoRig truth = test::TrueRig();
   const StereoRig init = PerturbedInit(truth);
