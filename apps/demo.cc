@@ -3,11 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -112,79 +110,6 @@ int RunSteps(const DemoOptions& o, const std::string& out, StepRunner* step) {
   return step->Run("report", {"report", "--eval", out + "/eval", "--out", out + "/report.html"});
 }
 
-using Figure = std::function<std::optional<double>(const eval::CalibrationSummary&)>;
-
-// "closer to truth, FIGURE: NAME (NAME value, ...)" over the calibrations `names` that have it.
-std::optional<std::string> CloserLine(const eval::Summary& s, const std::vector<std::string>& names,
-                                      const std::string& figure, const Figure& get) {
-  std::vector<std::pair<double, std::string>> v;
-  for (const std::string& n : names) {
-    const auto it = s.calibrations.find(n);
-    if (it == s.calibrations.end()) continue;
-    const std::optional<double> x = get(it->second);
-    if (x && std::isfinite(*x)) v.emplace_back(*x, n);
-  }
-  if (v.size() < 2) return std::nullopt;
-  std::sort(v.begin(), v.end());
-  std::ostringstream line;
-  line << "closer to truth, " << figure << ": " << v[0].second << " (";
-  for (size_t i = 0; i < v.size(); ++i)
-    line << (i ? ", " : "") << v[i].second << " " << std::setprecision(kComparisonDigits)
-         << v[i].first;
-  line << ")";
-  return line.str();
-}
-
-std::optional<double> BinBias(const std::optional<eval::DepthSection>& d, double range_min_m) {
-  if (!d) return std::nullopt;
-  for (const auto& b : d->bins)
-    if (b.bin.range_min_m == range_min_m && b.bin.count > 0 && std::isfinite(b.bin.bias_m))
-      return b.bin.bias_m;
-  return std::nullopt;
-}
-
-// One line per figure saying which of the self-calibrations `names` is closer to the truth:
-// projection difference to truth per camera, rectification median |dy| and target depth bias per
-// range bin against the true hull (both as distances to the truth calibration's own figure).
-std::vector<std::string> CloserToTruth(const eval::Summary& s,
-                                       const std::vector<std::string>& names) {
-  std::vector<std::string> lines;
-  const auto truth_it = s.calibrations.find("truth");
-  if (truth_it == s.calibrations.end()) return lines;
-  const eval::CalibrationSummary& truth = truth_it->second;
-  auto add = [&](const std::string& figure, const Figure& get) {
-    if (auto line = CloserLine(s, names, figure, get)) lines.push_back(*line);
-  };
-  for (const bool left : {true, false}) {
-    add(std::string("projection diff ") + (left ? "left" : "right") + " median [px]",
-        [left](const eval::CalibrationSummary& c) -> std::optional<double> {
-          if (!c.projection_diff_to_truth) return std::nullopt;
-          return (left ? c.projection_diff_to_truth->left : c.projection_diff_to_truth->right)
-              .median_px;
-        });
-  }
-  const double tdy = truth.rectification.median_abs_dy_px;
-  if (std::isfinite(tdy)) {
-    add("rect. median |dy| minus the truth's [px]", [tdy](const eval::CalibrationSummary& c) {
-      return std::optional<double>(std::abs(c.rectification.median_abs_dy_px - tdy));
-    });
-  }
-  if (!truth.depth_vs_truth_target) return lines;
-  for (const auto& b : truth.depth_vs_truth_target->bins) {
-    if (b.bin.count == 0 || !std::isfinite(b.bin.bias_m)) continue;
-    const double lo = b.bin.range_min_m, t = b.bin.bias_m;
-    std::ostringstream fig;
-    fig << "depth bias vs true hull " << lo << "-" << b.bin.range_max_m
-        << " m minus the truth's [m]";
-    add(fig.str(), [lo, t](const eval::CalibrationSummary& c) -> std::optional<double> {
-      const std::optional<double> bias = BinBias(c.depth_vs_truth_target, lo);
-      if (!bias) return std::nullopt;
-      return std::abs(*bias - t);
-    });
-  }
-  return lines;
-}
-
 void PrintCalibration(const std::string& name, const eval::CalibrationSummary& c) {
   const double left_diff =
       c.projection_diff_to_truth ? c.projection_diff_to_truth->left.median_px : std::nan("");
@@ -213,8 +138,15 @@ void PrintResults(const std::string& out, double total_s) {
   try {
     const eval::Summary s = eval::ReadSummary(out + "/eval/summary.json");
     for (const auto& [name, c] : s.calibrations) PrintCalibration(name, c);
-    for (const std::string& line : CloserToTruth(s, {"selfcal", "epipolar"}))
-      std::cout << line << "\n";
+    for (const eval::CloserToTruth& c : s.closer_to_truth) {
+      std::cout << "closer to truth, " << c.figure << ": " << c.closer << " (";
+      const char* sep = "";
+      for (const auto& [name, d] : c.distance_to_truth) {
+        std::cout << sep << name << " " << std::setprecision(kComparisonDigits) << d;
+        sep = ", ";
+      }
+      std::cout << ")\n";
+    }
   } catch (const InputError& e) {
     std::cerr << "demo: no figures: " << e.what() << "\n";
   }

@@ -11,9 +11,10 @@
 # Per run: relative yaw / pitch / roll error and right/left focal ratio error against the truth
 # (bench/caldir_errors.py, mrcal's Python API), rectification median |dy| and target depth bias
 # against the true hull per range bin (stereocal eval, with the truth's own figures beside them),
-# accepted or not, and the wall time of the selfcal. One table at the end (WORK_DIR/table.txt),
+# max |error| / sigma over the free parameters (coverage), accepted or not, and the wall time of
+# the selfcal. One table at the end (WORK_DIR/table.txt),
 # then the epipolar targets (yaw <= 0.01 deg, roll/pitch <= 0.02 deg, |dy| within 0.01 px of the
-# truth's, >= 3x faster than SRE on the same session). Runs already in WORK_DIR/runs are kept.
+# truth's, every parameter within 3 sigma, >= 3x faster than SRE on the same session). Runs already in WORK_DIR/runs are kept.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=build
@@ -103,7 +104,7 @@ def bins(c, key="depth_vs_truth_target"):
     return " ".join(f"{x['range_min_m']:.0f}-{x['range_max_m']:.0f}:{x['bias_m']:+.2f}" for x in b
                     if x.get("count", 0) > 0 and x.get("bias_m") is not None) or "-"
 hdr = (f"{'run':<28} {'method':<9} {'yaw':>8} {'pitch':>8} {'roll':>8} {'ratio%':>8} "
-       f"{'|dy|px':>7} {'truth':>6} {'acc':>4} {'wall s':>7}  depth bias vs truth hull [m] per bin (truth's)")
+       f"{'|dy|px':>7} {'truth':>6} {'max|e|/s':>8} {'acc':>4} {'wall s':>7}  depth bias vs truth hull [m] per bin (truth's)")
 print(hdr); print("-" * len(hdr))
 rows = []
 for R in sorted(glob.glob(f"{work}/runs/*")):
@@ -126,20 +127,23 @@ for R in sorted(glob.glob(f"{work}/runs/*")):
         c = cals.get(m, {})
         dy = (c.get("rectification", {}) or {}).get("median_abs_dy_px")
         r = e["rig"]
+        ns = [abs(v) for v in (e.get("nsigma") or {}).values() if v is not None and math.isfinite(v)]
+        nsig = max(ns) if (ns and m != "reference") else None
         f = lambda v, d=4: "-" if v is None else f"{v:+.{d}f}"
         print(f"{run:<28} {m:<9} {f(r['yaw_err_deg']):>8} {f(r['pitch_err_deg']):>8} {f(r['roll_err_deg']):>8} "
               f"{f(r.get('focal_ratio_err_pct'), 3):>8} {('-' if dy is None else f'{dy:.3f}'):>7} "
-              f"{('-' if tdy is None else f'{tdy:.3f}'):>6} {acc:>4} {('-' if wall is None else f'{wall:.0f}'):>7}  "
+              f"{('-' if tdy is None else f'{tdy:.3f}'):>6} {('-' if nsig is None else f'{nsig:.2f}'):>8} {acc:>4} {('-' if wall is None else f'{wall:.0f}'):>7}  "
               f"{bins(c)} ({bins(cals.get('truth'))})")
-        rows.append((run, m, r, dy, tdy, wall))
+        rows.append((run, m, r, dy, tdy, wall, nsig, acc))
     if "sre" in walls and "epipolar" in walls:
         print(f"{run:<28} speed-up epipolar vs sre: {walls['sre'] / walls['epipolar']:.1f}x")
 print()
 epi = [x for x in rows if x[1] == "epipolar"]
 def ok(x):
-    run, m, r, dy, tdy, wall = x
+    run, m, r, dy, tdy, wall, nsig, acc = x
     s = [("yaw<=0.01", abs(r["yaw_err_deg"]) <= 0.01),
-         ("roll,pitch<=0.02", max(abs(r["roll_err_deg"]), abs(r["pitch_err_deg"])) <= 0.02)]
+         ("roll,pitch<=0.02", max(abs(r["roll_err_deg"]), abs(r["pitch_err_deg"])) <= 0.02),
+         ("every parameter within 3 sigma", nsig is None or nsig <= 3)]
     if dy is not None and tdy is not None:
         s.append(("|dy| within 0.01 of truth", abs(dy - tdy) <= 0.01))
     sre = [y for y in rows if y[0] == run and y[1] == "sre"]
@@ -148,5 +152,6 @@ def ok(x):
     return [n for n, v in s if not v]
 for x in epi:
     fails = ok(x)
-    print(f"epipolar {x[0]:<28} " + ("PASS" if not fails else "FAIL: " + ", ".join(fails)))
+    tag = "" if x[7] == "yes" else f" (not accepted: the reference stays; figures of the estimate)"
+    print(f"epipolar {x[0]:<28} " + ("PASS" if not fails else "FAIL: " + ", ".join(fails)) + tag)
 PYEOF

@@ -523,6 +523,7 @@ Summary RunEval(const EvalOptions& o) {
     summary.timings[nc.name] = acc.timings;
     summary.timings[nc.name].total_s = cal_watch.Seconds();
   }
+  summary.closer_to_truth = CompareWithTruth(summary);
   summary.total_s = total.Seconds();
   WriteOutputText(o.out + "/parameters.json", parameters.dump(2) + "\n");
   WriteOutputText(o.out + "/summary.json", ToJson(summary).dump(2) + "\n");

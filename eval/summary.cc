@@ -1,6 +1,10 @@
 #include "eval/summary.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
+#include <sstream>
 #include <fstream>
 #include <limits>
 
@@ -341,6 +345,10 @@ nlohmann::json ToJson(const Summary& s) {
   }
   timings["total_s"] = s.total_s;
   j["timings"] = timings;
+  j["closer_to_truth"] = Json::array();
+  for (const CloserToTruth& c : s.closer_to_truth)
+    j["closer_to_truth"].push_back(
+        {{"figure", c.figure}, {"closer", c.closer}, {"distance_to_truth", c.distance_to_truth}});
   j["pass"] = s.pass;
   return j;
 }
@@ -380,8 +388,87 @@ Summary SummaryFromJson(const nlohmann::json& j, const std::string& where) {
                        one.Number("ground_truth_s"), one.Number("depth_s"), one.Number("total_s")};
   }
   s.total_s = timings.Number("total_s");
+  if (r.Has("closer_to_truth")) {  // written since the comparison moved into eval
+    const Json& list = r.Array("closer_to_truth");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Reader one(list[i], where, "closer_to_truth[" + std::to_string(i) + "]");
+      CloserToTruth c;
+      c.figure = one.String("figure");
+      c.closer = one.String("closer");
+      const Reader d = one.Object("distance_to_truth");
+      for (const auto& [name, v] : d.raw().items()) c.distance_to_truth[name] = d.Number(name.c_str());
+      s.closer_to_truth.push_back(std::move(c));
+    }
+  }
   s.pass = r.Bool("pass");
   return s;
+}
+
+namespace {
+
+using FigureOf = std::function<std::optional<double>(const CalibrationSummary&)>;
+
+bool IsSelfCalibration(const CalibrationSummary& c) {
+  return c.accepted.has_value() || c.method == "sre" || c.method == "epipolar";
+}
+
+std::optional<double> BinBias(const std::optional<DepthSection>& d, double range_min_m) {
+  if (!d) return std::nullopt;
+  for (const auto& b : d->bins)
+    if (b.bin.range_min_m == range_min_m && b.bin.count > 0 && std::isfinite(b.bin.bias_m))
+      return b.bin.bias_m;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<CloserToTruth> CompareWithTruth(const Summary& s) {
+  std::vector<CloserToTruth> out;
+  const auto truth_it = s.calibrations.find("truth");
+  if (truth_it == s.calibrations.end()) return out;
+  const CalibrationSummary& truth = truth_it->second;
+  auto add = [&](const std::string& figure, const FigureOf& get) {
+    CloserToTruth c;
+    c.figure = figure;
+    for (const auto& [name, cal] : s.calibrations) {
+      if (!IsSelfCalibration(cal)) continue;
+      const std::optional<double> v = get(cal);
+      if (v && std::isfinite(*v)) c.distance_to_truth[name] = *v;
+    }
+    if (c.distance_to_truth.size() < 2) return;
+    // Ties go to the first name (std::map order), so the answer never depends on the run.
+    c.closer = std::min_element(c.distance_to_truth.begin(), c.distance_to_truth.end(),
+                                [](const auto& a, const auto& b) { return a.second < b.second; })
+                   ->first;
+    out.push_back(std::move(c));
+  };
+  for (const bool left : {true, false}) {
+    add(std::string("projection diff to truth, ") + (left ? "left" : "right") + " median [px]",
+        [left](const CalibrationSummary& c) -> std::optional<double> {
+          if (!c.projection_diff_to_truth) return std::nullopt;
+          return (left ? c.projection_diff_to_truth->left : c.projection_diff_to_truth->right)
+              .median_px;
+        });
+  }
+  const double tdy = truth.rectification.median_abs_dy_px;
+  if (std::isfinite(tdy))
+    add("rect. median |dy|, distance to the truth's [px]", [tdy](const CalibrationSummary& c) {
+      return std::optional<double>(std::abs(c.rectification.median_abs_dy_px - tdy));
+    });
+  if (!truth.depth_vs_truth_target) return out;
+  for (const auto& b : truth.depth_vs_truth_target->bins) {
+    if (b.bin.count == 0 || !std::isfinite(b.bin.bias_m)) continue;
+    const double lo = b.bin.range_min_m, t = b.bin.bias_m;
+    std::ostringstream fig;
+    fig << "depth bias vs true hull " << lo << "-" << b.bin.range_max_m
+        << " m, distance to the truth's [m]";
+    add(fig.str(), [lo, t](const CalibrationSummary& c) -> std::optional<double> {
+      const std::optional<double> bias = BinBias(c.depth_vs_truth_target, lo);
+      if (!bias) return std::nullopt;
+      return std::abs(*bias - t);
+    });
+  }
+  return out;
 }
 
 Summary ReadSummary(const std::string& path) {

@@ -106,6 +106,15 @@ struct SummaryThresholds {
   double sigma_d_px = 0;  // disparity noise of the theoretical depth band
 };
 
+// One figure on which the self-calibrations of a summary are compared with the truth: each one's
+// distance to the truth (the projection difference itself; for rectification |dy| and the depth
+// bias per range bin, the distance to the truth calibration's own figure) and the closest.
+struct CloserToTruth {
+  std::string figure;  // in words with its unit, e.g. "projection diff to truth, left median [px]"
+  std::string closer;  // the calibration's name
+  std::map<std::string, double> distance_to_truth;
+};
+
 struct Summary {
   std::string session, session_dir;
   std::string software_version, software_git;
@@ -116,9 +125,16 @@ struct Summary {
   std::string depth_note;  // why depth vs GNSS was not evaluated; empty when it was
   std::map<std::string, CalibrationSummary> calibrations;
   std::map<std::string, EvalTimings> timings;
+  // Figures on which at least two self-calibrations (calibrations with a do-no-harm verdict or a
+  // selfcal method) and the truth have a value (CompareWithTruth).
+  std::vector<CloserToTruth> closer_to_truth;
   double total_s = 0;
   bool pass = true;
 };
+
+// Which self-calibration of `s` is closer to the calibration named "truth", figure by figure;
+// empty without a truth or with fewer than two self-calibrations.
+std::vector<CloserToTruth> CompareWithTruth(const Summary& s);
 
 ProjectionDiffSummary SummarizeProjectionDiff(const ProjectionDiffResult& r);
 

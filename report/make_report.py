@@ -134,40 +134,6 @@ def is_selfcal(c):
     return "accepted" in c or c.get("method") in ("sre", "epipolar")
 
 
-def closer_to_truth(summary, names):
-    """Per figure, which self-calibration (a calibration with a do-no-harm verdict) is closer to
-    the truth: (figure, best name, {name: value}) with value = distance to truth."""
-    cals = summary["calibrations"]
-    selfcals = [n for n in names if is_selfcal(cals[n])]
-    truth = cals.get("truth", {})
-    def dy(c):
-        return (c.get("rectification") or {}).get("median_abs_dy_px")
-    def bias(c, lo):
-        for b in (c.get("depth_vs_truth_target") or {}).get("bins", []):
-            if b.get("range_min_m") == lo and b.get("count", 0) > 0:
-                return b.get("bias_m")
-        return None
-    figures = []
-    for side in ("left", "right"):
-        figures.append((f"projection diff to truth, {side} median [px]",
-                        lambda c, s=side: ((c.get("projection_diff_to_truth") or {}).get(s) or {}).get("median_px")))
-    if dy(truth) is not None:
-        figures.append(("rect. median |dy|, distance to the truth's [px]",
-                        lambda c: None if dy(c) is None else abs(dy(c) - dy(truth))))
-    for b in (truth.get("depth_vs_truth_target") or {}).get("bins", []):
-        if b.get("count", 0) > 0 and b.get("bias_m") is not None:
-            lo, hi = b["range_min_m"], b["range_max_m"]
-            figures.append((f"depth bias vs true hull {lo:.0f}-{hi:.0f} m, distance to the truth's [m]",
-                            lambda c, lo=lo, t=b["bias_m"]: None if bias(c, lo) is None else abs(bias(c, lo) - t)))
-    out = []
-    for name, get in figures:
-        vals = {n: get(cals[n]) for n in selfcals}
-        vals = {n: v for n, v in vals.items() if v is not None}
-        if len(vals) >= 2:
-            out.append((name, min(vals, key=vals.get), vals))
-    return out
-
-
 def section_selfcal(summary, names):
     cals = summary["calibrations"]
     rows = []
@@ -189,7 +155,8 @@ def section_selfcal(summary, names):
         return ""
     comp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td></tr>".format(
         html.escape(f), html.escape(best), ", ".join(f"{html.escape(n)} {v:.4f}" for n, v in vals.items()))
-        for f, best, vals in closer_to_truth(summary, names))
+        for f, best, vals in ((c["figure"], c["closer"], c["distance_to_truth"])
+                              for c in summary.get("closer_to_truth", [])))
     return ("<h2>Self-calibrations: do-no-harm test</h2><p>On stereo pairs held back from the solve, "
             "the new calibration must lower the coplanarity residual significantly and no parameter "
             "may move beyond what the data support; otherwise the initial calibration stays the "

@@ -242,3 +242,61 @@ TEST_CASE("eval option NAME=CALDIR parsing", "[eval]") {
   CHECK_THROWS_AS(ParseNamedCal("=x"), InputError);
   CHECK_THROWS_AS(ParseNamedCal("a b=x"), InputError);
 }
+
+namespace {
+
+CalibrationSummary WithFigures(double left_px, double right_px, double dy_px,
+                               std::optional<double> bias_50_m, std::optional<bool> accepted) {
+  CalibrationSummary c;
+  c.accepted = accepted;
+  c.projection_diff_to_truth = ProjectionDiffToTruth{};
+  c.projection_diff_to_truth->left.median_px = left_px;
+  c.projection_diff_to_truth->right.median_px = right_px;
+  c.rectification.median_abs_dy_px = dy_px;
+  c.depth_vs_truth_target = DepthSection{};
+  DepthBinSummary b;
+  b.bin.range_min_m = 50;
+  b.bin.range_max_m = 100;
+  b.bin.count = bias_50_m ? 5 : 0;
+  b.bin.bias_m = bias_50_m.value_or(std::nan(""));
+  c.depth_vs_truth_target->bins.push_back(b);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("summary: which self-calibration is closer to truth, figure by figure", "[eval]") {
+  Summary s;
+  s.calibrations["truth"] = WithFigures(0, 0, 0.03, 0.2, std::nullopt);
+  s.calibrations["reference"] = WithFigures(0.001, 0.001, 0.03, 0.2, std::nullopt);  // no verdict
+  s.calibrations["sre"] = WithFigures(0.10, 0.40, 0.05, 0.5, true);
+  s.calibrations["epipolar"] = WithFigures(0.20, 0.30, 0.035, std::nullopt, false);
+  const std::vector<CloserToTruth> c = CompareWithTruth(s);
+  // Depth: only sre has the 50-100 m bin, so that figure is not compared.
+  REQUIRE(c.size() == 3);
+  CHECK(c[0].figure.find("left") != std::string::npos);
+  CHECK(c[0].closer == "sre");
+  CHECK(c[1].closer == "epipolar");
+  CHECK(c[2].closer == "epipolar");  // |0.035 - 0.03| < |0.05 - 0.03|
+  CHECK(c[2].distance_to_truth.at("sre") == Approx(0.02));
+  CHECK(c[0].distance_to_truth.count("reference") == 0);  // not a self-calibration
+  CHECK(c[0].distance_to_truth.count("truth") == 0);
+
+  s.calibrations["epipolar"] = WithFigures(0.20, 0.30, 0.035, 0.1, false);
+  const std::vector<CloserToTruth> with_depth = CompareWithTruth(s);
+  REQUIRE(with_depth.size() == 4);
+  CHECK(with_depth[3].closer == "epipolar");  // |0.1 - 0.2| < |0.5 - 0.2|
+  CHECK(with_depth[3].distance_to_truth.at("sre") == Approx(0.3));
+
+  // Written and read back through summary.json's mapping.
+  s.closer_to_truth = with_depth;
+  const Summary back = SummaryFromJson(ToJson(s), "test");
+  REQUIRE(back.closer_to_truth.size() == 4);
+  CHECK(back.closer_to_truth[3].figure == with_depth[3].figure);
+  CHECK(back.closer_to_truth[3].distance_to_truth.at("epipolar") == Approx(0.1));
+
+  s.calibrations.erase("epipolar");  // one self-calibration: nothing to compare
+  CHECK(CompareWithTruth(s).empty());
+  s.calibrations.erase("truth");
+  CHECK(CompareWithTruth(s).empty());
+}

@@ -101,4 +101,13 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   CHECK(e["calibrations"].contains("truth"));
   CHECK(e["calibrations"]["epipolar"]["method"] == "epipolar");
   CHECK(e["calibrations"]["epipolar"]["accepted"] == false);  // eval shows the verdict
+  // Which of the two came closer to the truth: at least the projection difference per camera,
+  // and every entry names one of the two self-calibrations with both distances.
+  REQUIRE(e["closer_to_truth"].size() >= 2);
+  for (const auto& c : e["closer_to_truth"]) {
+    CHECK((c["closer"] == "sre" || c["closer"] == "epipolar"));
+    CHECK(c["distance_to_truth"].size() == 2);
+    const double closer = c["distance_to_truth"][c["closer"].get<std::string>()];
+    for (const auto& [name, d] : c["distance_to_truth"].items()) CHECK(closer <= d.get<double>());
+  }
 }
