@@ -1,5 +1,6 @@
 #include "selfcal/self_calibrator.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -200,6 +201,21 @@ int TemporalGap(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch
   return gap;
 }
 
+// The left camera's velocity and angular velocity (navigation frame) at t_ns: central
+// differences of the navigation over +-50 ms (one-sided at the ends of the track). For the time
+// offsets (sre_state.h TimingOffset), which need the motion to first order only.
+void SetMotion(const NavTrack& nav, const Rigid3& body_from_cam0, int64_t t_ns, EpochPose* pose) {
+  constexpr int64_t kHalfStepNs = 50'000'000;
+  const int64_t a = nav.Covers(t_ns - kHalfStepNs) ? t_ns - kHalfStepNs : t_ns;
+  const int64_t b = nav.Covers(t_ns + kHalfStepNs) ? t_ns + kHalfStepNs : t_ns;
+  if (b <= a) return;
+  const double dt = 1e-9 * static_cast<double>(b - a);
+  const Rigid3 pa = nav.NavFromBody(a) * body_from_cam0, pb = nav.NavFromBody(b) * body_from_cam0;
+  pose->velocity = (pb.translation - pa.translation) / dt;
+  const Eigen::AngleAxisd turn(pb.RotationMatrix() * pa.RotationMatrix().transpose());
+  pose->angular_velocity = turn.axis() * (turn.angle() / dt);
+}
+
 // Every stereo pair with the left camera's pose from the navigation; every 5th pair is held back
 // from the solve for the acceptance test (acceptance.h) unless it is switched off.
 SreEpochs MakeEpochs(const SelfCalibrationOptions& opt, const SreInputs& in) {
@@ -219,6 +235,7 @@ SreEpochs MakeEpochs(const SelfCalibrationOptions& opt, const SreInputs& in) {
     epoch.right_path = pairs[i].right_path;
     epoch.pose.nav_from_left_rot = nav_from_left.RotationMatrix();
     epoch.pose.left_in_nav = nav_from_left.translation - origin;  // small numbers
+    SetMotion(in.nav, in.body_from_cam0, pairs[i].t_ns, &epoch.pose);
     (opt.acceptance && IsHeldOut(static_cast<int>(i)) ? e.held_out : e.solve).push_back(epoch);
   }
   if (e.solve.size() < 2) throw FileError(opt.session, "needs at least 2 stereo pairs to solve on");
@@ -286,6 +303,7 @@ SreTriplets BuildSreData(const SelfCalibrationOptions& opt, const RunInputs& in,
   for (int i : epochs.split.solve)
     t.build.data.epoch_time_s.push_back(1e-9 *
                                         static_cast<double>(in.pairs[i].t_ns - in.pairs[0].t_ns));
+  for (const StereoEpoch& e : epochs.solve) t.build.data.epoch_poses.push_back(e.pose);
   CheckTripletCounts(t.build, use);
   if (opt.verbose) PrintTripletCounts(t.build);
   if (opt.inject_outliers > 0) {

@@ -14,13 +14,17 @@ template <template <int> class F, int... Extra, typename... Args>
 ceres::CostFunction* MakeCost(int n, Args&&... args) {
   switch (n) {
     case 4:
-      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, Extra...>(new F<4>(args...));
+      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, 2, Extra...>(
+          new F<4>(args...));
     case 8:
-      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, Extra...>(new F<8>(args...));
+      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, 2, Extra...>(
+          new F<8>(args...));
     case 9:
-      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, Extra...>(new F<9>(args...));
+      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, 2, Extra...>(
+          new F<9>(args...));
     case 12:
-      return new ceres::AutoDiffCostFunction<F<12>, 1, 12, 12, 3, 2, Extra...>(new F<12>(args...));
+      return new ceres::AutoDiffCostFunction<F<12>, 1, 12, 12, 3, 2, 2, Extra...>(
+          new F<12>(args...));
   }
   return nullptr;
 }
@@ -32,9 +36,10 @@ ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3],
 }
 
 ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
-                                         const Eigen::Vector2d& qr, double inv_sigma) {
-  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, inv_sigma, s.baseline_length,
-                                   s.baseline_sign);
+                                         const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
+                                         double inv_sigma) {
+  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma,
+                                   s.baseline_length, s.baseline_sign);
 }
 
 bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
@@ -59,9 +64,10 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
     cab[i] = J(corr_ab ? corr_ab[i] : 0.0);
     cc[i] = J(corr_c ? corr_c[i] : 0.0);
   }
+  const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
   J rj, lab[2];
   if (!SreResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, obs, q, dc, cab, cc,
-                   &rj, lab))
+                   timing, &rj, lab))
     return false;
   double var = 0;
   for (int i = 0; i < 6; ++i) var += pixel_sigma * pixel_sigma * rj.v[i] * rj.v[i];
@@ -85,7 +91,7 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
   for (int i = 0; i < 3; ++i) {
     const double q[2] = {obs[i].q.x(), obs[i].q.y()};
     if (!RayInNav(n, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q, i < 2 ? corr_ab : corr_c,
-                  &v[i], &C[i]))
+                  s.timing, &v[i], &C[i]))
       return false;
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);
@@ -101,7 +107,7 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
 }
 
 bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
-                      double pixel_sigma, double* r, double* sigma) {
+                      const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma) {
   using J = ceres::Jet<double, 4>;
   const int n = s.num_intrinsics();
   J il[kMaxIntrinsics], ir[kMaxIntrinsics], rot[3], tyz[2];
@@ -112,8 +118,10 @@ bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen:
   for (int i = 0; i < 3; ++i) rot[i] = J(s.rotation[i]);
   for (int i = 0; i < 2; ++i) tyz[i] = J(s.baseline_dir[i]);
   const J q[4] = {J(ql.x(), 0), J(ql.y(), 1), J(qr.x(), 2), J(qr.y(), 3)};
+  const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
   J rj;
-  if (!CoplanarityResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, &rj))
+  if (!CoplanarityResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, timing,
+                           motion, &rj))
     return false;
   *r = rj.a;
   *sigma = pixel_sigma * rj.v.norm();

@@ -90,18 +90,34 @@ bool UnitRay(int n, const ceres::Jet<double, K>* intr, const ceres::Jet<double, 
   }
 }
 
+// The pose of an epoch dt seconds later, to first order in its motion (EpochPose): the rotation
+// Exp(omega dt) R_nl, the centre C_l + v dt.
+template <typename T>
+void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l) {
+  const T w[3] = {T(pose.angular_velocity.x()) * dt, T(pose.angular_velocity.y()) * dt,
+                  T(pose.angular_velocity.z()) * dt};
+  Mat3<T> dR;
+  ceres::AngleAxisToRotationMatrix(w, ceres::ColumnMajorAdapter3x3(dR.data()));
+  *R_nl = dR * *R_nl;
+  *C_l += pose.velocity.cast<T>() * dt;
+}
+
 // Ray direction and centre in the navigation frame, with the epoch's navigation correction
-// corr = (omega, delta) (rotation vector in the nav frame, position offset, may be null):
-//   R_nl' = Exp(omega) R_nav_left,  C_l' = C_left + delta
+// corr = (omega, delta) (rotation vector in the nav frame, position offset, may be null) and the
+// time offsets timing = (nav_dt, right_dt) (sre_state.h; may be null: none):
+//   R_nl, C_l = the navigation's pose dt later (ShiftInTime), dt = nav_dt (+ right_dt, right)
+//   R_nl' = Exp(omega) R_nl,  C_l' = C_l + delta
 //   left:  v = R_nl' ray,            C = C_l'
 //   right: v = R_nl' R_lr ray,       C = C_l' + R_nl' c_r
 template <typename T>
 bool RayInNav(int n, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T>& c_r,
-              const ObsGeometry& o, const T* q, const T* corr, Vec3<T>* v, Vec3<T>* C) {
+              const ObsGeometry& o, const T* q, const T* corr, const T* timing, Vec3<T>* v,
+              Vec3<T>* C) {
   Vec3<T> ray;
   if (!UnitRay(n, o.camera == 0 ? il : ir, q, &ray)) return false;
   Mat3<T> R_nl = o.pose.nav_from_left_rot.cast<T>();
   Vec3<T> C_l = o.pose.left_in_nav.cast<T>();
+  if (timing) ShiftInTime(o.pose, o.camera == 0 ? timing[0] : timing[0] + timing[1], &R_nl, &C_l);
   if (corr) {
     Mat3<T> dR;
     ceres::AngleAxisToRotationMatrix(corr, ceres::ColumnMajorAdapter3x3(dR.data()));
@@ -151,18 +167,19 @@ T RangeAlongB(const Vec3<T>& Ca, const Vec3<T>& va, const Vec3<T>& Cb, const Vec
 // into the sigma. Returns false outside the lens model's domain or when a range is not positive;
 // lambda_ab and lambda_cb are returned in range[0..1] (if non-null).
 // corr_ab, corr_c: navigation corrections (6 each, may be null) of the stereo pair's epoch and of
-// the temporal partner's epoch.
+// the temporal partner's epoch; timing: the time offsets (2, may be null).
 template <typename T>
 bool SreResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
                  double sign, const ObsGeometry* obs /*a,b,c*/, const T* q /*6*/, const T* dc,
-                 const T* corr_ab, const T* corr_c, T* r, T* range = nullptr) {
+                 const T* corr_ab, const T* corr_c, const T* timing, T* r, T* range = nullptr) {
   using namespace detail;
   using std::log;
   const Mat3<T> R_lr = LeftFromRightRotation(rot);
   const Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
   Vec3<T> v[3], C[3];
   for (int i = 0; i < 3; ++i)
-    if (!RayInNav(n, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, &v[i], &C[i]))
+    if (!RayInNav(n, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, timing, &v[i],
+                  &C[i]))
       return false;
   if (dc) C[2] += Vec3<T>(dc[0], dc[1], dc[2]);
   const T lab = RangeAlongB(C[0], v[0], C[1], v[1]);
@@ -182,12 +199,34 @@ bool SreResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, do
 // a rotation about the baseline; this does (docs/selfcal.md). The factor f/B matters for the same
 // reason as the log ratio above: an angular residual with a fixed weight lets the solver inflate
 // fy to shrink the noise (a 2 % fy bias at 0.3 px in the synthetic test); in pixels it cannot.
+// With a right camera delay right_dt (timing[1]; timing may be null) the right image shows the
+// rig moved by the epoch's motion (`motion`: the left camera's velocity and angular velocity in
+// the left frame): R_lr' = Exp(w dt) R_lr, c_r' = v dt + Exp(w dt) c_r. The navigation clock
+// offset does not enter (both cameras shift together).
+struct LeftFrameMotion {
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // m/s
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s
+  static LeftFrameMotion Of(const EpochPose& pose) {
+    return {pose.nav_from_left_rot.transpose() * pose.velocity,
+            pose.nav_from_left_rot.transpose() * pose.angular_velocity};
+  }
+};
 template <typename T>
 bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
-                         double sign, const T* q /*ql, qr*/, T* r) {
+                         double sign, const T* q /*ql, qr*/, const T* timing,
+                         const LeftFrameMotion& motion, T* r) {
   using namespace detail;
-  const Mat3<T> R_lr = LeftFromRightRotation(rot);
-  const Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
+  Mat3<T> R_lr = LeftFromRightRotation(rot);
+  Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
+  if (timing) {
+    const T dt = timing[1];
+    const T w[3] = {T(motion.angular_velocity.x()) * dt, T(motion.angular_velocity.y()) * dt,
+                    T(motion.angular_velocity.z()) * dt};
+    Mat3<T> dR;
+    ceres::AngleAxisToRotationMatrix(w, ceres::ColumnMajorAdapter3x3(dR.data()));
+    R_lr = dR * R_lr;
+    c_r = motion.velocity.cast<T>() * dt + dR * c_r;
+  }
   Vec3<T> vl, vr;
   if (!UnitRay(n, il, q, &vl) || !UnitRay(n, ir, q + 2, &vr)) return false;
   *r = c_r.dot(vl.cross(R_lr * vr)) * (T(0.5) * (il[1] + ir[1]) / T(length));
@@ -201,8 +240,8 @@ struct SreCost {
   SreCost(const ObsGeometry (&o)[3], double inv_sigma_in, double length_in, double sign_in)
       : obs{o[0], o[1], o[2]}, inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
   template <typename T>
-  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* corr_ab,
-                  const T* corr_c, T* residual) const {
+  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* timing,
+                  const T* corr_ab, const T* corr_c, T* residual) const {
     T q[6];
     for (int i = 0; i < 3; ++i) {
       q[2 * i] = T(obs[i].q.x());
@@ -210,7 +249,7 @@ struct SreCost {
     }
     T r;
     if (!SreResidual(N, il, ir, rot, tyz, length, sign, obs, q, static_cast<const T*>(nullptr),
-                     corr_ab, corr_c, &r))
+                     corr_ab, corr_c, timing, &r))
       return false;
     residual[0] = r * inv_sigma;
     return true;
@@ -222,18 +261,27 @@ struct SreCost {
 // Whitened coplanarity: residual = c_r . (v_l x R_lr v_r) f / B / sigma.
 template <int N>
 struct CoplanarityCost {
-  CoplanarityCost(const Eigen::Vector2d& ql_in, const Eigen::Vector2d& qr_in, double inv_sigma_in,
-                  double length_in, double sign_in)
-      : ql(ql_in), qr(qr_in), inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
+  CoplanarityCost(const Eigen::Vector2d& ql_in, const Eigen::Vector2d& qr_in,
+                  const LeftFrameMotion& motion_in, double inv_sigma_in, double length_in,
+                  double sign_in)
+      : ql(ql_in),
+        qr(qr_in),
+        motion(motion_in),
+        inv_sigma(inv_sigma_in),
+        length(length_in),
+        sign(sign_in) {}
   template <typename T>
-  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, T* residual) const {
+  bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* timing,
+                  T* residual) const {
     const T q[4] = {T(ql.x()), T(ql.y()), T(qr.x()), T(qr.y())};
     T r;
-    if (!CoplanarityResidual(N, il, ir, rot, tyz, length, sign, q, &r)) return false;
+    if (!CoplanarityResidual(N, il, ir, rot, tyz, length, sign, q, timing, motion, &r))
+      return false;
     residual[0] = r * inv_sigma;
     return true;
   }
   Eigen::Vector2d ql, qr;
+  LeftFrameMotion motion;
   double inv_sigma, length, sign;
 };
 
@@ -282,13 +330,15 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
 bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
                        const double* corr_c, double* ab_px, double* cb_px);
 bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
-                      double pixel_sigma, double* r, double* sigma);
+                      const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma);
 
 // Cost functions for a lens model (dispatch on the number of intrinsics, the one switch).
-// SRE parameter blocks: left, right intrinsics, rotation, baseline direction, nav correction of
-// the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first four.
+// SRE parameter blocks: left, right intrinsics, rotation, baseline direction, time offsets (2),
+// nav correction of the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first
+// five.
 ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma);
 ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
-                                         const Eigen::Vector2d& qr, double inv_sigma);
+                                         const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
+                                         double inv_sigma);
 
 }  // namespace stereocal::selfcal

@@ -126,6 +126,12 @@ int NumEpochs(const SreData& data) {
   return n;
 }
 
+LeftFrameMotion MotionOf(const SreData& data, int epoch) {
+  return epoch >= 0 && epoch < static_cast<int>(data.epoch_poses.size())
+             ? LeftFrameMotion::Of(data.epoch_poses[epoch])
+             : LeftFrameMotion{};
+}
+
 // reject > 0: residuals beyond that many sigmas at state s are left out (gross outliers after a
 // first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
 // pixel-scaled coplanarity residual).
@@ -163,7 +169,8 @@ Selection Select(const SreData& data, const SreState& s, const Corrections& corr
       const StereoMatch& m = data.stereo_matches[i];
       if (m.epoch > max_epoch) continue;
       double r, sigma;
-      if (!CoplanaritySigma(s, m.ql, m.qr, o.pixel_sigma, &r, &sigma)) continue;
+      if (!CoplanaritySigma(s, m.ql, m.qr, MotionOf(data, m.epoch), o.pixel_sigma, &r, &sigma))
+        continue;
       if (reject > 0 && std::abs(r) > reject * sigma) continue;
       sel.cop.push_back({static_cast<int>(i), sigma, r});
     }
@@ -269,7 +276,7 @@ void AddSreResiduals(const SreData& data, const Selection& sel, SreState* s, Cor
     (*nav_used)[t.obs[1].epoch] = (*nav_used)[t.obs[2].epoch] = true;
     b->data_ids.push_back(P->AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss,
                                               s->BlockData(0), s->BlockData(1), s->BlockData(2),
-                                              s->BlockData(3), cab, cc));
+                                              s->BlockData(3), s->BlockData(kTiming), cab, cc));
   }
 }
 
@@ -309,9 +316,10 @@ void AddCoplanarityResiduals(const SreData& data, const Selection& sel, SreState
                              ceres::LossFunction* loss, ceres::Problem* P, Built* b) {
   for (const Weighted& w : sel.cop) {
     const StereoMatch& m = data.stereo_matches[w.index];
-    b->data_ids.push_back(P->AddResidualBlock(MakeCoplanarityCost(*s, m.ql, m.qr, 1.0 / w.sigma),
-                                              loss, s->BlockData(0), s->BlockData(1),
-                                              s->BlockData(2), s->BlockData(3)));
+    b->data_ids.push_back(P->AddResidualBlock(
+        MakeCoplanarityCost(*s, m.ql, m.qr, MotionOf(data, m.epoch), 1.0 / w.sigma), loss,
+        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3),
+        s->BlockData(kTiming)));
   }
 }
 
@@ -849,7 +857,7 @@ std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
     double r;
     const double* none = nullptr;
     if (!SreResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
-                     s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, &r))
+                     s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, s.timing, &r))
       r = std::nan("");
     out.push_back(r);
   }
@@ -863,7 +871,8 @@ std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s)
     const double q[4] = {m.ql.x(), m.ql.y(), m.qr.x(), m.qr.y()};
     double r;
     if (!CoplanarityResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
-                             s.baseline_length, s.baseline_sign, q, &r))
+                             s.baseline_length, s.baseline_sign, q, s.timing,
+                             MotionOf(data, m.epoch), &r))
       r = std::nan("");
     out.push_back(r);
   }

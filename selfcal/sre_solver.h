@@ -43,6 +43,9 @@ struct SreData {
   // Time of each epoch (seconds from the first), for the Gauss-Markov navigation prior; empty:
   // epochs 1 s apart.
   std::vector<double> epoch_time_s;
+  // Pose and motion of each epoch (for the right camera delay in the coplanarity residual); empty:
+  // no motion.
+  std::vector<EpochPose> epoch_poses;
 };
 
 struct RobustLoss {

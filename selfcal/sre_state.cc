@@ -66,6 +66,7 @@ int SreState::BlockSize(int block) const {
     case kRotation:
       return 3;
     case kBaselineDir:
+    case kTiming:
       return 2;
   }
   return 0;
@@ -81,6 +82,8 @@ double* SreState::BlockData(int block) {
       return rotation;
     case kBaselineDir:
       return baseline_dir;
+    case kTiming:
+      return timing;
   }
   return nullptr;
 }
@@ -103,6 +106,8 @@ std::vector<ParamRef> AllParams(LensModel lens) {
   out.push_back({"yaw", kRotation, kYaw});
   out.push_back({"ty", kBaselineDir, kTy});
   out.push_back({"tz", kBaselineDir, kTz});
+  out.push_back({"nav_dt", kTiming, kNavDt});
+  out.push_back({"right_dt", kTiming, kRightDt});
   return out;
 }
 
@@ -119,6 +124,8 @@ std::string DisplayName(const std::string& name) {
   if (name == "roll" || name == "pitch" || name == "yaw") return "relative " + name;
   if (name == "ty") return "baseline y";
   if (name == "tz") return "baseline z";
+  if (name == "nav_dt") return "navigation clock offset";
+  if (name == "right_dt") return "right camera delay";
   std::string s = name;
   std::replace(s.begin(), s.end(), '.', ' ');
   return s;
@@ -133,16 +140,19 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
     for (const ParamRef& p : all) {
       const bool intr = is_intrinsic(p.name);
       const std::string base = intr ? intrinsic_of(p.name) : p.name;
+      const bool timing = p.block == kTiming;
       bool take = false;
       if (tok == "all")
-        take = true;
+        take = !timing;
       else if (tok == "default")
-        take = !intr || base == "fx" || base == "fy" || base == "cx" || base == "cy" ||
-               base == "k1" || base == "k2" || base == "k3";
+        take = (!intr && !timing) || base == "fx" || base == "fy" || base == "cx" ||
+               base == "cy" || base == "k1" || base == "k2" || base == "k3";
       else if (tok == "intrinsics")
         take = intr;
       else if (tok == "extrinsics")
-        take = !intr;
+        take = !intr && !timing;
+      else if (tok == "timing")
+        take = timing;
       else if (tok == "distortion")
         take = intr && base[0] == 'k';
       else if (tok == "left" || tok == "right")
@@ -170,7 +180,8 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
     if (names.empty()) {
       throw InputError("--free: unknown parameter or group '" + tok + "' for " +
                        LensModelName(lens) +
-                       " (use e.g. default, all, intrinsics, extrinsics, left.fx, yaw, ty)");
+                       " (use e.g. default, all, intrinsics, extrinsics, left.fx, yaw, ty, "
+                       "nav_dt, right_dt, timing)");
     }
     for (const std::string& n : names) {
       auto it = std::find(free.begin(), free.end(), n);
@@ -199,6 +210,9 @@ double DefaultDriftSigma(const std::string& name, const SreState& ref) {
   if (base == "k4" || base == "k5" || base == "k6") return 0.1;
   if (base == "roll" || base == "pitch" || base == "yaw") return 0.2 / kRadToDeg;
   if (base == "ty" || base == "tz") return 0.01;
+  // Camera and navigation clocks: synchronised to a few milliseconds by the logger; 20 ms is a
+  // loose bound (a 25 ms nav offset is the largest the campaign injects).
+  if (base == "nav_dt" || base == "right_dt") return 0.02;
   return 1.0;
 }
 

@@ -23,11 +23,22 @@
 namespace stereocal::selfcal {
 
 // Parameter blocks, in the order the solver passes them to Ceres.
-enum Block : int { kLeftIntrinsics = 0, kRightIntrinsics = 1, kRotation = 2, kBaselineDir = 3 };
-constexpr int kNumBlocks = 4;
-// Offsets inside kRotation and kBaselineDir.
+enum Block : int {
+  kLeftIntrinsics = 0,
+  kRightIntrinsics = 1,
+  kRotation = 2,
+  kBaselineDir = 3,
+  kTiming = 4
+};
+constexpr int kNumBlocks = 5;
+// Offsets inside kRotation, kBaselineDir and kTiming.
 enum RotationOffset : int { kRoll = 0, kPitch = 1, kYaw = 2 };
 enum BaselineOffset : int { kTy = 0, kTz = 1 };
+// Time offsets (seconds): nav_dt, the navigation's clock error (the pose at an image's time t is
+// the navigation's at t + nav_dt); right_dt, the right camera's exposure delay after the left
+// one beyond what its time stamp says (the right image shows the rig at t + nav_dt + right_dt).
+// Both 0 and held unless --free names them; no rig parameter, so FromRig/ToRig leave them 0.
+enum TimingOffset : int { kNavDt = 0, kRightDt = 1 };
 
 struct SreState {
   LensModel lens = LensModel::kOpenCV5;
@@ -37,6 +48,7 @@ struct SreState {
   double baseline_dir[2] = {0, 0};  // ty tz, metres
   double baseline_length = 0;       // B, metres (held fixed)
   double baseline_sign = -1;        // s
+  double timing[2] = {0, 0};        // nav_dt, right_dt (seconds)
 
   static SreState FromRig(const StereoRig& rig);
   StereoRig ToRig() const;
@@ -49,7 +61,7 @@ struct SreState {
 
 // One named scalar parameter: its block and offset.
 struct ParamRef {
-  std::string name;  // "left.fx", "right.k3", "roll", "pitch", "yaw", "ty", "tz"
+  std::string name;  // "left.fx", "right.k3", "roll", "pitch", "yaw", "ty", "tz", "nav_dt"
   int block = 0;
   int offset = 0;
 };
@@ -65,7 +77,8 @@ std::string DisplayName(const std::string& name);
 // The free parameters, from a comma-separated list of tokens (applied left to right):
 //   default      the thesis's set: fx fy cx cy k1 k2 k3 of each camera (those the lens model has),
 //                roll pitch yaw ty tz
-//   all          every parameter (incl. p1 p2 and k4..k6)
+//   all          every rig parameter (incl. p1 p2 and k4..k6; not the time offsets)
+//   timing       nav_dt right_dt (time offsets, only when named: see TimingOffset)
 //   intrinsics, extrinsics, distortion, left, right: groups
 //   left.fx, yaw, ...   one parameter;  fx (no camera) both cameras' fx
 //   -TOKEN       removes what TOKEN names (e.g. "default,-right.k3")
@@ -85,6 +98,10 @@ double DefaultDriftSigma(const std::string& name, const SreState& reference);
 struct EpochPose {
   Eigen::Matrix3d nav_from_left_rot = Eigen::Matrix3d::Identity();
   Eigen::Vector3d left_in_nav = Eigen::Vector3d::Zero();  // camera centre, metres (local NED)
+  // The left camera's motion at that time, in the navigation frame (for the time offsets, to
+  // first order: the pose dt later is Exp(angular_velocity dt) R, centre + velocity dt).
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // m/s
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s
 };
 
 // One image observation of a landmark.

@@ -169,17 +169,32 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
   so.gap = 2;
   so.per_epoch = 5;
   so.pixel_noise = 0.5;
-  const Synthetic syn = MakeSynthetic(rig, so);
-  const SreState s0 = SreState::FromRig(PerturbedRig(rig));
+  Synthetic syn = MakeSynthetic(rig, so);
+  // A moving, turning rig and non-zero time offsets, so the timing derivatives are exercised.
+  for (Triplet& t : syn.data.triplets)
+    for (ObsGeometry& g : t.obs) {
+      g.pose.velocity = Eigen::Vector3d(4.0, -1.5, 0.3);
+      g.pose.angular_velocity = Eigen::Vector3d(0.01, 0.05, -0.02);
+    }
+  for (int e = 0; e < so.epochs; ++e) {
+    EpochPose pose;
+    pose.velocity = Eigen::Vector3d(4.0, -1.5, 0.3);
+    pose.angular_velocity = Eigen::Vector3d(0.01, 0.05, -0.02);
+    syn.data.epoch_poses.push_back(pose);
+  }
+  SreState s0 = SreState::FromRig(PerturbedRig(rig));
+  s0.timing[kNavDt] = 0.012;
+  s0.timing[kRightDt] = 0.004;
   const int n = s0.num_intrinsics();
-  // Stacked state: left (n), right (n), rotation (3), baseline direction (2).
-  Eigen::VectorXd x(2 * n + 5);
+  // Stacked state: left (n), right (n), rotation (3), baseline direction (2), timing (2).
+  Eigen::VectorXd x(2 * n + 7);
   for (int i = 0; i < n; ++i) {
     x[i] = s0.left[i];
     x[n + i] = s0.right[i];
   }
   for (int i = 0; i < 3; ++i) x[2 * n + i] = s0.rotation[i];
   for (int i = 0; i < 2; ++i) x[2 * n + 3 + i] = s0.baseline_dir[i];
+  for (int i = 0; i < 2; ++i) x[2 * n + 5 + i] = s0.timing[i];
   auto unpack = [&](const Eigen::VectorXd& v) {
     SreState s = s0;
     for (int i = 0; i < n; ++i) {
@@ -188,6 +203,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
     }
     for (int i = 0; i < 3; ++i) s.rotation[i] = v[2 * n + i];
     for (int i = 0; i < 2; ++i) s.baseline_dir[i] = v[2 * n + 3 + i];
+    for (int i = 0; i < 2; ++i) s.timing[i] = v[2 * n + 5 + i];
     return s;
   };
   for (int which = 0; which < 2; ++which) {
@@ -196,17 +212,19 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
       SreData one;
       one.triplets.push_back(syn.data.triplets[t]);
       one.stereo_matches.push_back(syn.data.stereo_matches[t]);
+      one.stereo_matches[0].epoch = 0;
+      one.epoch_poses.push_back(syn.data.epoch_poses[0]);
       const double inv_sigma = 0.7;
       std::unique_ptr<ceres::CostFunction> cost(
           which == 0 ? MakeSreCost(s0, one.triplets[0].obs, inv_sigma)
                      : MakeCoplanarityCost(s0, one.stereo_matches[0].ql, one.stereo_matches[0].qr,
-                                           inv_sigma));
+                                           LeftFrameMotion::Of(one.epoch_poses[0]), inv_sigma));
       SreState s = s0;
       const double zero6[6] = {0, 0, 0, 0, 0, 0};  // navigation corrections of the SRE cost
-      const double* params[6] = {s.left.data(),  s.right.data(), s.rotation,
-                                 s.baseline_dir, zero6,          zero6};
-      std::vector<double> jl(n), jr(n), jrot(3), jb(2);
-      double* jac[6] = {jl.data(), jr.data(), jrot.data(), jb.data(), nullptr, nullptr};
+      const double* params[7] = {s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+                                 s.timing,      zero6,          zero6};
+      std::vector<double> jl(n), jr(n), jrot(3), jb(2), jt(2);
+      double* jac[7] = {jl.data(), jr.data(), jrot.data(), jb.data(), jt.data(), nullptr, nullptr};
       double r = 0;
       REQUIRE(cost->Evaluate(params, &r, jac));
       const Eigen::MatrixXd num = stereocal::test::NumericJacobian(
@@ -218,14 +236,18 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
             return out;
           },
           x, 1e-7);
-      for (int i = 0; i < 2 * n + 5; ++i) {
+      for (int i = 0; i < 2 * n + 7; ++i) {
         const double ad = i < n           ? jl[i]
                           : i < 2 * n     ? jr[i - n]
                           : i < 2 * n + 3 ? jrot[i - 2 * n]
-                                          : jb[i - 2 * n - 3];
+                          : i < 2 * n + 5 ? jb[i - 2 * n - 3]
+                                          : jt[i - 2 * n - 5];
         INFO("residual kind " << which << " triplet " << t << " parameter " << i);
         CHECK(ad == Approx(num(0, i)).margin(1e-6 * (1 + std::abs(num(0, i)))).epsilon(1e-4));
       }
+      // The timing derivatives are not trivially zero (the rig moves).
+      if (which == 0) CHECK(std::abs(jt[kNavDt]) + std::abs(jt[kRightDt]) > 0);
+      if (which == 1) CHECK(std::abs(jt[kRightDt]) > 0);
     }
   }
 }
