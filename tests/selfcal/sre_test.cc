@@ -377,3 +377,33 @@ TEST_CASE("Incremental mode converges epoch by epoch", "[selfcal]") {
     CHECK(per_epoch[i].num_triplets > per_epoch[i - 1].num_triplets);
   CHECK(std::abs(sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.02);
 }
+
+TEST_CASE("A right camera delay is recovered with right_dt free, and biases the scale when held",
+          "[selfcal]") {
+  // 1.5 m/s sideways (along the baseline): a 10 ms delay puts the right camera 15 mm further out
+  // than the rig says, so the stereo pairs triangulate with the wrong baseline.
+  const StereoRig rig = TrueRig();
+  SyntheticOptions so = Noisy(40);
+  so.right_delay_s = 0.010;
+  const Synthetic syn = MakeSynthetic(rig, so);
+  const SreState truth = SreState::FromRig(rig);
+
+  SreSolveOptions held = NoisyOptions(truth);
+  const SreSolution h = SolveSre(syn.data, truth, held);
+
+  SreSolveOptions with = NoisyOptions(truth);
+  with.free_params = ParseFreeParams(truth.lens, "default,right_dt");
+  with.prior.sigma["right_dt"] = DefaultDriftSigma("right_dt", truth);
+  const SreSolution w = SolveSre(syn.data, truth, with);
+  const double dt = w.state.timing[kRightDt];
+  INFO("right_dt " << dt << " +- " << w.sigma.at("right_dt") << " s; left fx error held "
+                   << 100 * (h.state.left[0] / truth.left[0] - 1) << " %, free "
+                   << 100 * (w.state.left[0] / truth.left[0] - 1) << " %");
+  CHECK(std::abs(dt - 0.010) < 3 * w.sigma.at("right_dt"));
+  CHECK(w.sigma.at("right_dt") < 0.003);  // seen by the data, not the 20 ms prior
+  CHECK(w.state.timing[kNavDt] == 0);     // not free: untouched
+  // Held at 0 the delay leaks into the focal scale; estimated, it does not.
+  CHECK(std::abs(w.state.left[0] / truth.left[0] - 1) <
+        std::abs(h.state.left[0] / truth.left[0] - 1));
+  CheckWithinThresholds(w.state, truth);
+}

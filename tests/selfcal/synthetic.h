@@ -32,6 +32,9 @@ struct SyntheticOptions {
   unsigned nav_seed = 0;   // > 0: the navigation error's own generator (landmarks stay the same)
   double nav_scale = 1.0;  // measured positions = true positions x this (a scale error)
   double outlier_fraction = 0.0;  // triplets whose one observation is replaced by a random pixel
+  // The right camera exposes this much later than the left (the rig has moved on by then); the
+  // epochs' EpochPose carries the motion (velocity, angular velocity) either way.
+  double right_delay_s = 0.0;
   unsigned seed = 1;
 };
 
@@ -103,19 +106,25 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
   std::mt19937 nav_rng(o.nav_seed > 0 ? o.nav_seed : o.seed + 7919u);
   Eigen::Vector3d gm = Eigen::Vector3d::Zero();
   const double gm_a = std::exp(-1.0 / o.nav_gm_tau_s);
+  // Heading north, moving east (sideways) 1.5 m per epoch (1 s), small oscillations in attitude.
+  auto body_at = [](double t) {
+    return Rigid3::FromRollPitchYaw(
+        0.02 * std::sin(0.7 * t), 0.035 * std::sin(0.45 * t + 1), 0.03 * std::sin(0.3 * t),
+        Eigen::Vector3d(0.1 * std::sin(0.2 * t), 1.5 * t, 0.05 * std::sin(t)));
+  };
+  std::vector<Rigid3> true_nav_from_right;
   for (int k = 0; k < o.epochs; ++k) {
     for (int i = 0; i < 3; ++i)
       gm[i] = k == 0 ? o.nav_gm_position_sigma * gauss(nav_rng)
                      : gm_a * gm[i] +
                            std::sqrt(1 - gm_a * gm_a) * o.nav_gm_position_sigma * gauss(nav_rng);
-    // Heading north, moving east (sideways) 1.5 m per epoch, small oscillations in attitude.
     const double t = k;
     const double roll = 0.02 * std::sin(0.7 * t), pitch = 0.035 * std::sin(0.45 * t + 1),
                  yaw = 0.03 * std::sin(0.3 * t);
-    const Rigid3 nav_from_body = Rigid3::FromRollPitchYaw(
-        roll, pitch, yaw, Eigen::Vector3d(0.1 * std::sin(0.2 * t), 1.5 * t, 0.05 * std::sin(t)));
+    const Rigid3 nav_from_body = body_at(t);
     const Rigid3 nav_from_left = nav_from_body * body_from_cam0;
     syn.true_nav_from_left.push_back(nav_from_left);
+    true_nav_from_right.push_back(body_at(t + o.right_delay_s) * body_from_cam0 * left_from_right);
     const Rigid3 meas_nav_from_body = Rigid3::FromRollPitchYaw(
         roll + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
         pitch + o.nav_attitude_noise_deg / kRadToDeg * gauss(rng),
@@ -126,11 +135,16 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
     EpochPose p;
     p.nav_from_left_rot = m.RotationMatrix();
     p.left_in_nav = m.translation;
+    // The true motion by central differences (what the navigation's own differences give).
+    constexpr double h = 1e-4;
+    const Rigid3 a = body_at(t - h) * body_from_cam0, b = body_at(t + h) * body_from_cam0;
+    p.velocity = (b.translation - a.translation) / (2 * h);
+    const Eigen::AngleAxisd turn(b.RotationMatrix() * a.RotationMatrix().transpose());
+    p.angular_velocity = turn.axis() * (turn.angle() / (2 * h));
     measured.push_back(p);
   }
-  auto cam_pose = [&](int epoch, int camera) {
-    const Rigid3& nl = syn.true_nav_from_left[epoch];
-    return camera == 0 ? nl : nl * left_from_right;  // nav_from_cam
+  auto cam_pose = [&](int epoch, int camera) {  // nav_from_cam
+    return camera == 0 ? syn.true_nav_from_left[epoch] : true_nav_from_right[epoch];
   };
   auto project = [&](int epoch, int camera, const Eigen::Vector3d& X, Eigen::Vector2d* q) {
     const Rigid3 cam_from_nav = cam_pose(epoch, camera).Inverse();
@@ -189,6 +203,7 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
       }
     }
   }
+  syn.data.epoch_poses = measured;
   return syn;
 }
 
