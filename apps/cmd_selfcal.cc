@@ -94,8 +94,8 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
       ->capture_default_str();
   cmd->add_option("--free", o.free,
                   "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
-                  "left.fx, yaw, ty, "
-                  "...; -NAME removes")
+                  "left.fx, yaw, ty, ...; the time offsets nav_dt, right_dt (or timing) only when "
+                  "named (sre); -NAME removes")
       ->capture_default_str();
   cmd->add_option(
       "--prior", o.prior,

@@ -325,7 +325,7 @@ RigSpec ReadRigReference(const Node& n, const std::string& scenario_path) {
 
 TimingSpec ReadTiming(const Node& t, TimingSpec timing) {
   t.ExpectMap({"start_unix_s", "frame_rate_hz", "frames", "nav_rate_hz", "nav_clock_offset_ms",
-               "right_delay_ms", "margin_s", "target_rate_hz"});
+               "right_delay_ms", "right_exposure_delay_ms", "margin_s", "target_rate_hz"});
   if (t.Has("start_unix_s")) {
     const long long v = t["start_unix_s"].Int();
     if (v < 0 || v > kMaxStartUnixS) t["start_unix_s"].Fail("out of range [0, 4e9]");
@@ -337,6 +337,7 @@ TimingSpec ReadTiming(const Node& t, TimingSpec timing) {
   t.Get("target_rate_hz", &timing.target_rate_hz, 0, 1000, true);
   t.Get("nav_clock_offset_ms", &timing.nav_clock_offset_ms, -1000, 1000);
   t.Get("right_delay_ms", &timing.right_delay_ms, -100, 100);
+  t.Get("right_exposure_delay_ms", &timing.right_exposure_delay_ms, -100, 100);
   t.Get("margin_s", &timing.margin_s, 0, 3600);
   return timing;
 }

@@ -131,6 +131,8 @@ struct TimingSpec {
   double target_rate_hz = 10;      // target GNSS rate
   double nav_clock_offset_ms = 0;  // nav timestamps = true time + offset
   double right_delay_ms = 0;       // cam1 timestamp minus cam0 timestamp
+  // cam1 exposes this much after cam0 (rendered at that time; the timestamps do not show it)
+  double right_exposure_delay_ms = 0;
   double margin_s = 5;             // nav/target tracks extend this far beyond the images
 };
 

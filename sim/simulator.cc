@@ -392,7 +392,10 @@ void RenderFrame(const Scenario& s, const RenderSetup& setup, const FrameFiles& 
                  uint64_t seed, int i) {
   const uint64_t frame_seed = FrameSeed(seed, i);
   const Rigid3 world_from_cam0 = s.ownship.NavFromBody(s.FrameTime(i)) * s.rig.body_from_cam0;
-  const Rigid3 world_from_cam1 = world_from_cam0 * setup.left_from_right;
+  // An unsynchronised right camera sees the scene from where the boat is when it exposes.
+  const Rigid3 world_from_cam1 =
+      s.ownship.NavFromBody(s.FrameTime(i) + 1e-3 * s.timing.right_exposure_delay_ms) *
+      s.rig.body_from_cam0 * setup.left_from_right;
   const FrameScene fs = internal::MakeFrameScene(s, setup, i, frame_seed, world_from_cam0);
   const bool depth = s.depth_every > 0 && i % s.depth_every == 0;
   for (int cam = 0; cam < 2; ++cam) {
