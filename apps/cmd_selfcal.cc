@@ -88,6 +88,10 @@ void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
 void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
   cmd->add_option("--features", o.matching.features, "sift | orb | akaze")->capture_default_str();
+  cmd->add_option("--detect-scale", o.matching.detect_scale,
+                  "detect features on the image resized by this factor (0.25-1; 0.75 halves the "
+                  "feature time)")
+      ->capture_default_str();
   cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
       ->capture_default_str();
   cmd->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")

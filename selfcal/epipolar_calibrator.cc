@@ -219,6 +219,7 @@ nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,
                                    int frames, int pairs_used, int injected) {
   nlohmann::json j = {{"mode", opt.mode},
                       {"features", opt.matching.features},
+                      {"detect_scale", opt.matching.detect_scale},
                       {"free", opt.free},
                       {"robust", so.robust.ToString()},
                       {"ransac", opt.matching.ransac},

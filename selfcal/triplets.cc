@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/flann.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -23,6 +24,8 @@ void MatchingOptions::Check() const {
     throw InputError("--features: '" + features + "' is not sift, orb or akaze");
   if (!(ratio > 0 && ratio <= 1)) throw InputError("selfcal: ratio must be in (0, 1]");
   if (max_features < 10) throw InputError("selfcal: max_features must be >= 10");
+  if (!(detect_scale >= 0.25 && detect_scale <= 1))
+    throw InputError("--detect-scale: must be in [0.25, 1]");
   if (bucket_px < 4 || per_cell < 1) throw InputError("selfcal: bad bucketing");
   if (!(ransac_threshold_px > 0 && epipolar_threshold_px > 0))
     throw InputError("selfcal: bad thresholds");
@@ -212,7 +215,19 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
   cv::Mat desc;
-  det->detectAndCompute(img, cv::noArray(), kp, desc);
+  if (o.detect_scale < 1) {
+    cv::Mat small;
+    cv::resize(img, small, cv::Size(), o.detect_scale, o.detect_scale, cv::INTER_AREA);
+    det->detectAndCompute(small, cv::noArray(), kp, desc);
+    // Pixel centres: full = (small + 0.5) / scale - 0.5.
+    for (cv::KeyPoint& k : kp) {
+      k.pt.x = static_cast<float>((k.pt.x + 0.5) / o.detect_scale - 0.5);
+      k.pt.y = static_cast<float>((k.pt.y + 0.5) / o.detect_scale - 0.5);
+      k.size = static_cast<float>(k.size / o.detect_scale);
+    }
+  } else {
+    det->detectAndCompute(img, cv::noArray(), kp, desc);
+  }
   // Deterministic keypoint order: detectors gather keypoints from parallel loops, and the order
   // decides the triplet order and the bucketing's tie-breaks (same session, same calibration).
   std::vector<int> order(kp.size());

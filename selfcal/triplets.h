@@ -17,6 +17,10 @@ namespace stereocal::selfcal {
 struct MatchingOptions {
   std::string features = "sift";  // sift | orb | akaze
   int max_features = 3000;        // per image (sift, orb)
+  // Features are detected on the image resized by this factor (area averaging) and their
+  // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
+  // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.
+  double detect_scale = 1.0;
   double ratio = 0.8;             // Lowe's ratio test
   bool ransac = true;             // fundamental-matrix RANSAC on every pair
   double ransac_threshold_px = 1.0;
