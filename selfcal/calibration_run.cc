@@ -131,8 +131,8 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
 
 AcceptanceResult NotSupported(const std::string& solver_message) {
   std::string why = solver_message;
-  for (const char* prefix : {"selfcal: ", "epipolar: "})
-    if (why.rfind(prefix, 0) == 0) why = why.substr(std::string(prefix).size());
+  const std::string prefix = "selfcal: ";
+  if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
   AcceptanceResult a;
   a.reasons.push_back("the data cannot support a self-calibration: " + why);
   return a;

@@ -107,45 +107,17 @@ struct EpipolarSolve {
   EpipolarSolution solution;
   std::vector<EpipolarEpoch> estimates;  // incremental mode
   StereoRig rig;                         // the initial rig with the solution
-  // Non-empty: the matches cannot support a solve (the solver's reason); `solution` is then the
-  // initial state with the prior's sigmas and `rig` the initial rig.
-  std::string insufficient;
 };
-
-// The initial state when nothing could be estimated; its uncertainty is the prior's (none
-// without a prior: nothing free, sigma 0).
-EpipolarSolution UnsolvedEpipolar(const StereoRig& initial, const EpipolarSolveOptions& so) {
-  EpipolarSolution sol;
-  sol.x = EpipolarStateFromRig(initial);
-  sol.termination = "not solved: insufficient data";
-  if (!so.prior_enabled) return sol;
-  sol.free_params = so.free_params;
-  const int n = static_cast<int>(sol.free_params.size());
-  sol.covariance = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < n; ++i) {
-    const double sigma = so.prior_sigma.at(sol.free_params[i]);
-    sol.sigma[sol.free_params[i]] = sigma;
-    sol.covariance(i, i) = sigma * sigma;
-  }
-  return sol;
-}
 
 EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolveOptions& so,
                            const std::vector<StereoMatch>& matches, const StereoRig& initial) {
   EpipolarSolve out;
-  try {
-    if (opt.mode == "batch")
-      out.solution = SolveEpipolar(matches, initial, so);
-    else
-      out.solution = SolveEpipolarIncremental(
-          matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); });
-    out.rig = RigFromEpipolarState(initial, out.solution.x);
-  } catch (const InsufficientData& e) {
-    out.insufficient = e.what();
-    out.solution = UnsolvedEpipolar(initial, so);
-    out.estimates.clear();
-    out.rig = initial;
-  }
+  if (opt.mode == "batch")
+    out.solution = SolveEpipolar(matches, initial, so);
+  else
+    out.solution = SolveEpipolarIncremental(
+        matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); });
+  out.rig = RigFromEpipolarState(initial, out.solution.x);
   return out;
 }
 
@@ -153,7 +125,6 @@ EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolv
 // data support.
 AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMatch>& held_out,
                         const StereoRig& initial) {
-  if (!solved.insufficient.empty()) return NotSupported(solved.insufficient);
   const EpipolarSolution& sol = solved.solution;
   const std::array<double, kEpipolarStateSize> x0 = EpipolarStateFromRig(initial);
   std::vector<ParameterMove> moves;

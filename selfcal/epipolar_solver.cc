@@ -272,7 +272,7 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
   }
   if (!cp.ids.empty()) static_cast<void>(loss_owner.release());  // the problem owns it now
   if (static_cast<int>(cp.used.size()) < kMinEpipolarMatches)
-    throw InsufficientData("epipolar: too few stereo matches to solve (" +
+    throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
                          std::to_string(cp.used.size()) +
                          ", need >= " + std::to_string(kMinEpipolarMatches) + ")");
   std::vector<int> fixed_dims;
@@ -522,7 +522,7 @@ EpipolarSolution SolveEpipolarIncremental(
     sol.iterations += last.iterations;
   }
   if (sol.used == 0)
-    throw InsufficientData("epipolar: no epoch had >= " + std::to_string(kMinEpipolarMatches) +
+    throw RuntimeFailure("epipolar: no epoch had >= " + std::to_string(kMinEpipolarMatches) +
                          " stereo matches to update the filter");
   sol.x = state.mean;
   sol.termination = last.termination;

@@ -83,6 +83,12 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
     CHECK(r.exit_code == 1);
     CHECK(r.output.find("sre1") != std::string::npos);
     CHECK(!std::filesystem::exists(tmp / "out/left.cameramodel"));
+    // Images that do not match are a failure for either method, not a "not accepted" answer.
+    const auto e = RunCli("selfcal --method epipolar --session " + tmp / "s" + " --init " +
+                          tmp / "init" + " --out " + tmp / "epi");
+    CHECK(e.exit_code == 1);
+    CHECK(e.output.find("too few stereo matches") != std::string::npos);
+    CHECK(!std::filesystem::exists(tmp / "epi/left.cameramodel"));
   }
   SECTION("bad options") {
     WriteSession(tmp / "s", 1224, 1024, 5);
