@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <sstream>
-#include <fstream>
-#include <limits>
 
 #include "core/error.h"
 
@@ -396,7 +396,8 @@ Summary SummaryFromJson(const nlohmann::json& j, const std::string& where) {
       c.figure = one.String("figure");
       c.closer = one.String("closer");
       const Reader d = one.Object("distance_to_truth");
-      for (const auto& [name, v] : d.raw().items()) c.distance_to_truth[name] = d.Number(name.c_str());
+      for (const auto& [name, v] : d.raw().items())
+        c.distance_to_truth[name] = d.Number(name.c_str());
       s.closer_to_truth.push_back(std::move(c));
     }
   }

@@ -64,8 +64,7 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
 AcceptanceResult NotSupported(const std::string& solver_message);
 // 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
 // or the initial one, `init`) of `info`.
-void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
-                CalibrationInfo* info);
+void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, CalibrationInfo* info);
 // The verdict on stderr: accepted with the held-out figures, or not with the reasons.
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
 

@@ -26,7 +26,8 @@ constexpr const char* kEpipolarCovarianceNote =
     "(data information + prior information)^-1 of the free parameters, scaled by max(1, "
     "a posteriori variance factor), plus the consider covariance G C_h G^T of the held parameters "
     "(G: the estimate's sensitivity to them, C_h: the prior calibration's covariance with the "
-    "drift at sea; observability.consider_sigma); roll pitch yaw in radians (left_from_right = Ry(yaw) "
+    "drift at sea; observability.consider_sigma); roll pitch yaw in radians (left_from_right = "
+    "Ry(yaw) "
     "Rx(pitch) Rz(roll)); right.focal_ratio = right.fy / left.fy (right.fx keeps its "
     "fx/fy); everything else is held at the initial calibration (sigma 0)";
 
@@ -50,17 +51,16 @@ void SetPrior(const Calibration& pc, EpipolarSolveOptions* so) {
   const SreState mean = SreState::FromRig(pc.rig);
   const CalibrationInfo info = ParseCalibrationInfo(pc.info);
   const PriorSpec p = PriorFromCalibrationInfo(
-      info, mean,
-      {"roll", "pitch", "yaw", "left.fy", "right.fy", "right.cx", "right.cy"});
+      info, mean, {"roll", "pitch", "yaw", "left.fy", "right.fy", "right.cx", "right.cy"});
   so->prior_mean = EpipolarStateFromRig(pc.rig);
   for (const char* n : {"roll", "pitch", "yaw", "right.cx", "right.cy"})
     so->prior_sigma[n] = p.sigma.at(n);
   std::vector<int> free_index;
   const auto& names = EpipolarParamNames();
   for (const std::string& n : so->free_params)
-    free_index.push_back(static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin()));
-  so->held = HeldUncertaintyFromCalibration(info, mean,
-                                            EpipolarHeldNames(mean.lens, free_index));
+    free_index.push_back(
+        static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin()));
+  so->held = HeldUncertaintyFromCalibration(info, mean, EpipolarHeldNames(mean.lens, free_index));
   so->prior_sigma["right.focal_ratio"] =
       so->prior_mean[kEpiFocalRatio] *
       std::hypot(p.sigma.at("left.fy") / mean.left[1], p.sigma.at("right.fy") / mean.right[1]);

@@ -21,7 +21,7 @@ using State = std::array<double, kEpipolarStateSize>;
 double StepOf(const std::string& name) {
   const std::string base = name.substr(name.find('.') + 1);
   if (base == "fx" || base == "fy" || base == "cx" || base == "cy") return 1e-3;  // px
-  if (name == "roll" || name == "pitch" || name == "yaw") return 1e-7;           // rad
+  if (name == "roll" || name == "pitch" || name == "yaw") return 1e-7;            // rad
   return 1e-6;  // distortion (unitless), ty tz (m)
 }
 
@@ -56,8 +56,7 @@ Eigen::MatrixXd ReferenceCovariance(const CalibrationState& st,
                                     const std::vector<std::string>& held) {
   const int n = static_cast<int>(held.size());
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
-  const std::vector<std::string>& cov_names =
-      st.covariance_names ? *st.covariance_names : st.names;
+  const std::vector<std::string>& cov_names = st.covariance_names ? *st.covariance_names : st.names;
   std::vector<std::optional<std::pair<int, double>>> in_cov(n), in_names(n);
   for (int i = 0; i < n; ++i) {
     in_cov[i] = Locate(cov_names, held[i]);
@@ -90,8 +89,8 @@ Eigen::MatrixXd ReferenceCovariance(const CalibrationState& st,
 // Whitened residuals of the matches `which` with the rig `theta`, its free state coordinates
 // replaced by those of x (NaN where a pixel does not unproject).
 Eigen::VectorXd Residuals(const std::vector<StereoMatch>& m, const std::vector<int>& which,
-                          const SreState& theta, const State& x,
-                          const std::vector<int>& free_index, double sigma_px) {
+                          const SreState& theta, const State& x, const std::vector<int>& free_index,
+                          double sigma_px) {
   const StereoRig rig = theta.ToRig();
   State xf = EpipolarStateFromRig(rig);
   for (int k : free_index) xf[k] = x[k];

@@ -33,8 +33,8 @@
 #include "core/calibration_json.h"
 #include "core/camera_model.h"
 #include "selfcal/epipolar_cost.h"
-#include "selfcal/sre_state.h"
 #include "selfcal/sre_solver.h"
+#include "selfcal/sre_state.h"
 
 namespace stereocal::selfcal {
 

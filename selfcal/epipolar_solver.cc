@@ -446,8 +446,7 @@ void AddConsider(const std::vector<StereoMatch>& m, const CoreResult& c, const S
   sol->covariance += sol->consider_covariance;
   for (int i = 0; i < nf; ++i) {
     sol->sigma[o.free_params[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
-    sol->observability[i].consider_sigma =
-        std::sqrt(std::max(0.0, sol->consider_covariance(i, i)));
+    sol->observability[i].consider_sigma = std::sqrt(std::max(0.0, sol->consider_covariance(i, i)));
   }
 }
 

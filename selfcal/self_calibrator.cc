@@ -351,8 +351,9 @@ SreSolution UnsolvedSolution(const SreState& state0, const SreSolveOptions& so) 
     const double sigma = it != so.prior.sigma.end() ? it->second : 0.0;
     sol.covariance(i, i) = sigma * sigma;
   }
-  const bool structured = so.prior.focal.enabled &&
-                          std::all_of(focal_index.begin(), focal_index.end(), [](int i) { return i >= 0; });
+  const bool structured =
+      so.prior.focal.enabled &&
+      std::all_of(focal_index.begin(), focal_index.end(), [](int i) { return i >= 0; });
   if (structured) {
     // Coordinates c = M log f: cov(log f) = M^-1 diag(sigma_c^2) M^-T, cov(f) = f cov(log f) f.
     const Eigen::Matrix4d m_inv = FocalCoordMatrix().inverse();
@@ -634,8 +635,8 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt) {
   res.info = SreInfo(opt, so, epochs, triplets, use, state0, solved.solution, verdict);
   res.info.timings_s["total"] = total.Seconds();
   // Unsolved: the CALDIR holds the initial calibration itself, not a round trip through the state.
-  WriteSelfcalCalDir(opt, solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig,
-                     res.info);
+  WriteSelfcalCalDir(
+      opt, solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig, res.info);
   if (opt.mode == "incremental")
     WriteEpochsCsv(opt.out, SreEpochsCsv(solved.estimates, state0.lens));
   ReportVerdict(verdict.acceptance, opt.init);

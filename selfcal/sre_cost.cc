@@ -14,14 +14,11 @@ template <template <int> class F, int... Extra, typename... Args>
 ceres::CostFunction* MakeCost(int n, Args&&... args) {
   switch (n) {
     case 4:
-      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, 2, Extra...>(
-          new F<4>(args...));
+      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, 2, Extra...>(new F<4>(args...));
     case 8:
-      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, 2, Extra...>(
-          new F<8>(args...));
+      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, 2, Extra...>(new F<8>(args...));
     case 9:
-      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, 2, Extra...>(
-          new F<9>(args...));
+      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, 2, Extra...>(new F<9>(args...));
     case 12:
       return new ceres::AutoDiffCostFunction<F<12>, 1, 12, 12, 3, 2, 2, Extra...>(
           new F<12>(args...));
@@ -38,8 +35,8 @@ ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3],
 ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
                                          double inv_sigma) {
-  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma,
-                                   s.baseline_length, s.baseline_sign);
+  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma, s.baseline_length,
+                                   s.baseline_sign);
 }
 
 bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,

@@ -318,8 +318,7 @@ void AddCoplanarityResiduals(const SreData& data, const Selection& sel, SreState
     const StereoMatch& m = data.stereo_matches[w.index];
     b->data_ids.push_back(P->AddResidualBlock(
         MakeCoplanarityCost(*s, m.ql, m.qr, MotionOf(data, m.epoch), 1.0 / w.sigma), loss,
-        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3),
-        s->BlockData(kTiming)));
+        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3), s->BlockData(kTiming)));
   }
 }
 

@@ -145,8 +145,8 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
       if (tok == "all")
         take = !timing;
       else if (tok == "default")
-        take = (!intr && !timing) || base == "fx" || base == "fy" || base == "cx" ||
-               base == "cy" || base == "k1" || base == "k2" || base == "k3";
+        take = (!intr && !timing) || base == "fx" || base == "fy" || base == "cx" || base == "cy" ||
+               base == "k1" || base == "k2" || base == "k3";
       else if (tok == "intrinsics")
         take = intr;
       else if (tok == "extrinsics")

@@ -21,8 +21,8 @@ struct MatchingOptions {
   // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
   // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.
   double detect_scale = 1.0;
-  double ratio = 0.8;             // Lowe's ratio test
-  bool ransac = true;             // fundamental-matrix RANSAC on every pair
+  double ratio = 0.8;  // Lowe's ratio test
+  bool ransac = true;  // fundamental-matrix RANSAC on every pair
   double ransac_threshold_px = 1.0;
   double epipolar_threshold_px = 2.0;  // stereo matches vs the current calibration (undistorted px)
   int bucket_px = 64;                  // cell size of the spatial bucketing (common image)

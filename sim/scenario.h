@@ -133,7 +133,7 @@ struct TimingSpec {
   double right_delay_ms = 0;       // cam1 timestamp minus cam0 timestamp
   // cam1 exposes this much after cam0 (rendered at that time; the timestamps do not show it)
   double right_exposure_delay_ms = 0;
-  double margin_s = 5;             // nav/target tracks extend this far beyond the images
+  double margin_s = 5;  // nav/target tracks extend this far beyond the images
 };
 
 struct RigSpec {

@@ -89,9 +89,10 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
   CheckCalibrationSchema(tmp / "b");
 }
 
-TEST_CASE("selfcal on a session whose only structure is far away is not accepted and keeps the "
-          "initial calibration",
-          "[selfcal][e2e]") {
+TEST_CASE(
+    "selfcal on a session whose only structure is far away is not accepted and keeps the "
+    "initial calibration",
+    "[selfcal][e2e]") {
   TempDir tmp("selfcal-far");
   // joyride: open water, the shoreline 650-900 m away and one boat; 10 pairs. At that range the
   // scale restraints carry no information (every triplet fails the parallax gate), which is an

@@ -130,9 +130,10 @@ TEST_CASE("epipolar: a free right principal point is held by the prior against y
   CHECK(sol.weakest_direction.find("right.cx") != std::string::npos);
 }
 
-TEST_CASE("epipolar: the consider covariance of a held parameter equals re-solving and covers "
-          "its error",
-          "[epipolar]") {
+TEST_CASE(
+    "epipolar: the consider covariance of a held parameter equals re-solving and covers "
+    "its error",
+    "[epipolar]") {
   const StereoRig truth = test::TrueRig();
   const std::vector<StereoMatch> m = ToStereo(test::MakeMatches(truth, 10, 200, 0.3, 11));
   // The initial calibration's right cy is 0.5 px off and held: pitch absorbs it.
