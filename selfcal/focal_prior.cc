@@ -9,14 +9,14 @@
 
 namespace stereocal::selfcal {
 
-const char* const kFocalCoordNames[kNumFocalCoords] = {"focal.common", "focal.ratio", "left.aspect",
+const char* const kFocalCoordNames[kNumFocalCoords] = {"focal.scale", "focal.ratio", "left.aspect",
                                                        "right.aspect"};
 
 Eigen::Matrix4d FocalCoordMatrix() {
   Eigen::Matrix4d A;
-  A << 0.25, 0.25, 0.25, 0.25,  //
-      -0.5, -0.5, 0.5, 0.5,     //
-      -1, 1, 0, 0,              //
+  A << 0.5, 0.5, 0, 0,       //
+      -0.5, -0.5, 0.5, 0.5,  //
+      -1, 1, 0, 0,           //
       0, 0, -1, 1;
   return A;
 }
@@ -56,7 +56,9 @@ FocalPrior MakeFocalPrior(const SreState& mean, const std::array<double, 4>& ref
   const double common = 0.005, own = 0.003, aspect = 1e-4;
   double ref2 = 0;
   for (double s : ref) ref2 += s * s;
-  p.sigma[0] = std::sqrt(common * common + own * own / 2 + ref2 / 16);
+  // The left camera's scale: the common drift and its own, and its reference sigmas (the prior's
+  // correlation with the ratio, -own^2, is left out: the prior stays diagonal in the coordinates).
+  p.sigma[0] = std::sqrt(common * common + own * own + (ref[0] * ref[0] + ref[1] * ref[1]) / 4);
   p.sigma[1] = std::sqrt(2 * own * own + ref2 / 4);
   p.sigma[2] = std::sqrt(aspect * aspect + ref[0] * ref[0] + ref[1] * ref[1]);
   p.sigma[3] = std::sqrt(aspect * aspect + ref[2] * ref[2] + ref[3] * ref[3]);

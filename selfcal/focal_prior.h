@@ -3,9 +3,17 @@
 // lengths; a pixel's aspect (fy / fx) is a property of the sensor that neither temperature nor a
 // remount changes. The prior on the four focal lengths is therefore put on these coordinates
 // (logarithms, relative to the prior mean):
-//   focal.common = mean of log fx_l, log fy_l, log fx_r, log fy_r
+//   focal.scale  = mean(log fx_l, log fy_l)  (the common scale, carried by the left camera)
 //   focal.ratio  = mean(log fx_r, log fy_r) - mean(log fx_l, log fy_l)
 //   left.aspect  = log fy_l - log fx_l,   right.aspect = log fy_r - log fx_r
+// Moving focal.scale alone scales all four focal lengths together (the ratio is kept), so it is
+// the direction only the navigation sees. It is measured on the left camera, not as the mean of
+// all four, because of what holding it means: when the data cannot support the common scale it
+// is held at the prior, and a held mean of the four would split a real right/left ratio change
+// between the cameras (a right camera 0.3 % longer became left -0.15 %, right +0.15 % on
+// s1-apriltags, traffic-overtaken and s2-facade seed 2: the unchanged left camera made worse by
+// 0.7 px). Held on the left, the ratio change goes to the right camera, as in the epipolar
+// method, whose focal ratio is also right over left with the left held.
 // and each can be held at the prior (its sigma shrunk to kHeldFraction of itself) when the data
 // cannot support it (SreSolveOptions::hold_unsupported).
 #pragma once

@@ -537,7 +537,7 @@ nlohmann::json SreObservabilityJson(const SreSolution& sol) {
       {"support", support},
       {"held_by_prior", HeldByPrior(sol)},
       {"support_note",
-       "per free parameter (focal lengths as focal.common, focal.ratio, left/right.aspect: logs): "
+       "per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: logs): "
        "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
        "held_by_prior when it exceeds the prior sigma: the value stays at the prior and its sigma "
        "is the prior's"},

@@ -2,6 +2,7 @@
 // held-out stereo matches): the same data with a correct navigation are accepted, and a 2 %
 // navigation scale error does not reach the common focal scale (docs/selfcal.md "Acceptance").
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "selfcal/acceptance.h"
 #include "selfcal/self_calibrator.h"
@@ -56,18 +57,33 @@ TEST_CASE("A 2 percent navigation scale error does not move the common focal sca
   const AcceptanceResult good = Run(1.0);
   INFO(good.ToJson().dump());
   CHECK(good.accepted);
-  auto ratio = [](const AcceptanceResult& a, const std::string& name) {
+  auto move = [](const AcceptanceResult& a, const std::string& name, double* sigma) {
     for (const ParameterMoveCheck& m : a.moves)
-      if (m.name == name) return m.ratio;
-    return -1.0;
+      if (m.name == name) {
+        *sigma = m.sigma;
+        return m.move;
+      }
+    *sigma = 0;
+    return std::nan("");
   };
   const AcceptanceResult bad = Run(1.02);
   INFO(bad.ToJson().dump());
-  // Measured: the Gauss-Markov navigation corrections take the scale error (12 cm over a 6 m
-  // temporal gap); focal.common moves by 0.06 data-supported sigmas (0.08 with the correct
-  // navigation). The held-out coplanarity cannot see a common scale, so this is what keeps such
-  // a session from doing harm (docs/selfcal.md "Acceptance").
-  CHECK(ratio(good, "focal.common") >= 0);
-  CHECK(ratio(bad, "focal.common") >= 0);
-  CHECK(ratio(bad, "focal.common") < 0.5);
+  // Both start from the same perturbed reference, so the scale moves in both (towards the
+  // truth); what the 2 % error adds is the difference. Measured: the Gauss-Markov navigation
+  // corrections take the scale error (12 cm over a 6 m temporal gap), and focal.scale moves
+  // 0.13 data-supported sigmas more than with the correct navigation (0.04 % of focal length,
+  // against the 2 % a scale restraint without the corrections would carry). The held-out
+  // coplanarity cannot see a common scale, so this is what keeps such a session from doing harm
+  // (docs/selfcal.md "Acceptance").
+  double sigma_good = 0, sigma_bad = 0;
+  const double m_good = move(good, "focal.scale", &sigma_good);
+  const double m_bad = move(bad, "focal.scale", &sigma_bad);
+  INFO("focal.scale move " << m_good << " (sigma " << sigma_good
+                           << ") with the correct navigation, " << m_bad << " (sigma " << sigma_bad
+                           << ") with a 2 % scale error");
+  REQUIRE(std::isfinite(m_good));
+  REQUIRE(std::isfinite(m_bad));
+  REQUIRE(sigma_good > 0);
+  CHECK(std::abs(m_bad - m_good) < 0.25 * sigma_good);
+  CHECK(std::abs(m_bad - m_good) < 0.001);  // 0.1 % of focal length, against 2 % of scale
 }

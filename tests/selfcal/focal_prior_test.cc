@@ -17,7 +17,7 @@ namespace {
 Eigen::Vector4d Explicit(const SreState& s, const SreState& r) {
   const double lx = std::log(s.left[0] / r.left[0]), ly = std::log(s.left[1] / r.left[1]),
                rx = std::log(s.right[0] / r.right[0]), ry = std::log(s.right[1] / r.right[1]);
-  return Eigen::Vector4d((lx + ly + rx + ry) / 4, (rx + ry) / 2 - (lx + ly) / 2, ly - lx, ry - rx);
+  return Eigen::Vector4d((lx + ly) / 2, (rx + ry) / 2 - (lx + ly) / 2, ly - lx, ry - rx);
 }
 
 double* Focal(SreState* s, int i) { return i < 2 ? &s->left[i] : &s->right[i - 2]; }
@@ -68,8 +68,9 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
           "[selfcal][focal]") {
   const StereoRig rig = TrueRig();
   const SreState truth = SreState::FromRig(rig);
-  // The prior: the right camera's focal lengths 0.3 % off (a ratio change), the common scale of
-  // the four with it 0.075 % off.
+  // The prior: the right camera's focal lengths 0.3 % off (a ratio change); the left camera,
+  // which carries the common scale, is right. Held, the scale must stay on the left camera and
+  // the whole ratio change go to the right one.
   SreState prior = truth;
   prior.right[0] *= 0.997;
   prior.right[1] *= 0.997;
@@ -83,11 +84,13 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
   const Synthetic syn = MakeSynthetic(rig, so);
   SreSolveOptions o = Options(prior);
   o.hold_unsupported = false;
-  o.prior.focal.held[0] = true;  // focal.common
+  o.prior.focal.held[0] = true;  // focal.scale
   const SreSolution sol = SolveSre(syn.data, prior, o);
   const Eigen::Vector4d est = FocalCoords(sol.state, prior), tru = FocalCoords(truth, prior);
   INFO("est " << est.transpose() << " truth " << tru.transpose());
-  CHECK(std::abs(est[0]) < 1e-6);                   // common held at the prior
+  CHECK(std::abs(est[0]) < 1e-6);                                 // scale held at the prior
+  CHECK(std::abs(sol.state.left[0] / truth.left[0] - 1) < 5e-5);  // the left camera untouched
+  CHECK(std::abs(sol.state.right[0] / truth.right[0] - 1) < 0.0006);
   CHECK(std::abs(est[1] - tru[1]) < 0.2 * tru[1]);  // ratio: the 0.3 % change found
   CHECK(std::abs(est[2]) < 2e-4);                   // aspects stay (their prior is tight)
   CHECK(std::abs(est[3]) < 2e-4);
