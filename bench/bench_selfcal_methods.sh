@@ -12,7 +12,8 @@
 # (bench/caldir_errors.py, mrcal's Python API), rectification median |dy| and target depth bias
 # against the true hull per range bin (stereocal eval, with the truth's own figures beside them),
 # max |error| / sigma over the free parameters (coverage), accepted or not, and the wall time of
-# the selfcal. One table at the end (WORK_DIR/table.txt),
+# the selfcal. One table at the end (WORK_DIR/table.txt), and one of SRE against the
+# self-calibration targets per camera (fx/fy and projection difference against the reference's),
 # then the epipolar targets (yaw <= 0.01 deg, roll/pitch <= 0.02 deg, |dy| within 0.01 px of the
 # truth's, every parameter within 3 sigma, >= 3x faster than SRE on the same session). Runs already in WORK_DIR/runs are kept.
 set -euo pipefail
@@ -154,4 +155,41 @@ for x in epi:
     fails = ok(x)
     tag = "" if x[7] == "yes" else f" (not accepted: the reference stays; figures of the estimate)"
     print(f"epipolar {x[0]:<28} " + ("PASS" if not fails else "FAIL: " + ", ".join(fails)) + tag)
+
+# SRE against the self-calibration targets, per camera (a camera whose reference was already
+# right, |REF fx err| < 0.02 %, counts as one that did not change).
+print()
+print(f"{'run':<28} {'acc':>4} {'fx L/R %':>16} {'REF fx L/R %':>16} {'proj L/R px':>13} "
+      f"{'imager L/R':>13} {'REF proj L/R':>13}  targets")
+for R in sorted(glob.glob(f"{work}/runs/*")):
+    e, r = load(f"{R}/sre.errors.json"), load(f"{R}/ref.errors.json")
+    cj = load(f"{R}/sre/calibration.json")
+    if not e or not r or not cj:
+        continue
+    c, rc, rig = e["cameras"], r["cameras"], e["rig"]
+    ns = [abs(v) for v in (e.get("nsigma") or {}).values() if v is not None and math.isfinite(v)]
+    fails = []
+    if cj.get("accepted"):
+        if abs(rig["yaw_err_deg"]) > 0.01: fails.append("yaw")
+        if max(abs(rig["roll_err_deg"]), abs(rig["pitch_err_deg"])) > 0.02: fails.append("roll/pitch")
+        for side in ("left", "right"):
+            fe = max(abs(c[side]["fx_err_pct"]), abs(c[side]["fy_err_pct"]))
+            unchanged = abs(rc[side]["fx_err_pct"]) < 0.02
+            if fe > 0.2: fails.append(f"{side} f")
+            if unchanged and fe > abs(rc[side]["fx_err_pct"]) + 0.05: fails.append(f"{side} f worse than REF")
+            if c[side]["proj_diff_median_px"] > 0.3: fails.append(f"{side} proj")
+            if unchanged and c[side]["proj_diff_median_px"] > rc[side]["proj_diff_median_px"] + 0.05:
+                fails.append(f"{side} proj worse than REF")
+        if ns and max(ns) > 3: fails.append("coverage")
+        verdict = "PASS" if not fails else "FAIL: " + ", ".join(fails)
+    else:
+        verdict = "not accepted: " + "; ".join(cj.get("acceptance", {}).get("reasons", []))[:80]
+    g = lambda a, b, d=3: f"{a:+.{d}f}/{b:+.{d}f}"
+    h = lambda a, b: f"{a:.3f}/{b:.3f}"
+    print(f"{os.path.basename(R):<28} {'yes' if cj.get('accepted') else 'no':>4} "
+          f"{g(c['left']['fx_err_pct'], c['right']['fx_err_pct']):>16} "
+          f"{g(rc['left']['fx_err_pct'], rc['right']['fx_err_pct']):>16} "
+          f"{h(c['left']['proj_diff_median_px'], c['right']['proj_diff_median_px']):>13} "
+          f"{h(c['left']['proj_diff_imager_median_px'], c['right']['proj_diff_imager_median_px']):>13} "
+          f"{h(rc['left']['proj_diff_median_px'], rc['right']['proj_diff_median_px']):>13}  {verdict}")
 PYEOF
