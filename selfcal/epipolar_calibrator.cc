@@ -29,7 +29,8 @@ constexpr const char* kEpipolarCovarianceNote =
     "drift at sea; observability.consider_sigma); roll pitch yaw in radians (left_from_right = "
     "Ry(yaw) "
     "Rx(pitch) Rz(roll)); right.focal_ratio = right.fy / left.fy (right.fx keeps its "
-    "fx/fy); everything else is held at the initial calibration (sigma 0)";
+    "fx/fy); everything else is held at the initial calibration, and state.sigma gives it the "
+    "initial calibration's 1-sigma with the drift at sea (epipolar_consider.h; 0 without a prior)";
 
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
@@ -140,21 +141,34 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
 // --- phase 4: calibration.json ------------------------------------------------------------------
 
 // 'state' in selfcal's parameter names (so eval, the report and the bench read it as they read
-// SRE's), with right.focal_ratio added; fixed parameters have sigma 0.
-CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSolution& sol) {
+// SRE's), with right.focal_ratio added. A held parameter's sigma is its uncertainty as held (the
+// prior calibration's with the drift at sea, epipolar_consider.h), not 0: the value is not known
+// better for not being estimated. right.fy = left.fy x ratio carries both (right.fx with its
+// aspect).
+CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSolution& sol,
+                                          const HeldUncertainty& held) {
   const SreState s = SreState::FromRig(rig);
+  auto held_sigma = [&](const std::string& name) {
+    for (size_t i = 0; i < held.names.size(); ++i)
+      if (held.names[i] == name)
+        return std::sqrt(std::max(0.0, held.covariance(static_cast<int>(i), static_cast<int>(i))));
+    return 0.0;
+  };
   CalibrationState st;
   const double sr = sol.sigma.count("right.focal_ratio") ? sol.sigma.at("right.focal_ratio") : 0;
+  const double ratio = sol.x[kEpiFocalRatio];
+  const double right_fy_sigma = std::hypot(sr * s.left[1], ratio * held_sigma("left.fy"));
   for (const ParamRef& p : AllParams(s.lens)) {
+    if (p.block == kTiming) continue;  // no time offsets in this method
     st.names.push_back(p.name);
     st.values.push_back(GetParam(s, p));
-    double sg = sol.sigma.count(p.name) ? sol.sigma.at(p.name) : 0.0;
-    if (p.name == "right.fy") sg = sr * s.left[1];
-    if (p.name == "right.fx") sg = sr * s.left[1] * s.right[0] / s.right[1];
+    double sg = sol.sigma.count(p.name) ? sol.sigma.at(p.name) : held_sigma(p.name);
+    if (p.name == "right.fy") sg = right_fy_sigma;
+    if (p.name == "right.fx") sg = right_fy_sigma * s.right[0] / s.right[1];
     st.sigma.push_back(sg);
   }
   st.names.push_back("right.focal_ratio");
-  st.values.push_back(sol.x[kEpiFocalRatio]);
+  st.values.push_back(ratio);
   st.sigma.push_back(sr);
   st.free = sol.free_params;
   st.covariance = MatrixRows(sol.covariance);
@@ -268,7 +282,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& o
   res.info = SelfcalInfoHeader("epipolar", kEpipolarMethodDetail, in.init.rig.left.lens, opt);
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),
                                          static_cast<int>(pairs.size()), matches.injected);
-  res.info.state = EpipolarCalibrationState(solved.rig, sol);
+  res.info.state = EpipolarCalibrationState(solved.rig, sol, so.held);
   res.info.observability = EpipolarObservabilityJson(sol);
   SetVerdict(res.acceptance, opt.init, &res.info);
   res.info.extra = EpipolarResultsJson(sol, matches);
