@@ -50,9 +50,15 @@ def selfcal_nsigma(calibration_json, tru):
     truth["roll"] = np.arctan2(R[1, 0], R[1, 1])
     truth["ty"], truth["tz"] = c[1], c[2]
     truth["right.focal_ratio"] = truth["right.fy"] / truth["left.fy"]  # epipolar selfcal
+    # The estimated parameters only: a parameter the method holds (the epipolar method's left
+    # camera and distortion) carries the initial calibration's sigma, which is that
+    # calibration's coverage, not this one's.
+    free = set(st.get("free") or st["names"])
+    if "right.focal_ratio" in free:  # epipolar: right.fx, fy follow from the ratio
+        free |= {"right.fx", "right.fy"}
     out = {}
     for n, v, s in zip(st["names"], st["values"], st["sigma"]):
-        if s > 0 and n in truth:
+        if s > 0 and n in truth and n in free:
             out[n] = float((v - truth[n]) / s)
     return out
 
