@@ -339,6 +339,25 @@ TEST_CASE("triplets and stereo matches from images of a two-plane scene", "[self
   for (size_t i = 1; i < mb.matches.size(); ++i)
     CHECK(mb.matches[i - 1].epoch <= mb.matches[i].epoch);
   CHECK(mb.matches.back().epoch == 3);
+
+  // --detect-scale: features found on the half-size images, positions mapped back to full
+  // resolution. The matches keep the rig's epipolar geometry and see the same scene: the
+  // median disparity equals the full-size one (without the mapping it would be half of it).
+  o.detect_scale = 0.5;
+  const StereoMatchBuild half = BuildStereoMatches(epochs, rig, o);
+  REQUIRE(half.matches.size() > 50);
+  CHECK(half.features_total < mb.features_total);
+  auto median_disparity = [](const std::vector<StereoMatch>& m) {
+    std::vector<double> d;
+    for (const StereoMatch& x : m) d.push_back(x.ql.x() - x.qr.x());
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  };
+  for (const StereoMatch& h : half.matches)
+    CHECK(EpipolarDistance(F, h.ql, h.qr) < o.epipolar_threshold_px);
+  const double full_d = median_disparity(mb.matches), half_d = median_disparity(half.matches);
+  INFO("median disparity " << full_d << " px (full size), " << half_d << " px (half size)");
+  CHECK(std::abs(half_d - full_d) < 0.05 * std::abs(full_d) + 1.0);
 }
 
 TEST_CASE("a temporal gap needs more stereo pairs than it spans", "[selfcal][triplets]") {
