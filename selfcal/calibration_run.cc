@@ -129,15 +129,6 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-AcceptanceResult NotSupported(const std::string& solver_message) {
-  std::string why = solver_message;
-  const std::string prefix = "selfcal: ";
-  if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
-  AcceptanceResult a;
-  a.reasons.push_back("the data cannot support a self-calibration: " + why);
-  return a;
-}
-
 void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
                 CalibrationInfo* info) {
   info->accepted = acceptance.accepted;

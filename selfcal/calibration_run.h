@@ -59,9 +59,6 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
 nlohmann::json RelativeDegJson(const SreState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
-// The verdict when the solver found too little data (InsufficientData): not accepted, the
-// solver's message (without its "selfcal: " prefix) as the reason.
-AcceptanceResult NotSupported(const std::string& solver_message);
 // 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
 // or the initial one, `init`) of `info`.
 void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, CalibrationInfo* info);

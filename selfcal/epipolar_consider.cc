@@ -27,25 +27,12 @@ double StepOf(const std::string& name) {
 
 constexpr double kRatioStep = 1e-7;
 
-// The reference calibration's name of a selfcal parameter and the sign between them (to first
-// order, as PriorFromCalibrationInfo maps them): the right_from_left rotation vector is minus
-// (pitch, yaw, roll), its translation minus the right camera centre (ty, tz).
-std::pair<std::string, double> ReferenceNameOf(const std::string& name) {
-  if (name == "pitch") return {"right_from_left.rx", -1};
-  if (name == "yaw") return {"right_from_left.ry", -1};
-  if (name == "roll") return {"right_from_left.rz", -1};
-  if (name == "ty") return {"right_from_left.ty", -1};
-  if (name == "tz") return {"right_from_left.tz", -1};
-  return {name, 1};
-}
-
 // Index of selfcal parameter `name` in `list` (reference or selfcal names) and its sign.
 std::optional<std::pair<int, double>> Locate(const std::vector<std::string>& list,
                                              const std::string& name) {
-  const auto [ref_name, sign] = ReferenceNameOf(name);
   for (size_t k = 0; k < list.size(); ++k) {
-    if (list[k] == ref_name) return std::make_pair(static_cast<int>(k), sign);
-    if (list[k] == name) return std::make_pair(static_cast<int>(k), 1.0);
+    const auto [sre_name, sign] = SreNameOfReference(list[k]);
+    if (sre_name == name) return std::make_pair(static_cast<int>(k), sign);
   }
   return std::nullopt;
 }

@@ -46,22 +46,6 @@ void SelfCalibrationOptions::Check() const {
   matching.Check();
 }
 
-namespace {
-
-// The reference calibration's names of the rig's rotation and translation sigmas, and the SRE
-// parameters they stand for: for small angles the rotation vector of right_from_left is minus the
-// (pitch, yaw, roll) of left_from_right about (x, y, z); the translation's y, z are ~ ty, tz.
-std::string SreNameOfReference(const std::string& name) {
-  if (name == "right_from_left.rx") return "pitch";
-  if (name == "right_from_left.ry") return "yaw";
-  if (name == "right_from_left.rz") return "roll";
-  if (name == "right_from_left.ty") return "ty";
-  if (name == "right_from_left.tz") return "tz";
-  return name;
-}
-
-}  // namespace
-
 PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const SreState& mean,
                                    const std::vector<std::string>& free_params,
                                    bool structured_focal) {
@@ -71,7 +55,7 @@ PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const SreState& 
   std::map<std::string, double> ref_sigma;
   if (info.state) {
     for (size_t i = 0; i < info.state->names.size(); ++i)
-      ref_sigma[SreNameOfReference(info.state->names[i])] = info.state->sigma[i];
+      ref_sigma[SreNameOfReference(info.state->names[i]).first] = info.state->sigma[i];
   }
   auto ref_of = [&](const std::string& n) {
     auto it = ref_sigma.find(n);
@@ -393,6 +377,17 @@ SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const Sre
 }
 
 // --- phase 6: acceptance ------------------------------------------------------------------------
+
+// The verdict when the solver found too little data (InsufficientData): not accepted, the
+// solver's message (without its "selfcal: " prefix) as the reason.
+AcceptanceResult NotSupported(const std::string& solver_message) {
+  std::string why = solver_message;
+  const std::string prefix = "selfcal: ";
+  if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+  AcceptanceResult a;
+  a.reasons.push_back("the data cannot support a self-calibration: " + why);
+  return a;
+}
 
 struct SreVerdict {
   AcceptanceResult acceptance;

@@ -92,13 +92,19 @@ bool UnitRay(int n, const ceres::Jet<double, K>* intr, const ceres::Jet<double, 
 
 // The pose of an epoch dt seconds later, to first order in its motion (EpochPose): the rotation
 // Exp(omega dt) R_nl, the centre C_l + v dt.
+// The rotation Exp(angular_velocity dt).
 template <typename T>
-void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l) {
-  const T w[3] = {T(pose.angular_velocity.x()) * dt, T(pose.angular_velocity.y()) * dt,
-                  T(pose.angular_velocity.z()) * dt};
+Mat3<T> TurnDuring(const Eigen::Vector3d& angular_velocity, const T& dt) {
+  const T w[3] = {T(angular_velocity.x()) * dt, T(angular_velocity.y()) * dt,
+                  T(angular_velocity.z()) * dt};
   Mat3<T> dR;
   ceres::AngleAxisToRotationMatrix(w, ceres::ColumnMajorAdapter3x3(dR.data()));
-  *R_nl = dR * *R_nl;
+  return dR;
+}
+
+template <typename T>
+void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l) {
+  *R_nl = TurnDuring(pose.angular_velocity, dt) * *R_nl;
   *C_l += pose.velocity.cast<T>() * dt;
 }
 
@@ -220,10 +226,7 @@ bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T*
   Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
   if (timing) {
     const T dt = timing[1];
-    const T w[3] = {T(motion.angular_velocity.x()) * dt, T(motion.angular_velocity.y()) * dt,
-                    T(motion.angular_velocity.z()) * dt};
-    Mat3<T> dR;
-    ceres::AngleAxisToRotationMatrix(w, ceres::ColumnMajorAdapter3x3(dR.data()));
+    const Mat3<T> dR = TurnDuring(motion.angular_velocity, dt);
     R_lr = dR * R_lr;
     c_r = motion.velocity.cast<T>() * dt + dR * c_r;
   }
