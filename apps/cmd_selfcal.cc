@@ -90,7 +90,11 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_option("--features", o.matching.features, "sift | orb | akaze")->capture_default_str();
   cmd->add_option("--detect-scale", o.matching.detect_scale,
                   "detect features on the image resized by this factor (0.25-1; 0.75 halves the "
-                  "feature time)")
+                  "feature time); 0: the method's default (sre 0.75, epipolar 1)")
+      ->capture_default_str();
+  cmd->add_option("--refine-window", o.matching.refine_window_px,
+                  "window side (px) of the full-resolution Lucas-Kanade refinement of every "
+                  "match; 0: keep the detector's positions")
       ->capture_default_str();
   cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
       ->capture_default_str();

@@ -23,7 +23,7 @@ WORK=/tmp/stereocal-bench-selfcal-methods
 CAMPAIGN=/work/campaign
 FRAMES=0
 EVAL_FRAMES=4
-PRESETS="s1-apriltags s2-facade traffic-approach traffic-crossing traffic-overtaken joyride"
+PRESETS="s1-apriltags s2-facade harbour-turn traffic-approach traffic-crossing traffic-overtaken joyride"
 SEEDS="1 2 3"
 pos=0
 while [ $# -gt 0 ]; do

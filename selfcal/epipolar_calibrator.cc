@@ -205,6 +205,7 @@ nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,
   nlohmann::json j = {{"mode", opt.mode},
                       {"features", opt.matching.features},
                       {"detect_scale", opt.matching.detect_scale},
+                      {"refine_window_px", opt.matching.refine_window_px},
                       {"free", opt.free},
                       {"robust", so.robust.ToString()},
                       {"ransac", opt.matching.ransac},
@@ -256,8 +257,10 @@ std::string EpochsCsv(const std::vector<EpipolarEpoch>& epochs,
 
 }  // namespace
 
-EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& opt,
+EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& requested,
                                                  const EpipolarRunOptions& run) {
+  SelfCalibrationOptions opt = requested;
+  if (opt.matching.detect_scale == 0) opt.matching.detect_scale = kEpipolarDetectScale;
   opt.Check();
   if (run.max_pairs < 0 || run.max_pairs == 1) throw InputError("--max-pairs: must be 0 or >= 2");
   const Stopwatch total;

@@ -422,6 +422,7 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
   nlohmann::json j = {{"mode", opt.mode},
                       {"features", opt.matching.features},
                       {"detect_scale", opt.matching.detect_scale},
+                      {"refine_window_px", opt.matching.refine_window_px},
                       {"constellations", opt.constellations},
                       {"free", opt.free},
                       {"robust", so.robust.ToString()},
@@ -612,7 +613,9 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreStat
   return moves;
 }
 
-SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& opt) {
+SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested) {
+  SelfCalibrationOptions opt = requested;
+  if (opt.matching.detect_scale == 0) opt.matching.detect_scale = kSreDetectScale;
   opt.Check();
   const Stopwatch total;
   CheckOutputFree(opt.out, opt.force);

@@ -1,7 +1,10 @@
 #include "selfcal/triplets.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
@@ -10,8 +13,10 @@
 #include <opencv2/flann.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <sstream>
 #include <tuple>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "core/timer.h"
@@ -24,8 +29,10 @@ void MatchingOptions::Check() const {
     throw InputError("--features: '" + features + "' is not sift, orb or akaze");
   if (!(ratio > 0 && ratio <= 1)) throw InputError("selfcal: ratio must be in (0, 1]");
   if (max_features < 10) throw InputError("selfcal: max_features must be >= 10");
-  if (!(detect_scale >= 0.25 && detect_scale <= 1))
-    throw InputError("--detect-scale: must be in [0.25, 1]");
+  if (detect_scale != 0 && !(detect_scale >= 0.25 && detect_scale <= 1))
+    throw InputError("--detect-scale: must be in [0.25, 1] (or 0: the method's default)");
+  if (refine_window_px != 0 && (refine_window_px < 5 || refine_window_px > 61))
+    throw InputError("--refine-window: must be 0 (off) or 5-61 px");
   if (bucket_px < 4 || per_cell < 1) throw InputError("selfcal: bad bucketing");
   if (!(ransac_threshold_px > 0 && epipolar_threshold_px > 0))
     throw InputError("selfcal: bad thresholds");
@@ -41,6 +48,8 @@ constexpr int kFlannChecks = 32;
 
 namespace triplets_internal {
 
+double DetectScale(const MatchingOptions& o) { return o.detect_scale > 0 ? o.detect_scale : 1.0; }
+
 namespace {
 
 // Fundamental-matrix RANSAC: fewer points than this leave too few beyond the 7-point minimal set
@@ -48,6 +57,11 @@ namespace {
 constexpr size_t kMinFundamentalPoints = 15;
 constexpr double kRansacConfidence = 0.999;
 constexpr int kRansacMaxIterations = 2000;
+// Lucas-Kanade refinement: iteration cap and step size at which it stops; largest accepted move
+// from the detector's position, in detection-image pixels.
+constexpr int kRefineIterations = 30;
+constexpr double kRefineEpsilonPx = 0.005;
+constexpr double kRefineMaxShiftPx = 1.5;
 
 }  // namespace
 
@@ -114,6 +128,43 @@ std::vector<bool> FundamentalInliers(const std::vector<Eigen::Vector2d>& pa,
   if (F.empty() || mask.empty()) return keep;
   for (size_t k = 0; k < pa.size(); ++k) keep[k] = mask.at<uchar>(static_cast<int>(k)) != 0;
   return keep;
+}
+
+std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
+                                 const std::vector<Eigen::Vector2d>& p_from,
+                                 std::vector<Eigen::Vector2d>* p_to, const MatchingOptions& o) {
+  std::vector<bool> ok(p_from.size(), true);
+  if (o.refine_window_px == 0 || from.empty() || to.empty() || p_from.empty()) return ok;
+  std::vector<cv::Point2f> a, b;
+  for (size_t k = 0; k < p_from.size(); ++k) {
+    a.emplace_back(static_cast<float>(p_from[k].x()), static_cast<float>(p_from[k].y()));
+    b.emplace_back(static_cast<float>((*p_to)[k].x()), static_cast<float>((*p_to)[k].y()));
+  }
+  std::vector<uchar> status;
+  std::vector<float> err;
+  // OpenCV's pyramidal LK at one level: the detector's match is within a pixel or two, so no
+  // pyramid is needed. Not eval's RefineMatch (bicubic, double precision, unbiased to < 0.01 px):
+  // this refines every verified stereo match of every pair and every triplet, and that one's
+  // bicubic double-precision sampling of a 21 px window is far slower per point, which the 45 s
+  // budget of 147 pairs does not have room for; OpenCV's fixed-point interpolation leaves about
+  // 0.01 px of texture-dependent error (the unit test's exact shift: mean 0.007, max 0.022 px),
+  // small beside the keypoints' own (coplanarity median 0.046 px before, 0.019 after).
+  // 30 iterations or a step below 0.005 px, whichever comes first.
+  cv::calcOpticalFlowPyrLK(from, to, a, b, status, err,
+                           cv::Size(o.refine_window_px, o.refine_window_px), 0,
+                           cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                            kRefineIterations, kRefineEpsilonPx),
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  // The detector's position error grows with its scale; beyond this the patch has locked onto
+  // something else (a repeated texture, the other side of an edge).
+  const double max_shift = kRefineMaxShiftPx / DetectScale(o);
+  for (size_t k = 0; k < p_from.size(); ++k) {
+    const Eigen::Vector2d q(b[k].x, b[k].y);
+    ok[k] = status[k] != 0 && std::isfinite(q.x()) && std::isfinite(q.y()) &&
+            (q - (*p_to)[k]).norm() <= max_shift;
+    if (ok[k]) (*p_to)[k] = q;
+  }
+  return ok;
 }
 
 TripletImages ImagesOf(Constellation c, int k, int gap) {
@@ -185,6 +236,7 @@ namespace {
 
 using triplets_internal::Bucket;
 using triplets_internal::Candidate;
+using triplets_internal::DetectScale;
 using triplets_internal::EpipolarGate;
 using triplets_internal::Features;
 using triplets_internal::FundamentalInliers;
@@ -193,6 +245,7 @@ using triplets_internal::JoinPairMatches;
 using triplets_internal::Match;
 using triplets_internal::PairMap;
 using triplets_internal::RatioMutualMatches;
+using triplets_internal::RefineSubpixel;
 using triplets_internal::RigFundamental;
 using triplets_internal::TripletImages;
 using triplets_internal::VerifyThirdPair;
@@ -215,15 +268,16 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
   cv::Mat desc;
-  if (o.detect_scale < 1) {
+  const double scale = DetectScale(o);
+  if (scale < 1) {
     cv::Mat small;
-    cv::resize(img, small, cv::Size(), o.detect_scale, o.detect_scale, cv::INTER_AREA);
+    cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);
     det->detectAndCompute(small, cv::noArray(), kp, desc);
     // Pixel centres: full = (small + 0.5) / scale - 0.5.
     for (cv::KeyPoint& k : kp) {
-      k.pt.x = static_cast<float>((k.pt.x + 0.5) / o.detect_scale - 0.5);
-      k.pt.y = static_cast<float>((k.pt.y + 0.5) / o.detect_scale - 0.5);
-      k.size = static_cast<float>(k.size / o.detect_scale);
+      k.pt.x = static_cast<float>((k.pt.x + 0.5) / scale - 0.5);
+      k.pt.y = static_cast<float>((k.pt.y + 0.5) / scale - 0.5);
+      k.size = static_cast<float>(k.size / scale);
     }
   } else {
     det->detectAndCompute(img, cv::noArray(), kp, desc);
@@ -238,6 +292,7 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
            std::tie(y.pt.y, y.pt.x, y.size, y.angle, y.response, y.octave);
   });
   Features f;
+  if (o.refine_window_px > 0) f.image = img;
   f.desc = cv::Mat(desc.rows, desc.cols, desc.type());
   for (int i = 0; i < static_cast<int>(order.size()); ++i) desc.row(order[i]).copyTo(f.desc.row(i));
   const Eigen::Matrix3d K = cam.K();
@@ -259,39 +314,48 @@ std::mutex& FlannSeedMutex() {
   return m;
 }
 
-// Ratio test in both directions and the mutual check. SIFT: FLANN kd-trees (exact brute force
-// over 3000 x 3000 x 128 floats per pair would dominate the time budget); binary descriptors:
-// FLANN multi-probe LSH (see below).
-std::vector<Match> MatchPair(const Features& a, const Features& b, const MatchingOptions& o) {
-  if (a.desc.rows < 2 || b.desc.rows < 2) return {};
-  cv::Ptr<cv::DescriptorMatcher> m;
+// FLANN index over one image's descriptors. SIFT: kd-trees (exact brute force over 3000 x 3000 x
+// 128 floats per pair would dominate the time budget); binary descriptors: multi-probe LSH (6
+// tables, 20-bit keys, probe level 1): brute-force Hamming over 3000 x 3000 ORB descriptors took
+// 80 ms per direction and pair, 68 s of matching on s1-apriltags (126 pairs), against the 15 s
+// budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 % fewer triplets.
+//
+// Built once per image and searched by every pair the image is in (three per epoch): building
+// was half of the matching time when every pair built its own two. FLANN's kd-trees and LSH
+// tables are drawn from std::rand() (cvflann::rand_int), one global state: each index is built
+// from a fixed seed under a lock, so an image's index, and so the approximate matches, do not
+// depend on the thread timing. Searching draws no random numbers and only reads the index.
+std::shared_ptr<cv::flann::Index> BuildIndex(const cv::Mat& desc, const MatchingOptions& o) {
+  if (desc.rows < 2) return nullptr;
+  std::lock_guard<std::mutex> lock(FlannSeedMutex());
+  cvflann::seed_random(1);
   if (o.features == "sift")
-    m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(kKdTrees),
-                                           cv::makePtr<cv::flann::SearchParams>(kFlannChecks));
-  else
-    // Multi-probe LSH (FLANN; 6 tables, 20-bit keys, probe level 1): brute-force Hamming over
-    // 3000 x 3000 ORB descriptors took 80 ms per direction and pair, 68 s of matching on
-    // s1-apriltags (126 pairs), against the 15 s budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 %
-    // fewer triplets. The ratio test and the mutual check still apply.
-    m = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::LshIndexParams>(6, 20, 1),
-                                           cv::makePtr<cv::flann::SearchParams>(kFlannChecks));
-  std::vector<std::vector<cv::DMatch>> ab, ba;
-  // FLANN's kd-trees and LSH tables are built from std::rand() (cvflann::rand_int), one global
-  // state shared by the matching threads: the trees, and so the approximate matches, followed the
-  // thread timing. Each index is built from a fixed seed under a lock (the search itself draws no
-  // random numbers), so a pair's matches no longer depend on the thread count.
-  auto train = [&](const cv::Mat& desc) {
-    std::lock_guard<std::mutex> lock(FlannSeedMutex());
-    cvflann::seed_random(1);
-    m->clear();
-    m->add(std::vector<cv::Mat>{desc});
-    m->train();
-  };
-  train(b.desc);
-  m->knnMatch(a.desc, ab, 2);
-  train(a.desc);
-  m->knnMatch(b.desc, ba, 2);
-  return RatioMutualMatches(ab, ba, a.ok, b.ok, o.ratio);
+    return std::make_shared<cv::flann::Index>(desc, cv::flann::KDTreeIndexParams(kKdTrees));
+  return std::make_shared<cv::flann::Index>(desc, cv::flann::LshIndexParams(6, 20, 1));
+}
+
+// The two nearest neighbours in `train` of every query descriptor, with distances as
+// cv::FlannBasedMatcher gives them (Euclidean for SIFT, Hamming for binary descriptors).
+std::vector<std::vector<cv::DMatch>> KnnMatch(cv::flann::Index& train, const cv::Mat& query) {
+  cv::Mat indices, dists;
+  train.knnSearch(query, indices, dists, 2, cv::flann::SearchParams(kFlannChecks));
+  std::vector<std::vector<cv::DMatch>> out(query.rows);
+  for (int i = 0; i < indices.rows; ++i)
+    for (int j = 0; j < indices.cols; ++j) {
+      const int idx = indices.at<int>(i, j);
+      if (idx < 0) continue;
+      const float d = dists.type() == CV_32S ? static_cast<float>(dists.at<int>(i, j))
+                                             : std::sqrt(dists.at<float>(i, j));
+      out[i].emplace_back(i, idx, 0, d);
+    }
+  return out;
+}
+
+// Ratio test in both directions and the mutual check, on the images' prebuilt indices.
+std::vector<Match> MatchPair(const Features& a, const Features& b, const MatchingOptions& o) {
+  if (!a.index || !b.index) return {};
+  return RatioMutualMatches(KnnMatch(*b.index, a.desc), KnnMatch(*a.index, b.desc), a.ok, b.ok,
+                            o.ratio);
 }
 
 // Pair matches of images a -> b after all checks: ratio test and mutual check, the epipolar gate
@@ -331,6 +395,7 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
         const int e = i / 2, cam = i % 2;
         feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
                           cam == 0 ? rig.left : rig.right, o);
+        feats[i].index = BuildIndex(feats[i].desc, o);
       } catch (const std::exception& ex) {
         std::lock_guard<std::mutex> lock(err_mutex);
         if (err.empty()) err = ex.what();
@@ -343,28 +408,45 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
   return feats;
 }
 
-// The verified stereo matches of every epoch (features 2k, 2k+1), gated by F_rig when given, in
-// keypoint order within an epoch so that the result does not depend on thread timing.
+// The right points of verified stereo matches (left keypoint -> right keypoint), refined from
+// the left keypoints (RefineSubpixel): left keypoint -> refined right point. Matches the
+// refinement loses are not in it. Every use of a stereo match (coplanarity residual, triplets of
+// both constellations, held-out test) takes its right point from here, so it has one position.
+using RefinedRight = std::unordered_map<int, Eigen::Vector2d>;
+RefinedRight RefineStereo(const Features& L, const Features& R, const PairMap& stereo,
+                          const MatchingOptions& o) {
+  std::vector<int> il;
+  std::vector<Eigen::Vector2d> ql, qr;
+  for (const auto& [i, j] : stereo) {
+    il.push_back(i);
+    ql.push_back(L.q[i]);
+    qr.push_back(R.q[j.first]);
+  }
+  const std::vector<bool> ok = RefineSubpixel(L.image, R.image, ql, &qr, o);
+  RefinedRight out;
+  for (size_t m = 0; m < il.size(); ++m)
+    if (ok[m]) out[il[m]] = qr[m];
+  return out;
+}
+
+// The verified stereo matches of every epoch (features 2k, 2k+1), gated by F_rig when given and
+// refined (RefineStereo), in left-keypoint order within an epoch so that the result does not
+// depend on thread timing.
 std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const MatchingOptions& o,
                                     const Eigen::Matrix3d* F_rig) {
   const int n = static_cast<int>(feats.size() / 2);
-  std::vector<PairMap> stereo(n);
+  std::vector<RefinedRight> right(n);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
     for (int k = r.start; k < r.end; ++k)
-      stereo[k] = VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig);
+      right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
+                              VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
   });
   std::vector<StereoMatch> out;
   for (int k = 0; k < n; ++k) {
-    std::vector<std::pair<int, int>> ij;
-    for (const auto& [i, j] : stereo[k]) ij.emplace_back(i, j.first);
-    std::sort(ij.begin(), ij.end());
-    for (const auto& [i, j] : ij) {
-      StereoMatch m;
-      m.epoch = k;
-      m.ql = feats[2 * k].q[i];
-      m.qr = feats[2 * k + 1].q[j];
-      out.push_back(m);
-    }
+    std::vector<int> il;
+    for (const auto& [i, q] : right[k]) il.push_back(i);
+    std::sort(il.begin(), il.end());
+    for (int i : il) out.push_back({k, feats[2 * k].q[i], right[k].at(i)});
   }
   return out;
 }
@@ -372,6 +454,7 @@ std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const Ma
 // The pair matches triplets are joined from.
 struct TripletPairs {
   std::vector<PairMap> stereo;      // [k]: L_k -> R_k, gated by the current calibration
+  std::vector<RefinedRight> right;  // [k]: the refined right points of stereo[k]
   std::vector<PairMap> temporal_l;  // [k]: L_k -> L_k-gap (SRE1)
   std::vector<PairMap> temporal_r;  // [k]: R_k-gap -> R_k (SRE2)
 };
@@ -382,14 +465,16 @@ TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
   const int n = static_cast<int>(feats.size() / 2);
   auto L = [&](int e) -> const Features& { return feats[2 * e]; };
   auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };
-  TripletPairs p{std::vector<PairMap>(n), std::vector<PairMap>(n), std::vector<PairMap>(n)};
+  TripletPairs p{std::vector<PairMap>(n), std::vector<RefinedRight>(n), std::vector<PairMap>(n),
+                 std::vector<PairMap>(n)};
   // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
   cv::parallel_for_(cv::Range(0, 3 * n), [&](const cv::Range& r) {
     for (int job = r.start; job < r.end; ++job) {
       const int k = job % n, kind = job / n;
-      if (kind == 0)
+      if (kind == 0) {
         p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
-      else if (k >= gap && kind == 1 && constellations[0])
+        p.right[k] = RefineStereo(L(k), R(k), p.stereo[k], o);
+      } else if (k >= gap && kind == 1 && constellations[0])
         p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
       else if (k >= gap && kind == 2 && constellations[1])
         p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
@@ -402,21 +487,69 @@ TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
 // both constellations that share a stereo pair add one coplanarity residual.
 using StereoIndex = std::map<std::tuple<int, int, int>, int>;
 
-// One bucketed candidate as a triplet, and its stereo pair as a stereo match (once).
-void AddTriplet(const Candidate& x, Constellation c, int k, const TripletImages& im,
-                const std::vector<Features>& feats, const std::vector<StereoEpoch>& epochs,
-                StereoIndex* index, SreData* data) {
+// One constellation's triplets at one epoch: joined, verified on their third pair, bucketed, and
+// refined: the stereo pair (a, b) has its refined right point (RefineStereo), and c is refined
+// from b's point, so the three points are one place. Counts as in StageCounts.
+struct EpochTriplets {
+  std::vector<Candidate> kept;
+  std::vector<std::array<Eigen::Vector2d, 3>> q;  // refined points in a, b, c
+  long matched = 0, verified = 0;
+};
+
+EpochTriplets ConstellationTriplets(Constellation c, int k, int gap,
+                                    const std::vector<Features>& feats, const TripletPairs& pairs,
+                                    const MatchingOptions& o) {
+  const TripletImages im = ImagesOf(c, k, gap);
+  auto image = [&](int i) -> const Features& { return feats[2 * im.epoch[i] + im.camera[i]]; };
+  EpochTriplets out;
+  const PairMap& temporal = c == Constellation::kSre1 ? pairs.temporal_l[k] : pairs.temporal_r[k];
+  std::vector<Candidate> cand = JoinPairMatches(c, pairs.stereo[im.epoch[1]], temporal);
+  out.matched = static_cast<long>(cand.size());
+  if (o.ransac) cand = VerifyThirdPair(cand, image(0), image(2), o);
+  out.verified = static_cast<long>(cand.size());
+  // The stereo pair (a, b) takes its refined right point, which for SRE2 is the common image's
+  // point and so decides its bucket; c is refined from the common image b.
+  const bool sre1 = c == Constellation::kSre1;
+  const RefinedRight& right = pairs.right[im.epoch[1]];
+  std::vector<Candidate> refined;
+  std::vector<Eigen::Vector2d> qb = image(1).q;
+  for (const Candidate& x : cand) {
+    const auto it = right.find(sre1 ? x.ib : x.ia);
+    if (it == right.end()) continue;
+    refined.push_back(x);
+    if (!sre1) qb[x.ib] = it->second;  // the stereo pairs are one to one (mutual check)
+  }
+  const std::vector<Candidate> bucketed = Bucket(std::move(refined), qb, o.bucket_px, o.per_cell);
+  std::vector<Eigen::Vector2d> pa, pb, pc;
+  for (const Candidate& x : bucketed) {
+    pa.push_back(sre1 ? right.at(x.ib) : image(0).q[x.ia]);
+    pb.push_back(qb[x.ib]);
+    pc.push_back(image(2).q[x.ic]);
+  }
+  const std::vector<bool> ok = RefineSubpixel(image(1).image, image(2).image, pb, &pc, o);
+  for (size_t i = 0; i < bucketed.size(); ++i) {
+    if (!ok[i]) continue;
+    out.kept.push_back(bucketed[i]);
+    out.q.push_back({pa[i], pb[i], pc[i]});
+  }
+  return out;
+}
+
+// A triplet (refined points q), and its stereo pair as a stereo match (once per keypoint pair).
+void AddTriplet(const Candidate& x, const std::array<Eigen::Vector2d, 3>& q, Constellation c, int k,
+                const TripletImages& im, const std::vector<StereoEpoch>& epochs, StereoIndex* index,
+                SreData* data) {
   Triplet t;
   t.constellation = c;
   t.epoch = k;
-  const int ids[3] = {x.ia, x.ib, x.ic};
   for (int i = 0; i < 3; ++i) {
     t.obs[i].camera = im.camera[i];
     t.obs[i].epoch = im.epoch[i];
     t.obs[i].pose = epochs[im.epoch[i]].pose;
-    t.obs[i].q = feats[2 * im.epoch[i] + im.camera[i]].q[ids[i]];
+    t.obs[i].q = q[i];
   }
   data->triplets.push_back(t);
+  // a and b are the stereo pair at b's epoch (SRE1: right, left; SRE2: left, right).
   const int eb = im.epoch[1];
   const bool sre1 = c == Constellation::kSre1;
   const int il = sre1 ? x.ib : x.ia, jr = sre1 ? x.ia : x.ib;
@@ -425,27 +558,9 @@ void AddTriplet(const Candidate& x, Constellation c, int k, const TripletImages&
   (*index)[key] = static_cast<int>(data->stereo_matches.size());
   StereoMatch sm;
   sm.epoch = eb;
-  sm.ql = feats[2 * eb].q[il];
-  sm.qr = feats[2 * eb + 1].q[jr];
+  sm.ql = sre1 ? q[1] : q[0];
+  sm.qr = sre1 ? q[0] : q[1];
   data->stereo_matches.push_back(sm);
-}
-
-// The triplets of one constellation at epoch k: joined, verified on their third pair, bucketed.
-void AddConstellationTriplets(Constellation c, int k, int gap, const std::vector<Features>& feats,
-                              const std::vector<StereoEpoch>& epochs, const TripletPairs& pairs,
-                              const MatchingOptions& o, StereoIndex* index, TripletBuild* out) {
-  const TripletImages im = ImagesOf(c, k, gap);
-  auto image = [&](int i) -> const Features& { return feats[2 * im.epoch[i] + im.camera[i]]; };
-  StageCounts& counts = out->counts[static_cast<int>(c)];
-  const PairMap& temporal = c == Constellation::kSre1 ? pairs.temporal_l[k] : pairs.temporal_r[k];
-  std::vector<Candidate> cand = JoinPairMatches(c, pairs.stereo[im.epoch[1]], temporal);
-  counts.matched += static_cast<long>(cand.size());
-  if (o.ransac) cand = VerifyThirdPair(cand, image(0), image(2), o);
-  counts.verified += static_cast<long>(cand.size());
-  for (const Candidate& x : Bucket(std::move(cand), image(1).q, o.bucket_px, o.per_cell)) {
-    AddTriplet(x, c, k, im, feats, epochs, index, &out->data);
-    ++counts.bucketed;
-  }
 }
 
 }  // namespace
@@ -496,12 +611,32 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
       DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
   const Stopwatch watch;
   const TripletPairs pairs = MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig));
-  StereoIndex index;
-  for (int k = gap; k < n; ++k)
-    for (int c = 0; c < kNumConstellations; ++c)
+  // Each (epoch, constellation) on its own (the third pair's RANSAC and the refinement are most of
+  // the work), then added in epoch order, so the triplet order does not follow thread timing.
+  const int jobs = (n - gap) * kNumConstellations;
+  std::vector<EpochTriplets> built(jobs);
+  cv::parallel_for_(cv::Range(0, jobs), [&](const cv::Range& r) {
+    for (int job = r.start; job < r.end; ++job) {
+      const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
       if (constellations[c])
-        AddConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, epochs, pairs, o,
-                                 &index, &out);
+        built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);
+    }
+  });
+  StereoIndex index;
+  for (int job = 0; job < jobs; ++job) {
+    const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
+    if (!constellations[c]) continue;
+    const auto constellation = static_cast<Constellation>(c);
+    const TripletImages im = ImagesOf(constellation, k, gap);
+    StageCounts& counts = out.counts[c];
+    counts.matched += built[job].matched;
+    counts.verified += built[job].verified;
+    for (size_t i = 0; i < built[job].kept.size(); ++i) {
+      AddTriplet(built[job].kept[i], built[job].q[i], constellation, k, im, epochs, &index,
+                 &out.data);
+      ++counts.bucketed;
+    }
+  }
   out.matching_seconds = watch.Seconds();
   return out;
 }

@@ -20,7 +20,14 @@ struct MatchingOptions {
   // Features are detected on the image resized by this factor (area averaging) and their
   // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
   // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.
-  double detect_scale = 1.0;
+  // 0: the method's default, set by the calibrators (kSreDetectScale, kEpipolarDetectScale); the
+  // builders below take 0 as full size.
+  double detect_scale = 0;
+  // Every match is refined at full resolution by Lucas-Kanade (OpenCV, one pyramid level): the
+  // common image's keypoint stays, the other images' points move to where its patch is
+  // (docs/selfcal.md "Sub-pixel refinement"). Detector keypoints are only as exact as their scale,
+  // and the less so the smaller the detection image. 0 turns it off; else the window side (px).
+  int refine_window_px = 15;
   double ratio = 0.8;  // Lowe's ratio test
   bool ransac = true;  // fundamental-matrix RANSAC on every pair
   double ransac_threshold_px = 1.0;
@@ -31,6 +38,13 @@ struct MatchingOptions {
   void Check() const;  // throws InputError
 };
 
+// The methods' default detection scales (campaign of docs/selfcal.md "Sub-pixel refinement"):
+// SRE's solve is limited by the navigation, not by the keypoints, and 0.75 keeps 147 pairs
+// inside 45 s; the epipolar method's yaw rests on the keypoints' sub-pixel geometry alone and
+// is fast anyway.
+constexpr double kSreDetectScale = 0.75;
+constexpr double kEpipolarDetectScale = 1.0;
+
 // One stereo epoch: the two images and where the left camera was.
 struct StereoEpoch {
   std::string left_path, right_path;
@@ -40,7 +54,7 @@ struct StereoEpoch {
 struct StageCounts {
   long matched = 0;   // joined from ratio-tested, mutually checked pair matches
   long verified = 0;  // after RANSAC on every pair (= matched with --no-ransac)
-  long bucketed = 0;  // after the per-cell cap
+  long bucketed = 0;  // after the per-cell cap and the sub-pixel refinement
 };
 
 struct TripletBuild {

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <opencv2/core.hpp>
+#include <opencv2/flann.hpp>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -22,6 +24,8 @@ struct Features {
   std::vector<Eigen::Vector2d> q_und;  // undistorted with the current calibration (that camera's K)
   std::vector<bool> ok;                // undistortion succeeded
   cv::Mat desc;
+  cv::Mat image;  // the full-resolution grey image, kept for the sub-pixel refinement
+  std::shared_ptr<cv::flann::Index> index;  // over desc, built once (triplets.cc BuildIndex)
 };
 
 // Keypoint i of image a matched to keypoint j of image b.
@@ -29,6 +33,9 @@ struct Match {
   int i = 0, j = 0;
   float distance = 0;  // descriptor distance
 };
+
+// The detection scale in effect (MatchingOptions::detect_scale; 0 is full size here).
+double DetectScale(const MatchingOptions& options);
 
 // Pair matches after all checks, keyed by the keypoint in the first image: i -> (j, distance).
 using PairMap = std::unordered_map<int, std::pair<int, float>>;
@@ -76,6 +83,15 @@ TripletImages ImagesOf(Constellation c, int k, int gap);
 // (L_k -> L_k-gap), SRE2 through the right one (R_k-gap -> R_k). In the stereo map's order.
 std::vector<Candidate> JoinPairMatches(Constellation c, const PairMap& stereo,
                                        const PairMap& temporal);
+
+// Sub-pixel refinement: the points p_from of image `from` are fixed; *p_to (the matched points in
+// `to`, distorted pixels) move to where Lucas-Kanade at full resolution puts them. ok[i] is false
+// where the patch is too flat to track, the iteration left the image, or the point moved by more
+// than max_shift_px (then it was not the same place). Empty `from` or `to` images: unchanged.
+std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
+                                 const std::vector<Eigen::Vector2d>& p_from,
+                                 std::vector<Eigen::Vector2d>* p_to,
+                                 const MatchingOptions& options);
 
 // The candidates whose (a, c) pair, the triplet's third, passes FundamentalInliers.
 std::vector<Candidate> VerifyThirdPair(const std::vector<Candidate>& candidates, const Features& a,

@@ -105,5 +105,12 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
                                      " --out " + tmp / "out" + " --inject-outliers 1.5");
     CHECK(bad_fraction.exit_code == 2);
     CHECK(bad_fraction.output.find("--inject-outliers") != std::string::npos);
+    for (const std::string bad : {"--detect-scale 0.1", "--refine-window 3"}) {
+      const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" +
+                            " --out " + tmp / "out " + bad);
+      INFO(bad << ": " << r.output);
+      CHECK(r.exit_code == 2);
+      CHECK(r.output.find(bad.substr(0, bad.find(' '))) != std::string::npos);
+    }
   }
 }

@@ -360,6 +360,75 @@ TEST_CASE("triplets and stereo matches from images of a two-plane scene", "[self
   CHECK(std::abs(half_d - full_d) < 0.05 * std::abs(full_d) + 1.0);
 }
 
+TEST_CASE("sub-pixel refinement finds a known sub-pixel shift and drops what it cannot track",
+          "[selfcal][triplets]") {
+  // A texture of random Gaussian blobs rendered exactly, and the same moved by a known sub-pixel
+  // shift (rendered again at the shifted centres, not resampled: an image warp's interpolation
+  // has its own few-hundredths-of-a-pixel error). The right part of both images is flat.
+  struct Blob {
+    double x, y, sigma, amplitude;
+  };
+  std::mt19937 blob_rng(7);
+  std::uniform_real_distribution<double> ux(0, 180), uy(0, 240), us(1.5, 4), ua(-60, 60);
+  std::vector<Blob> blobs;
+  for (int i = 0; i < 1000; ++i)
+    blobs.push_back({ux(blob_rng), uy(blob_rng), us(blob_rng), ua(blob_rng)});
+  auto render = [&](const Eigen::Vector2d& move) {
+    cv::Mat1d sum(240, 320, 128.0);
+    for (const Blob& b : blobs) {
+      const int r = static_cast<int>(4 * b.sigma) + 1;
+      const int x0 = static_cast<int>(b.x + move.x()), y0 = static_cast<int>(b.y + move.y());
+      for (int y = std::max(0, y0 - r); y <= std::min(239, y0 + r); ++y)
+        for (int x = std::max(0, x0 - r); x <= std::min(199, x0 + r); ++x) {
+          const double dx = x - b.x - move.x(), dy = y - b.y - move.y();
+          sum(y, x) += b.amplitude * std::exp(-(dx * dx + dy * dy) / (2 * b.sigma * b.sigma));
+        }
+    }
+    cv::Mat image;
+    sum.convertTo(image, CV_8U);  // rounds and saturates
+    return image;
+  };
+  const Eigen::Vector2d shift(0.37, -0.21);
+  const cv::Mat from = render(Eigen::Vector2d::Zero()), to = render(shift);
+
+  MatchingOptions o;
+  std::vector<Eigen::Vector2d> p_from, p_to;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> detector_error(-0.6, 0.6);
+  for (int y = 40; y <= 200; y += 40)
+    for (int x = 30; x <= 150; x += 30) {
+      p_from.emplace_back(x + 0.25, y - 0.4);
+      p_to.push_back(p_from.back() + shift +
+                     Eigen::Vector2d(detector_error(gen), detector_error(gen)));
+    }
+  const size_t textured = p_from.size();
+  p_from.emplace_back(260, 120);  // flat: nothing to track
+  p_to.push_back(p_from.back() + shift);
+  p_from.emplace_back(90, 120);  // started 4 px off: tracks, but moves further than allowed
+  p_to.push_back(p_from.back() + shift + Eigen::Vector2d(4, 0));
+
+  std::vector<Eigen::Vector2d> refined = p_to;
+  const std::vector<bool> ok = RefineSubpixel(from, to, p_from, &refined, o);
+  REQUIRE(ok.size() == p_from.size());
+  for (size_t i = 0; i < textured; ++i) {
+    INFO("point " << i << " at " << p_from[i].transpose());
+    REQUIRE(ok[i]);
+    CHECK((refined[i] - (p_from[i] + shift)).norm() < 0.03);
+  }
+  CHECK_FALSE(ok[textured]);
+  CHECK_FALSE(ok[textured + 1]);
+  CHECK(refined[textured + 1] == p_to[textured + 1]);  // a dropped point keeps its position
+
+  // Off: positions unchanged, all kept.
+  o.refine_window_px = 0;
+  std::vector<Eigen::Vector2d> unchanged = p_to;
+  const std::vector<bool> all = RefineSubpixel(from, to, p_from, &unchanged, o);
+  CHECK(std::all_of(all.begin(), all.end(), [](bool b) { return b; }));
+  CHECK(unchanged == p_to);
+  o.refine_window_px = 3;
+  CHECK_THROWS_AS(o.Check(), InputError);
+}
+
 TEST_CASE("a temporal gap needs more stereo pairs than it spans", "[selfcal][triplets]") {
   const StereoRig rig = PinholeRig();
   const std::vector<StereoEpoch> epochs(3);
