@@ -597,9 +597,10 @@ void Covariance(const Built& b, const FreeLayout& layout, const SreSolveOptions&
     sol->sigma[layout.names[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
 }
 
-// Statistics, covariance and observability at the solution (weights of the final state).
+// Statistics, covariance and observability at the solution (weights of the final state); the
+// last two only when `uncertainty` (the re-solve with held coordinates reports the first solve's).
 void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& layout,
-            const SreSolveOptions& o, Corrections corr, SreSolution* sol) {
+            const SreSolveOptions& o, Corrections corr, bool uncertainty, SreSolution* sol) {
   const Selection after = Select(data, sol->state, corr, o);
   sol->nav_corrections = corr;
   NavCorrectionRms(corr, sol);
@@ -609,14 +610,15 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   sol->coplanarity_after = Stats(after.cop);
   EpipolarQuantiles(data, after, corr, sol);
   InlierCounts(data, after, o, sol);
+  sol->free_params = layout.names;
+  sol->variance_factor = VarianceFactor(after, o, static_cast<int>(layout.names.size()));
+  if (!uncertainty) return;
 
   Stopwatch watch;
   SreState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
-  sol->free_params = layout.names;
   sol->weakest = Observability(*b.problem, b, layout, s, o);
   const double observability_seconds = watch.Lap();
-  sol->variance_factor = VarianceFactor(after, o, static_cast<int>(layout.names.size()));
   Covariance(b, layout, o, sol);
   if (o.verbose)
     std::cerr << "selfcal: observability " << observability_seconds << " s, covariance "
@@ -704,7 +706,8 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
   return out;
 }
 
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o);
+SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+                           bool uncertainty = true);
 
 }  // namespace
 
@@ -736,7 +739,9 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
     std::cerr << "\n";
   }
   if (held.free_params.empty()) held.free_params = {names.front()};  // nothing left: report only
-  SreSolution out = SolveSreUnheld(data, start, held);
+  // Its covariance and observability would be thrown away (the reported ones are the unheld
+  // solve's, below): not computed (about 1 s of 147 pairs' 10 s solve).
+  SreSolution out = SolveSreUnheld(data, start, held, false);
   // Reported uncertainty: the unheld posterior, with each held coordinate's variance raised to
   // its prior's (it sits at the prior mean, as uncertain as the prior says).
   Eigen::MatrixXd C = sol.covariance;
@@ -761,7 +766,8 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 
 namespace {
 
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o) {
+SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+                           bool uncertainty) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
@@ -796,7 +802,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
     corr = c;
     if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.FullReport() << "\n";
   }
-  Finish(data, first, layout, o, corr, &sol);
+  Finish(data, first, layout, o, corr, uncertainty, &sol);
   sol.seconds = watch.Seconds();
   return sol;
 }
@@ -839,7 +845,7 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
     corr = c;
     if (on_epoch) on_epoch({k, static_cast<int>(sel.sre.size()), s});
   }
-  Finish(data, first, layout, o, corr, &sol);
+  Finish(data, first, layout, o, corr, true, &sol);
   sol.seconds = watch.Seconds();
   return sol;
 }
