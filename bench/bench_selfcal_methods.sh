@@ -5,6 +5,11 @@
 #
 #   bench/bench_selfcal_methods.sh [BUILD_DIR] [WORK_DIR] [--frames N] [--eval-frames N]
 #                                  [--presets "a b"] [--seeds "1 2 3"] [--campaign DIR]
+#                                  [--sre-args "..."] [--epipolar-args "..."]
+#
+# --sre-args / --epipolar-args: extra selfcal options for one method (e.g. "--detect-scale 1
+# --refine-window 0" for the sweep of docs/selfcal.md "Sub-pixel refinement"); use a WORK_DIR of
+# its own per setting, since runs already there are kept.
 #
 # Sessions and references come from DIR/sessions/<preset>-seed<N> and DIR/ref/onshore-seed<N>
 # (default /work/campaign) when they exist, else they are simulated / calibrated into WORK_DIR.
@@ -25,6 +30,8 @@ FRAMES=0
 EVAL_FRAMES=4
 PRESETS="s1-apriltags s2-facade harbour-turn traffic-approach traffic-crossing traffic-overtaken joyride"
 SEEDS="1 2 3"
+SRE_ARGS=""
+EPIPOLAR_ARGS=""
 pos=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -33,6 +40,8 @@ while [ $# -gt 0 ]; do
     --presets) PRESETS="$2"; shift ;;
     --seeds) SEEDS="$2"; shift ;;
     --campaign) CAMPAIGN="$2"; shift ;;
+    --sre-args) SRE_ARGS="$2"; shift ;;
+    --epipolar-args) EPIPOLAR_ARGS="$2"; shift ;;
     *) if [ $pos -eq 0 ]; then BUILD="$1"; else WORK="$1"; fi; pos=$((pos + 1)) ;;
   esac
   shift
@@ -73,8 +82,11 @@ for seed in $SEEDS; do
       # Kept from an earlier run of the same WORK_DIR (delete runs/ to redo).
       [ -f "$R/$method.wall_s" ] && [ -f "$R/$method.errors.json" ] && continue
       t0=$(date +%s.%N)
+      extra=$SRE_ARGS
+      [ "$method" = epipolar ] && extra=$EPIPOLAR_ARGS
+      # shellcheck disable=SC2086  # extra: several options, split on purpose
       if "$CLI" selfcal --method "$method" --session "$S" --init "$REF" --out "$R/$method" \
-        --frames "$FRAMES" --force > "$R/$method.log" 2>&1; then
+        --frames "$FRAMES" --force $extra > "$R/$method.log" 2>&1; then
         echo "$(echo "$(date +%s.%N) - $t0" | bc)" > "$R/$method.wall_s"
         $PY "$here/bench/caldir_errors.py" "$R/$method" "$S/truth" --json "$R/$method.errors.json" > /dev/null
       else

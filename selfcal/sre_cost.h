@@ -90,8 +90,6 @@ bool UnitRay(int n, const ceres::Jet<double, K>* intr, const ceres::Jet<double, 
   }
 }
 
-// The pose of an epoch dt seconds later, to first order in its motion (EpochPose): the rotation
-// Exp(omega dt) R_nl, the centre C_l + v dt.
 // The rotation Exp(angular_velocity dt).
 template <typename T>
 Mat3<T> TurnDuring(const Eigen::Vector3d& angular_velocity, const T& dt) {
@@ -102,6 +100,8 @@ Mat3<T> TurnDuring(const Eigen::Vector3d& angular_velocity, const T& dt) {
   return dR;
 }
 
+// The pose of an epoch dt seconds later, to first order in its motion (EpochPose): the rotation
+// Exp(omega dt) R_nl, the centre C_l + v dt.
 template <typename T>
 void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l) {
   *R_nl = TurnDuring(pose.angular_velocity, dt) * *R_nl;

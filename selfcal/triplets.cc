@@ -490,9 +490,12 @@ using StereoIndex = std::map<std::tuple<int, int, int>, int>;
 // One constellation's triplets at one epoch: joined, verified on their third pair, bucketed, and
 // refined: the stereo pair (a, b) has its refined right point (RefineStereo), and c is refined
 // from b's point, so the three points are one place. Counts as in StageCounts.
+struct RefinedTriplet {
+  Candidate x;
+  std::array<Eigen::Vector2d, 3> q;  // refined points in a, b, c
+};
 struct EpochTriplets {
-  std::vector<Candidate> kept;
-  std::vector<std::array<Eigen::Vector2d, 3>> q;  // refined points in a, b, c
+  std::vector<RefinedTriplet> kept;
   long matched = 0, verified = 0;
 };
 
@@ -512,13 +515,15 @@ EpochTriplets ConstellationTriplets(Constellation c, int k, int gap,
   const bool sre1 = c == Constellation::kSre1;
   const RefinedRight& right = pairs.right[im.epoch[1]];
   std::vector<Candidate> refined;
-  std::vector<Eigen::Vector2d> qb = image(1).q;
+  std::vector<Eigen::Vector2d> sre2_qb;  // SRE2: the common image's points with refined ones
+  if (!sre1) sre2_qb = image(1).q;
   for (const Candidate& x : cand) {
     const auto it = right.find(sre1 ? x.ib : x.ia);
     if (it == right.end()) continue;
     refined.push_back(x);
-    if (!sre1) qb[x.ib] = it->second;  // the stereo pairs are one to one (mutual check)
+    if (!sre1) sre2_qb[x.ib] = it->second;  // the stereo pairs are one to one (mutual check)
   }
+  const std::vector<Eigen::Vector2d>& qb = sre1 ? image(1).q : sre2_qb;
   const std::vector<Candidate> bucketed = Bucket(std::move(refined), qb, o.bucket_px, o.per_cell);
   std::vector<Eigen::Vector2d> pa, pb, pc;
   for (const Candidate& x : bucketed) {
@@ -527,18 +532,16 @@ EpochTriplets ConstellationTriplets(Constellation c, int k, int gap,
     pc.push_back(image(2).q[x.ic]);
   }
   const std::vector<bool> ok = RefineSubpixel(image(1).image, image(2).image, pb, &pc, o);
-  for (size_t i = 0; i < bucketed.size(); ++i) {
-    if (!ok[i]) continue;
-    out.kept.push_back(bucketed[i]);
-    out.q.push_back({pa[i], pb[i], pc[i]});
-  }
+  for (size_t i = 0; i < bucketed.size(); ++i)
+    if (ok[i]) out.kept.push_back({bucketed[i], {pa[i], pb[i], pc[i]}});
   return out;
 }
 
-// A triplet (refined points q), and its stereo pair as a stereo match (once per keypoint pair).
-void AddTriplet(const Candidate& x, const std::array<Eigen::Vector2d, 3>& q, Constellation c, int k,
-                const TripletImages& im, const std::vector<StereoEpoch>& epochs, StereoIndex* index,
-                SreData* data) {
+// A triplet, and its stereo pair as a stereo match (once per keypoint pair).
+void AddTriplet(const RefinedTriplet& r, Constellation c, int k, const TripletImages& im,
+                const std::vector<StereoEpoch>& epochs, StereoIndex* index, SreData* data) {
+  const Candidate& x = r.x;
+  const std::array<Eigen::Vector2d, 3>& q = r.q;
   Triplet t;
   t.constellation = c;
   t.epoch = k;
@@ -631,9 +634,8 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
     StageCounts& counts = out.counts[c];
     counts.matched += built[job].matched;
     counts.verified += built[job].verified;
-    for (size_t i = 0; i < built[job].kept.size(); ++i) {
-      AddTriplet(built[job].kept[i], built[job].q[i], constellation, k, im, epochs, &index,
-                 &out.data);
+    for (const RefinedTriplet& r : built[job].kept) {
+      AddTriplet(r, constellation, k, im, epochs, &index, &out.data);
       ++counts.bucketed;
     }
   }
