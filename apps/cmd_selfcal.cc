@@ -136,6 +136,10 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
                   "white (independent per epoch)")
       ->capture_default_str();
+  cmd->add_option("--nav-error", o.nav_error,
+                  "navigation error model beyond nav0's std columns, repeatable: "
+                  "position_sigma_m=S[,S,S], position_tau_s=T, attitude_sigma_deg=S[,S,S], "
+                  "attitude_tau_s=T (defaults 0.4,0.3,0.8 m / 60 s, 0.02,0.02,0.05 deg / 100 s)");
   cmd->add_option("--focal-prior", o.focal_prior,
                   "focal lengths' prior: structured (common scale, right/left ratio, pixel "
                   "aspects) | independent")
@@ -143,6 +147,10 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_flag("!--no-acceptance", o.acceptance,
                 "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
                 "false)");
+  cmd->add_option("--systematic-px", o.solve.systematic_px,
+                  "systematic keypoint error the hold-by-prior decision allows for, px RMS "
+                  "(0: statistics only)")
+      ->capture_default_str();
   cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
                 "do not hold what the data cannot support at the prior");
 }

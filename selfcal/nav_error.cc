@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/error.h"
 #include "core/navigation.h"
 #include "selfcal/sre_cost.h"
 
@@ -32,6 +33,49 @@ NavErrorModel NavErrorModel::FromNav(const NavTrack& nav) {
   for (int i = 0; i < 3; ++i) m.position_sigma_m[i] = std::max(med[i], 1e-3);
   m.source = "nav0 std columns";
   return m;
+}
+
+void NavErrorModel::Apply(const std::string& kv) {
+  const std::string what = "--nav-error '" + kv + "': ";
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos) throw InputError(what + "expected KEY=VALUE[,VALUE,VALUE]");
+  const std::string key = kv.substr(0, eq);
+  std::vector<double> values;
+  std::stringstream in(kv.substr(eq + 1));
+  for (std::string item; std::getline(in, item, ',');) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v) || !(v > 0))
+      throw InputError(what + "'" + item + "' is not a positive number");
+    values.push_back(v);
+  }
+  auto axes = [&](std::array<double, 3>* out) {
+    if (values.size() == 1) values.assign(3, values[0]);
+    if (values.size() != 3) throw InputError(what + key + " takes one value or three (N,E,D)");
+    std::copy(values.begin(), values.end(), out->begin());
+  };
+  auto one = [&](double* out) {
+    if (values.size() != 1) throw InputError(what + key + " takes one value");
+    *out = values[0];
+  };
+  if (key == "position_sigma_m") {
+    axes(&position_sigma_m);
+  } else if (key == "attitude_sigma_deg") {
+    axes(&attitude_sigma_deg);
+  } else if (key == "position_tau_s") {
+    one(&position_tau_s);
+  } else if (key == "attitude_tau_s") {
+    one(&attitude_tau_s);
+  } else {
+    throw InputError(what + "unknown key '" + key +
+                     "' (position_sigma_m, position_tau_s, attitude_sigma_deg, attitude_tau_s)");
+  }
+  if (source.find("--nav-error") == std::string::npos) source += " and --nav-error";
 }
 
 double NavErrorModel::Sigma(int i) const {

@@ -31,6 +31,11 @@ struct NavErrorModel {
   // Position sigmas from nav0's std_north/east/down (median over the samples; the file states no
   // correlation time, so the taus stay at the defaults); the defaults where the columns are all 0.
   static NavErrorModel FromNav(const NavTrack& nav);
+  // One `--nav-error KEY=VALUES` override, for what nav0 does not state (an INS data sheet's
+  // figures): position_sigma_m, attitude_sigma_deg (one value for all three axes or three,
+  // N/E/D), position_tau_s, attitude_tau_s; every value finite and > 0. Throws InputError
+  // naming the option and the problem.
+  void Apply(const std::string& key_equals_values);
   // Stationary std and correlation time of correction coordinate i (0..2 attitude in radians
   // about north/east/down, 3..5 position in metres), the corrections' order in the solve.
   double Sigma(int i) const;

@@ -43,6 +43,10 @@ void SelfCalibrationOptions::Check() const {
     throw InputError("--focal-prior: '" + focal_prior + "' is not structured or independent");
   if (!(inject_outliers >= 0 && inject_outliers < 1))
     throw InputError("--inject-outliers: fraction must be in [0, 1)");
+  if (!(solve.systematic_px >= 0 && std::isfinite(solve.systematic_px)))
+    throw InputError("--systematic-px: must be a finite number >= 0");
+  NavErrorModel check;
+  for (const std::string& kv : nav_error) check.Apply(kv);  // bad values fail before any work
   matching.Check();
 }
 
@@ -240,6 +244,7 @@ SreSolveOptions MakeSolveOptions(const SelfCalibrationOptions& opt, const SreInp
   so.num_threads = opt.matching.num_threads;
   so.verbose = opt.verbose;
   so.nav_error = NavErrorModel::FromNav(in.nav);
+  for (const std::string& kv : opt.nav_error) so.nav_error.Apply(kv);
   if (!in.run.prior) {
     so.prior.enabled = false;
   } else {
@@ -435,6 +440,7 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
                       {"nav_prior", so.nav_prior},
                       {"focal_prior", opt.focal_prior},
                       {"hold_unsupported", so.hold_unsupported},
+                      {"systematic_px", so.systematic_px},
                       {"nav_error_model", so.nav_prior == "gauss-markov" ? so.nav_error.ToString()
                                                                          : std::string("white")},
                       {"bucket_px", opt.matching.bucket_px},
@@ -522,12 +528,15 @@ std::vector<std::string> HeldByPrior(const SreSolution& sol) {
 nlohmann::json SreObservabilityJson(const SreSolution& sol) {
   nlohmann::json support = nlohmann::json::array();
   for (const CoordinateSupport& c : sol.support) {
-    support.push_back({{"name", c.name},
-                       {"prior_sigma", c.prior_sigma},
-                       {"posterior_sigma", c.posterior_sigma},
-                       {"data_sigma", std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma)
-                                                                  : nlohmann::json(nullptr)},
-                       {"held_by_prior", c.held_by_prior}});
+    support.push_back(
+        {{"name", c.name},
+         {"prior_sigma", c.prior_sigma},
+         {"posterior_sigma", c.posterior_sigma},
+         {"data_sigma",
+          std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma) : nlohmann::json(nullptr)},
+         {"systematic_sigma", std::isfinite(c.systematic_sigma) ? nlohmann::json(c.systematic_sigma)
+                                                                : nlohmann::json(nullptr)},
+         {"held_by_prior", c.held_by_prior}});
   }
   return {
       {"support", support},
@@ -535,8 +544,9 @@ nlohmann::json SreObservabilityJson(const SreSolution& sol) {
       {"support_note",
        "per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: logs): "
        "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
-       "held_by_prior when it exceeds the prior sigma: the value stays at the prior and its sigma "
-       "is the prior's"},
+       "systematic_sigma: the move a keypoint error of options.systematic_px common to all "
+       "observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) exceeds "
+       "the prior sigma: the value stays at the prior and its sigma is the prior's"},
       {"weakest", WeakDirectionsJson(sol.weakest)},
       {"note",
        "eigenvectors of the data-only whitened J^T J in units of each parameter's prior "

@@ -39,6 +39,9 @@ struct SelfCalibrationOptions {
   bool acceptance = true;
   bool force = false;
   bool verbose = false;
+  // --nav-error KEY=VALUES overrides of the navigation error model (NavErrorModel::Apply), in
+  // order, after what nav0 states.
+  std::vector<std::string> nav_error;
   MatchingOptions matching;
   SreSolveOptions solve;  // free_params and prior are filled from the fields above
   void Check() const;     // throws InputError

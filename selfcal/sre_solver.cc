@@ -68,6 +68,8 @@ void SreSolveOptions::Check() const {
   for (int i = 0; i < 6; ++i)
     if (!(nav_error.Sigma(i) > 0 && nav_error.Tau(i) > 0))
       throw InputError("selfcal: navigation error sigmas and correlation times must be positive");
+  if (!(systematic_px >= 0 && std::isfinite(systematic_px)))
+    throw InputError("--systematic-px: must be a finite number >= 0");
   if (!(initial_epipolar_gate_px > 0 && temporal_epipolar_gate_px > 0))
     throw InputError("selfcal: epipolar gates must be positive");
 }
@@ -415,18 +417,13 @@ bool StateSane(const SreState& s, const SreState& init) {
   return true;
 }
 
-// Observability: eigen-analysis of the data-only whitened information matrix J^T J in units of
-// the prior sigmas.
-// Navigation corrections are nuisance parameters: their (data + prior) information is
-// marginalised out by a Schur complement, so the report is about the rig alone.
-std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
-                                         const FreeLayout& layout, const SreState& s,
-                                         const SreSolveOptions& o) {
-  std::vector<WeakDirection> out;
-  if (b.data_ids.empty()) return out;
+// Gauss-Newton information at the solution over [free rig parameters (layout order),
+// navigation corrections], from the data rows (robust loss applied) and from the corrections'
+// prior rows apart (SolveInformation).
+bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
+                         const SreSolveOptions& o, SolveInformation* out) {
+  if (b.data_ids.empty()) return false;
   ceres::Problem::EvaluateOptions eo;
-  // The navigation priors touch only the corrections: the rig block of J^T J stays data-only,
-  // and the corrections' block gets their prior information for the Schur complement.
   eo.residual_blocks = b.data_ids;
   eo.residual_blocks.insert(eo.residual_blocks.end(), b.nav_prior_ids.begin(),
                             b.nav_prior_ids.end());
@@ -435,16 +432,39 @@ std::vector<WeakDirection> Observability(ceres::Problem& P, const Built& b,
   eo.apply_loss_function = true;
   eo.num_threads = o.num_threads;
   ceres::CRSMatrix J;
-  if (!P.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return out;
+  if (!P.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return false;
   const int n = static_cast<int>(layout.names.size());
   const int m = J.num_cols;
-  if (m != n + 6 * static_cast<int>(b.nav_blocks.size())) return out;
-  Eigen::MatrixXd Hf = Eigen::MatrixXd::Zero(m, m);
+  if (m != n + 6 * static_cast<int>(b.nav_blocks.size())) return false;
+  int data_rows = 0;
+  for (ceres::ResidualBlockId id : b.data_ids)
+    data_rows += P.GetCostFunctionForResidualBlock(id)->num_residuals();
+  out->data = Eigen::MatrixXd::Zero(m, m);
+  out->nav_prior = Eigen::MatrixXd::Zero(m, m);
+  out->data_rows = data_rows;
+  out->num_rig = n;
   for (int r = 0; r < J.num_rows; ++r) {
+    Eigen::MatrixXd& H = r < data_rows ? out->data : out->nav_prior;
     for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
       for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
-        Hf(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
+        H(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
   }
+  return true;
+}
+
+// Observability: eigen-analysis of the data-only whitened information matrix J^T J in units of
+// the prior sigmas.
+// Navigation corrections are nuisance parameters: their (data + prior) information is
+// marginalised out by a Schur complement, so the report is about the rig alone.
+std::vector<WeakDirection> Observability(const SolveInformation& info, const FreeLayout& layout,
+                                         const SreState& s, const SreSolveOptions& o) {
+  std::vector<WeakDirection> out;
+  if (info.data.rows() == 0) return out;
+  // The navigation priors touch only the corrections: the rig block stays data-only, and the
+  // corrections' block gets their prior information for the Schur complement.
+  const Eigen::MatrixXd Hf = info.data + info.nav_prior;
+  const int n = info.num_rig;
+  const int m = static_cast<int>(Hf.rows());
   Eigen::MatrixXd H = Hf.topLeftCorner(n, n);
   if (m > n) {
     const Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
@@ -617,7 +637,8 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   Stopwatch watch;
   SreState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
-  sol->weakest = Observability(*b.problem, b, layout, s, o);
+  if (EvaluateInformation(*b.problem, b, layout, o, &sol->information))
+    sol->weakest = Observability(sol->information, layout, s, o);
   const double observability_seconds = watch.Lap();
   Covariance(b, layout, o, sol);
   if (o.verbose)
@@ -678,6 +699,30 @@ void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::V
   (*grad)[index(name)] = (*dir)[index(name)] = 1;
 }
 
+// The priors' information on the free rig parameters (covariance order), as SetRigBlocks adds
+// them: individual sigmas, and the focal coordinates' sum of g g^T / sigma^2 when structured.
+Eigen::MatrixXd PriorInformation(const SreSolution& sol, const SreSolveOptions& o) {
+  const int n = static_cast<int>(sol.free_params.size());
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  const bool structured = FocalStructured(o);
+  for (int i = 0; i < n; ++i) {
+    const std::string& p = sol.free_params[i];
+    if (structured && (p == "left.fx" || p == "left.fy" || p == "right.fx" || p == "right.fy"))
+      continue;
+    const double sigma = PriorSigmaOf(o, p);
+    if (sigma > 0) P(i, i) = 1.0 / (sigma * sigma);
+  }
+  if (structured) {
+    for (int h = 0; h < kNumFocalCoords; ++h) {
+      Eigen::VectorXd g, d;
+      CoordinateVectors(sol, kFocalCoordNames[h], &g, &d);
+      const double sigma = o.prior.focal.sigma[h] * (o.prior.focal.held[h] ? kHeldFraction : 1.0);
+      if (sigma > 0) P += g * g.transpose() / (sigma * sigma);
+    }
+  }
+  return P;
+}
+
 // CoordinateSupport of every free parameter (the focal lengths as focal coordinates when the
 // focal prior is structured) from the posterior covariance.
 std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOptions& o) {
@@ -690,24 +735,52 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
       names.push_back(p);
   if (structured)
     for (int h = 0; h < kNumFocalCoords; ++h) names.push_back(kFocalCoordNames[h]);
+  // Systematic error: a keypoint error e (px RMS) on every residual, in the pattern that moves a
+  // coordinate most, moves the data's answer by e / pixel_sigma * sqrt(rows) * |J u|, with
+  // u = H'^-1 g the coordinate's influence vector on the whole problem (rig and corrections) and
+  // H' the information without the coordinate's own prior (Cauchy-Schwarz; Sherman-Morrison
+  // from H^-1 g). Unlike noise it does not average out over observations.
+  const SolveInformation& im = sol.information;
+  const int n = static_cast<int>(sol.free_params.size());
+  const bool systematic = o.systematic_px > 0 && im.num_rig == n && im.data.rows() >= n;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  if (systematic) {
+    Eigen::MatrixXd H = im.data + im.nav_prior;
+    H.topLeftCorner(n, n) += PriorInformation(sol, o);
+    ldlt.compute(H);
+  }
+  const double per_unit =
+      systematic ? o.systematic_px / o.pixel_sigma * std::sqrt(static_cast<double>(im.data_rows))
+                 : 0.0;
   for (const std::string& name : names) {
     CoordinateSupport c;
     c.name = name;
     c.prior_sigma = PriorSigmaOf(o, name);
     Eigen::VectorXd g, d;
     CoordinateVectors(sol, name, &g, &d);
+    if (systematic && c.prior_sigma > 0) {
+      Eigen::VectorXd gm = Eigen::VectorXd::Zero(im.data.rows());
+      gm.head(n) = g;
+      const Eigen::VectorXd w = ldlt.solve(gm);
+      const double shrink = 1.0 - g.dot(w.head(n)) / (c.prior_sigma * c.prior_sigma);
+      c.systematic_sigma = shrink > 1e-12 && ldlt.info() == Eigen::Success
+                               ? per_unit * std::sqrt(std::max(0.0, w.dot(im.data * w))) / shrink
+                               : std::numeric_limits<double>::infinity();
+    }
     c.posterior_sigma = std::sqrt(std::max(0.0, g.dot(sol.covariance * g)));
     const double info = 1.0 / std::max(1e-300, c.posterior_sigma * c.posterior_sigma) -
                         1.0 / std::max(1e-300, c.prior_sigma * c.prior_sigma);
     c.data_sigma = info > 0 ? 1.0 / std::sqrt(info) : std::numeric_limits<double>::infinity();
-    c.held_by_prior = c.prior_sigma > 0 && c.data_sigma > c.prior_sigma;
+    c.held_by_prior =
+        c.prior_sigma > 0 && std::hypot(c.data_sigma, c.systematic_sigma) > c.prior_sigma;
     out.push_back(c);
   }
   return out;
 }
 
+// start_corrections: the navigation corrections to start from (none: zero).
 SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
-                           bool uncertainty = true);
+                           bool uncertainty = true, const Corrections* start_corrections = nullptr);
 
 }  // namespace
 
@@ -741,7 +814,23 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
   if (held.free_params.empty()) held.free_params = {names.front()};  // nothing left: report only
   // Its covariance and observability would be thrown away (the reported ones are the unheld
   // solve's, below): not computed (about 1 s of 147 pairs' 10 s solve).
-  SreSolution out = SolveSreUnheld(data, start, held, false);
+  // Held focal coordinates start at the prior too (the others keep their solved values).
+  Eigen::Vector4d to_prior = Eigen::Vector4d::Zero();
+  const Eigen::Vector4d coords = FocalCoords(start, o.prior.mean);
+  for (int h = 0; h < kNumFocalCoords; ++h)
+    if (held.prior.focal.held[h] && !o.prior.focal.held[h]) to_prior[h] = -coords[h];
+  if (!to_prior.isZero()) {
+    const Eigen::Vector4d dlog = FocalCoordMatrix().inverse() * to_prior;
+    for (int i = 0; i < 2; ++i) {
+      start.left[i] *= std::exp(dlog[i]);
+      start.right[i] *= std::exp(dlog[2 + i]);
+    }
+  }
+  // From the first solve's navigation corrections as well: started from zero corrections with
+  // the solved rig, the re-solve began far from both (cost 1.5e6 against 330 on s1-apriltags
+  // seed 1) and LM ended in a worse minimum (yaw 0.02 deg off, coplanarity median 0.020 ->
+  // 0.033 px) although the held coordinates had hardly moved.
+  SreSolution out = SolveSreUnheld(data, start, held, false, &sol.nav_corrections);
   // Reported uncertainty: the unheld posterior, with each held coordinate's variance raised to
   // its prior's (it sits at the prior mean, as uncertain as the prior says).
   Eigen::MatrixXd C = sol.covariance;
@@ -759,6 +848,10 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
     out.sigma[sol.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
   out.support = sol.support;
   out.weakest = sol.weakest;
+  out.information = sol.information;
+  // "Before" is at the initial calibration, where the first solve started.
+  out.sre_before = sol.sre_before;
+  out.coplanarity_before = sol.coplanarity_before;
   out.iterations += sol.iterations;
   out.seconds += sol.seconds;
   return out;
@@ -767,12 +860,14 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 namespace {
 
 SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
-                           bool uncertainty) {
+                           bool uncertainty, const Corrections* start_corrections) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
   sol.state = init;
-  Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
+  Corrections corr = start_corrections != nullptr
+                         ? *start_corrections
+                         : Corrections(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
   const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
   CheckCounts(first, data);
   Selection sel = first;

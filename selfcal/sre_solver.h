@@ -68,11 +68,16 @@ struct PriorSpec {
 
 // How well the data alone determine one coordinate of the state: a parameter, or a focal
 // coordinate (focal_prior.h). data_sigma from the posterior and the prior sigma,
-// 1/data^2 = 1/posterior^2 - 1/prior^2; held_by_prior when data_sigma > prior_sigma (the
-// coordinate then stays at the prior, SreSolveOptions::hold_unsupported).
+// 1/data^2 = 1/posterior^2 - 1/prior^2 (keypoint noise and navigation error, as the solve
+// models them). systematic_sigma: how far a keypoint error of SreSolveOptions::systematic_px RMS
+// on every observation, in the pattern worst for this coordinate, would move the data's answer
+// (the coordinate's own prior left out; other priors and the navigation corrections in). It does
+// not shrink with the number of observations as data_sigma does.
+// held_by_prior when hypot(data_sigma, systematic_sigma) > prior_sigma (the coordinate then
+// stays at the prior, SreSolveOptions::hold_unsupported).
 struct CoordinateSupport {
   std::string name;
-  double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0;
+  double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0, systematic_sigma = 0;
   bool held_by_prior = false;
 };
 
@@ -123,6 +128,12 @@ struct SreSolveOptions {
   // After the solve, coordinates whose data-only sigma exceeds their prior sigma are held at the
   // prior and the solve is repeated; their reported sigma is the prior's (CoordinateSupport).
   bool hold_unsupported = true;
+  // Systematic keypoint error (px RMS, e.g. the refinement's fixed-point interpolation error, a
+  // detector's scale-space bias) that the hold decision allows for (CoordinateSupport); 0: off.
+  // Why: on a voyage that moves along the baseline the common focal scale changes the
+  // observations by a few millipixels per 0.1 %, so its statistical data sigma (shrinking with
+  // the number of residuals) overstates what the data can tell (docs/selfcal.md).
+  double systematic_px = 0.01;
   bool verbose = false;
   void Check() const;  // throws InputError
 };
@@ -142,6 +153,15 @@ struct WeakDirection {
   std::vector<std::pair<std::string, double>> components;  // the largest, signed
 };
 
+// Gauss-Newton information (J^T J of whitened residuals) at the solution over the free rig
+// parameters (free_params order) followed by the navigation corrections (6 per epoch), split
+// into the data rows (robust loss applied) and the corrections' prior rows. The observability
+// report and the systematic-error support are computed from it.
+struct SolveInformation {
+  Eigen::MatrixXd data, nav_prior;
+  int data_rows = 0, num_rig = 0;
+};
+
 struct SreSolution {
   SreState state;
   std::vector<std::string> free_params;
@@ -159,6 +179,7 @@ struct SreSolution {
   std::string termination;
   std::vector<WeakDirection> weakest;      // ascending data information
   std::vector<CoordinateSupport> support;  // every free parameter and focal coordinate
+  SolveInformation information;
   std::vector<std::array<double, 6>>
       nav_corrections;  // per epoch: rotation vector (rad), offset (m)
   double nav_position_correction_rms = 0, nav_attitude_correction_rms_deg = 0;

@@ -40,6 +40,9 @@ AcceptanceResult Run(double nav_scale) {
   o.nav_error.position_sigma_m = {0.1, 0.1, 0.1};
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
+  // What the corrections absorb, by statistics alone: with the systematic floor the common scale
+  // of this sideways synthetic rig is held at the prior either way (focal_prior_test.cc).
+  o.systematic_px = 0;
   o.num_threads = 1;
   const SreSolution sol = SolveSre(syn.data, init, o);
   // Held out: stereo matches of other landmarks (another seed), never seen by the solve.

@@ -130,3 +130,53 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
   CHECK(held > 0);
   (void)truth;
 }
+
+TEST_CASE("The systematic keypoint floor does not average out and holds what only it decides",
+          "[selfcal][focal]") {
+  const StereoRig rig = TrueRig();
+  const SreState prior = SreState::FromRig(PerturbedRig(rig));
+  auto solve = [&](int per_epoch, double systematic_px) {
+    SyntheticOptions so;
+    so.epochs = 24;
+    so.gap = 4;
+    so.per_epoch = per_epoch;
+    so.pixel_noise = 0.3;
+    so.nav_position_noise = 0.01;
+    so.nav_attitude_noise_deg = 0.003;
+    SreSolveOptions o = Options(prior);
+    o.systematic_px = systematic_px;
+    return SolveSre(MakeSynthetic(rig, so).data, prior, o);
+  };
+  auto find = [](const SreSolution& s, const std::string& name) {
+    for (const CoordinateSupport& c : s.support)
+      if (c.name == name) return c;
+    FAIL("no support entry " << name);
+    return CoordinateSupport{};
+  };
+  const SreSolution off = solve(40, 0.0), few = solve(40, 0.01), many = solve(160, 0.01);
+  const double n_few = few.information.data_rows, n_many = many.information.data_rows;
+  REQUIRE(n_many > 3 * n_few);
+  int held_only_by_floor = 0;
+  for (const CoordinateSupport& c : few.support) {
+    INFO(c.name << " data " << c.data_sigma << " systematic " << c.systematic_sigma << " prior "
+                << c.prior_sigma);
+    if (!std::isfinite(c.data_sigma)) continue;
+    CHECK(c.systematic_sigma > 0);
+    // The data's own rows are part of what determines the data-only sigma: a systematic error
+    // of e px moves the answer by at most e / pixel_sigma * sqrt(rows) data sigmas (equal when
+    // neither the navigation nor another prior helps).
+    CHECK(c.systematic_sigma <= c.data_sigma * 0.01 / 0.3 * std::sqrt(n_few) * (1 + 1e-9));
+    CHECK(c.held_by_prior == (std::hypot(c.data_sigma, c.systematic_sigma) > c.prior_sigma));
+    const CoordinateSupport o = find(off, c.name);
+    CHECK(o.systematic_sigma == 0);
+    CHECK(o.held_by_prior == (o.data_sigma > o.prior_sigma));
+    if (c.held_by_prior && !o.held_by_prior) ++held_only_by_floor;
+    // Four times the observations: the systematic sigma does not shrink (it grows towards the
+    // data's own limit as the navigation and the priors weigh less), unlike the noise sigma.
+    const CoordinateSupport m = find(many, c.name);
+    CHECK(m.systematic_sigma > 0.9 * c.systematic_sigma);
+  }
+  // Something the statistics alone would estimate is held once a 0.01 px floor is allowed for
+  // (the synthetic rig moves along its baseline, as the sideways voyages do).
+  CHECK(held_only_by_floor > 0);
+}

@@ -159,3 +159,21 @@ TEST_CASE("With a Gauss-Markov navigation error the focal scale's 1-sigma covers
   CHECK(rms(z) > 0.5);
   for (double v : z) CHECK(std::abs(v) < 3.0);
 }
+
+TEST_CASE("The navigation error model takes nav-error overrides key by key", "[selfcal][nav]") {
+  NavErrorModel m;
+  m.Apply("attitude_sigma_deg=0.01,0.02,0.03");
+  m.Apply("position_sigma_m=0.05");
+  m.Apply("attitude_tau_s=300");
+  CHECK(m.attitude_sigma_deg == std::array<double, 3>{0.01, 0.02, 0.03});
+  CHECK(m.position_sigma_m == std::array<double, 3>{0.05, 0.05, 0.05});
+  CHECK(m.attitude_tau_s == 300);
+  CHECK(m.position_tau_s == 60);  // untouched
+  CHECK(m.Sigma(2) == Approx(0.03 * M_PI / 180));
+  CHECK(m.Tau(0) == 300);
+  CHECK(m.ToString().find("--nav-error") != std::string::npos);
+  for (const char* bad :
+       {"attitude_sigma_deg", "attitude_sigma_deg=", "position_tau_s=-1", "position_tau_s=nan",
+        "position_sigma_m=1,2", "attitude_tau_s=1x", "yaw_sigma=1"})
+    CHECK_THROWS_AS(m.Apply(bad), InputError);
+}

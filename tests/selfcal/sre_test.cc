@@ -53,6 +53,10 @@ SreSolveOptions NoisyOptions(const SreState& reference) {
   SreSolveOptions o = DefaultOptions(reference);
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
+  // Synthetic observations carry no systematic error, and these tests are about what the
+  // statistics recover (a 0.3 % common focal change on a rig moving along its baseline); the
+  // systematic floor's holds have their own test (focal_prior_test.cc).
+  o.systematic_px = 0;
   return o;
 }
 
@@ -319,6 +323,9 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   SreSolveOptions plain = o;
   plain.robust = RobustLoss::Parse("none");
   plain.epipolar_gate = false;
+  // Without the holds too: holding what the broken solve cannot support pulls it back towards
+  // the prior (yaw 0.062 -> 0.0014 deg), which would hide what the loss and the gate do.
+  plain.hold_unsupported = false;
   bool broke = false;
   try {
     const SreSolution bad = SolveSre(syn.data, init, plain);
