@@ -1,5 +1,5 @@
 #!/bin/sh
-# Measures `stereocal demo` wall time (the issue asks for < 10 minutes on 2 cores) and prints it.
+# Measures `stereocal demo` wall time (target: < 10 minutes on 2 cores) and prints it.
 #   bench/bench_demo.sh [BUILD_DIR] [extra demo args...]
 set -e
 BUILD=${1:-build}

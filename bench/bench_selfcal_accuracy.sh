@@ -8,7 +8,7 @@
 # 3. selfcal --init REF on each with the defaults, and on s2-facade again with 20 % of the triplets
 #    and stereo matches replaced by outliers (--inject-outliers 0.2);
 # 4. every CALDIR (REF too) against the session's truth with bench/caldir_errors.py (mrcal's Python
-#    API), then a PASS/FAIL line per run against the thresholds.
+#    API), then a PASS/FAIL line per run against the self-calibration targets.
 # --ablation adds the thesis-like variants of docs/ablation.md on both presets.
 # Sessions and REF are kept in WORK_DIR and reused; selfcal is rerun every time.
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Errors of a CALDIR against a simulated session's truth (bench scripts of issues 4 and 5).
+"""Errors of a CALDIR against a simulated session's truth (used by the bench scripts).
 
     bench/caldir_errors.py CALDIR TRUTH_DIR [--label TEXT] [--json FILE]
 

@@ -299,7 +299,7 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
                       << " left fx " << sol.state.left[0]);
   // The same landmarks and noise without the outliers (synthetic.h draws the outliers from a
   // second generator): the robust solve must land where the clean one does, well inside the
-  // reported 1-sigma, and within the thresholds.
+  // reported 1-sigma, and within the self-calibration targets.
   SyntheticOptions clean_options = so;
   clean_options.outlier_fraction = 0;
   const SreSolution clean = SolveSre(MakeSynthetic(rig, clean_options).data, init, o);
