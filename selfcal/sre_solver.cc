@@ -244,6 +244,7 @@ struct Built {
   std::vector<double*> free_blocks;                   // non-constant rig blocks, in block order
   std::vector<double*> nav_blocks;                    // estimated navigation corrections
   std::vector<ceres::ResidualBlockId> nav_prior_ids;  // their prior (white or Gauss-Markov)
+  std::vector<ceres::ResidualBlockId> rig_prior_ids;  // the rig parameters' priors
 };
 
 bool IsFree(const SreSolveOptions& o, const std::string& name) {
@@ -335,7 +336,7 @@ ParamRef ParamAt(LensModel lens, int block, int offset) {
 // Quadratic prior on rig block k's free coordinates (no loss function: a robust loss would let
 // the data overrule the prior); fx, fy are left to the structured focal prior when it applies.
 void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const SreSolveOptions& o,
-                   bool focal_structured, ceres::Problem* P) {
+                   bool focal_structured, ceres::Problem* P, Built* b) {
   std::vector<double> mean, sigma;
   std::vector<int> index;
   for (int i : free_index) {
@@ -349,8 +350,8 @@ void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const
     sigma.push_back(it->second);
   }
   if (!index.empty())
-    P->AddResidualBlock(new PriorCost(s->BlockSize(k), index, mean, sigma), nullptr,
-                        s->BlockData(k));
+    b->rig_prior_ids.push_back(P->AddResidualBlock(
+        new PriorCost(s->BlockSize(k), index, mean, sigma), nullptr, s->BlockData(k)));
 }
 
 // Rig blocks: constant, partly constant (SubsetManifold) or free, with their priors.
@@ -373,11 +374,12 @@ void SetRigBlocks(SreState* s, const FreeLayout& layout, const SreSolveOptions& 
         if (std::find(fi.begin(), fi.end(), i) == fi.end()) constant.push_back(i);
       P->SetManifold(block, new ceres::SubsetManifold(size, constant));
     }
-    if (o.prior.enabled) AddBlockPrior(s, k, fi, o, focal_structured, P);
+    if (o.prior.enabled) AddBlockPrior(s, k, fi, o, focal_structured, P, b);
   }
   if (focal_structured)
-    P->AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
-                        s->BlockData(kLeftIntrinsics), s->BlockData(kRightIntrinsics));
+    b->rig_prior_ids.push_back(
+        P->AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
+                            s->BlockData(kLeftIntrinsics), s->BlockData(kRightIntrinsics)));
 }
 
 // The weighted problem at state *s and corrections *corr (both are its parameter blocks).
@@ -418,8 +420,8 @@ bool StateSane(const SreState& s, const SreState& init) {
 }
 
 // Gauss-Newton information at the solution over [free rig parameters (layout order),
-// navigation corrections], from the data rows (robust loss applied) and from the corrections'
-// prior rows apart (SolveInformation).
+// navigation corrections], from the data rows (robust loss applied), the corrections' prior rows
+// and the rig priors' rows apart (SolveInformation).
 bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
                          const SreSolveOptions& o, SolveInformation* out) {
   if (b.data_ids.empty()) return false;
@@ -427,6 +429,8 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
   eo.residual_blocks = b.data_ids;
   eo.residual_blocks.insert(eo.residual_blocks.end(), b.nav_prior_ids.begin(),
                             b.nav_prior_ids.end());
+  eo.residual_blocks.insert(eo.residual_blocks.end(), b.rig_prior_ids.begin(),
+                            b.rig_prior_ids.end());
   eo.parameter_blocks = b.free_blocks;
   eo.parameter_blocks.insert(eo.parameter_blocks.end(), b.nav_blocks.begin(), b.nav_blocks.end());
   eo.apply_loss_function = true;
@@ -436,15 +440,21 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
   const int n = static_cast<int>(layout.names.size());
   const int m = J.num_cols;
   if (m != n + 6 * static_cast<int>(b.nav_blocks.size())) return false;
-  int data_rows = 0;
-  for (ceres::ResidualBlockId id : b.data_ids)
-    data_rows += P.GetCostFunctionForResidualBlock(id)->num_residuals();
+  auto rows_of = [&](const std::vector<ceres::ResidualBlockId>& ids) {
+    int rows = 0;
+    for (ceres::ResidualBlockId id : ids)
+      rows += P.GetCostFunctionForResidualBlock(id)->num_residuals();
+    return rows;
+  };
+  const int data_rows = rows_of(b.data_ids);
+  const int nav_end = data_rows + rows_of(b.nav_prior_ids);
   out->data = Eigen::MatrixXd::Zero(m, m);
   out->nav_prior = Eigen::MatrixXd::Zero(m, m);
+  out->rig_prior = Eigen::MatrixXd::Zero(m, m);
   out->data_rows = data_rows;
   out->num_rig = n;
   for (int r = 0; r < J.num_rows; ++r) {
-    Eigen::MatrixXd& H = r < data_rows ? out->data : out->nav_prior;
+    Eigen::MatrixXd& H = r < data_rows ? out->data : r < nav_end ? out->nav_prior : out->rig_prior;
     for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
       for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
         H(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
@@ -699,30 +709,6 @@ void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::V
   (*grad)[index(name)] = (*dir)[index(name)] = 1;
 }
 
-// The priors' information on the free rig parameters (covariance order), as SetRigBlocks adds
-// them: individual sigmas, and the focal coordinates' sum of g g^T / sigma^2 when structured.
-Eigen::MatrixXd PriorInformation(const SreSolution& sol, const SreSolveOptions& o) {
-  const int n = static_cast<int>(sol.free_params.size());
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  const bool structured = FocalStructured(o);
-  for (int i = 0; i < n; ++i) {
-    const std::string& p = sol.free_params[i];
-    if (structured && (p == "left.fx" || p == "left.fy" || p == "right.fx" || p == "right.fy"))
-      continue;
-    const double sigma = PriorSigmaOf(o, p);
-    if (sigma > 0) P(i, i) = 1.0 / (sigma * sigma);
-  }
-  if (structured) {
-    for (int h = 0; h < kNumFocalCoords; ++h) {
-      Eigen::VectorXd g, d;
-      CoordinateVectors(sol, kFocalCoordNames[h], &g, &d);
-      const double sigma = o.prior.focal.sigma[h] * (o.prior.focal.held[h] ? kHeldFraction : 1.0);
-      if (sigma > 0) P += g * g.transpose() / (sigma * sigma);
-    }
-  }
-  return P;
-}
-
 // CoordinateSupport of every free parameter (the focal lengths as focal coordinates when the
 // focal prior is structured) from the posterior covariance.
 std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOptions& o) {
@@ -745,9 +731,7 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
   const bool systematic = o.systematic_px > 0 && im.num_rig == n && im.data.rows() >= n;
   Eigen::LDLT<Eigen::MatrixXd> ldlt;
   if (systematic) {
-    Eigen::MatrixXd H = im.data + im.nav_prior;
-    H.topLeftCorner(n, n) += PriorInformation(sol, o);
-    ldlt.compute(H);
+    ldlt.compute(im.data + im.nav_prior + im.rig_prior);
   }
   const double per_unit =
       systematic ? o.systematic_px / o.pixel_sigma * std::sqrt(static_cast<double>(im.data_rows))
@@ -848,7 +832,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
     out.sigma[sol.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
   out.support = sol.support;
   out.weakest = sol.weakest;
-  out.information = sol.information;
+  out.information = std::move(sol.information);
   // "Before" is at the initial calibration, where the first solve started.
   out.sre_before = sol.sre_before;
   out.coplanarity_before = sol.coplanarity_before;

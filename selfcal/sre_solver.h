@@ -155,10 +155,10 @@ struct WeakDirection {
 
 // Gauss-Newton information (J^T J of whitened residuals) at the solution over the free rig
 // parameters (free_params order) followed by the navigation corrections (6 per epoch), split
-// into the data rows (robust loss applied) and the corrections' prior rows. The observability
-// report and the systematic-error support are computed from it.
+// into the data rows (robust loss applied), the corrections' prior rows and the rig priors' rows.
+// The observability report and the systematic-error support are computed from it.
 struct SolveInformation {
-  Eigen::MatrixXd data, nav_prior;
+  Eigen::MatrixXd data, nav_prior, rig_prior;
   int data_rows = 0, num_rig = 0;
 };
 
