@@ -11,7 +11,7 @@
 #   bench/bench_calibrate.sh build /tmp/bench-cal --refine cornersubpix   # without the saddle fit
 set -euo pipefail
 BUILD=${1:-build}
-WORK=${2:-/tmp/stereocal-bench-calibrate}
+WORK=${2:-$BUILD/bench/calibrate}
 shift 2 2>/dev/null || shift $# 2>/dev/null || true
 CLI="$BUILD/bin/stereocal"
 PY=/usr/bin/python3

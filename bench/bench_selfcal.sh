@@ -5,7 +5,7 @@
 #   bench/bench_selfcal.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
 BUILD=${1:-build}
-WORK=${2:-/tmp/stereocal-bench-selfcal}
+WORK=${2:-$BUILD/bench/selfcal}
 CLI="$BUILD/bin/stereocal"
 mkdir -p "$WORK"
 [ -d "$WORK/s1" ] || "$CLI" simulate --preset s1-apriltags --out "$WORK/s1" --quiet

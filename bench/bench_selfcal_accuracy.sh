@@ -14,7 +14,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=build
-WORK=/tmp/stereocal-bench-selfcal-accuracy
+WORK=""
 ABLATION=0
 FRAMES=0
 pos=0
@@ -26,6 +26,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
+WORK="${WORK:-$BUILD/bench/selfcal-accuracy}"
 CLI="$BUILD/bin/stereocal"
 PY=/usr/bin/python3
 ERR="$PY $here/bench/caldir_errors.py"

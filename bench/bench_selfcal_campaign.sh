@@ -18,7 +18,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=build
-WORK=/tmp/stereocal-bench-selfcal-campaign
+WORK=""
 SESSIONS=""
 REFS=""
 SEEDS="1 2 3"
@@ -40,6 +40,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
+WORK="${WORK:-$BUILD/bench/selfcal-campaign}"
 CLI="$BUILD/bin/stereocal"
 PY=/usr/bin/python3
 [ -x "$CLI" ] || { echo "bench_selfcal_campaign: $CLI not built" >&2; exit 2; }

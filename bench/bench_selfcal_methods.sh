@@ -5,14 +5,18 @@
 #
 #   bench/bench_selfcal_methods.sh [BUILD_DIR] [WORK_DIR] [--frames N] [--eval-frames N]
 #                                  [--presets "a b"] [--seeds "1 2 3"] [--campaign DIR]
-#                                  [--sre-args "..."] [--epipolar-args "..."]
+#                                  [--sre-args "..."] [--epipolar-args "..."] [--sim-frames N]
+#
+# --sim-frames N: sessions simulated here (sea and onshore) get N stereo pairs instead of the
+# preset's length (a short smoke run; tests/bench runs it so).
 #
 # --sre-args / --epipolar-args: extra selfcal options for one method (e.g. "--detect-scale 1
 # --refine-window 0" for the sweep of docs/selfcal.md "Sub-pixel refinement"); use a WORK_DIR of
 # its own per setting, since runs already there are kept.
 #
 # Sessions and references come from DIR/sessions/<preset>-seed<N> and DIR/ref/onshore-seed<N>
-# (default /work/campaign) when they exist, else they are simulated / calibrated into WORK_DIR.
+# (--campaign DIR, none by default) when they exist, else they are simulated / calibrated into
+# WORK_DIR (default BUILD_DIR/bench/selfcal-methods).
 # Per run: relative yaw / pitch / roll error and right/left focal ratio error against the truth
 # (bench/caldir_errors.py, mrcal's Python API), rectification median |dy| and target depth bias
 # against the true hull per range bin (stereocal eval, with the truth's own figures beside them),
@@ -24,14 +28,15 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=build
-WORK=/tmp/stereocal-bench-selfcal-methods
-CAMPAIGN=/work/campaign
+WORK=""
+CAMPAIGN=""
 FRAMES=0
 EVAL_FRAMES=4
 PRESETS="s1-apriltags s2-facade harbour-turn traffic-approach traffic-crossing traffic-overtaken joyride"
 SEEDS="1 2 3"
 SRE_ARGS=""
 EPIPOLAR_ARGS=""
+SIM_FRAMES=0
 pos=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -42,6 +47,7 @@ while [ $# -gt 0 ]; do
     --campaign) CAMPAIGN="$2"; shift ;;
     --sre-args) SRE_ARGS="$2"; shift ;;
     --epipolar-args) EPIPOLAR_ARGS="$2"; shift ;;
+    --sim-frames) SIM_FRAMES="$2"; shift ;;
     *) if [ $pos -eq 0 ]; then BUILD="$1"; else WORK="$1"; fi; pos=$((pos + 1)) ;;
   esac
   shift
@@ -49,25 +55,29 @@ done
 CLI="$(cd "$BUILD" && pwd)/bin/stereocal"
 PY=/usr/bin/python3
 [ -x "$CLI" ] || { echo "bench_selfcal_methods: $CLI not built" >&2; exit 2; }
+WORK="${WORK:-$BUILD/bench/selfcal-methods}"
 mkdir -p "$WORK"
 echo "cores: $(nproc), load: $(cut -d' ' -f1-3 /proc/loadavg), frames: $FRAMES (0 = all), eval frames: $EVAL_FRAMES"
 
 session_dir() {  # PRESET SEED -> path (simulated into WORK when the campaign lacks it)
   local d="$CAMPAIGN/sessions/$1-seed$2"
+  [ -n "$CAMPAIGN" ] || d="$WORK/sessions/$1-seed$2"
   while [ -d "$d.tmp" ]; do sleep 30; done  # the campaign is making it: wait, do not duplicate
   if [ ! -f "$d/session.yaml" ]; then
     d="$WORK/sessions/$1-seed$2"
-    [ -f "$d/session.yaml" ] || "$CLI" simulate --preset "$1" --seed "$2" --out "$d" --force --quiet
+    [ -f "$d/session.yaml" ] || "$CLI" simulate --preset "$1" --seed "$2" --out "$d" --force --quiet \
+      $([ "$SIM_FRAMES" -gt 0 ] && echo "--frames $SIM_FRAMES") >&2
   fi
   echo "$d"
 }
 ref_dir() {  # SEED -> onshore reference of that seed
   local d="$CAMPAIGN/ref/onshore-seed$1"
+  [ -n "$CAMPAIGN" ] || d="$WORK/ref/onshore-seed$1"
   while [ -d "$d.tmp" ]; do sleep 30; done
   if [ ! -f "$d/calibration.json" ]; then
     d="$WORK/ref/onshore-seed$1"
     [ -f "$d/calibration.json" ] ||
-      "$CLI" calibrate --session "$(session_dir onshore "$1")" --out "$d" --force --quiet
+      "$CLI" calibrate --session "$(session_dir onshore "$1")" --out "$d" --force --quiet >&2
   fi
   echo "$d"
 }

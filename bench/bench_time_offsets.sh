@@ -8,7 +8,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${1:-build}"
-WORK="${2:-/tmp/stereocal-bench-time-offsets}"
+WORK="${2:-$BUILD/bench/time-offsets}"
 CLI="$(cd "$BUILD" && pwd)/bin/stereocal"
 PY=/usr/bin/python3
 [ -x "$CLI" ] || { echo "bench_time_offsets: $CLI not built" >&2; exit 2; }

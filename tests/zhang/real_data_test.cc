@@ -42,8 +42,8 @@ TEST_CASE("OpenCV stereo chessboard, left: OpenCV's published RMS 0.196 and fx 5
   CHECK(cal.rig.left.fy() == Approx(532.933).margin(0.5));
   CHECK(cal.rig.left.cx() == Approx(342.495).margin(0.5));
   CHECK(cal.rig.left.cy() == Approx(233.888).margin(0.5));
-  // Distortion against OpenCV's published one (SOURCES.md, Debian's OpenCV 4.6): measured L1
-  // distance 0.0057; checked with a margin of 1.75.
+  // Distortion against OpenCV's published one (tests/data/opencv_stereo_chess/README.md; Debian's
+  // OpenCV 4.6): measured L1 distance 0.0057; checked with a margin of 1.75.
   const double published[5] = {-0.28133, 0.029113, 0.0012123, -0.00014083, 0.15487};
   double l1 = 0;
   for (int i = 0; i < 5; ++i) l1 += std::abs(cal.rig.left.intrinsics[4 + i] - published[i]);
