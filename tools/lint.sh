@@ -1,7 +1,7 @@
 #!/bin/sh
-# Formatting and static analysis of the C++ code (docs/development.md, "Lint").
+# Formatting and static analysis of the C++ and Python code (docs/development.md, "Lint").
 #
-# usage: tools/lint.sh [--all] [--base REF] [--format-only | --tidy-only] [--jobs N] [--build DIR]
+# usage: tools/lint.sh [--all] [--base REF] [--format-only | --tidy-only | --python-only] [--jobs N] [--build DIR]
 #
 #   1. clang-format --dry-run --Werror (style: .clang-format) on every C++ file in core sim zhang
 #      selfcal eval apps tests; lists the files that are not formatted.
@@ -10,10 +10,11 @@
 #      relative to REF (`git diff --name-only REF`; default origin/main when it exists, else
 #      HEAD~1); a changed header brings in its sibling .cc and every production .cc that includes
 #      it. --all: every production .cc. Findings in a header are printed once, not once per .cc.
+#   3. ruff (rules: ruff.toml; pinned in .venv-workflow) on every Python file of the repository.
 #
 # Exit codes: 0 clean, 3 unformatted files or clang-tidy findings, 2 usage error or a tool or the
 # build folder missing. Environment: BUILD (default build), JOBS (default 2), CLANG_FORMAT,
-# CLANG_TIDY.
+# CLANG_TIDY, RUFF (default .venv-workflow/bin/ruff).
 set -eu
 cd "$(dirname "$0")/.."
 
@@ -23,10 +24,12 @@ BUILD="${BUILD:-build}"
 JOBS="${JOBS:-2}"
 CLANG_FORMAT="${CLANG_FORMAT:-clang-format}"
 CLANG_TIDY="${CLANG_TIDY:-clang-tidy}"
+RUFF="${RUFF:-.venv-workflow/bin/ruff}"
 all=0
 base=""
 run_format=1
 run_tidy=1
+run_python=1
 
 usage() {
   grep -m1 '^# usage:' "$0" | sed 's/^# //' >&2
@@ -36,8 +39,9 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --all) all=1 ;;
     --base) [ $# -ge 2 ] || usage; base="$2"; shift ;;
-    --format-only) run_tidy=0 ;;
-    --tidy-only) run_format=0 ;;
+    --format-only) run_tidy=0; run_python=0 ;;
+    --tidy-only) run_format=0; run_python=0 ;;
+    --python-only) run_format=0; run_tidy=0 ;;
     --jobs) [ $# -ge 2 ] || usage; JOBS="$2"; shift ;;
     --build) [ $# -ge 2 ] || usage; BUILD="$2"; shift ;;
     -h | --help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"
@@ -49,7 +53,7 @@ done
 
 need() {
   command -v "$1" >/dev/null 2>&1 && return 0
-  echo "lint: $1 not found (tools/setup.sh installs clang-format and clang-tidy)" >&2
+  echo "lint: $1 not found (tools/setup.sh installs clang-format, clang-tidy and ruff)" >&2
   exit 2
 }
 
@@ -168,6 +172,28 @@ if counts:
     sys.exit(3)
 print("lint: clang-tidy: no findings")
 ' || status=$?
+  fi
+fi
+
+if [ "$run_python" = 1 ]; then
+  need "$RUFF"
+  git ls-files --cached --others --exclude-standard -- '*.py' |
+    while read -r f; do [ -f "$f" ] && echo "$f"; done | sort -u > "$tmp/python-files"
+  n_py="$(wc -l < "$tmp/python-files" | tr -d ' ')"
+  # ruff exits 1 on findings and 2 on its own errors (a bad ruff.toml, an unreadable file).
+  ruff_status=0
+  tr '\n' '\0' < "$tmp/python-files" | xargs -0 "$RUFF" check --quiet --output-format concise \
+    > "$tmp/ruff-log" 2>&1 || ruff_status=$?
+  if [ "$ruff_status" = 0 ]; then
+    echo "lint: ruff: $n_py Python files, no findings"
+  elif grep -qE '^[^ :]+:[0-9]+:[0-9]+: ' "$tmp/ruff-log"; then
+    sed 's/^/  /' "$tmp/ruff-log"
+    echo "lint: ruff: $(grep -cE '^[^ :]+:[0-9]+:[0-9]+: ' "$tmp/ruff-log") findings in $n_py Python files"
+    status=3
+  else
+    echo "lint: ruff failed:" >&2
+    cat "$tmp/ruff-log" >&2
+    exit 2
   fi
 fi
 

@@ -199,7 +199,8 @@ def make_bad(d):
 
 
 def read_csv(path):
-    return [l.strip().split(",") for l in open(path) if l.strip() and not l.startswith("#")]
+    with open(path) as f:
+        return [line.strip().split(",") for line in f if line.strip() and not line.startswith("#")]
 
 
 def compare(a, b):

@@ -81,7 +81,8 @@ def main():
         if case["status"] == "error":
             continue
         cdir = os.path.join(out_dir, "cases", case["name"])
-        frames = sorted(int(os.path.basename(p)[len("disparity_"):-4]) for p in glob.glob(os.path.join(cdir, "disparity_*.pfm")))
+        saved = glob.glob(os.path.join(cdir, "disparity_*.pfm"))
+        frames = sorted(int(os.path.basename(p)[len("disparity_"):-4]) for p in saved)
         if not frames:
             problems.append({"case": case["name"], "what": "no saved frames"})
             continue
@@ -104,7 +105,8 @@ def main():
                     continue  # median_abs_dy_px, target_depth_error_m: not disparity metrics
                 checked += 1
                 if not same(mine[key], value):
-                    problems.append({"case": case["name"], "mask": mask, "metric": key, "numpy": mine[key], "stereocal": value})
+                    problems.append({"case": case["name"], "mask": mask, "metric": key,
+                                     "numpy": mine[key], "stereocal": value})
     print(json.dumps({"checked": checked, "problems": problems}, indent=1))
     return 0 if not problems and checked > 0 else 1
 
