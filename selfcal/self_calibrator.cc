@@ -136,13 +136,39 @@ void ParseConstellations(const std::string& spec, bool (*out)[kNumConstellations
 
 // --- phase 1: inputs ------------------------------------------------------------------------
 
-// The shared inputs with what the SRE needs beyond them: the own-ship navigation, covering every
-// stereo pair, and the camera mounting.
+// The shared inputs with what the SRE needs beyond them: the own-ship navigation (run.pairs keeps
+// the stereo pairs it covers) and the camera mounting.
 struct SreInputs {
   RunInputs run;
   NavTrack nav;
   Rigid3 body_from_cam0;
 };
+
+// A pair outside the navigation's time span has no pose (NavTrack does not extrapolate): it is left
+// out with a warning, as `stereocal inspect` counts the pairs nav0 covers: a recording's streams
+// rarely start and end together, and refusing the whole session for one end pair helps no one.
+void LeaveOutPairsOutsideNav(const SelfCalibrationOptions& opt, const NavTrack& nav,
+                             std::vector<StereoPairFiles>* pairs) {
+  const size_t total = pairs->size();
+  const auto first_outside = std::stable_partition(
+      pairs->begin(), pairs->end(), [&](const StereoPairFiles& p) { return nav.Covers(p.t_ns); });
+  const std::vector<StereoPairFiles> outside(first_outside, pairs->end());
+  pairs->erase(first_outside, pairs->end());
+  std::ostringstream s;
+  s << "navigation covers [" << nav.begin_ns() << ", " << nav.end_ns() << "] ns, " << pairs->size()
+    << " of " << total << " stereo pairs";
+  if (pairs->size() < 2) {
+    throw FileError(opt.session + "/nav0/data.csv",
+                    s.str() + "; selfcal needs at least 2 pairs inside it (first outside: " +
+                        outside.front().left_path + " at " + std::to_string(outside.front().t_ns) +
+                        " ns)");
+  }
+  if (!outside.empty()) {
+    std::cerr << "selfcal: warning: " << s.str() << "; left out " << outside.size()
+              << " pair(s), first " << outside.front().left_path << " at " << outside.front().t_ns
+              << " ns\n";
+  }
+}
 
 SreInputs LoadSreInputs(const SelfCalibrationOptions& opt) {
   RunInputs run = LoadRunInputs(opt);
@@ -153,14 +179,7 @@ SreInputs LoadSreInputs(const SelfCalibrationOptions& opt) {
     throw FileError(opt.session + "/session.yaml",
                     "body_from_cam0 (camera mounting) is missing; selfcal needs it");
   NavTrack nav = run.session.LoadNav();
-  for (const StereoPairFiles& p : run.pairs) {
-    if (!nav.Covers(p.t_ns)) {
-      std::ostringstream s;
-      s << "navigation covers [" << nav.begin_ns() << ", " << nav.end_ns() << "] ns but image "
-        << p.left_path << " is at " << p.t_ns << " ns";
-      throw FileError(opt.session + "/nav0/data.csv", s.str());
-    }
-  }
+  LeaveOutPairsOutsideNav(opt, nav, &run.pairs);
   const Rigid3 body_from_cam0 = *si.body_from_cam0;
   return {std::move(run), std::move(nav), body_from_cam0};
 }

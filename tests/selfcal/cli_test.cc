@@ -69,6 +69,23 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
     CHECK(r.exit_code == 2);
     CHECK(r.output.find("covers") != std::string::npos);
   }
+  SECTION("a pair outside the navigation is left out with a warning, by both methods") {
+    // nav0 ends 1.5 s after the first image: the pairs at 0 s and 1 s are inside, 2 s is not.
+    WriteSession(tmp / "s", 1224, 1024, 2.0);
+    const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
+                          tmp / "out" + " --temporal-gap 1");
+    INFO(r.output);
+    CHECK(r.output.find("warning: navigation covers") != std::string::npos);
+    CHECK(r.output.find("2 of 3 stereo pairs; left out 1 pair(s)") != std::string::npos);
+    // Past the navigation check: the featureless images are what stops it (exit 1, not 2).
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("too few triplets") != std::string::npos);
+    const auto e = RunCli("selfcal --method epipolar --session " + tmp / "s" + " --init " +
+                          tmp / "init" + " --out " + tmp / "epi");
+    INFO(e.output);
+    CHECK(e.exit_code == 1);
+    CHECK(e.output.find("too few stereo matches") != std::string::npos);
+  }
   SECTION("init calibration of another image size") {
     WriteSession(tmp / "s", 640, 512, 5);
     const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" + " --out " +
