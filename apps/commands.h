@@ -21,6 +21,7 @@ void AddReportCommand(CLI::App& root, Runner* run);
 void AddDemoCommand(CLI::App& root, Runner* run);
 void AddRegressCommand(CLI::App& root, Runner* run);
 void AddBagCommands(CLI::App& root, Runner* run);  // import-bag, export-bag
+void AddImportKittiCommand(CLI::App& root, Runner* run);
 void AddNightlyCommand(CLI::App& root, Runner* run);
 
 }  // namespace stereocal::apps

@@ -28,6 +28,7 @@ int main(int argc, char** argv) try {
   apps::AddDemoCommand(app, &run);
   apps::AddRegressCommand(app, &run);
   apps::AddBagCommands(app, &run);
+  apps::AddImportKittiCommand(app, &run);
   apps::AddNightlyCommand(app, &run);
   try {
     app.parse(argc, argv);

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -30,6 +32,8 @@ constexpr int64_t kMaxTagId = 1000000;
 // PFM sides above this (a million pixels) are a corrupt header, not an image.
 constexpr long kMaxPfmSide = 1 << 20;
 const char* const kFormat = "stereocal-session/1";
+const char* const kLidarFormat = "stereocal-lidar-depth/1";
+const char* const kLidarFolder = "lidar0";
 const char* const kFrameHeader = "#timestamp [ns],filename";
 const char* const kTagsHeader =
     "#id,family,size [m],lat0 [deg],lon0 [deg],alt0 [m],lat1 [deg],lon1 [deg],alt1 [m],"
@@ -48,7 +52,7 @@ bool IsTargetName(const std::string& name) {
 bool IsCameraFolderName(const std::string& name) {
   static const std::regex re("[A-Za-z0-9_.-]+");
   return std::regex_match(name, re) && name != "." && name != ".." && name != "nav0" &&
-         name != "truth" && !IsTargetName(name);
+         name != "truth" && name != kLidarFolder && !IsTargetName(name);
 }
 
 // ---- session.yaml reading: every access names the file, the line and the dotted key ----
@@ -557,7 +561,7 @@ SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, bo
       if (!force) throw FileError(dir_, "exists and is not empty (use --force to overwrite)");
       // Clear only what a session consists of; anything else the user put there stays.
       std::set<std::string> known(info_.cameras.begin(), info_.cameras.end());
-      known.insert({"session.yaml", "nav0", "tags.csv", "truth"});
+      known.insert({"session.yaml", "nav0", "tags.csv", "truth", kLidarFolder});
       static const std::regex cam_re("cam[0-9]+");
       for (const auto& entry : fs::directory_iterator(dir_, ec)) {
         const std::string name = entry.path().filename().string();
@@ -639,8 +643,111 @@ void SessionWriter::Finish() {
     }
     WriteTextFile(csv, o.str(), true);
   }
+  FinishLidar();
   WriteSessionInfo(dir_ + "/session.yaml", info_, true);
   finished_ = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// lidar0: depth maps in KITTI's depth-benchmark encoding
+
+LidarInfo ReadLidarInfo(const std::string& yaml_path) {
+  std::error_code ec;
+  if (!fs::exists(yaml_path, ec)) throw FileError(yaml_path, "file does not exist");
+  const YamlNode root = LoadYamlFile(yaml_path, YamlKeyStyle::kQuoted);
+  if (!root.IsMap()) root.Fail("expected a YAML map with the lidar keys");
+  root.ExpectMap({"format", "frame", "depth_scale", "sensor", "extrinsic", "timestamps"});
+  const YamlNode format = root.Required("format", std::string("must be ") + kLidarFormat);
+  if (format.String() != kLidarFormat)
+    format.Fail("'" + format.String() + "' is not " + kLidarFormat);
+  const YamlNode scale = root.Required("depth_scale", "256");
+  if (scale.Double() != kLidarDepthScale)
+    scale.Fail("must be 256 (KITTI's depth encoding: value = depth [m] * 256)");
+  LidarInfo info;
+  info.frame = root.Required("frame", "the camera folder the depth maps are in").String();
+  root.Get("sensor", &info.sensor);
+  root.Get("extrinsic", &info.extrinsic);
+  root.Get("timestamps", &info.timestamps);
+  return info;
+}
+
+bool Session::HasLidar() const {
+  std::error_code ec;
+  return fs::exists(dir_ + "/" + kLidarFolder + "/data.csv", ec);
+}
+
+LidarInfo Session::LoadLidar() const {
+  const std::string yaml = dir_ + "/" + kLidarFolder + "/lidar.yaml";
+  LidarInfo info = ReadLidarInfo(yaml);
+  if (std::find(info_.cameras.begin(), info_.cameras.end(), info.frame) == info_.cameras.end())
+    throw FileError(yaml, "key 'frame': '" + info.frame + "' is not a camera of session.yaml");
+  return info;
+}
+
+std::vector<LidarScan> Session::LidarScans() const {
+  const std::string folder = dir_ + "/" + kLidarFolder;
+  std::vector<LidarScan> scans;
+  for (const ImageFrame& f : ReadFrameList(folder + "/data.csv", folder + "/data"))
+    scans.push_back({f.t_ns, f.path});
+  return scans;
+}
+
+cv::Mat Session::LoadLidarDepth(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw FileError(path, "depth map does not exist");
+  const cv::Mat encoded = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (encoded.empty()) throw FileError(path, "cannot be decoded as an image");
+  if (encoded.type() != CV_16UC1) {
+    throw FileError(path, "is not a 16-bit single-channel image (" +
+                              std::to_string(encoded.channels()) + " channel(s), depth code " +
+                              std::to_string(encoded.depth()) +
+                              "); lidar depth maps are 16-bit PNG, depth [m] * 256");
+  }
+  cv::Mat depth_m;
+  encoded.convertTo(depth_m, CV_32F, 1.0 / kLidarDepthScale);
+  return depth_m;
+}
+
+std::string SessionWriter::AddLidarDepth(int64_t t_ns, const LidarInfo& info) {
+  if (std::find(info_.cameras.begin(), info_.cameras.end(), info.frame) == info_.cameras.end())
+    throw InputError(dir_ + ": lidar frame '" + info.frame + "' is not a camera of the session");
+  lidar_info_ = info;
+  const std::string name = std::to_string(t_ns) + ".png";
+  lidar_frames_.push_back({t_ns, name});
+  std::error_code ec;
+  const std::string data = dir_ + "/" + kLidarFolder + "/data";
+  fs::create_directories(data, ec);
+  if (ec) throw FileError(data, "cannot create folder: " + ec.message());
+  return data + "/" + name;
+}
+
+void SessionWriter::FinishLidar() {
+  if (lidar_frames_.empty()) return;
+  const std::string folder = dir_ + "/" + kLidarFolder;
+  std::sort(lidar_frames_.begin(), lidar_frames_.end(),
+            [](const ImageFrame& a, const ImageFrame& b) { return a.t_ns < b.t_ns; });
+  std::ostringstream csv;
+  csv << kFrameHeader << "\n";
+  for (size_t i = 0; i < lidar_frames_.size(); ++i) {
+    if (i > 0 && lidar_frames_[i].t_ns == lidar_frames_[i - 1].t_ns)
+      throw FileError(folder + "/data.csv",
+                      "two depth maps at " + std::to_string(lidar_frames_[i].t_ns));
+    std::error_code ec;
+    if (!fs::is_regular_file(folder + "/data/" + lidar_frames_[i].path, ec))
+      throw RuntimeFailure(folder + "/data/" + lidar_frames_[i].path + ": added but not written");
+    csv << lidar_frames_[i].t_ns << "," << lidar_frames_[i].path << "\n";
+  }
+  WriteTextFile(folder + "/data.csv", csv.str(), true);
+  std::ostringstream y;
+  y << "# stereocal lidar depth maps (docs/session-format.md): 16-bit PNG, depth along the "
+       "camera's z [m] * 256,\n# 0 = no point, the camera's image size.\n";
+  y << "format: " << kLidarFormat << "\nframe: " << lidar_info_.frame
+    << "\ndepth_scale: " << FormatDouble(kLidarDepthScale) << "\n";
+  if (!lidar_info_.sensor.empty()) y << "sensor: " << Quoted(lidar_info_.sensor) << "\n";
+  if (!lidar_info_.extrinsic.empty()) y << "extrinsic: " << Quoted(lidar_info_.extrinsic) << "\n";
+  if (!lidar_info_.timestamps.empty())
+    y << "timestamps: " << Quoted(lidar_info_.timestamps) << "\n";
+  WriteTextFile(folder + "/lidar.yaml", y.str(), true);
 }
 
 // ---------------------------------------------------------------------------------------------

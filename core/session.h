@@ -14,6 +14,11 @@
 #include "core/navigation.h"
 #include "core/rigid3.h"
 
+// LoadLidarDepth returns a cv::Mat; core's headers do not include OpenCV (its callers do).
+namespace cv {
+class Mat;
+}
+
 namespace stereocal {
 
 // Calibration target of an onshore session.
@@ -92,6 +97,28 @@ struct TagBoard {
   double corners[4][3] = {};  // lat, lon, alt per corner
 };
 
+// lidar0/ (docs/session-format.md): sparse depth maps of a LiDAR seen from one camera, in KITTI's
+// depth-benchmark encoding: 16-bit PNG, value = depth along the camera's z [m] * kLidarDepthScale,
+// 0 = no point, the camera's image size.
+constexpr double kLidarDepthScale = 256.0;
+
+// One depth map: lidar0/data.csv "#timestamp [ns],filename" (the timestamp is the matching
+// image's).
+struct LidarScan {
+  int64_t timestamp_ns = 0;
+  std::string path;  // absolute or relative to the cwd, ready to open
+};
+
+// lidar0/lidar.yaml: which camera the maps are in and how they were made.
+struct LidarInfo {
+  std::string frame = "cam0";  // a camera folder of the session
+  std::string sensor;          // e.g. "Velodyne HDL-64E"
+  std::string extrinsic;       // which transform put the points into the camera frame
+  std::string timestamps;      // how the scan times relate to the images
+};
+// Strict reader (InputError naming the file, the line and the key); depth_scale must be 256.
+LidarInfo ReadLidarInfo(const std::string& yaml_path);
+
 class Session {
  public:
   // Opens and validates a session folder: session.yaml, every camera's data.csv (timestamps
@@ -125,6 +152,14 @@ class Session {
   std::vector<TagBoard> LoadTags() const;
   bool HasTruth() const;
   std::string TruthDir() const { return dir_ + "/truth"; }
+  bool HasLidar() const;        // lidar0/data.csv exists
+  LidarInfo LoadLidar() const;  // lidar0/lidar.yaml; InputError when absent or invalid
+  // lidar0/data.csv, sorted by time (strictly increasing, each listed file exists); InputError
+  // naming the file and line otherwise.
+  std::vector<LidarScan> LidarScans() const;
+  // One depth map as CV_32F depth [m] with 0 where there is no point. InputError naming the file
+  // when it is missing, not an image or not 16-bit single-channel.
+  static cv::Mat LoadLidarDepth(const std::string& path);
 
  private:
   std::string dir_;
@@ -145,6 +180,9 @@ class SessionWriter {
   void WriteTarget(const std::string& name, const std::vector<TargetSample>& samples);
   void WriteTags(const std::vector<TagBoard>& tags);
   std::string TruthDir();  // creates SESSION/truth
+  // Path where the depth map at `t_ns` must be written (lidar0/data/<ns>.png, 16-bit, see
+  // kLidarDepthScale); Finish writes lidar0/data.csv and lidar0/lidar.yaml from `info`.
+  std::string AddLidarDepth(int64_t t_ns, const LidarInfo& info);
   // Writes session.yaml and every camN/data.csv. Call once at the end.
   void Finish();
 
@@ -152,7 +190,10 @@ class SessionWriter {
   std::string dir_;
   SessionInfo info_;
   std::vector<std::vector<ImageFrame>> frames_;
+  std::vector<ImageFrame> lidar_frames_;
+  LidarInfo lidar_info_;
   bool finished_ = false;
+  void FinishLidar();
 };
 
 // Lists sorted by timestamp read from camN/data.csv ("#timestamp [ns],filename").
@@ -199,6 +240,13 @@ struct SessionInspection {
   bool has_truth = false;
   std::vector<std::string> truth_files;  // top-level entries of truth/ (depth/cam0: count below)
   int truth_depth_maps = 0;
+  struct LidarStats {
+    LidarInfo info;
+    int scans = 0;
+    int64_t begin_ns = 0, end_ns = 0;
+    int scans_at_frames = 0;  // scans whose timestamp is a frame of info.frame's camera
+  };
+  std::optional<LidarStats> lidar;  // lidar0/, when present
   std::vector<std::string> warnings;
 
   std::string ToText() const;

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -171,6 +173,38 @@ void InspectTruth(const Session& session, SessionInspection* r) {
   }
 }
 
+// lidar0/: lidar.yaml, the scan list, the first depth map's size; scans at no image time are a
+// warning (the format puts each at its image's timestamp).
+void InspectLidar(const Session& session, SessionInspection* r) {
+  if (!session.HasLidar()) return;
+  SessionInspection::LidarStats l;
+  l.info = session.LoadLidar();
+  const std::vector<LidarScan> scans = session.LidarScans();
+  if (scans.empty()) throw FileError(r->dir + "/lidar0/data.csv", "lists no depth maps");
+  l.scans = static_cast<int>(scans.size());
+  l.begin_ns = scans.front().timestamp_ns;
+  l.end_ns = scans.back().timestamp_ns;
+  const auto& names = r->info.cameras;
+  const int camera =
+      static_cast<int>(std::find(names.begin(), names.end(), l.info.frame) - names.begin());
+  std::set<int64_t> times;
+  for (const ImageFrame& f : session.frames(camera)) times.insert(f.t_ns);
+  for (const LidarScan& s : scans) l.scans_at_frames += times.count(s.timestamp_ns) ? 1 : 0;
+  const cv::Mat first = Session::LoadLidarDepth(scans.front().path);
+  if (first.cols != r->info.width || first.rows != r->info.height) {
+    throw FileError(scans.front().path, "is " + std::to_string(first.cols) + " x " +
+                                            std::to_string(first.rows) + ", the images " +
+                                            std::to_string(r->info.width) + " x " +
+                                            std::to_string(r->info.height));
+  }
+  if (l.scans_at_frames < l.scans) {
+    r->warnings.push_back("lidar0: " + std::to_string(l.scans - l.scans_at_frames) + " of " +
+                          std::to_string(l.scans) + " depth maps are at no " + l.info.frame +
+                          " image time");
+  }
+  r->lidar = l;
+}
+
 }  // namespace
 
 SessionInspection InspectSession(const std::string& dir,
@@ -187,6 +221,7 @@ SessionInspection InspectSession(const std::string& dir,
   InspectTargets(session, pairs, &r);
   if (session.HasTags()) r.tags = static_cast<int>(session.LoadTags().size());
   InspectTruth(session, &r);
+  InspectLidar(session, &r);
   return r;
 }
 
@@ -251,6 +286,15 @@ std::string SessionInspection::ToText() const {
   } else {
     o << "  truth: none\n";
   }
+  if (lidar) {
+    o << "  lidar0: " << lidar->scans << " depth maps in " << lidar->info.frame << ", "
+      << Fixed(Seconds(lidar->begin_ns), 3) << " .. " << Fixed(Seconds(lidar->end_ns), 3) << " s, "
+      << lidar->scans_at_frames << " at image times";
+    if (!lidar->info.sensor.empty()) o << ", sensor " << lidar->info.sensor;
+    o << "\n";
+  } else {
+    o << "  lidar0: none\n";
+  }
   for (const std::string& w : warnings) o << "  warning: " << w << "\n";
   return o.str();
 }
@@ -308,6 +352,13 @@ std::string SessionInspection::ToJson() const {
   j["has_truth"] = has_truth;
   j["truth_files"] = truth_files;
   j["truth_depth_maps"] = truth_depth_maps;
+  if (lidar) {
+    j["lidar"] = {{"frame", lidar->info.frame}, {"sensor", lidar->info.sensor},
+                  {"scans", lidar->scans},      {"begin_ns", lidar->begin_ns},
+                  {"end_ns", lidar->end_ns},    {"scans_at_frames", lidar->scans_at_frames}};
+  } else {
+    j["lidar"] = nullptr;
+  }
   j["warnings"] = warnings;
   return j.dump(2);
 }

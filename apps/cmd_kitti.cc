@@ -1,0 +1,42 @@
+// stereocal import-kitti --drive DIR --out SESSION [--pair grey|colour] [--frames A:B]
+// [--calib-out CALDIR] [--force]. Logic in core/kitti_*.cc (docs/kitti.md).
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.h"
+#include "core/kitti.h"
+#include "core/session.h"
+
+namespace stereocal::apps {
+
+void AddImportKittiCommand(CLI::App& root, Runner* run) {
+  CLI::App* cmd = root.add_subcommand(
+      "import-kitti",
+      "KITTI raw drive (DATE_drive_NNNN_sync folder) -> session folder with nav0 (OXTS) and "
+      "lidar0 (Velodyne depth maps); optionally the drive's rectified calibration as a CALDIR");
+  auto opt = std::make_shared<kitti::ImportOptions>();
+  cmd->add_option("--drive", opt->drive,
+                  "the drive folder; calib_*.txt in it or in its parent (the DATE folder)")
+      ->required();
+  cmd->add_option("--out", opt->out, "session folder to write")->required();
+  cmd->add_option("--pair", opt->pair, "grey (image_00/01) or colour (image_02/03)")
+      ->check(CLI::IsMember({"grey", "colour"}))
+      ->capture_default_str();
+  cmd->add_option("--frames", opt->frames, "A:B: KITTI frame numbers A to B, both included");
+  cmd->add_option("--calib-out", opt->calib_out,
+                  "also write the pair's rectified calibration (P_rect) as a CALDIR");
+  cmd->add_flag("--force", opt->force, "replace a non-empty --out / --calib-out");
+  cmd->callback([run, opt] {
+    *run = [opt] {
+      const kitti::ImportReport r = kitti::Import(*opt);
+      std::cout << r.ToText();
+      const Session s = Session::Open(opt->out);
+      std::cout << "import-kitti: " << opt->out << " opens: " << s.Pairs().size()
+                << " stereo pairs at tolerance " << s.PairToleranceText() << "\n";
+      if (!opt->calib_out.empty()) std::cout << "import-kitti: wrote " << opt->calib_out << "\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace stereocal::apps
