@@ -76,6 +76,9 @@ void CheckCount(const std::string& path, const std::vector<int64_t>& times, size
 
 Drive LoadDrive(const ImportOptions& o) {
   std::error_code ec;
+  // No zip library is among the suite's packages, and unzip is one command away.
+  if (fs::path(o.drive).extension() == ".zip")
+    throw FileError(o.drive, "is a .zip: unzip it first and give the DATE_drive_NNNN_sync folder");
   if (!fs::is_directory(o.drive, ec))
     throw FileError(o.drive, "is not a folder (expected a KITTI raw DATE_drive_NNNN_sync folder)");
   Drive d;

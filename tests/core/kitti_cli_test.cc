@@ -141,6 +141,10 @@ TEST_CASE("import-kitti: calib files in the drive folder, bad input exits 2 nami
   }
   SECTION("bad options and streams") {
     CHECK(RunCli("import-kitti --drive " + tmp / "nope" + " --out " + tmp / "s").exit_code == 2);
+    test::WriteFile(tmp / "drive.zip", "PK");
+    const auto zip = RunCli("import-kitti --drive " + tmp / "drive.zip" + " --out " + tmp / "s");
+    CHECK(zip.exit_code == 2);
+    CHECK(zip.output.find("unzip") != std::string::npos);
     CHECK(RunCli("import-kitti --drive " + drive + " --out " + tmp / "s --pair red").exit_code ==
           2);
     const auto frames =
