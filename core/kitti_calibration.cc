@@ -61,8 +61,7 @@ struct KeyFile {
   }
   Eigen::Matrix3d Rotation(const std::string& key) const {
     const std::vector<double> v = Numbers(key, 9);
-    const Eigen::Matrix3d r =
-        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
+    Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
     if (!(r.transpose() * r).isIdentity(kRotationTolerance) || r.determinant() < 0)
       throw FileError(path, "key '" + key + "' is not a rotation matrix");
     return r;
@@ -88,7 +87,7 @@ KeyFile ReadKeyFile(const std::string& path) {
 
 Eigen::Matrix<double, 3, 4> ProjectionMatrix(const KeyFile& f, const std::string& key) {
   const std::vector<double> v = f.Numbers(key, 12);
-  const Eigen::Matrix<double, 3, 4> p =
+  Eigen::Matrix<double, 3, 4> p =
       Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>>(v.data());
   const bool pinhole = p(0, 0) > 0 && p(1, 1) > 0 && p(0, 1) == 0 && p(1, 0) == 0 && p(2, 0) == 0 &&
                        p(2, 1) == 0 && p(2, 2) == 1;
