@@ -71,6 +71,7 @@ def rig_angles_deg(caldir):
     """Relative roll, pitch, yaw of a CALDIR's right camera, degrees (docs/conventions.md:
     left_from_right = Ry(yaw) Rx(pitch) Rz(roll)), and its fx, fy per camera."""
     import mrcal  # deferred: only `record` needs it
+    from rig_geometry import roll_pitch_yaw_deg
 
     left = mrcal.cameramodel(os.path.join(caldir, "left.cameramodel"))
     right = mrcal.cameramodel(os.path.join(caldir, "right.cameramodel"))
@@ -78,18 +79,10 @@ def rig_angles_deg(caldir):
     rt_right_left = right.extrinsics_rt_fromref()
     rt_left = left.extrinsics_rt_fromref()
     rt_right_left = mrcal.compose_rt(rt_right_left, mrcal.invert_rt(rt_left))
-    R = mrcal.R_from_r(rt_right_left[:3]).T  # left_from_right
-    # Ry(a) Rx(b) Rz(c): third column (sin a cos b, -sin b, cos a cos b), second row
-    # (cos b sin c, cos b cos c, -sin b).
-    yaw = math.atan2(R[0, 2], R[2, 2])
-    pitch = math.asin(max(-1.0, min(1.0, -R[1, 2])))
-    roll = math.atan2(R[1, 0], R[1, 1])
     fl = left.intrinsics()[1][:2]
     fr = right.intrinsics()[1][:2]
     return {
-        "roll_deg": math.degrees(roll),
-        "pitch_deg": math.degrees(pitch),
-        "yaw_deg": math.degrees(yaw),
+        **roll_pitch_yaw_deg(rt_right_left),
         "f_left_px": float(np.mean(fl)),
         "f_right_px": float(np.mean(fr)),
     }

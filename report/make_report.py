@@ -10,17 +10,12 @@ first error are named), 1 other failure.
     make_report.py --eval EVAL_DIR --out report.html [--schema summary.schema.json]
 """
 import argparse
-import base64
 import html
-import io
 import json
-import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
+from html_util import fig_to_img, fmt, page, write_atomic  # first: selects matplotlib's Agg backend
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -64,24 +59,6 @@ def numeric(rows, col):
         except (ValueError, IndexError):
             out.append(float("nan"))
     return np.array(out, dtype=float)
-
-
-def fig_to_img(fig, alt):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    b64 = base64.b64encode(buf.getvalue()).decode("ascii")
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{b64}"/>'
-
-
-def fmt(v, unit="", prec=3):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "n/a"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, float)):
-        return f"{v:.{prec}f}{unit}"
-    return html.escape(str(v))
 
 
 def cal_names(summary):
@@ -555,16 +532,7 @@ def main():
         section_convergence(a.eval_dir, names),
         section_timings(summary, names),
     ]
-    style = ("body{font-family:sans-serif;margin:20px;max-width:1350px} table{border-collapse:collapse;margin:8px 0}"
-             "td,th{border:1px solid #bbb;padding:3px 6px;font-size:12px;text-align:right}"
-             "th{background:#eee} td:first-child{text-align:left} .fail{color:#c00;font-weight:bold}"
-             ".pass{color:#070} .row{display:flex;flex-wrap:wrap;gap:8px} img{max-width:100%}")
-    doc = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>stereocal report</title>"
-           f"<style>{style}</style></head><body>{''.join(parts)}</body></html>")
-    tmp = a.out + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(doc)
-    os.replace(tmp, a.out)
+    write_atomic(a.out, page("stereocal report", parts))
     return 0
 
 
