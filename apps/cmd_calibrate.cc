@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 
+#include "apps/calibration_report.h"
 #include "apps/commands.h"
 #include "apps/pair_tolerance.h"
 #include "core/error.h"
@@ -14,7 +15,8 @@ struct CalibrateArgs {
   std::string session, out, backend = "mrcal", lensmodel = "LENSMODEL_OPENCV5", board,
                             detector = "sb", refine = "auto";
   bool single = false, force = false, json = false, no_outliers = false, no_warp = false,
-       fix_intrinsics = false, quiet = false, radial_only = false;
+       fix_intrinsics = false, quiet = false, radial_only = false, no_report = false;
+  std::string thresholds, compare;  // the report's (apps/calibration_report.h)
   int threads = 0;
   double max_rms = 5.0;
   std::optional<double> pair_tolerance_ms;
@@ -50,6 +52,23 @@ void AddCalibrateOptions(CLI::App* cmd, CalibrateArgs* args) {
                 "opencv: hold p1 p2 k3 at 0 (radial k1 k2 only, e.g. to compare with BoofCV)");
   cmd->add_flag("--quiet", args->quiet, "no progress on stderr");
   AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
+  cmd->add_option("--thresholds", args->thresholds,
+                  "the report's verdict thresholds (YAML, default report/calreport_thresholds.yaml);"
+                  " exit 3 when the verdict fails");
+  cmd->add_option("--compare", args->compare,
+                  "an earlier reference CALDIR: the report shows the projection difference to it");
+  cmd->add_flag("--no-report", args->no_report,
+                "write no report.html / calibration_report.json (faster)");
+}
+
+CalibrationReportOptions ReportOptions(const CalibrateArgs& args) {
+  CalibrationReportOptions o;
+  o.caldir = args.out;
+  o.session = args.session;
+  o.thresholds = args.thresholds;
+  o.compare = args.compare;
+  o.force = true;  // the CALDIR was just written, so its report is this calibration's
+  return o;
 }
 
 zhang::ReferenceCalibrationOptions CalibrationOptions(const CalibrateArgs& args) {
@@ -113,10 +132,17 @@ void AddCalibrateCommand(CLI::App& root, Runner* run) {
   AddCalibrateOptions(cmd, args.get());
   cmd->callback([run, args] {
     *run = [args] {
+      if (args->no_report && !(args->thresholds.empty() && args->compare.empty()))
+        throw InputError("calibrate: --thresholds and --compare need the report (no --no-report)");
+      if (!args->no_report) CheckCalibrationReportInputs(ReportOptions(*args));
       const zhang::ReferenceCalibrator calibrator(CalibrationOptions(*args));
       const zhang::ReferenceCalibration result = calibrator.CalibrateSession(args->session);
       zhang::WriteReferenceCalibration(args->out, result, args->force);
       PrintCalibrationSummary(result, *args);
+      if (!args->no_report) {
+        MakeCalibrationReport(ReportOptions(*args));
+        if (!args->json) std::cout << "  report " << ReportHtmlPath(ReportOptions(*args)) << "\n";
+      }
       return 0;
     };
   });

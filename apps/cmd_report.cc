@@ -1,9 +1,12 @@
 // stereocal report --eval DIR --out report.html [--force]: runs report/make_report.py (Debian's
 // python3), which validates EVAL_DIR/summary.json against docs/schemas/summary.schema.json.
+// stereocal report --cal CALDIR --session S [--out FILE] [--thresholds FILE] [--compare CALDIR]:
+// the reference calibration's report (apps/calibration_report.h, report/make_calreport.py).
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
+#include "apps/calibration_report.h"
 #include "apps/commands.h"
 #include "apps/run_process.h"
 #include "core/error.h"
@@ -19,22 +22,36 @@ constexpr int kReportInputRejected = 2;
 
 struct ReportOptions {
   std::string eval_dir;
-  std::string out;  // report.html
-  bool force = false;
+  CalibrationReportOptions cal;  // --cal: the reference calibration's report
 };
 
 // InputError (exit 2) when EVAL_DIR has no summary.json, the script rejects it, or OUT exists
 // without --force; RuntimeFailure when the script fails otherwise.
-void RunReport(const ReportOptions& o) {
-  if (!fs::is_directory(o.eval_dir)) throw FileError(o.eval_dir, "not a directory");
-  if (!fs::exists(o.eval_dir + "/summary.json"))
-    throw FileError(o.eval_dir + "/summary.json", "missing (run stereocal eval first)");
-  if (fs::exists(o.out) && !o.force) throw FileError(o.out, "exists (use --force to overwrite)");
+void RunEvaluationReport(const std::string& eval_dir, const std::string& out, bool force) {
+  if (!fs::is_directory(eval_dir)) throw FileError(eval_dir, "not a directory");
+  if (!fs::exists(eval_dir + "/summary.json"))
+    throw FileError(eval_dir + "/summary.json", "missing (run stereocal eval first)");
+  if (out.empty()) throw InputError("report --eval: --out is required");
+  if (fs::exists(out) && !force) throw FileError(out, "exists (use --force to overwrite)");
   const std::string script = ReportDir() + "/make_report.py";
-  const int rc = RunProcess({Python(), script, "--eval", o.eval_dir, "--out", o.out});
+  const int rc = RunProcess({Python(), script, "--eval", eval_dir, "--out", out});
   if (rc == kReportInputRejected)
-    throw InputError(o.eval_dir + ": report input rejected (see the message above)");
+    throw InputError(eval_dir + ": report input rejected (see the message above)");
   if (rc != 0) throw RuntimeFailure(script + " failed with exit code " + std::to_string(rc));
+}
+
+// The path written, after the report of --eval or of --cal.
+std::string RunReport(const ReportOptions& o) {
+  if (o.eval_dir.empty() == o.cal.caldir.empty())
+    throw InputError("report: give either --eval DIR or --cal CALDIR --session S");
+  if (!o.eval_dir.empty()) {
+    RunEvaluationReport(o.eval_dir, o.cal.out, o.cal.force);
+    return o.cal.out;
+  }
+  if (o.cal.session.empty()) throw InputError("report --cal: --session is required");
+  CheckCalibrationReportInputs(o.cal);
+  MakeCalibrationReport(o.cal);
+  return ReportHtmlPath(o.cal);
 }
 
 }  // namespace
@@ -42,14 +59,23 @@ void RunReport(const ReportOptions& o) {
 void AddReportCommand(CLI::App& root, Runner* run) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* cmd = root.add_subcommand(
-      "report", "self-contained HTML report from an eval folder (report/make_report.py)");
-  cmd->add_option("--eval", o->eval_dir, "folder written by stereocal eval")->required();
-  cmd->add_option("--out", o->out, "report.html to write")->required();
-  cmd->add_flag("--force", o->force, "overwrite an existing --out");
+      "report",
+      "self-contained HTML report of an eval folder (report/make_report.py) or of a reference "
+      "CALDIR (report/make_calreport.py)");
+  cmd->add_option("--eval", o->eval_dir, "folder written by stereocal eval");
+  cmd->add_option("--cal", o->cal.caldir, "reference CALDIR written by stereocal calibrate");
+  cmd->add_option("--session", o->cal.session, "--cal: the board session it was calibrated on");
+  cmd->add_option("--out", o->cal.out,
+                  "report.html to write (--eval: required; --cal: default CALDIR/report.html, "
+                  "calibration_report.json beside it)");
+  cmd->add_option("--thresholds", o->cal.thresholds,
+                  "--cal: the verdict's thresholds (YAML); exit 3 when the verdict fails");
+  cmd->add_option("--compare", o->cal.compare,
+                  "--cal: an earlier reference CALDIR (projection difference to it)");
+  cmd->add_flag("--force", o->cal.force, "overwrite an existing report");
   cmd->callback([run, o] {
     *run = [o] {
-      RunReport(*o);
-      std::cout << "report: " << o->out << "\n";
+      std::cout << "report: " << RunReport(*o) << "\n";
       return 0;
     };
   });

@@ -40,6 +40,11 @@ def distance_label(d):
     return "infinity" if d is None else f"{d:g} m"
 
 
+def distance_key(d):
+    """A map distance as a JSON key: at_10_m, at_50_m, at_infinity."""
+    return "at_infinity" if d is None else f"at_{d:g}_m"
+
+
 def region_name(row, col):
     """'top-left', 'top', 'centre', ... for a cell of the 3 x 3 split of an imager."""
     r, c = ROW_NAMES[row], COL_NAMES[col]
@@ -297,7 +302,7 @@ def uncertainty_mrcal(model, q):
     out = {}
     for d in MAP_DISTANCES_M:
         p = vdir if d is None else vdir * d
-        out[distance_label(d)] = mrcal.projection_uncertainty(p, model=model, atinfinity=d is None,
+        out[distance_key(d)] = mrcal.projection_uncertainty(p, model=model, atinfinity=d is None,
                                                               what="worstdirection-stdev")
     return out
 
@@ -337,7 +342,7 @@ def uncertainty_from_covariance(side, model, info, q):
         _, dq_dp, dq_di = mrcal.project(p_cam, lens, intr, get_gradients=True)
         J = np.concatenate([dq_di] + ([dq_dp @ dp_drt] if ext else []), axis=-1)
         var = J @ cov @ np.swapaxes(J, -1, -2)
-        out[distance_label(d)] = np.sqrt(np.linalg.eigvalsh(var)[..., -1])
+        out[distance_key(d)] = np.sqrt(np.linalg.eigvalsh(var)[..., -1])
     return out
 
 

@@ -64,7 +64,7 @@ def analyse_camera(side, model, info, vnl, th, session):
     if unc:
         out["uncertainty_px"] = {k: {"median": float(np.nanmedian(v)), "max": float(np.nanmax(v))}
                                  for k, v in unc.items()}
-        key = cr.distance_label(th["uncertainty_distance_m"])
+        key = cr.distance_key(th["uncertainty_distance_m"])
         out["uncertainty_region_max_px"] = cr.region_max(unc[key], q, w, h)
         out["probes"] = probes(q, unc)
     if region_poly is not None:
@@ -244,7 +244,7 @@ def uncertainty_figure(side, c, p):
             ax.plot(p["region"][:, 0], p["region"][:, 1], "w-", linewidth=1.2)
         ax.set_xlim(0, w)
         ax.set_ylim(h, 0)
-        ax.set_title(f"{side} at {k}: median {np.nanmedian(v):.3f}, max {np.nanmax(v):.3f} px", fontsize=9)
+        ax.set_title(f"{side} at {k[3:].replace('_', ' ')}: median {np.nanmedian(v):.3f}, max {np.nanmax(v):.3f} px", fontsize=9)
         ax.set_xlabel("u [px]")
     fig.colorbar(im, ax=list(np.atleast_1d(axes)), label="worst-direction 1-sigma [px]", shrink=0.85)
     return fig_to_img(fig, f"projection uncertainty {side}")
@@ -311,19 +311,31 @@ def render(report, plots):
     return page("stereocal calibration report", parts)
 
 
-def main():
+def parse_args():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cal", required=True)
-    ap.add_argument("--session", required=True)
-    ap.add_argument("--out", required=True, help="report.html to write")
-    ap.add_argument("--json", required=True, help="calibration_report.json to write")
+    ap.add_argument("--cal")
+    ap.add_argument("--session")
+    ap.add_argument("--out", help="report.html to write")
+    ap.add_argument("--json", help="calibration_report.json to write")
     ap.add_argument("--thresholds", help="the verdict's thresholds; a failed verdict is then exit 3")
     ap.add_argument("--compare", help="an earlier reference CALDIR")
+    ap.add_argument("--check-thresholds", metavar="FILE", help="only check a thresholds file")
     a = ap.parse_args()
+    if not a.check_thresholds:
+        for k in ("cal", "session", "out", "json"):
+            if not getattr(a, k):
+                ap.error(f"--{k} is required")
+    return a
+
+
+def main():
+    a = parse_args()
     try:
+        th = cr.load_thresholds(a.check_thresholds or a.thresholds or cr.DEFAULT_THRESHOLDS)
+        if a.check_thresholds:
+            return 0
         if not os.path.isdir(a.session):
             raise cr.InputError(f"{a.session}: session folder missing")
-        th = cr.load_thresholds(a.thresholds or cr.DEFAULT_THRESHOLDS)
         report, plots = analyse(a, th)
     except cr.InputError as e:
         print(f"make_calreport: {e}", file=sys.stderr)
