@@ -54,9 +54,9 @@ void MakeCalibrationReport(const CalibrationReportOptions& o) {
   for (const std::string& path : {ReportHtmlPath(o), ReportJsonPath(o)}) {
     if (fs::exists(path) && !o.force) throw FileError(path, "exists (use --force to overwrite)");
   }
-  std::vector<std::string> argv = {Python(),         Script(), "--cal",  o.caldir,
-                                   "--session",      o.session, "--out", ReportHtmlPath(o),
-                                   "--json",         ReportJsonPath(o)};
+  std::vector<std::string> argv = {Python(),    Script(),         "--cal", o.caldir,
+                                   "--session", o.session,        "--out", ReportHtmlPath(o),
+                                   "--json",    ReportJsonPath(o)};
   if (!o.thresholds.empty()) argv.insert(argv.end(), {"--thresholds", o.thresholds});
   if (!o.compare.empty()) argv.insert(argv.end(), {"--compare", o.compare});
   // stdout stays the caller's (calibrate --json prints JSON there).

@@ -52,9 +52,10 @@ void AddCalibrateOptions(CLI::App* cmd, CalibrateArgs* args) {
                 "opencv: hold p1 p2 k3 at 0 (radial k1 k2 only, e.g. to compare with BoofCV)");
   cmd->add_flag("--quiet", args->quiet, "no progress on stderr");
   AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
-  cmd->add_option("--thresholds", args->thresholds,
-                  "the report's verdict thresholds (YAML, default report/calreport_thresholds.yaml);"
-                  " exit 3 when the verdict fails");
+  cmd->add_option(
+      "--thresholds", args->thresholds,
+      "the report's verdict thresholds (YAML, default report/calreport_thresholds.yaml);"
+      " exit 3 when the verdict fails");
   cmd->add_option("--compare", args->compare,
                   "an earlier reference CALDIR: the report shows the projection difference to it");
   cmd->add_flag("--no-report", args->no_report,
