@@ -139,6 +139,16 @@ def session_source(session_dir):
         return ""
 
 
+def reference_verdict(caldir):
+    """The reference's own calibration report (stereocal calibrate's report.html and
+    calibration_report.json), when the CALDIR has one: its path and verdict."""
+    rep = read_json_or_none(os.path.join(caldir, "calibration_report.json")) or {}
+    html_path = os.path.join(os.path.abspath(caldir), "report.html")
+    return {"report": html_path if os.path.exists(html_path) else None,
+            "verdict": rep.get("pass") if isinstance(rep.get("pass"), bool) else None,
+            "verdict_reasons": len((rep.get("verdict") or {}).get("reasons") or [])}
+
+
 def cmd_record(a):
     steps = {}
     for name, d in (("selfcal", a.selfcal), ("eval", a.eval), ("report", a.report)):
@@ -158,7 +168,8 @@ def cmd_record(a):
         "steps": {n: {k: s.get(k) for k in ("status", "exit_code", "seconds")} for n, s in steps.items()},
         "source": session_source(a.session_dir),
         "git": "",
-        "reference": {"dir": os.path.abspath(a.reference), "sha256": file_digest(ref_files)},
+        "reference": {"dir": os.path.abspath(a.reference), "sha256": file_digest(ref_files),
+                      **reference_verdict(a.reference)},
         "accepted": None,
         "report": None,
         "metrics": {},
@@ -422,6 +433,19 @@ def session_table(records, base):
     return f"<table>{head}{''.join(rows)}</table>"
 
 
+def reference_line(records, base):
+    """The night's reference calibration(s) with the verdict of their own report."""
+    refs = {r["reference"]["dir"]: r["reference"] for r in records if r.get("reference")}
+    items = []
+    for d, ref in sorted(refs.items()):
+        v = ref.get("verdict")
+        verdict = ("no calibration report" if v is None else "<span class='ok'>passes its checks</span>" if v
+                   else f"<span class='failed'>fails {esc(ref.get('verdict_reasons'))} check(s)</span>")
+        link = f" (<a href='{href(ref['report'], base)}'>calibration report</a>)" if ref.get("report") else ""
+        items.append(f"<li>{esc(d)}: {verdict}{link}</li>")
+    return f"<p>Reference calibration:</p><ul>{''.join(items)}</ul>" if items else ""
+
+
 def render_index(night, records, history, alerts, th, base):
     failed = [r for r in records if r["status"] != "ok"]
     if alerts or failed:
@@ -431,6 +455,7 @@ def render_index(night, records, history, alerts, th, base):
         top = f"<div class='alerts'><h2>Alerts, night {esc(night)}</h2><ul>{''.join(items)}</ul></div>"
     else:
         top = f"<div class='calm'><h2>Night {esc(night)}: no alerts, no failed session</h2></div>"
+    top += reference_line(records, base)
     tr = th["trend"]
     earlier = []
     for n in sorted({h["night"] for h in history if h["night"] != night}, reverse=True):

@@ -111,6 +111,26 @@ def is_selfcal(c):
     return "accepted" in c or c.get("method") in ("sre", "epipolar")
 
 
+def reference_verdict(summary):
+    """The reference CALDIR's own calibration report (calibration_report.json, written by
+    stereocal calibrate), named with its verdict when the CALDIR has one."""
+    ref = summary["calibrations"].get("reference") or {}
+    path = os.path.join(ref.get("dir", ""), "calibration_report.json")
+    if not ref.get("dir") or not os.path.exists(path):
+        return ""
+    try:
+        with open(path) as f:
+            rep = json.load(f)
+        ok, reasons = bool(rep["pass"]), rep["verdict"]["reasons"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        return f"<p class='fail'>Reference calibration report {html.escape(path)} unreadable: {html.escape(str(e))}</p>"
+    first = f": {html.escape(reasons[0]['message'])}" + (f" (and {len(reasons) - 1} more)" if len(reasons) > 1 else "")
+    return (f"<p>Reference calibration's own verdict: <b class='{'pass' if ok else 'fail'}'>"
+            f"{'pass' if ok else 'FAIL'}</b>{'' if ok else first} "
+            f"(<a href='file://{html.escape(os.path.join(ref['dir'], 'report.html'))}'>its calibration report</a>, "
+            f"{html.escape(path)}).</p>")
+
+
 def section_selfcal(summary, names):
     cals = summary["calibrations"]
     rows = []
@@ -522,6 +542,7 @@ def main():
         f"{summary.get('frames_selected')} of {summary.get('frames_total')} stereo pairs evaluated; "
         f"image {summary.get('image_size')}; overall: <b class='{'pass' if summary.get('pass') else 'fail'}'>"
         f"{'pass' if summary.get('pass') else 'FAIL'}</b></p>",
+        reference_verdict(summary),
         section_summary(summary, names),
         section_selfcal(summary, names),
         section_parameters(a.eval_dir, names),

@@ -316,3 +316,27 @@ TEST_CASE("eval: an output that cannot be written exits 1 naming the file", "[ev
   for (const auto& e : fs::directory_iterator(tmp / "eval"))
     CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
 }
+
+TEST_CASE("report --eval names the reference's own calibration verdict", "[eval][integration]") {
+  test::TempDir tmp("eval-refverdict");
+  test::SyntheticOptions so;
+  so.frames = 1;
+  so.with_nav = false;
+  test::WriteSyntheticSession(tmp / "session", so);
+  WriteCalDir(tmp / "reference", test::PerturbedCalibration(test::SyntheticTruthRig()), false);
+  // The two keys make_report.py reads of what stereocal calibrate writes beside report.html.
+  std::ofstream(tmp / "reference/calibration_report.json")
+      << R"({"pass": false, "verdict": {"reasons": [{"message": "the top-left of the right )"
+         R"(imager is not covered"}, {"message": "second"}]}})";
+  auto res = test::RunCli("eval --session " + (tmp / "session") +
+                          " --cal reference=" + (tmp / "reference") + " --out " + (tmp / "eval") +
+                          " --num-disparities 64");
+  INFO(res.output);
+  REQUIRE(res.exit_code == 0);
+  res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
+  INFO(res.output);
+  REQUIRE(res.exit_code == 0);
+  const std::string html = ReadText(tmp / "report.html");
+  CHECK(html.find("Reference calibration's own verdict: <b class='fail'>FAIL</b>: the top-left "
+                  "of the right imager is not covered (and 1 more)") != std::string::npos);
+}

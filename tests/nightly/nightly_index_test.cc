@@ -91,3 +91,22 @@ TEST_CASE("make_index: a bad thresholds file is refused naming the key", "[night
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("format") != std::string::npos);
 }
+
+TEST_CASE("make_index: the index links the reference's calibration report and its verdict",
+          "[nightly][unit]") {
+  TempDir tmp("nightly-index-ref");
+  std::ofstream(tmp / "th.yaml") << kThresholds;
+  auto rec = Record("2026-11-07", "s", 0.01);
+  rec["reference"] = {{"dir", "/data/reference"},
+                      {"sha256", "x"},
+                      {"report", tmp / "ref/report.html"},
+                      {"verdict", false},
+                      {"verdict_reasons", 2}};
+  const auto r = RunIndex(tmp.path(), "2026-11-07", {rec}, tmp / "th.yaml");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string html = ReadText(tmp / "index.html");
+  CHECK(html.find("/data/reference: <span class='failed'>fails 2 check(s)</span>") !=
+        std::string::npos);
+  CHECK(html.find("<a href='ref/report.html'>calibration report</a>") != std::string::npos);
+}
