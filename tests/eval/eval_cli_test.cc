@@ -58,6 +58,23 @@ Calibration ModelB() {
   return c;
 }
 
+// eval of a one-frame synthetic session (no navigation) with the given --cal arguments, then
+// report --eval; returns report.html's text (EVAL in tmp/eval).
+std::string EvalOneFrameReport(const test::TempDir& tmp, const std::string& cal_args) {
+  test::SyntheticOptions so;
+  so.frames = 1;
+  so.with_nav = false;
+  test::WriteSyntheticSession(tmp / "session", so);
+  auto res = test::RunCli("eval --session " + (tmp / "session") + " " + cal_args + " --out " +
+                          (tmp / "eval") + " --num-disparities 64");
+  INFO(res.output);
+  REQUIRE(res.exit_code == 0);
+  res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
+  INFO(res.output);
+  REQUIRE(res.exit_code == 0);
+  return ReadText(tmp / "report.html");
+}
+
 }  // namespace
 
 // mrcal.projection_diff (python3-mrcal) on the same pair written as .cameramodel files.
@@ -247,20 +264,12 @@ TEST_CASE("demo refuses a non-empty output folder without --force", "[eval][demo
 TEST_CASE("eval: the calibrations' own timings_s reach summary.json and the report",
           "[eval][integration]") {
   test::TempDir tmp("eval-timings");
-  test::SyntheticOptions so;
-  so.frames = 1;
-  so.with_nav = false;
-  test::WriteSyntheticSession(tmp / "session", so);
   Calibration cal = test::PerturbedCalibration(test::SyntheticTruthRig());
   // What every calibrator writes (zhang, selfcal): seconds per stage under timings_s.
   cal.info = {{"method", "zhang"},
               {"timings_s", {{"detection", 1.25}, {"solve", 2.5}, {"total", 4.0}}}};
   WriteCalDir(tmp / "timed", cal, false);
-  auto res =
-      test::RunCli("eval --session " + (tmp / "session") + " --cal timed=" + (tmp / "timed") +
-                   " --out " + (tmp / "eval") + " --num-disparities 64");
-  INFO(res.output);
-  REQUIRE(res.exit_code == 0);
+  const std::string html = EvalOneFrameReport(tmp, "--cal timed=" + (tmp / "timed"));
   RequireValidSummary(tmp / "eval/summary.json");
   const nlohmann::json s = nlohmann::json::parse(ReadText(tmp / "eval/summary.json"));
   const nlohmann::json& timed = s["calibrations"]["timed"];
@@ -269,10 +278,6 @@ TEST_CASE("eval: the calibrations' own timings_s reach summary.json and the repo
   CHECK(timed["calibration_timings"]["total"] == 4.0);
   CHECK(timed["method"] == "zhang");
   CHECK_FALSE(s["calibrations"]["truth"].contains("calibration_timings"));
-  res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
-  INFO(res.output);
-  REQUIRE(res.exit_code == 0);
-  const std::string html = ReadText(tmp / "report.html");
   CHECK(html.find("Calibration timings") != std::string::npos);
   CHECK(html.find("<th>detection</th>") != std::string::npos);
   CHECK(html.find("<td>2.50 s</td>") != std::string::npos);
@@ -319,24 +324,12 @@ TEST_CASE("eval: an output that cannot be written exits 1 naming the file", "[ev
 
 TEST_CASE("report --eval names the reference's own calibration verdict", "[eval][integration]") {
   test::TempDir tmp("eval-refverdict");
-  test::SyntheticOptions so;
-  so.frames = 1;
-  so.with_nav = false;
-  test::WriteSyntheticSession(tmp / "session", so);
   WriteCalDir(tmp / "reference", test::PerturbedCalibration(test::SyntheticTruthRig()), false);
   // The two keys make_report.py reads of what stereocal calibrate writes beside report.html.
   std::ofstream(tmp / "reference/calibration_report.json")
       << R"({"pass": false, "verdict": {"reasons": [{"message": "the top-left of the right )"
          R"(imager is not covered"}, {"message": "second"}]}})";
-  auto res = test::RunCli("eval --session " + (tmp / "session") +
-                          " --cal reference=" + (tmp / "reference") + " --out " + (tmp / "eval") +
-                          " --num-disparities 64");
-  INFO(res.output);
-  REQUIRE(res.exit_code == 0);
-  res = test::RunCli("report --eval " + (tmp / "eval") + " --out " + (tmp / "report.html"));
-  INFO(res.output);
-  REQUIRE(res.exit_code == 0);
-  const std::string html = ReadText(tmp / "report.html");
+  const std::string html = EvalOneFrameReport(tmp, "--cal reference=" + (tmp / "reference"));
   CHECK(html.find("Reference calibration's own verdict: <b class='fail'>FAIL</b>: the top-left "
                   "of the right imager is not covered (and 1 more)") != std::string::npos);
 }
