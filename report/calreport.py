@@ -53,6 +53,11 @@ def region_name(row, col):
     return r if c == "centre" else f"{r}-{c}"
 
 
+def region_phrase(region):
+    """How the verdict names a region: 'top-left', 'left edge', 'centre'."""
+    return region if "-" in region or region == "centre" else f"{region} edge"
+
+
 def region_of(u, v, width, height):
     """(row, col) of the 3 x 3 region holding pixel (u, v)."""
     return min(int(3 * v / height), 2), min(int(3 * u / width), 2)
@@ -322,8 +327,10 @@ def covariance_block(info, names):
 def uncertainty_from_covariance(side, model, info, q):
     """Without optimization_inputs: the worst-direction 1-sigma of q from calibration.json's
     covariance of this camera's intrinsics (and right_from_left for the right camera), through
-    mrcal.project's gradients. The board poses are marginalised out and the left camera is the
-    reference, so this misses mrcal's reference-frame term: read it as a lower bound."""
+    mrcal.project's gradients. The board poses are marginalised out, so a shift of the principal
+    point that a rotation of all board poses would absorb counts in full: this overstates the
+    uncertainty, most in the corners (mrcal's projection_uncertainty compensates for the
+    reference frame). The report shows it and the verdict does not judge it."""
     lens, intr = model.intrinsics()
     names = [f"{side}.{n}" for n in intrinsic_names(info, side)]
     ext = [f"right_from_left.{n}" for n in ("rx", "ry", "rz", "tx", "ty", "tz")] if side == "right" else []
@@ -452,20 +459,29 @@ def camera_checks(side, c, th, reasons):
           f"limit {100 * th['max_outlier_fraction']:.1f} %)",
           "the removed corners are listed per view: retake the views that hold most of them")
     dist = distance_label(th["uncertainty_distance_m"])
-    unc = c.get("uncertainty_region_max_px") or {}
+    # Without optimization_inputs the uncertainty is calibration.json's covariance of the
+    # intrinsics alone, which overstates it (see uncertainty_from_covariance): shown, not judged.
+    unc = (c.get("uncertainty_region_max_px") or {}) if c["source"] == "optimization_inputs" else {}
     for region, frac in c["coverage"]["regions"].items():
         u = unc.get(region)
         there = f": projection uncertainty {u:.2f} px at {dist} there" if u is not None and math.isfinite(u) else ""
-        where = "corner" if "-" in region else ("centre" if region == "centre" else "edge")
+        where = region_phrase(region)
         check(reasons, frac >= th["min_region_coverage"], "coverage", side,
-              f"the {region} of the {side} imager is not covered ({100 * frac:.0f} % of its cells hold a "
+              f"the {where} of the {side} imager is not covered ({100 * frac:.0f} % of its cells hold a "
               f"corner, at least {100 * th['min_region_coverage']:.0f} % needed){there}",
-              f"take views with the board in the {region} {where} of the {side} image", region)
+              f"take views with the board {'in' if where != region + ' edge' else 'along'} the {where}"
+              f"{' corner' if '-' in region else ''} of the {side} image", region)
+    uncovered = {r for r, frac in c["coverage"]["regions"].items() if frac < th["min_region_coverage"]}
+    # An uncovered region's message already names its uncertainty; the uncertainty check speaks
+    # for the covered regions, where more of the same views would not be the answer.
     for region, u in unc.items():
+        if region in uncovered:
+            continue
         check(reasons, not (u > th["max_uncertainty_px"]), "uncertainty", side,
-              f"projection uncertainty {u:.2f} px at {dist} in the {region} of the {side} imager "
+              f"projection uncertainty {u:.2f} px at {dist} in the {region_phrase(region)} of the {side} imager "
               f"(limit {th['max_uncertainty_px']} px)",
-              f"more views with the board in the {region} of the {side} image, also nearer and tilted", region)
+              f"the {region_phrase(region)} is covered but weakly constrained: add views with the board there nearer to the"
+              " cameras and tilted by 30-45 degrees", region)
     vf = c.get("valid_region_fraction")
     check(reasons, vf is None or vf >= th["min_valid_region_fraction"], "valid_region", side,
           f"mrcal's valid-intrinsics region covers {100 * (vf or 0):.0f} % of the {side} imager "

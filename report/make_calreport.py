@@ -116,9 +116,29 @@ def section_verdict(report):
                     for r in v["reasons"])
     warn = "".join(f"<li>{html.escape(w)}</li>" for w in v["warnings"])
     src = ", ".join(f"{s}: {c['source']}" for s, c in report["cameras"].items())
+    head += key_figures(report)
     return (f"<h2 id='verdict'>Verdict</h2>{head}" + (f"<ul>{items}</ul>" if items else "") +
             (f"<p>Views to look at (not a failure):</p><ul>{warn}</ul>" if warn else "") +
             f"<p>Thresholds: {html.escape(report['thresholds_file'])}. Data: {html.escape(src)}.</p>")
+
+
+def key_figures(report):
+    """One row per camera: the figures the verdict looks at."""
+    rows = []
+    for side, c in report["cameras"].items():
+        r, u = c["residuals"], c["uncertainty_px"] or {}
+        unc = " / ".join(fmt((u.get(k) or {}).get("max"), "", 3) for k in ("at_10_m", "at_50_m", "at_infinity"))
+        rows.append(f"<tr><td>{side}</td><td>{fmt(r['rms_px'], ' px', 4)}</td><td>{r['outliers']} "
+                    f"({100 * r['outlier_fraction']:.1f} %)</td><td>{r['views']}</td>"
+                    f"<td>{100 * c['coverage']['cells_covered_fraction']:.0f} %</td><td>{unc} px</td></tr>")
+    st = report.get("stereo")
+    stereo = ""
+    if st:
+        sig = [st.get(k) for k in ("roll_sigma_deg", "pitch_sigma_deg", "yaw_sigma_deg")]
+        stereo = (f"<p>Baseline {1e3 * st['baseline_m']:.2f} &plusmn; {fmt(st['baseline_sigma_m'] and 1e3 * st['baseline_sigma_m'], '', 3)} mm; "
+                  f"rotation 1-sigma (roll / pitch / yaw) {' / '.join(fmt(s, '', 4) for s in sig)} deg.</p>")
+    return ("<table><tr><th>camera</th><th>RMS</th><th>corners removed</th><th>views</th><th>cells covered</th>"
+            "<th>max uncertainty at 10 m / 50 m / infinity</th></tr>" + "".join(rows) + "</table>" + stereo)
 
 
 def missing_note(c):
@@ -127,8 +147,10 @@ def missing_note(c):
     return ("<p class='fail'>This model has no optimization_inputs (e.g. the OpenCV backend): no residual "
             "vectors, no board poses and no mrcal uncertainty. Shown instead: calibration.json's per-view RMS "
             "and outlier counts, the corners of corners.vnl, and the projection uncertainty from "
-            "calibration.json's covariance (intrinsics and right_from_left; the board poses marginalised, "
-            "without mrcal's reference-frame term, so a lower bound).</p>")
+            "calibration.json's covariance (intrinsics and right_from_left, the board poses marginalised). "
+            "That covariance counts in full a principal-point shift that a rotation of all board poses would "
+            "absorb, so it overstates the uncertainty, most in the corners: it is shown, and the verdict does "
+            "not judge it.</p>")
 
 
 def residual_figures(side, p, c):
@@ -163,7 +185,7 @@ def residual_figures(side, p, c):
         ax.set_aspect("equal")
         ax.set_xlabel("u [px]")
         ax.set_ylabel("v [px]")
-        ax.set_title(f"{side}: residual vectors (solve minus observed) x {scale:.0f}", fontsize=9)
+        ax.set_title(f"{side}: residual vectors (solve minus observed),\narrows magnified {scale:.0f} times", fontsize=9)
         cells.append(fig_to_img(fig, f"residual vector field {side}"))
     return cells
 
@@ -208,7 +230,7 @@ def section_coverage(report, plots):
                     ha="center", va="center", fontsize=10, weight="bold")
         ax.set_xlabel("u [px]")
         ax.set_ylabel("v [px]")
-        ax.set_title(f"{side}: observed corners; per region the share of cells with a corner", fontsize=9)
+        ax.set_title(f"{side}: corners per cell; per region: cells with a corner", fontsize=9)
         cells.append(fig_to_img(fig, f"coverage {side}"))
         b = c.get("board")
         rows.append(f"<tr><td>{side}</td><td>{100 * c['coverage']['cells_covered_fraction']:.0f} %</td>"
@@ -232,10 +254,15 @@ def section_coverage(report, plots):
             "<th>board tilt</th></tr>" + "".join(rows) + "</table>")
 
 
-def uncertainty_figure(side, c, p):
+def uncertainty_vmax(plots, sides):
+    """One colour scale for every camera's maps (98th percentile), so they compare by eye."""
+    vals = [v.ravel() for s in sides if plots[s]["unc"] for v in plots[s]["unc"].values()]
+    return max(float(np.nanpercentile(np.concatenate(vals), 98)), 1e-3) if vals else 1.0
+
+
+def uncertainty_figure(side, c, p, vmax):
     w, h = c["imager"]
     q, unc = p["q"], p["unc"]
-    vmax = max(float(np.nanpercentile(np.concatenate([v.ravel() for v in unc.values()]), 98)), 1e-3)
     fig, axes = plt.subplots(1, len(unc), figsize=(5.0 * len(unc), 4.0))
     for ax, (k, v) in zip(np.atleast_1d(axes), unc.items()):
         im = ax.imshow(v, extent=[q[0, 0, 0], q[0, -1, 0], q[-1, 0, 1], q[0, 0, 1]], cmap="turbo",
@@ -253,11 +280,14 @@ def uncertainty_figure(side, c, p):
 def section_uncertainty(report, plots):
     parts = ["<h2 id='uncertainty'>Projection uncertainty</h2><p>The 1-sigma of the projection of a point at "
              "10 m, 50 m and at infinity (worst direction, px), from the noise of the corners through the solve: "
-             "mrcal.projection_uncertainty. White: mrcal's valid-intrinsics region.</p>"]
+             "mrcal.projection_uncertainty. White: mrcal's valid-intrinsics region, where the uncertainty at infinity "
+             "and the residuals' mean, spread and count per cell pass mrcal-calibrate-cameras' default thresholds; "
+             "those scale with the corners' noise, so on low-noise data the region can be empty while the "
+             "uncertainty is small. The colour scale is shared by both cameras (0 to the 98th percentile).</p>"]
     for side, c in report["cameras"].items():
         parts.append(f"<h3>{side} camera ({html.escape(c['uncertainty_source'])})</h3>")
         if plots[side]["unc"]:
-            parts.append(uncertainty_figure(side, c, plots[side]))
+            parts.append(uncertainty_figure(side, c, plots[side], uncertainty_vmax(plots, report["cameras"])))
         else:
             parts.append("<p class='fail'>No uncertainty: neither optimization_inputs nor a covariance in "
                          "calibration.json.</p>")

@@ -172,7 +172,7 @@ TEST_CASE("calibrate --thresholds: a board that never reaches the edges fails th
   INFO(r.output);
   CHECK(r.exit_code == 3);
   CHECK_THAT(r.output, Catch::Contains("the top-left of the left imager is not covered"));
-  CHECK_THAT(r.output, Catch::Contains("take views with the board in the top-left corner"));
+  CHECK_THAT(r.output, Catch::Contains("take views with the board in the top-left corner of the"));
   const auto rep = ReadJson(cal + "/calibration_report.json");
   CHECK_FALSE(rep["pass"].get<bool>());
   // The uncovered corner is where the projection is least certain.
