@@ -66,15 +66,17 @@ def region_of(u, v, width, height):
 # ---------------------------------------------------------------- inputs
 
 
-def number(path, key, value, kind):
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    ok = isinstance(value, kind) if not isinstance(kind, tuple) else any(
-        isinstance(value, k) or (k is float and isinstance(value, int) and not isinstance(value, bool))
-        for k in kind)
-    if not ok or (isinstance(value, float) and not math.isfinite(value)):
-        raise InputError(f"{path}: {key}: {value!r} is not a valid {getattr(kind, '__name__', 'number')}")
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+def typed(path, key, value, kind):
+    """value checked against kind: float (a finite number), (float, None), str or list."""
+    if value is None and kind == (float, type(None)):
+        return None
+    if kind in (float, (float, type(None))):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"{path}: {key}: {value!r} is not a finite number")
+        return float(value)
+    if not isinstance(value, kind):
+        raise InputError(f"{path}: {key}: {value!r} is not a {kind.__name__}")
+    return value
 
 
 def load_thresholds(path):
@@ -96,7 +98,7 @@ def load_thresholds(path):
     for k, kind in THRESHOLD_KEYS.items():
         if k not in doc:
             raise InputError(f"{path}: {k}: missing")
-        th[k] = number(path, k, doc[k], kind)
+        th[k] = typed(path, k, doc[k], kind)
     if th["format"] != THRESHOLDS_FORMAT:
         raise InputError(f"{path}: format: {th['format']!r}, expected {THRESHOLDS_FORMAT!r}")
     g = th["coverage_grid"]
@@ -221,6 +223,7 @@ def camera_from_optimization_inputs(model, vnl):
         "inlier": (o[..., 2] > 0).reshape(len(o), -1),
         "removed": ((o[..., 2] <= 0) & detected).reshape(len(o), -1),
         "files": files,
+        "board_width": o.shape[2],
         "distance_m": np.array([g[0] for g in geometry]),
         "tilt_deg": np.array([g[1] for g in geometry]),
     }
@@ -244,6 +247,14 @@ def camera_from_calibration_json(side, info, vnl):
     }
 
 
+def removed_corners(cam, view):
+    """[row, column] on the board of each corner the solve removed from a view ([] without
+    optimization_inputs: calibration.json has counts only)."""
+    if cam["residual"] is None:
+        return []
+    return [[int(k) // cam["board_width"], int(k) % cam["board_width"]] for k in np.flatnonzero(cam["removed"][view])]
+
+
 def residual_summary(cam, th):
     """RMS, percentiles and per-view RMS of one camera; the views beyond
     outlier_view_rms_factor x the camera's RMS are named."""
@@ -265,7 +276,7 @@ def residual_summary(cam, th):
     order = np.argsort(-np.nan_to_num(view_rms, nan=-1))
     limit = th["outlier_view_rms_factor"] * rms
     views = [{"file": cam["files"][i], "rms_px": float(view_rms[i]), "removed_corners": int(view_outliers[i]),
-              "outlier_view": bool(view_rms[i] > limit)} for i in order]
+              "removed": removed_corners(cam, i), "outlier_view": bool(view_rms[i] > limit)} for i in order]
     return {"rms_px": rms, "p95_px": p95, "points": points, "outliers": outliers,
             "outlier_fraction": outliers / max(points + outliers, 1),
             "views": len(views), "outlier_view_limit_px": float(limit), "worst_views": views[:8],

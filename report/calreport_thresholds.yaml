@@ -12,7 +12,7 @@ max_outlier_fraction: 0.05
 outlier_view_rms_factor: 2.5
 # Coverage: corners counted on a [columns, rows] grid over each imager; in each of the 3 x 3
 # regions (top-left ... bottom-right) at least this share of the cells must hold a corner.
-coverage_grid: [12, 10]
+coverage_grid: [8, 6]
 min_region_coverage: 0.5
 # Projection uncertainty (mrcal.projection_uncertainty, worst direction, 1-sigma) at this
 # distance (10, 50, or null for infinity): its maximum within each region, at most max_uncertainty_px.

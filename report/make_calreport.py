@@ -190,6 +190,11 @@ def residual_figures(side, p, c):
     return cells
 
 
+def corner_list(corners, most=8):
+    text = " ".join(f"({r},{c})" for r, c in corners[:most])
+    return text + (f" and {len(corners) - most} more" if len(corners) > most else "") or "-"
+
+
 def section_residuals(report, plots):
     parts = ["<h2 id='residuals'>Residuals</h2><p>Per corner: the solve's projection of the board minus the "
              "detected corner (mrcal.hypothesis_board_corner_positions, then mrcal.project); RMS = "
@@ -203,10 +208,11 @@ def section_residuals(report, plots):
                      f"{r['views']} views.</p>")
         parts.append("<div class='row'>" + "".join(residual_figures(side, plots[side], c)) + "</div>")
         rows = "".join(f"<tr><td>{html.escape(v['file'])}</td><td>{fmt(v['rms_px'], ' px', 4)}</td>"
-                       f"<td>{v['removed_corners']}</td><td class='{'fail' if v['outlier_view'] else 'pass'}'>"
+                       f"<td>{v['removed_corners']}</td><td>{corner_list(v['removed'])}</td>"
+                       f"<td class='{'fail' if v['outlier_view'] else 'pass'}'>"
                        f"{'outlier view' if v['outlier_view'] else '-'}</td></tr>" for v in r["worst_views"])
         parts.append(f"<table><tr><th>view (worst first)</th><th>RMS</th><th>corners removed</th>"
-                     f"<th>RMS &gt; {r['outlier_view_limit_px']:.3f} px</th></tr>{rows}</table>")
+                     f"<th>removed (board row, column)</th><th>RMS &gt; {r['outlier_view_limit_px']:.3f} px</th></tr>{rows}</table>")
     return "".join(parts)
 
 
