@@ -119,7 +119,8 @@ def section_verdict(report):
     head += key_figures(report)
     return (f"<h2 id='verdict'>Verdict</h2>{head}" + (f"<ul>{items}</ul>" if items else "") +
             (f"<p>Views to look at (not a failure):</p><ul>{warn}</ul>" if warn else "") +
-            f"<p>Thresholds: {html.escape(report['thresholds_file'])}. Data: {html.escape(src)}.</p>")
+            f"<p>Thresholds: {html.escape(report['thresholds_file'])}. Data: {html.escape(src)}.</p>"
+            + missing_inputs_note(report))
 
 
 def key_figures(report):
@@ -143,6 +144,14 @@ def key_figures(report):
 
 def missing_note(c):
     if c["source"] == "optimization_inputs":
+        return ""
+    return ("<p class='fail'>No optimization_inputs in this model: per-view RMS and outlier counts from "
+            "calibration.json, no residual vectors (see the verdict section).</p>")
+
+
+def missing_inputs_note(report):
+    """Said once, at the top, when a model lacks optimization_inputs."""
+    if all(c["source"] == "optimization_inputs" for c in report["cameras"].values()):
         return ""
     return ("<p class='fail'>This model has no optimization_inputs (e.g. the OpenCV backend): no residual "
             "vectors, no board poses and no mrcal uncertainty. Shown instead: calibration.json's per-view RMS "

@@ -119,7 +119,7 @@ TEST_CASE("calibrate writes the calibration report, its figures equal mrcal",
   const auto own = ReadJson(cal + "/calibration_report.json");
   const auto info = ReadJson(cal + "/calibration.json");
   if (own["cameras"]["left"]["source"] == "calibration.json") {
-    CHECK(html.find("has no optimization_inputs") != std::string::npos);
+    CHECK(html.find("This model has no optimization_inputs") != std::string::npos);
     const double l = own["cameras"]["left"]["residuals"]["rms_px"].get<double>();
     const double rr = own["cameras"]["right"]["residuals"]["rms_px"].get<double>();
     const double total = info["residuals"]["rms_px"].get<double>();
