@@ -236,9 +236,9 @@ def camera_from_calibration_json(side, info, vnl):
     views = [v for v in info.get("per_view", []) if v.get("camera") == cam]
     files = [v["path"] for v in views]
     q = [vnl[f] for f in files if vnl.get(f) is not None]
-    n = max((len(c) for c in q), default=0)
     return {
-        "q": np.array([c for c in q if len(c) == n]).reshape(-1, n, 2) if q else np.zeros((0, 0, 2)),
+        # Views may hold different corner counts (AprilTag grids): all corners as one "view".
+        "q": np.concatenate(q)[None] if q else np.zeros((1, 0, 2)),
         "residual": None,
         "view_rms_px": np.array([v["rms_px"] for v in views], dtype=float),
         "view_points": np.array([v["points"] for v in views], dtype=int),
