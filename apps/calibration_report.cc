@@ -59,6 +59,7 @@ void MakeCalibrationReport(const CalibrationReportOptions& o) {
                                    "--json",    ReportJsonPath(o)};
   if (!o.thresholds.empty()) argv.insert(argv.end(), {"--thresholds", o.thresholds});
   if (!o.compare.empty()) argv.insert(argv.end(), {"--compare", o.compare});
+  if (o.quiet) argv.push_back("--quiet");
   // stdout stays the caller's (calibrate --json prints JSON there).
   ThrowForExitCode(RunProcess(argv, /*stdout_to_stderr=*/true), o);
 }

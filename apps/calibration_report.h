@@ -14,6 +14,7 @@ struct CalibrationReportOptions {
   std::string thresholds;  // empty: report/calreport_thresholds.yaml, and no exit 3
   std::string compare;     // an earlier reference CALDIR, or empty
   bool force = false;      // overwrite an existing report.html / calibration_report.json
+  bool quiet = false;      // the verdict's reasons on stderr only when they fail the command
 };
 
 // report.html's path and calibration_report.json's (next to it).

@@ -69,6 +69,7 @@ CalibrationReportOptions ReportOptions(const CalibrateArgs& args) {
   o.thresholds = args.thresholds;
   o.compare = args.compare;
   o.force = true;  // the CALDIR was just written, so its report is this calibration's
+  o.quiet = args.quiet;
   return o;
 }
 

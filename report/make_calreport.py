@@ -365,6 +365,7 @@ def parse_args():
     ap.add_argument("--thresholds", help="the verdict's thresholds; a failed verdict is then exit 3")
     ap.add_argument("--compare", help="an earlier reference CALDIR")
     ap.add_argument("--check-thresholds", metavar="FILE", help="only check a thresholds file")
+    ap.add_argument("--quiet", action="store_true", help="print the verdict's reasons only when they fail the run")
     a = ap.parse_args()
     if not a.check_thresholds:
         for k in ("cal", "session", "out", "json"):
@@ -387,9 +388,10 @@ def main():
         return 2
     write_atomic(a.out, render(report, plots))
     write_atomic(a.json, json.dumps(finite_or_null(report), indent=2, allow_nan=False) + "\n")
-    for r in report["verdict"]["reasons"]:
+    gate_fails = bool(a.thresholds) and not report["pass"]
+    for r in report["verdict"]["reasons"] if gate_fails or not a.quiet else []:
         print(f"verdict: {r['message']}: {r['advice']}", file=sys.stderr)
-    return 3 if a.thresholds and not report["pass"] else 0
+    return 3 if gate_fails else 0
 
 
 def finite_or_null(v):
