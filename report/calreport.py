@@ -312,15 +312,17 @@ def imager_grid(model, gw=24):
 
 
 def uncertainty_mrcal(model, q):
-    """mrcal.projection_uncertainty (worst-direction 1-sigma, px) at each pixel q per distance."""
+    """mrcal.projection_uncertainty (worst-direction 1-sigma, px) at each pixel q per distance; the
+    finite distances in one call (each call propagates the whole solve's covariance)."""
     lens, intr = model.intrinsics()
     vdir = mrcal.unproject(q, lens, intr, normalize=True)
-    out = {}
-    for d in MAP_DISTANCES_M:
-        p = vdir if d is None else vdir * d
-        out[distance_key(d)] = mrcal.projection_uncertainty(p, model=model, atinfinity=d is None,
-                                                              what="worstdirection-stdev")
-    return out
+    finite = [d for d in MAP_DISTANCES_M if d is not None]
+    s = mrcal.projection_uncertainty(np.stack([vdir * d for d in finite]), model=model, atinfinity=False,
+                                     what="worstdirection-stdev")
+    out = {distance_key(d): s[i] for i, d in enumerate(finite)}
+    out[distance_key(None)] = mrcal.projection_uncertainty(vdir, model=model, atinfinity=True,
+                                                           what="worstdirection-stdev")
+    return {distance_key(d): out[distance_key(d)] for d in MAP_DISTANCES_M}
 
 
 def covariance_block(info, names):
