@@ -114,18 +114,26 @@ TEST_CASE("calibrate writes the calibration report, its figures equal mrcal",
   INFO(v.output);
   CHECK(v.exit_code == 0);
 
-  // Without optimization_inputs the report says where its figures come from; its RMS is
-  // calibration.json's per-view RMS combined, which must match the solver's own total.
-  const auto own = ReadJson(cal + "/calibration_report.json");
-  const auto info = ReadJson(cal + "/calibration.json");
-  if (own["cameras"]["left"]["source"] == "calibration.json") {
-    CHECK(html.find("This model has no optimization_inputs") != std::string::npos);
-    const double l = own["cameras"]["left"]["residuals"]["rms_px"].get<double>();
-    const double rr = own["cameras"]["right"]["residuals"]["rms_px"].get<double>();
-    const double total = info["residuals"]["rms_px"].get<double>();
-    CHECK(std::min(l, rr) <= total * (1 + 1e-9));
-    CHECK(std::max(l, rr) >= total * (1 - 1e-9));
-  }
+  // Without optimization_inputs (the OpenCV backend) the report says where its figures come
+  // from; its RMS is calibration.json's per-view RMS combined, which must bracket the solver's
+  // own total over both cameras.
+  const std::string cv = tmp / "cal-opencv";
+  r = RunCli("calibrate --session " + (tmp / "s") + " --out " + cv + " --backend opencv --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  v = test::ValidateJson("calibration_report", cv + "/calibration_report.json");
+  INFO(v.output);
+  CHECK(v.exit_code == 0);
+  const auto fallback = ReadJson(cv + "/calibration_report.json");
+  const auto info = ReadJson(cv + "/calibration.json");
+  CHECK(fallback["cameras"]["left"]["source"] == "calibration.json");
+  CHECK(ReadText(cv + "/report.html").find("This model has no optimization_inputs") !=
+        std::string::npos);
+  const double l = fallback["cameras"]["left"]["residuals"]["rms_px"].get<double>();
+  const double rr = fallback["cameras"]["right"]["residuals"]["rms_px"].get<double>();
+  const double total = info["residuals"]["rms_px"].get<double>();
+  CHECK(std::min(l, rr) <= total * (1 + 1e-9));
+  CHECK(std::max(l, rr) >= total * (1 - 1e-9));
 
   // With optimization_inputs: RMS and uncertainty against mrcal's own functions.
   const std::string mc = CaldirWithOptimizationInputs(tmp, cal);
