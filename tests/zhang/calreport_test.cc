@@ -51,6 +51,18 @@ void Simulate(const TempDir& tmp, const std::string& scenario, int frames) {
   REQUIRE(sim.exit_code == 0);
 }
 
+// Runs the CLI (exit 0 required) and returns CALDIR/calibration_report.json, validated against
+// its schema.
+nlohmann::json RunForReport(const std::string& args, const std::string& caldir) {
+  const auto r = RunCli(args);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto v = test::ValidateJson("calibration_report", caldir + "/calibration_report.json");
+  INFO(v.output);
+  CHECK(v.exit_code == 0);
+  return ReadJson(caldir + "/calibration_report.json");
+}
+
 bool HasOptimizationInputs(const std::string& model) {
   const auto r = test::Run(std::string(STEREOCAL_PYTHON) +
                            " -c \"import sys, mrcal; sys.exit(mrcal.cameramodel('" + model +
@@ -104,27 +116,18 @@ TEST_CASE("calibrate writes the calibration report, its figures equal mrcal",
   // 9 poses: one in each cell of the preset's 3 x 3 grid of board positions.
   Simulate(tmp, OnshoreScenario(tmp, 12), 9);
   const std::string cal = tmp / "cal";
-  auto r = RunCli("calibrate --session " + (tmp / "s") + " --out " + cal + " --quiet");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);  // no --thresholds: the verdict is shown, never fatal
+  // No --thresholds: the verdict is shown, never fatal.
+  RunForReport("calibrate --session " + (tmp / "s") + " --out " + cal + " --quiet", cal);
   const std::string html = ReadText(cal + "/report.html");
   for (const char* id : {"verdict", "residuals", "coverage", "uncertainty", "compare"})
     CHECK(html.find(std::string("<h2 id='") + id + "'>") != std::string::npos);
-  auto v = test::ValidateJson("calibration_report", cal + "/calibration_report.json");
-  INFO(v.output);
-  CHECK(v.exit_code == 0);
 
   // Without optimization_inputs (the OpenCV backend) the report says where its figures come
   // from; its RMS is calibration.json's per-view RMS combined, which must bracket the solver's
   // own total over both cameras.
   const std::string cv = tmp / "cal-opencv";
-  r = RunCli("calibrate --session " + (tmp / "s") + " --out " + cv + " --backend opencv --quiet");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  v = test::ValidateJson("calibration_report", cv + "/calibration_report.json");
-  INFO(v.output);
-  CHECK(v.exit_code == 0);
-  const auto fallback = ReadJson(cv + "/calibration_report.json");
+  const auto fallback = RunForReport(
+      "calibrate --session " + (tmp / "s") + " --out " + cv + " --backend opencv --quiet", cv);
   const auto info = ReadJson(cv + "/calibration.json");
   CHECK(fallback["cameras"]["left"]["source"] == "calibration.json");
   CHECK(ReadText(cv + "/report.html").find("This model has no optimization_inputs") !=
@@ -137,13 +140,8 @@ TEST_CASE("calibrate writes the calibration report, its figures equal mrcal",
 
   // With optimization_inputs: RMS and uncertainty against mrcal's own functions.
   const std::string mc = CaldirWithOptimizationInputs(tmp, cal);
-  r = RunCli("report --cal " + mc + " --session " + (tmp / "s") + " --force --compare " + cal);
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  v = test::ValidateJson("calibration_report", mc + "/calibration_report.json");
-  INFO(v.output);
-  CHECK(v.exit_code == 0);
-  const auto rep = ReadJson(mc + "/calibration_report.json");
+  const auto rep = RunForReport(
+      "report --cal " + mc + " --session " + (tmp / "s") + " --force --compare " + cal, mc);
   CHECK(rep["cameras"]["right"]["source"] == "optimization_inputs");
   CHECK(rep["compare"]["cameras"]["left"]["median_px"].get<double>() >= 0);
   const std::string script = test::WriteFile(tmp / "check.py", kMrcalCheck);
