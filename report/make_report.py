@@ -10,17 +10,12 @@ first error are named), 1 other failure.
     make_report.py --eval EVAL_DIR --out report.html [--schema summary.schema.json]
 """
 import argparse
-import base64
 import html
-import io
 import json
-import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
+from html_util import fig_to_img, fmt, page, write_atomic  # first: selects matplotlib's Agg backend
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -64,24 +59,6 @@ def numeric(rows, col):
         except (ValueError, IndexError):
             out.append(float("nan"))
     return np.array(out, dtype=float)
-
-
-def fig_to_img(fig, alt):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    b64 = base64.b64encode(buf.getvalue()).decode("ascii")
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{b64}"/>'
-
-
-def fmt(v, unit="", prec=3):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "n/a"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, float)):
-        return f"{v:.{prec}f}{unit}"
-    return html.escape(str(v))
 
 
 def cal_names(summary):
@@ -132,6 +109,26 @@ def section_summary(summary, names):
 
 def is_selfcal(c):
     return "accepted" in c or c.get("method") in ("sre", "epipolar")
+
+
+def reference_verdict(summary):
+    """The reference CALDIR's own calibration report (calibration_report.json, written by
+    stereocal calibrate), named with its verdict when the CALDIR has one."""
+    ref = summary["calibrations"].get("reference") or {}
+    path = os.path.join(ref.get("dir", ""), "calibration_report.json")
+    if not ref.get("dir") or not os.path.exists(path):
+        return ""
+    try:
+        with open(path) as f:
+            rep = json.load(f)
+        ok, reasons = bool(rep["pass"]), rep["verdict"]["reasons"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        return f"<p class='fail'>Reference calibration report {html.escape(path)} unreadable: {html.escape(str(e))}</p>"
+    first = f": {html.escape(reasons[0]['message'])}" + (f" (and {len(reasons) - 1} more)" if len(reasons) > 1 else "")
+    return (f"<p>Reference calibration's own verdict: <b class='{'pass' if ok else 'fail'}'>"
+            f"{'pass' if ok else 'FAIL'}</b>{'' if ok else first} "
+            f"(<a href='file://{html.escape(os.path.join(ref['dir'], 'report.html'))}'>its calibration report</a>, "
+            f"{html.escape(path)}).</p>")
 
 
 def section_selfcal(summary, names):
@@ -545,6 +542,7 @@ def main():
         f"{summary.get('frames_selected')} of {summary.get('frames_total')} stereo pairs evaluated; "
         f"image {summary.get('image_size')}; overall: <b class='{'pass' if summary.get('pass') else 'fail'}'>"
         f"{'pass' if summary.get('pass') else 'FAIL'}</b></p>",
+        reference_verdict(summary),
         section_summary(summary, names),
         section_selfcal(summary, names),
         section_parameters(a.eval_dir, names),
@@ -555,16 +553,7 @@ def main():
         section_convergence(a.eval_dir, names),
         section_timings(summary, names),
     ]
-    style = ("body{font-family:sans-serif;margin:20px;max-width:1350px} table{border-collapse:collapse;margin:8px 0}"
-             "td,th{border:1px solid #bbb;padding:3px 6px;font-size:12px;text-align:right}"
-             "th{background:#eee} td:first-child{text-align:left} .fail{color:#c00;font-weight:bold}"
-             ".pass{color:#070} .row{display:flex;flex-wrap:wrap;gap:8px} img{max-width:100%}")
-    doc = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>stereocal report</title>"
-           f"<style>{style}</style></head><body>{''.join(parts)}</body></html>")
-    tmp = a.out + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(doc)
-    os.replace(tmp, a.out)
+    write_atomic(a.out, page("stereocal report", parts))
     return 0
 
 
