@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -542,6 +544,29 @@ std::vector<TagBoard> Session::LoadTags() const { return ReadTags(dir_ + "/tags.
 bool Session::HasTruth() const {
   std::error_code ec;
   return fs::is_directory(dir_ + "/truth", ec);
+}
+
+std::vector<LidarScan> Session::LidarScans() const {
+  const std::string folder = dir_ + "/lidar0";
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return {};
+  std::vector<LidarScan> scans;
+  for (const ImageFrame& f : ReadFrameList(folder + "/data.csv", folder + "/data"))
+    scans.push_back({f.t_ns, f.path});
+  return scans;
+}
+
+// KITTI's depth benchmark stores depth x 256 in 16 bits.
+constexpr double kLidarDepthUnitsPerMetre = 256.0;
+
+cv::Mat LoadLidarDepth(const std::string& path) {
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (raw.empty()) throw FileError(path, "cannot read the LiDAR depth image");
+  if (raw.type() != CV_16UC1)
+    throw FileError(path, "LiDAR depth must be a one-channel 16-bit PNG (depth [m] x 256)");
+  cv::Mat depth_m;
+  raw.convertTo(depth_m, CV_32F, 1.0 / kLidarDepthUnitsPerMetre);
+  return depth_m;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -14,6 +14,12 @@
 #include "core/navigation.h"
 #include "core/rigid3.h"
 
+// core's headers stay free of OpenCV: LoadLidarDepth only names cv::Mat here; its callers (eval)
+// include OpenCV themselves.
+namespace cv {
+class Mat;
+}
+
 namespace stereocal {
 
 // Calibration target of an onshore session.
@@ -76,6 +82,12 @@ struct ImageFrame {
   std::string path;  // absolute or relative to the cwd, ready to open
 };
 
+// One LiDAR scan of lidar0/data.csv: the depth image at the left image of time `timestamp_ns`.
+struct LidarScan {
+  int64_t timestamp_ns = 0;
+  std::string path;  // lidar0/data/<ns>.png, ready to open
+};
+
 struct StereoPairFiles {
   int64_t t_ns = 0;  // left timestamp
   std::string left_path, right_path;
@@ -125,6 +137,9 @@ class Session {
   std::vector<TagBoard> LoadTags() const;
   bool HasTruth() const;
   std::string TruthDir() const { return dir_ + "/truth"; }
+  // lidar0/data.csv ("#timestamp [ns],filename", files in lidar0/data/), sorted by time; empty
+  // when the session has no lidar0/ folder. InputError naming the file when the list is invalid.
+  std::vector<LidarScan> LidarScans() const;
 
  private:
   std::string dir_;
@@ -157,6 +172,11 @@ class SessionWriter {
 
 // Lists sorted by timestamp read from camN/data.csv ("#timestamp [ns],filename").
 std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::string& data_dir);
+
+// A LiDAR depth image (KITTI's depth-benchmark convention: 16-bit PNG, value = depth along the
+// left camera's z in metres x 256, 0 = no point) as CV_32F depth in metres, 0 where nothing.
+// InputError naming the file when it cannot be read or is not a one-channel 16-bit image.
+cv::Mat LoadLidarDepth(const std::string& path);
 
 // PFM (float32, one channel) read/write for truth depth maps; row 0 is the top image row in
 // memory (PFM stores bottom-up; converted here).

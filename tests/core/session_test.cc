@@ -424,3 +424,38 @@ TEST_CASE("PFM round trip keeps +inf, rows are bottom-up on disk, OpenCV reads i
   ExpectInputError([&] { ReadPfm(tmp / "none.pfm", &rw, &rh); }, {"none.pfm", "does not exist"});
   ExpectInputError([&] { WritePfm(tmp / "x.pfm", 2, 2, {1.0f}); }, {"x.pfm", "2 x 2"});
 }
+
+TEST_CASE("LidarScans and LoadLidarDepth: KITTI depth PNG (metres x 256) to metres",
+          "[unit][core][session]") {
+  TempDir dir("lidar");
+  SessionInfo info;
+  info.width = 4;
+  info.height = 3;
+  SessionWriter writer(dir.path(), info, false);
+  cv::imwrite(writer.AddImage(0, 100), cv::Mat::zeros(3, 4, CV_8U));
+  cv::imwrite(writer.AddImage(1, 100), cv::Mat::zeros(3, 4, CV_8U));
+  writer.Finish();
+  const Session without = Session::Open(dir.path());
+  CHECK(without.LidarScans().empty());
+
+  fs::create_directories(dir / "lidar0/data");
+  cv::Mat raw = cv::Mat::zeros(3, 4, CV_16U);
+  raw.at<uint16_t>(1, 2) = 2560;   // 10 m
+  raw.at<uint16_t>(2, 3) = 65535;  // the largest depth the format holds
+  REQUIRE(cv::imwrite(dir / "lidar0/data/100.png", raw));
+  WriteFile(dir / "lidar0/data.csv", "#timestamp [ns],filename\n100,100.png\n");
+  const std::vector<LidarScan> scans = Session::Open(dir.path()).LidarScans();
+  REQUIRE(scans.size() == 1);
+  CHECK(scans[0].timestamp_ns == 100);
+  const cv::Mat depth = LoadLidarDepth(scans[0].path);
+  REQUIRE(depth.type() == CV_32F);
+  CHECK(depth.at<float>(1, 2) == Approx(10.0));
+  CHECK(depth.at<float>(2, 3) == Approx(65535.0 / 256.0));
+  CHECK(depth.at<float>(0, 0) == 0.0f);
+
+  REQUIRE(cv::imwrite(dir / "lidar0/data/8bit.png", cv::Mat::zeros(3, 4, CV_8U)));
+  ExpectInputError([&] { LoadLidarDepth(dir / "lidar0/data/8bit.png"); }, {"8bit.png", "16-bit"});
+  ExpectInputError([&] { LoadLidarDepth(dir / "lidar0/data/none.png"); }, {"none.png"});
+  WriteFile(dir / "lidar0/data.csv", "#timestamp [ns],filename\n100,missing.png\n");
+  ExpectInputError([&] { Session::Open(dir.path()).LidarScans(); }, {"lidar0/data.csv:2"});
+}
