@@ -2,7 +2,7 @@
 # demo, nightly and report run child processes, which only the CLI does (run_process.cc).
 add_executable(stereocal main.cc
   cmd_bag.cc cmd_calibrate.cc cmd_compare.cc cmd_convert.cc cmd_demo.cc cmd_eval.cc cmd_inspect.cc
-  cmd_nightly.cc cmd_regress.cc cmd_report.cc cmd_selfcal.cc cmd_simulate.cc
+  cmd_nightly.cc cmd_perturb.cc cmd_regress.cc cmd_report.cc cmd_selfcal.cc cmd_simulate.cc
   demo.cc nightly.cc run_process.cc)
 target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal PRIVATE

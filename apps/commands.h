@@ -13,6 +13,7 @@ using Runner = std::function<int()>;
 void AddConvertCommand(CLI::App& root, Runner* run);
 void AddInspectCommand(CLI::App& root, Runner* run);
 void AddSimulateCommand(CLI::App& root, Runner* run);
+void AddPerturbCommand(CLI::App& root, Runner* run);
 void AddCalibrateCommand(CLI::App& root, Runner* run);
 void AddSelfcalCommand(CLI::App& root, Runner* run);
 void AddCompareCommand(CLI::App& root, Runner* run);

@@ -20,6 +20,7 @@ int main(int argc, char** argv) try {
   apps::AddConvertCommand(app, &run);
   apps::AddInspectCommand(app, &run);
   apps::AddSimulateCommand(app, &run);
+  apps::AddPerturbCommand(app, &run);
   apps::AddCalibrateCommand(app, &run);
   apps::AddSelfcalCommand(app, &run);
   apps::AddCompareCommand(app, &run);

@@ -4,7 +4,7 @@
 # libapriltag-utils, which apriltag::apriltag does not link.
 find_library(STEREOCAL_APRILTAG_UTILS_LIBRARY NAMES apriltag-utils)
 add_library(stereocal_sim STATIC
-  scenario.cc texture.cc scene.cc renderer.cc nav_noise.cc simulator.cc)
+  scenario.cc texture.cc scene.cc renderer.cc nav_noise.cc simulator.cc perturb.cc)
 target_include_directories(stereocal_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stereocal_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal_sim

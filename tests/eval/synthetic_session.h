@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 
 #include "core/calibration_io.h"
@@ -70,10 +71,11 @@ struct SyntheticOptions {
   int frames = 3;
   bool with_nav = true;  // nav0 without targets (depth section must say so)
   int width = 320, height = 240;
+  std::optional<StereoRig> rig;  // default: SyntheticTruthRig(width, height)
 };
 
 inline void WriteSyntheticSession(const std::string& dir, const SyntheticOptions& o = {}) {
-  const StereoRig rig = SyntheticTruthRig(o.width, o.height);
+  const StereoRig rig = o.rig ? *o.rig : SyntheticTruthRig(o.width, o.height);
   SessionInfo info;
   info.width = o.width;
   info.height = o.height;
