@@ -15,14 +15,23 @@ namespace {
 // As summary.json writes it: a number, or null when undefined.
 std::string JsonNumber(double v) { return nlohmann::json(v).dump(); }
 
+void PrintLidar(const eval::LidarSection& l) {
+  std::cout << ", LiDAR " << l.points << " points";
+  if (l.disparity) std::cout << " D1 " << JsonNumber(l.disparity->all.d1_pct) << " %";
+  if (l.fit.ok)
+    std::cout << " depth-scale error " << JsonNumber(l.fit.depth_scale_error_pct) << " % yaw error "
+              << JsonNumber(l.fit.yaw_error_deg) << " deg";
+}
+
 void PrintSummary(const eval::Summary& s, const std::string& out) {
   for (const auto& [name, c] : s.calibrations) {
     std::cout << name << ": rectification median |dy| "
               << JsonNumber(c.rectification.median_abs_dy_px) << " px (" << c.rectification.matches
               << " matches)";
     if (c.disparity) std::cout << ", bad-2 " << JsonNumber(c.disparity->all.bad2_pct) << " %";
-    std::cout << ", depth frames " << c.depth_vs_gnss.frames << (c.pass ? " [pass]" : " [FAIL]")
-              << "\n";
+    std::cout << ", depth frames " << c.depth_vs_gnss.frames;
+    if (c.depth_vs_lidar) PrintLidar(*c.depth_vs_lidar);
+    std::cout << (c.pass ? " [pass]" : " [FAIL]") << "\n";
   }
   if (!s.depth_note.empty()) std::cout << "depth vs GNSS: " << s.depth_note << "\n";
   std::cout << "written: " << out << "/summary.json\n";
@@ -37,7 +46,7 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
   CLI::App* cmd = root.add_subcommand(
       "eval",
       "evaluate calibrations on a session: projection difference, rectification, disparity, "
-      "depth vs GNSS");
+      "depth vs GNSS, depth vs LiDAR (sessions with lidar0/)");
   cmd->add_option("--session", o->session, "session folder")->required();
   cmd->add_option("--cal", *cals,
                   "NAME=CALDIR (repeatable); `truth` is added when the session has truth/");

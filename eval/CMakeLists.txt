@@ -3,7 +3,7 @@
 # summary.json, the disparity regression gate (docs/evaluation-notes.md). It starts no process:
 # the report, demo and nightly drivers are in apps/.
 add_library(stereocal_eval STATIC
-  compare.cc depth_gnss.cc disparity.cc disparity_metrics.cc evaluate.cc output_files.cc
+  compare.cc depth_gnss.cc depth_lidar.cc disparity.cc disparity_metrics.cc evaluate.cc output_files.cc
   projection_diff.cc rectification.cc regress.cc regress_html.cc regress_suite.cc
   session_disparity.cc summary.cc)
 # OpenCV is public: the headers (rectification.h, disparity.h, disparity_metrics.h, depth_gnss.h,

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -35,6 +36,7 @@ void EvalOptions::Check() const {
   rect.Check();
   sgbm.Check();
   depth.Check();
+  lidar.Check();
 }
 
 std::pair<std::string, std::string> ParseNamedCal(const std::string& arg) {
@@ -102,12 +104,14 @@ struct EvalInputs {
   std::vector<NamedCal> cals;
   std::optional<Calibration> truth;
   int width = 0, height = 0;
+  bool has_lidar = false;                      // the session has lidar0/
+  std::map<int64_t, std::string> lidar_scans;  // left image time -> depth image
 };
 
 std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 EvalInputs LoadInputs(const EvalOptions& o) {
-  EvalInputs in{Session::Open(o.session, o.pair_tolerance_ms), {}, std::nullopt, 0, 0};
+  EvalInputs in{Session::Open(o.session, o.pair_tolerance_ms), {}, std::nullopt, 0, 0, false, {}};
   for (const auto& [name, dir] : o.calibrations) {
     NamedCal nc{name, dir, ReadCalDir(dir)};
     if (!nc.cal.has_right) throw FileError(dir, "not a stereo calibration (no right camera)");
@@ -122,6 +126,9 @@ EvalInputs LoadInputs(const EvalOptions& o) {
   if (in.cals.empty())
     throw InputError(
         "eval: no calibration given (--cal NAME=CALDIR) and the session has no truth/");
+  in.has_lidar = fs::is_directory(o.session + "/lidar0");
+  for (const LidarScan& scan : in.session.LidarScans())
+    in.lidar_scans[scan.timestamp_ns] = scan.path;
   const SessionInfo& info = in.session.info();
   in.width = info.width > 0 ? info.width : in.cals.front().cal.rig.left.width;
   in.height = info.height > 0 ? info.height : in.cals.front().cal.rig.left.height;
@@ -195,6 +202,7 @@ struct CalibrationFrames {
   std::vector<double> true_abs_dy;
   std::vector<DepthFrame> depth, truth_depth;
   std::vector<std::string> depth_target, truth_depth_target;
+  LidarDepthAccumulator lidar;
   EvalTimings timings;
   int used = 0, with_ground_truth = 0, unreadable = 0;
   std::optional<int64_t> representative_ns;
@@ -286,6 +294,22 @@ void MeasureDepth(const FrameContext& ctx, int64_t t_ns, const cv::Mat& disparit
   }
 }
 
+// Sessions with lidar0/: the frame's LiDAR scan (if any) against the disparity.
+void MeasureLidarDepth(const FrameContext& ctx, int64_t t_ns, const cv::Mat& disparity,
+                       CalibrationFrames* acc) {
+  const auto scan = ctx.in.lidar_scans.find(t_ns);
+  if (scan == ctx.in.lidar_scans.end()) return;
+  const Stopwatch watch;
+  const cv::Mat depth_m = LoadLidarDepth(scan->second);
+  if (depth_m.cols != ctx.in.width || depth_m.rows != ctx.in.height)
+    throw FileError(scan->second, "LiDAR depth image size " + SizeText(depth_m.cols, depth_m.rows) +
+                                      " differs from the images' " +
+                                      SizeText(ctx.in.width, ctx.in.height));
+  const Rectification& rect = ctx.maps.rect;
+  acc->lidar.Add(disparity, MapLidarToRectified(depth_m, ctx.cal.cal.rig.left, rect), rect);
+  acc->timings.depth_s += watch.Seconds();
+}
+
 // The representative frame's maps and rectified image, for the report.
 void WriteRepresentative(const FrameContext& ctx, const cv::Mat& disparity, const cv::Mat& gt,
                          const cv::Mat& lr) {
@@ -320,6 +344,7 @@ CalibrationFrames EvaluateFrames(const FrameContext& ctx,
     acc.timings.sgbm_s += watch.Seconds();
     const cv::Mat gt = AddGroundTruth(ctx, pair, lr, disparity, &acc);
     MeasureDepth(ctx, pair.t_ns, disparity, &acc);
+    MeasureLidarDepth(ctx, pair.t_ns, disparity, &acc);
     if (i == representative) {
       WriteRepresentative(ctx, disparity, gt, lr);
       acc.representative_ns = pair.t_ns;
@@ -397,6 +422,26 @@ DepthSection SummarizeDepth(const EvalOptions& o, const std::vector<DepthFrame>&
   return d;
 }
 
+LidarSection SummarizeLidar(const FrameContext& ctx, const CalibrationFrames& acc) {
+  const LidarDepthResult r = acc.lidar.Finish(ctx.maps.rect, ctx.o.lidar);
+  LidarSection l;
+  l.frames = r.frames;
+  l.points = r.points;
+  if (r.frames > 0) {
+    DisparitySummary d;
+    d.all = r.disparity;
+    d.frames = r.frames;
+    d.variant = "LiDAR points: invalid estimates on LiDAR points count as bad";
+    d.masks["all"] = r.disparity;
+    l.disparity = d;
+  } else {
+    l.note = "no selected frame has a LiDAR scan (lidar0/data.csv lists the left image times)";
+  }
+  l.bins = r.bins;
+  l.fit = r.fit;
+  return l;
+}
+
 // calibration.json's own figures: method, a self-calibration's verdict and its timings, read
 // through the one typed view of the file (core/calibration_json.h).
 void CopyCalibrationInfo(const nlohmann::json& info_json, CalibrationSummary* c) {
@@ -438,6 +483,7 @@ CalibrationSummary SummarizeCalibration(const FrameContext& ctx, const Calibrati
         "GNSS error";
     c.checks.depth_truth_bins = truth_ok;
   }
+  if (ctx.in.has_lidar) c.depth_vs_lidar = SummarizeLidar(ctx, acc);
   const double dy = c.rectification.median_abs_dy_px;
   c.checks.rect_median_abs_dy = std::isfinite(dy) && dy <= o.thresholds.rect_median_abs_dy_px;
   c.pass = c.checks.rect_median_abs_dy && c.checks.depth_bins;

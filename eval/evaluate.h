@@ -1,7 +1,8 @@
 // `stereocal eval`: every calibration of a session side by side (docs/evaluation-notes.md):
 // projection difference to truth, rectification quality, SGBM disparity against truth, target depth
-// against GNSS. Writes OUT/summary.json (eval/summary.h, docs/schemas/summary.schema.json), CSVs
-// and PNGs that report/make_report.py turns into report.html.
+// against GNSS, stereo depth against sparse LiDAR depth (lidar0/). Writes OUT/summary.json
+// (eval/summary.h, docs/schemas/summary.schema.json), CSVs and PNGs that report/make_report.py
+// turns into report.html.
 #pragma once
 
 #include <optional>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "eval/depth_gnss.h"
+#include "eval/depth_lidar.h"
 #include "eval/disparity.h"
 #include "eval/projection_diff.h"
 #include "eval/rectification.h"
@@ -38,6 +40,7 @@ struct EvalOptions {
   RectificationQualityOptions rect;
   SgbmOptions sgbm;  // num_disparities 0 here would be invalid; default 256
   DepthVsGnssOptions depth;
+  LidarDepthOptions lidar;  // sessions with lidar0/
   EvalThresholds thresholds;
   void Check() const;
 };

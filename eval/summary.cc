@@ -130,6 +130,42 @@ Json ToJson(const DisparitySummary& d) {
           {"masks", masks}};
 }
 
+Json ToJson(const LidarRatioFit& f) {
+  Json j = {{"ok", f.ok},
+            {"range_min_m", f.range_min_m},
+            {"range_max_m", f.range_max_m},
+            {"bins", f.bins}};
+  const std::pair<const char*, double> figures[] = {
+      {"s", f.s},
+      {"delta_px", f.delta_px},
+      {"depth_scale_error_pct", f.depth_scale_error_pct},
+      {"yaw_error_deg", f.yaw_error_deg},
+      {"rms_residual", f.rms_residual}};
+  for (const auto& [key, v] : figures) j[key] = f.ok ? Num(v) : Json(nullptr);
+  j["diagnosis"] = f.diagnosis;
+  if (!f.note.empty()) j["note"] = f.note;
+  return j;
+}
+
+Json ToJson(const LidarSection& l) {
+  Json bins = Json::array();
+  for (const LidarRatioBin& b : l.bins)
+    bins.push_back({{"range_min_m", b.range_min_m},
+                    {"range_max_m", b.range_max_m},
+                    {"count", b.count},
+                    {"median_ratio", Num(b.median_ratio)},
+                    {"spread_ratio", Num(b.spread_ratio)},
+                    {"median_range_m", Num(b.median_range_m)},
+                    {"mean_yaw_gain", Num(b.mean_yaw_gain)}});
+  Json j = {{"frames", l.frames},
+            {"points", l.points},
+            {"disparity", l.disparity ? ToJson(*l.disparity) : Json(nullptr)},
+            {"ratio_bins", bins},
+            {"fit", ToJson(l.fit)}};
+  if (!l.note.empty()) j["note"] = l.note;
+  return j;
+}
+
 Json ToJson(const CalibrationSummary& c) {
   Json j;
   j["dir"] = c.dir;
@@ -153,6 +189,7 @@ Json ToJson(const CalibrationSummary& c) {
   j["disparity"] = c.disparity ? ToJson(*c.disparity) : Json(nullptr);
   j["depth_vs_gnss"] = ToJson(c.depth_vs_gnss);
   if (c.depth_vs_truth_target) j["depth_vs_truth_target"] = ToJson(*c.depth_vs_truth_target);
+  if (c.depth_vs_lidar) j["depth_vs_lidar"] = ToJson(*c.depth_vs_lidar);
   j["checks"] = {{"rect_median_abs_dy", c.checks.rect_median_abs_dy},
                  {"depth_bins", c.checks.depth_bins}};
   if (c.checks.depth_truth_bins) j["checks"]["depth_truth_bins"] = *c.checks.depth_truth_bins;
@@ -257,6 +294,41 @@ DisparitySummary DisparityFrom(const Reader& r) {
   return d;
 }
 
+LidarRatioFit LidarFitFrom(const Reader& r) {
+  LidarRatioFit f;
+  f.ok = r.Bool("ok");
+  f.range_min_m = r.Number("range_min_m");
+  f.range_max_m = r.Number("range_max_m");
+  f.bins = static_cast<int>(r.Int("bins"));
+  const std::pair<const char*, double*> figures[] = {
+      {"s", &f.s},
+      {"delta_px", &f.delta_px},
+      {"depth_scale_error_pct", &f.depth_scale_error_pct},
+      {"yaw_error_deg", &f.yaw_error_deg},
+      {"rms_residual", &f.rms_residual}};
+  for (const auto& [key, field] : figures) *field = r.Number(key);
+  f.diagnosis = r.String("diagnosis");
+  if (r.Has("note")) f.note = r.String("note");
+  return f;
+}
+
+LidarSection LidarSectionFrom(const Reader& r) {
+  LidarSection l;
+  l.frames = static_cast<int>(r.Int("frames"));
+  l.points = r.Int("points");
+  if (r.HasValue("disparity")) l.disparity = DisparityFrom(r.Object("disparity"));
+  const Json& bins = r.Array("ratio_bins");
+  for (size_t i = 0; i < bins.size(); ++i) {
+    const Reader b(bins[i], r.where(), r.Sub("ratio_bins[" + std::to_string(i) + "]"));
+    l.bins.push_back({b.Number("range_min_m"), b.Number("range_max_m"), b.Int("count"),
+                      b.Number("median_ratio"), b.Number("spread_ratio"),
+                      b.Number("median_range_m"), b.Number("mean_yaw_gain")});
+  }
+  l.fit = LidarFitFrom(r.Object("fit"));
+  if (r.Has("note")) l.note = r.String("note");
+  return l;
+}
+
 CalibrationSummary CalibrationFrom(const Reader& r) {
   CalibrationSummary c;
   c.dir = r.String("dir");
@@ -278,6 +350,7 @@ CalibrationSummary CalibrationFrom(const Reader& r) {
   c.depth_vs_gnss = DepthSectionFrom(r.Object("depth_vs_gnss"));
   if (r.Has("depth_vs_truth_target"))
     c.depth_vs_truth_target = DepthSectionFrom(r.Object("depth_vs_truth_target"));
+  if (r.Has("depth_vs_lidar")) c.depth_vs_lidar = LidarSectionFrom(r.Object("depth_vs_lidar"));
   const Reader checks = r.Object("checks");
   c.checks.rect_median_abs_dy = checks.Bool("rect_median_abs_dy");
   c.checks.depth_bins = checks.Bool("depth_bins");

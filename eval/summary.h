@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "eval/depth_gnss.h"
+#include "eval/depth_lidar.h"
 #include "eval/disparity_metrics.h"
 #include "eval/projection_diff.h"
 
@@ -69,6 +70,18 @@ struct DepthSection {
   std::string note;  // empty: no note
 };
 
+// Stereo against sparse LiDAR depth (eval/depth_lidar.h), sessions with lidar0/ only.
+struct LidarSection {
+  int frames = 0;        // frames with a LiDAR scan
+  long long points = 0;  // LiDAR points in the rectified images
+  // The LiDAR points as ground truth, in the disparity section's keys (mask `all`); unset
+  // without a frame.
+  std::optional<DisparitySummary> disparity;
+  std::vector<LidarRatioBin> bins;
+  LidarRatioFit fit;
+  std::string note;  // empty: no note
+};
+
 struct CalibrationChecks {
   bool rect_median_abs_dy = true;
   bool depth_bins = true;
@@ -90,6 +103,7 @@ struct CalibrationSummary {
   std::optional<DisparitySummary> disparity;  // null without truth depth
   DepthSection depth_vs_gnss;
   std::optional<DepthSection> depth_vs_truth_target;
+  std::optional<LidarSection> depth_vs_lidar;  // absent without lidar0/
   CalibrationChecks checks;
   bool pass = true;
   std::map<std::string, double> calibration_timings_s;  // calibration.json `timings_s`

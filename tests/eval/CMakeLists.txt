@@ -2,7 +2,7 @@
 # bad input), data (Middlebury metrics vs numpy), browser (report in headless Chromium),
 # regression (the disparity-quality gate).
 stereocal_test(eval_unit_tests LABEL unit
-  SOURCES eval_unit_test.cc
+  SOURCES eval_unit_test.cc depth_lidar_test.cc
   LIBS stereocal_eval stereocal_core ${OpenCV_LIBS})
 target_include_directories(eval_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
