@@ -442,6 +442,62 @@ def depth_table(names, summary):
             "<th>median |e| &le; 2 sigma and |bias| &le; 1 sigma</th></tr>" + "".join(rows) + "</table>")
 
 
+def section_depth_lidar(names, summary):
+    """Stereo depth against sparse LiDAR depth (sessions with lidar0/): ratio per range bin and fit."""
+    lidar = {n: summary["calibrations"][n].get("depth_vs_lidar") for n in names}
+    lidar = {n: l for n, l in lidar.items() if l}
+    if not lidar:
+        return ""
+    fig, ax = plt.subplots(figsize=(10, 4.6))
+    for n, l in lidar.items():
+        bins = [b for b in l["ratio_bins"] if b["count"] and b["median_ratio"] is not None]
+        if not bins:
+            continue
+        z = np.array([b["median_range_m"] for b in bins], dtype=float)
+        r = np.array([b["median_ratio"] for b in bins], dtype=float)
+        # 1.253 sigma / sqrt(n): the standard error of a median.
+        err = np.array([1.253 * (b["spread_ratio"] or 0.0) / math.sqrt(b["count"]) for b in bins])
+        line = ax.errorbar(z, r, yerr=err, marker="o", markersize=4, linestyle="none", label=f"{n} (bin medians)")
+        fit = l["fit"]
+        c = summary["calibrations"][n]["rectified"]
+        if fit["ok"]:
+            # The model at each bin of the fit: s (1 + delta g / d), g the bin's yaw gain.
+            inside = [b for b in bins if fit["range_min_m"] <= b["range_min_m"] and b["range_max_m"] <= fit["range_max_m"]]
+            zz = np.array([b["median_range_m"] for b in inside], dtype=float)
+            gg = np.array([b["mean_yaw_gain"] for b in inside], dtype=float)
+            ax.plot(zz, fit["s"] * (1 + fit["delta_px"] * gg * zz / (c["f_px"] * c["baseline_m"])),
+                    color=line[0].get_color(), linewidth=1.2,
+                    label=f"{n} fit: s - 1 = {fit['depth_scale_error_pct']:+.2f} %, yaw error {fit['yaw_error_deg']:+.4f} deg")
+    ax.axhline(1, color="k", linewidth=0.5)
+    first = next(iter(lidar.values()))["fit"]
+    for edge in (first["range_min_m"], first["range_max_m"]):
+        ax.axvline(edge, color="grey", linewidth=0.5, linestyle=":")
+    ax.set_xlabel("LiDAR depth [m]")
+    ax.set_ylabel("Z_lidar / Z_stereo (bin median)")
+    ax.set_title("Depth ratio against range (fit range dotted)", fontsize=10)
+    ax.legend(fontsize=8)
+    rows = []
+    for n, l in lidar.items():
+        d, fit = l.get("disparity") or {}, l["fit"]
+        rows.append(f"<tr><td>{html.escape(n)}</td><td>{l['frames']}</td><td>{l['points']}</td>"
+                    + "".join(f"<td>{fmt(d.get(k), u, 2)}</td>" for k, u in (
+                        ("d1_pct", " %"), ("bad1_pct", " %"), ("bad2_pct", " %"), ("bad3_pct", " %"),
+                        ("avgerr_px", " px"), ("density_pct", " %")))
+                    + f"<td>{fmt(fit.get('depth_scale_error_pct'), ' %', 3)}</td><td>{fmt(fit.get('delta_px'), ' px', 3)}</td>"
+                    f"<td>{fmt(fit.get('yaw_error_deg'), ' deg', 4)}</td>"
+                    f"<td>{html.escape(fit.get('diagnosis') or fit.get('note', ''))}</td></tr>")
+    return ("<h2>Depth against LiDAR</h2><p>Each LiDAR point of the stored left image mapped into the "
+            "calibration's rectified left image; ground-truth disparity f B / Z of that rectification. D1: "
+            "|d - d_gt| &gt; 3 px and &gt; 5 %; bad-N: &gt; N px; invalid estimates count as bad; avgerr over "
+            "points with an estimate. The fit Z_lidar / Z_stereo = s (1 + delta g / d) over the bins' medians "
+            "(g = 1 + ((u - cx) / f)^2, a turn's larger effect off-centre): s - 1 is a focal-length or baseline "
+            "scale error, delta a disparity offset at the image centre, i.e. a yaw error of -delta / f "
+            "(docs/evaluation-notes.md).</p>" + fig_to_img(fig, "depth ratio against range")
+            + "<table><tr><th>calibration</th><th>frames</th><th>points</th><th>D1</th><th>bad-1</th><th>bad-2</th>"
+            "<th>bad-3</th><th>avgerr</th><th>density</th><th>s - 1</th><th>delta</th><th>yaw error</th>"
+            "<th>diagnosis</th></tr>" + "".join(rows) + "</table>")
+
+
 def section_convergence(eval_dir, names):
     cells = []
     for n in names:
@@ -552,6 +608,7 @@ def main():
         section_rectification(a.eval_dir, names, summary),
         section_disparity(a.eval_dir, names, summary),
         section_depth(a.eval_dir, names, summary),
+        section_depth_lidar(names, summary),
         section_convergence(a.eval_dir, names),
         section_timings(summary, names),
     ]
