@@ -685,6 +685,7 @@ LidarInfo Session::LoadLidar() const {
 }
 
 std::vector<LidarScan> Session::LidarScans() const {
+  if (!HasLidar()) return {};
   const std::string folder = dir_ + "/" + kLidarFolder;
   std::vector<LidarScan> scans;
   for (const ImageFrame& f : ReadFrameList(folder + "/data.csv", folder + "/data"))

@@ -154,8 +154,8 @@ class Session {
   std::string TruthDir() const { return dir_ + "/truth"; }
   bool HasLidar() const;        // lidar0/data.csv exists
   LidarInfo LoadLidar() const;  // lidar0/lidar.yaml; InputError when absent or invalid
-  // lidar0/data.csv, sorted by time (strictly increasing, each listed file exists); InputError
-  // naming the file and line otherwise.
+  // lidar0/data.csv, sorted by time (strictly increasing, each listed file exists); empty when the
+  // session has no lidar0/; InputError naming the file and line otherwise.
   std::vector<LidarScan> LidarScans() const;
   // One depth map as CV_32F depth [m] with 0 where there is no point. InputError naming the file
   // when it is missing, not an image or not 16-bit single-channel.
