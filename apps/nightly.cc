@@ -48,6 +48,14 @@ bool ValidNight(const std::string& s) {
   return !(mo == 2 && d == 29 && !leap);
 }
 
+// The Snakefile checks `method` too, but only after Snakemake started; a typo must stop the
+// night before anything is written.
+void CheckMethod(const std::string& method) {
+  for (const char* m : {"auto", "sre", "epipolar", "both"})
+    if (method == m) return;
+  throw InputError("--config method=" + method + ": expected auto, sre, epipolar or both");
+}
+
 // Non-hidden subfolders of DIR, sorted. At least one must hold session.yaml.
 std::vector<std::string> ListSessions(const std::string& dir) {
   if (!fs::exists(dir)) throw FileError(dir, "does not exist");
@@ -199,6 +207,7 @@ void NightlyOptions::Check() const {
     for (const char* k : kOwnKeys)
       if (kv.substr(0, eq) == k)
         throw InputError("--config '" + kv + "': " + k + " is set by nightly's own options");
+    if (kv.substr(0, eq) == "method") CheckMethod(kv.substr(eq + 1));
   }
 }
 

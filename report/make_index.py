@@ -3,6 +3,7 @@
 
     make_index.py record --night N --session S --session-dir DIR --reference CALDIR
                          --selfcal STEPDIR --eval STEPDIR --report STEPDIR --out record.json
+                         [--method sre|epipolar] [--compare NAME=STEPDIR ...]
     make_index.py index --night N --thresholds FILE --history history.jsonl
                         --night-out night.json --html index.html --records R.json ...
     make_index.py check-thresholds FILE
@@ -27,7 +28,7 @@ import numpy as np
 import yaml
 
 MAD_TO_SIGMA = 1.4826  # MAD of a normal distribution times this is its sigma
-CALS = ["reference", "selfcal", "truth"]
+CALS = ["reference", "selfcal", "epipolar", "truth"]
 
 
 class InputError(Exception):
@@ -146,11 +147,41 @@ def session_source(session_dir):
         return ""
 
 
-def cmd_record(a):
+def step_statuses(a, compare):
     steps = {}
-    for name, d in (("selfcal", a.selfcal), ("eval", a.eval), ("report", a.report)):
+    dirs = [("selfcal", a.selfcal)] + [(f"selfcal_{n}", d) for n, d in compare.items()]
+    for name, d in dirs + [("eval", a.eval), ("report", a.report)]:
         steps[name] = read_json_or_none(os.path.join(d, "status.json")) or {
             "status": "failed", "error": f"{d}/status.json missing or unreadable", "exit_code": None}
+    return steps
+
+
+def parse_compare(specs):
+    """--compare NAME=STEPDIR: a second selfcal method beside the session's own (method both)."""
+    compare = {}
+    for spec in specs:
+        name, sep, d = spec.partition("=")
+        if not sep or not name or not d:
+            raise InputError(f"--compare '{spec}': expected NAME=STEPDIR")
+        compare[name] = d
+    return compare
+
+
+def selfcal_metrics(ref, step_dir, prefix=""):
+    """The rig change of a selfcal step's CALDIR against the reference, and its calibration.json."""
+    caldir = os.path.join(step_dir, "caldir")
+    metrics = {f"{prefix}{k}": v for k, v in rig_change(ref, rig_angles_deg(caldir)).items()}
+    return metrics, read_json_or_none(os.path.join(caldir, "calibration.json")) or {}
+
+
+def accepted_flag(info):
+    # `accepted` is written by newer selfcal versions only; absent means "not judged".
+    return info["accepted"] if isinstance(info.get("accepted"), bool) else None
+
+
+def cmd_record(a):
+    compare = parse_compare(a.compare)
+    steps = step_statuses(a, compare)
     failed = [n for n, s in steps.items() if s.get("status") == "failed"]
     not_ok = [n for n, s in steps.items() if s.get("status") != "ok"]
     first = failed[0] if failed else (not_ok[0] if not_ok else None)
@@ -163,6 +194,8 @@ def cmd_record(a):
         "failed_step": first,
         "exit_code": steps[first].get("exit_code") if first else 0,
         "steps": {n: {k: s.get(k) for k in ("status", "exit_code", "seconds")} for n, s in steps.items()},
+        "method": a.method,
+        "compared": {n: {"accepted": None} for n in compare},
         "source": session_source(a.session_dir),
         "git": "",
         "reference": {"dir": os.path.abspath(a.reference), "sha256": file_digest(ref_files)},
@@ -172,14 +205,16 @@ def cmd_record(a):
     }
     metrics = {}
     ref = rig_angles_deg(a.reference)
-    caldir = os.path.join(a.selfcal, "caldir")
     if steps["selfcal"].get("status") == "ok":
-        metrics.update(rig_change(ref, rig_angles_deg(caldir)))
-        info = read_json_or_none(os.path.join(caldir, "calibration.json")) or {}
-        # `accepted` is written by newer selfcal versions only; absent means "not judged".
-        if isinstance(info.get("accepted"), bool):
-            rec["accepted"] = info["accepted"]
+        m, info = selfcal_metrics(ref, a.selfcal)
+        metrics.update(m)
+        rec["accepted"] = accepted_flag(info)
         rec["git"] = (info.get("software") or {}).get("git") or info.get("software_git") or ""
+    for name, d in compare.items():
+        if steps[f"selfcal_{name}"].get("status") == "ok":
+            m, info = selfcal_metrics(ref, d, f"{name}_")
+            metrics.update(m)
+            rec["compared"][name]["accepted"] = accepted_flag(info)
     truth = os.path.join(a.session_dir, "truth")
     if os.path.exists(os.path.join(truth, "right.cameramodel")):
         for k, v in rig_change(ref, rig_angles_deg(truth)).items():
@@ -406,7 +441,11 @@ def session_table(records, base):
     bins = sorted({k.split(".", 2)[2] for r in records for k in r["metrics"] if k.startswith("depth_bias_m.")},
                   key=lambda b: float(b.split("-")[0]))
     cals = [c for c in CALS if any(f"rect_median_abs_dy_px.{c}" in r["metrics"] for r in records)]
-    head = ("<tr><th>session</th><th>status</th><th>yaw change [deg]</th><th>focal change L / R [%]</th>"
+    # A second selfcal method (method both) gets its own rig-change columns beside selfcal's.
+    rigs = [""] + sorted({n for r in records for n in (r.get("compared") or {})})
+    head = ("<tr><th>session</th><th>status</th><th>method</th>"
+            + "".join(f"<th>{esc(p + ' ' if p else '')}yaw change [deg]</th>"
+                      f"<th>{esc(p + ' ' if p else '')}focal change L / R [%]</th>" for p in rigs)
             + "".join(f"<th>rect. median |dy| {esc(c)} [px]</th>" for c in cals)
             + "".join(f"<th>depth bias vs GNSS {esc(b)} [m] ({'/'.join(cals)})</th>" for b in bins)
             + "<th>report</th></tr>")
@@ -418,9 +457,13 @@ def session_table(records, base):
                   f"{esc(r.get('exit_code'))})<pre>{esc(r.get('error', ''))}</pre>")
         if r.get("accepted") is not None:
             status += f"<br>accepted: {fmt(r['accepted'])}"
+        methods = [r.get("method") or "sre"] + sorted(r.get("compared") or {})
         cells = [f"<td>{esc(r['session'])}</td>", f"<td>{status}</td>",
-                 f"<td>{fmt(m.get('yaw_change_deg'), 4)}</td>",
-                 f"<td>{fmt(m.get('focal_change_left_pct'))} / {fmt(m.get('focal_change_right_pct'))}</td>"]
+                 f"<td>{esc(' + '.join(methods))}</td>"]
+        for p in (f"{n}_" if n else "" for n in rigs):
+            cells += [f"<td>{fmt(m.get(p + 'yaw_change_deg'), 4)}</td>",
+                      f"<td>{fmt(m.get(p + 'focal_change_left_pct'))} / "
+                      f"{fmt(m.get(p + 'focal_change_right_pct'))}</td>"]
         cells += [f"<td>{fmt(m.get(f'rect_median_abs_dy_px.{c}'), 4)}</td>" for c in cals]
         cells += ["<td>" + " / ".join(fmt(m.get(f"depth_bias_m.{c}.{b}"), 2) for c in cals) + "</td>" for b in bins]
         link = f"<a href='{href(r['report'], base)}'>report</a>" if r.get("report") else "-"
@@ -494,6 +537,10 @@ def main(argv):
     for k in ("night", "session", "session-dir", "reference", "selfcal", "eval", "report", "out"):
         r.add_argument(f"--{k}", required=True)
     r.add_argument("--report-link", help="report.html's path relative to OUT (default: --report's)")
+    r.add_argument("--method", default="sre", choices=["sre", "epipolar"],
+                   help="the selfcal method of --selfcal")
+    r.add_argument("--compare", action="append", default=[],
+                   help="NAME=STEPDIR: a second selfcal method's step folder, side by side")
     i = sub.add_parser("index")
     for k in ("night", "thresholds", "history", "night-out", "html"):
         i.add_argument(f"--{k}", required=True)

@@ -7,8 +7,11 @@ libopencv-dev libopencv-contrib-dev libceres-dev libeigen3-dev
 libmrcal-dev mrcal python3-mrcal mrgingham libapriltag-dev
 libgeographiclib-dev geographiclib-tools libyaml-cpp-dev nlohmann-json3-dev libcli11-dev catch2
 python3-numpy python3-matplotlib python3-yaml python3-venv python3-lz4 python3-jsonschema
-clang-format clang-tidy"
+clang-format clang-tidy
+slurm-wlm munge"
 # clang-format and clang-tidy are for `make lint` (tools/lint.sh), which CI runs after the tests.
+# slurm-wlm and munge: the nightly test's single-node Slurm cluster (tests/nightly/with_slurm.sh
+# starts its own daemons; the packages' services are not needed).
 # The browser test needs Chromium; STEREOCAL_NO_BROWSER=1 skips it (e.g. on a build-only box).
 if [ "${STEREOCAL_NO_BROWSER:-0}" != "1" ]; then PKGS="$PKGS chromium"; fi
 

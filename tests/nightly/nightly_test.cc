@@ -1,10 +1,14 @@
-// `stereocal nightly` end to end on short simulated sessions (label `integration`): failures
-// recorded, reruns idempotent, --jobs independent, trends and alerts; dry runs with the shipped
-// profiles; bad inputs.
+// `stereocal nightly` end to end on short simulated sessions (label `integration`): the method
+// per session, failures recorded, reruns idempotent, --jobs independent, trends and alerts; dry
+// runs with the shipped profiles; bad inputs; and (CTest `nightly_slurm`) a night on a real
+// single-node Slurm cluster.
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -24,49 +28,68 @@ namespace {
 const std::string kFast =
     " --config eval_frames=1 --config 'threads={\"selfcal\": 1, \"eval\": 1}'";
 
-std::vector<nlohmann::json> History(const std::string& path) {
-  std::vector<nlohmann::json> rows;
-  std::ifstream f(path);
-  for (std::string line; std::getline(f, line);)
-    if (!line.empty()) rows.push_back(nlohmann::json::parse(line));
-  return rows;
-}
-
-// summary.json without what legitimately differs between two runs (timings, absolute paths).
-nlohmann::json Comparable(const std::string& path) {
+// summary.json without what legitimately differs between two runs (timings, absolute paths) and
+// without the calibrations other than `keep`.
+nlohmann::json Comparable(const std::string& path, const std::set<std::string>& keep) {
   nlohmann::json s = ReadJson(path);
   s.erase("timings");
   s.erase("session_dir");
+  s.erase("closer_to_truth");  // compares the calibrations with each other, so depends on `keep`
+  nlohmann::json cals = nlohmann::json::object();
   // Wall-clock figures differ from run to run: the eval's own timings and each calibration's
   // timings_s, which summary.json carries as calibration_timings.
   for (auto& [name, c] : s["calibrations"].items()) {
+    if (!keep.count(name)) continue;
     c.erase("dir");
     c.erase("calibration_timings");
+    cals[name] = c;
   }
+  s["calibrations"] = cals;
   return s;
+}
+
+// The metrics of a record without those of the calibration `drop` (its rig change and eval
+// figures).
+nlohmann::json MetricsWithout(const nlohmann::json& record, const std::string& drop) {
+  nlohmann::json m = nlohmann::json::object();
+  for (const auto& [k, v] : record["metrics"].items())
+    if (k.rfind(drop + "_", 0) != 0 && k.find("." + drop) == std::string::npos) m[k] = v;
+  return m;
+}
+
+double YawChangeDeg(const std::string& caldir, const std::string& reference) {
+  const auto ref = selfcal::SreState::FromRig(ReadCalDir(reference).rig);
+  const auto sc = selfcal::SreState::FromRig(ReadCalDir(caldir).rig);
+  return (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg;
 }
 
 }  // namespace
 
+// One flow shares its sessions between the checks (simulating and self-calibrating dominate):
+// night 1 runs both methods (SRE where there is navigation, the epipolar method everywhere) on
+// a session, a session without navigation and a broken folder, two jobs at once; its rerun does
+// nothing; night 2 (the default method, one job at a time) gets the same session again, so its
+// figures must equal night 1's, and a knocked camera, which alerts.
 TEST_CASE(
-    "nightly: a broken session is listed, a rerun does nothing, --jobs 1 equals --jobs 2, "
-    "a second night trends and alerts",
+    "nightly: both methods side by side, a session without navigation gets the epipolar method, "
+    "a broken session is listed, a rerun does nothing, --jobs 1 equals --jobs 2, a second night "
+    "trends and alerts",
     "[nightly][integration]") {
   TempDir tmp("nightly");
   MakeReference(tmp / "reference");
   const std::string day = tmp / "day1", html_name = "<img src=x onerror=alert(1)>";
-  SimulateSea(day + "/s2-a", "s2-facade");
-  REQUIRE(Run("cp -al " + day + "/s2-a '" + day + "/" + html_name + "' && cp -al " + day +
-              "/s2-a " + day + "/broken && rm -r " + day + "/broken/nav0")
-              .exit_code == 0);
+  MakeNightlyDay(day, html_name);
   const std::string base =
       "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;
 
-  // Night 1, two jobs at once: the broken session fails (exit 1), the others go on.
-  auto r = RunCli(base + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
+  // Night 1, two jobs at once: the broken session fails (exit 1), the others go on; the session
+  // without navigation is self-calibrated with the epipolar method and is not a failure.
+  const std::string both = " --config method=both";
+  auto r = RunCli(base + both + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
   INFO(r.output);
   REQUIRE(r.exit_code == 1);
   CHECK(r.output.find("FAILED broken (selfcal)") != std::string::npos);
+  CHECK(r.output.find("FAILED <img") == std::string::npos);
   const std::string n1 = tmp / "out/nights/2026-12-01";
   const nlohmann::json night = ReadJson(n1 + "/night.json");
   REQUIRE(night["sessions"].size() == 3);
@@ -74,70 +97,95 @@ TEST_CASE(
   for (const auto& s : night["sessions"]) by_name[s["session"]] = s;
   CHECK(by_name.at("broken")["status"] == "failed");
   CHECK(by_name.at("broken")["exit_code"] == 2);
-  CHECK(by_name.at("broken")["error"].get<std::string>().find("nav0") != std::string::npos);
+  CHECK(by_name.at("broken")["error"].get<std::string>().find("session.yaml") != std::string::npos);
   CHECK(by_name.at("s2-a")["status"] == "ok");
   CHECK(by_name.at(html_name)["status"] == "ok");
-  // The index lists all three, the broken one with its error, and escapes the HTML-like name.
+  // Which method ran is what selfcal itself wrote into each calibration.json.
+  const auto method_of = [](const std::string& caldir) {
+    return ReadJson(caldir + "/calibration.json")["method"].get<std::string>();
+  };
+  CHECK(method_of(n1 + "/s2-a/selfcal/caldir") == "sre");
+  CHECK(method_of(n1 + "/s2-a/selfcal-epipolar/caldir") == "epipolar");
+  CHECK(method_of(n1 + "/" + html_name + "/selfcal/caldir") == "epipolar");
+  CHECK(!fs::exists(n1 + "/" + html_name + "/selfcal-epipolar"));
+  const nlohmann::json rec_html = ReadJson(n1 + "/" + html_name + "/record.json");
+  CHECK(rec_html["method"] == "epipolar");
+  CHECK(std::abs(rec_html["metrics"]["yaw_change_deg"].get<double>() -
+                 YawChangeDeg(n1 + "/" + html_name + "/selfcal/caldir", tmp / "reference")) < 1e-9);
+  // The index lists all three, the broken one with its error, the session without navigation
+  // as ok, and escapes the HTML-like name.
   const std::string index = ReadText(tmp / "out/index.html");
-  CHECK(index.find("has no navigation (nav0/data.csv)") != std::string::npos);
+  CHECK(index.find("has no navigation") == std::string::npos);
+  CHECK(index.find("failed in selfcal") != std::string::npos);
   CHECK(index.find("&lt;img src=x onerror=alert(1)&gt;") != std::string::npos);
   CHECK(index.find("<img src=x") == std::string::npos);
   CHECK(index.find("s2-a") != std::string::npos);
   const std::string report = ReadText(n1 + "/" + html_name + "/report/report.html");
   CHECK(report.find("<img src=x") == std::string::npos);
 
+  // Both methods side by side: the record, the eval and the index carry the epipolar one too.
+  const nlohmann::json rec = ReadJson(n1 + "/s2-a/record.json");
+  const nlohmann::json& m = rec["metrics"];
+  CHECK(rec["method"] == "sre");
+  CHECK(rec["compared"].contains("epipolar"));
+  CHECK(std::abs(m["epipolar_yaw_change_deg"].get<double>() -
+                 YawChangeDeg(n1 + "/s2-a/selfcal-epipolar/caldir", tmp / "reference")) < 1e-9);
+  const nlohmann::json summary = ReadJson(n1 + "/s2-a/eval/out/summary.json");
+  REQUIRE(summary["calibrations"].contains("epipolar"));
+  CHECK(m["rect_median_abs_dy_px.epipolar"] ==
+        summary["calibrations"]["epipolar"]["rectification"]["median_abs_dy_px"]);
+  CHECK(index.find("epipolar yaw change [deg]") != std::string::npos);
+  CHECK(index.find("sre + epipolar") != std::string::npos);
+  CHECK(index.find("rect. median |dy| epipolar [px]") != std::string::npos);
+
   // The metrics: the rig change of the simulator's truth against the reference must be the
   // scenario's perturbation (right camera +0.05 deg inwards, right focal x1.003), and the
   // selfcal change must equal what the C++ rig decomposition (SreState) gives for the CALDIRs.
-  const nlohmann::json rec = ReadJson(n1 + "/s2-a/record.json");
-  const nlohmann::json& m = rec["metrics"];
   CHECK(std::abs(std::abs(m["truth_yaw_change_deg"].get<double>()) - 0.05) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_right_pct"].get<double>() - 0.3) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_left_pct"].get<double>()) < 1e-9);
   const auto ref = selfcal::SreState::FromRig(ReadCalDir(tmp / "reference").rig);
   const auto sc = selfcal::SreState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
   CHECK(std::abs(m["yaw_change_deg"].get<double>() -
-                 (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg) <
-        1e-9);
+                 YawChangeDeg(n1 + "/s2-a/selfcal/caldir", tmp / "reference")) < 1e-9);
   CHECK(std::abs(m["pitch_change_deg"].get<double>() -
                  (sc.rotation[selfcal::kPitch] - ref.rotation[selfcal::kPitch]) *
                      selfcal::kRadToDeg) < 1e-9);
-  const nlohmann::json summary = ReadJson(n1 + "/s2-a/eval/out/summary.json");
   CHECK(m["rect_median_abs_dy_px.selfcal"] ==
         summary["calibrations"]["selfcal"]["rectification"]["median_abs_dy_px"]);
 
   auto hist = History(tmp / "out/history.jsonl");
   REQUIRE(hist.size() == 3);
+  for (const auto& h : hist)
+    if (h["session"] == "s2-a") CHECK(h["metrics"].contains("epipolar_yaw_change_deg"));
   const std::string hist_bytes = ReadText(tmp / "out/history.jsonl");
 
   // Rerun of the same night: Snakemake has nothing to do; the history is unchanged.
-  r = RunCli(base + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
+  r = RunCli(base + both + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
   INFO(r.output);
   CHECK(r.exit_code == 1);
   CHECK(r.output.find("Nothing to be done") != std::string::npos);
   CHECK(ReadText(tmp / "out/history.jsonl") == hist_bytes);
 
-  // One job at a time gives the same summaries and records.
-  r = RunCli(base + " --out " + (tmp / "out1") + " --night 2026-12-01 --jobs 1");
-  INFO(r.output);
-  CHECK(r.exit_code == 1);
-  for (const std::string& s : {std::string("s2-a"), html_name}) {
-    CHECK(Comparable(n1 + "/" + s + "/eval/out/summary.json") ==
-          Comparable(tmp / "out1/nights/2026-12-01/" + s + "/eval/out/summary.json"));
-    CHECK(ReadJson(n1 + "/" + s + "/record.json")["metrics"] ==
-          ReadJson(tmp / "out1/nights/2026-12-01/" + s + "/record.json")["metrics"]);
-  }
-
-  // Night 2: s2-a again and a session whose right camera turned 0.5 deg: it is appended, the
-  // trend is drawn, and the rig change alerts (exit 3) naming the session.
+  // Night 2, default method, one job at a time: s2-a again and a session whose right camera
+  // turned 0.5 deg: it is appended, the trend is drawn, and the rig change alerts (exit 3)
+  // naming the session.
   const std::string day2 = tmp / "day2";
   REQUIRE(Run("mkdir -p " + day2 + " && cp -al " + day + "/s2-a " + day2 + "/s2-a").exit_code == 0);
   SimulateSea(day2 + "/knocked", "", 0.5);
   r = RunCli("nightly --sessions " + day2 + " --reference " + (tmp / "reference") + kFast +
-             " --out " + (tmp / "out") + " --night 2026-12-02 --jobs 2");
+             " --out " + (tmp / "out") + " --night 2026-12-02 --jobs 1");
   INFO(r.output);
   CHECK(r.exit_code == 3);
   CHECK(r.output.find("ALERT knocked: |yaw_change_deg|") != std::string::npos);
+  // One job at a time gives night 1's summary and figures for the same session (without the
+  // epipolar calibration night 1 added).
+  const std::string n2 = tmp / "out/nights/2026-12-02";
+  CHECK(Comparable(n1 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}) ==
+        Comparable(n2 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}));
+  const nlohmann::json rec2 = ReadJson(n2 + "/s2-a/record.json");
+  CHECK(MetricsWithout(rec, "epipolar") == rec2["metrics"]);
+  CHECK(rec2["compared"].empty());
   // s2-a is the same session as night 1: no threshold or trend alert on its figures. (On these
   // few frames selfcal's do-no-harm test may refuse its estimate; require_accepted reports that.)
   {
@@ -235,6 +283,8 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
        "--night '2026-02-30': expected a date"},
       {"profile unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o7", "--profile nosuch"),
        "nosuch: not a Snakemake profile"},
+      {"method unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o9", "--config method=fancy"),
+       "--config method=fancy: expected auto, sre, epipolar or both"},
       {"workflow venv missing",
        Run("STEREOCAL_SNAKEMAKE=" + (tmp / "no-venv/snakemake") + " " + STEREOCAL_CLI +
            " nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") +
@@ -247,4 +297,107 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
     CHECK(c.r.output.find(c.names) != std::string::npos);
   }
   CHECK(ReadText(tmp / "userdir/notes.txt") == "mine");
+}
+
+namespace {
+
+// `sacct -c` rows (Slurm's job completion records) by job id: name, state, CPUs, elapsed.
+std::map<std::string, std::vector<std::string>> SacctRows() {
+  const auto r = Run("sacct -c -n -P -o JobID,JobName,State,NCPUS,Elapsed");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::map<std::string, std::vector<std::string>> rows;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> f;
+    std::istringstream fields(line);
+    for (std::string x; std::getline(fields, x, '|');) f.push_back(x);
+    if (f.size() == 5) rows[f[0]] = f;
+  }
+  return rows;
+}
+
+// KEY=VALUE of `scontrol show job -o ID` (one line per job).
+std::string JobField(const std::string& job_line, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(job_line, m, std::regex("(^| )" + key + "=([^ ]*)"))) return "";
+  return m[2];
+}
+
+// history.jsonl without the steps' wall times (the only figures that differ between runs).
+std::vector<nlohmann::json> HistoryWithoutTimes(const std::string& path) {
+  std::vector<nlohmann::json> rows = History(path);
+  for (auto& row : rows)
+    for (auto& step : row.at("steps")) step.erase("seconds");
+  return rows;
+}
+
+}  // namespace
+
+// Run by tests/nightly/with_slurm.sh (CTest `nightly_slurm`), which starts a single-node Slurm
+// cluster around it; hidden from the plain test list.
+TEST_CASE("nightly on Slurm: every rule a Slurm job, the same history and index as locally",
+          "[.][slurm]") {
+  const char* slurm_dir = std::getenv("STEREOCAL_SLURM_DIR");
+  if (!slurm_dir) FAIL("run through tests/nightly/with_slurm.sh (it starts the cluster)");
+  TempDir tmp("nightly-slurm");
+  MakeReference(tmp / "reference");
+  const std::string day = tmp / "day";
+  MakeNightlyDay(day, "no-nav");
+  // The node has the machine's cores (2 here): selfcal asks for 2, eval for 1, in both runs.
+  const std::string threads = " --config 'threads={\"selfcal\": 2, \"eval\": 1}'";
+  const std::string base = "nightly --sessions " + day + " --reference " + (tmp / "reference") +
+                           " --config eval_frames=1" + threads + " --night 2026-12-05";
+  auto r = RunCli(base + " --out " + (tmp / "local") + " --jobs 2");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 1);  // the broken session
+
+  // The shipped profile with this cluster's sizes: threads the node has; status from squeue
+  // (sacct needs slurmdbd for running jobs); short waits (one machine, no shared file system).
+  std::string profile = ReadText(SourcePath("workflows/profiles/slurm/config.yaml"));
+  const std::string before = profile;
+  profile = std::regex_replace(profile, std::regex("selfcal: 4\n"), "selfcal: 2\n");
+  profile = std::regex_replace(profile, std::regex("(selfcal_epipolar|eval): 4\n"), "$1: 1\n");
+  profile = std::regex_replace(profile, std::regex("latency-wait: 60"), "latency-wait: 5");
+  REQUIRE(profile != before);
+  REQUIRE(profile.find(": 4\n") == std::string::npos);
+  fs::create_directories(tmp / "profile");
+  std::ofstream(tmp / "profile/config.yaml")
+      << profile << "slurm-status-command: squeue\nslurm-init-seconds-before-status-checks: 2\n";
+  r = RunCli(base + " --out " + (tmp / "slurm") + " --jobs 3 --profile " + (tmp / "profile"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 1);
+
+  // Every selfcal, eval and report job went through Slurm and completed (a step's failure is
+  // recorded in its status.json, not the job's state); record and index ran on the submit host.
+  std::map<std::string, int> per_rule;
+  std::set<std::string> job_names;
+  for (const auto& [id, row] : SacctRows()) {
+    job_names.insert(row[1]);
+    INFO("job " << id << ": " << row[1] << " " << row[2]);
+    const std::string job = Run("scontrol show job -o " + id).output;
+    std::smatch rule;
+    REQUIRE(std::regex_search(job, rule, std::regex("Comment=rule_([a-z_]+?)_wildcards_")));
+    ++per_rule[rule[1]];
+    CHECK(row[2] == "COMPLETED");
+    const std::map<std::string, std::pair<std::string, std::string>> want = {
+        {"selfcal", {"2", "2000M"}}, {"eval", {"1", "1000M"}}, {"report", {"1", "500M"}}};
+    REQUIRE(want.count(rule[1]));
+    CHECK(row[3] == want.at(rule[1]).first);
+    CHECK(JobField(job, "MinMemoryNode") == want.at(rule[1]).second);
+    CHECK(JobField(job, "JobName") == row[1]);
+    WARN("slurm job " << id << " " << rule[1] << ": " << JobField(job, "Comment") << " elapsed "
+                      << row[4]);
+  }
+  CHECK(per_rule == std::map<std::string, int>{{"eval", 3}, {"report", 3}, {"selfcal", 3}});
+  CHECK(job_names.size() == 1);  // Snakemake names every job of a run by the run's id
+
+  // The same history (but the wall times) and the same index as the local run.
+  CHECK(HistoryWithoutTimes(tmp / "local/history.jsonl") ==
+        HistoryWithoutTimes(tmp / "slurm/history.jsonl"));
+  CHECK(History(tmp / "slurm/history.jsonl").size() == 3);
+  CHECK(ReadText(tmp / "local/index.html") == ReadText(tmp / "slurm/index.html"));
+  for (const char* s : {"s2-a", "no-nav", "broken"})
+    CHECK(ReadJson(tmp / "local/nights/2026-12-05/" + s + "/record.json")["status"] ==
+          ReadJson(tmp / "slurm/nights/2026-12-05/" + s + "/record.json")["status"]);
 }

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/test_util.h"
 
@@ -61,6 +62,32 @@ inline void SimulateSea(const std::string& dir, const std::string& preset,
                         " --threads 2 --quiet --out " + dir);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
+}
+
+// The lines of a history.jsonl.
+inline std::vector<nlohmann::json> History(const std::string& path) {
+  std::vector<nlohmann::json> rows;
+  std::ifstream f(path);
+  for (std::string line; std::getline(f, line);)
+    if (!line.empty()) rows.push_back(nlohmann::json::parse(line));
+  return rows;
+}
+
+// A night's folder of three sessions: `s2-a` (a short s2-facade session), `no_nav_name` (the same
+// images without nav0/, so the epipolar method) and `broken` (no session.yaml, fails in selfcal).
+inline void MakeNightlyDay(const std::string& day, const std::string& no_nav_name) {
+  SimulateSea(day + "/s2-a", "s2-facade");
+  const std::filesystem::path no_nav = std::filesystem::path(day) / no_nav_name;
+  std::filesystem::create_directories(no_nav);
+  for (const auto& e : std::filesystem::directory_iterator(day + "/s2-a"))
+    if (e.path().filename() != "nav0")
+      std::filesystem::copy(e.path(), no_nav / e.path().filename(),
+                            std::filesystem::copy_options::recursive |
+                                std::filesystem::copy_options::create_hard_links);
+  REQUIRE(std::filesystem::exists(no_nav / "session.yaml"));
+  REQUIRE(!std::filesystem::exists(no_nav / "nav0"));
+  std::filesystem::create_directories(day + "/broken/cam0");
+  std::ofstream(day + "/broken/notes.txt") << "not a session\n";
 }
 
 // The count of a rule in Snakemake's job table ("selfcal        2"); -1 when absent.

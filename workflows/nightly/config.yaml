@@ -33,6 +33,13 @@ report_dir: ""
 # Alert thresholds and trend settings. Empty: workflows/nightly/thresholds.yaml.
 thresholds: ""
 
+# The self-calibration method per session: auto (SRE where the session has navigation,
+# nav0/data.csv; the epipolar method, `selfcal --method epipolar`, where it has none), sre,
+# epipolar, or both (SRE and the epipolar method side by side: evaluated as calibrations `selfcal`
+# and `epipolar`, the epipolar rig change as epipolar_* metrics; a session without navigation gets
+# the epipolar method only). A session without navigation fails only with `sre`.
+method: auto
+
 # Stereo pairs used by selfcal (the first N; 0: all). Short test sessions use all of theirs.
 selfcal_frames: 0
 

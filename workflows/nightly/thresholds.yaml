@@ -13,6 +13,9 @@ limits:
   roll_change_deg: 0.2
   focal_change_left_pct: 1.0
   focal_change_right_pct: 1.0
+  # The epipolar method's rig change when it runs beside SRE (method both), the same limits.
+  epipolar_*_change_deg: 0.2
+  epipolar_focal_change_*_pct: 1.0
   # Median vertical disparity after rectification, per calibration (a good calibration leaves a
   # few hundredths of a pixel; 0.5 px starts to cost SGBM matches).
   rect_median_abs_dy_px.reference: 0.5

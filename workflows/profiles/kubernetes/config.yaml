@@ -34,11 +34,14 @@ default-resources:
 
 set-threads:
   selfcal: 4
+  selfcal_epipolar: 4
   eval: 4
 
 # From the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB), with headroom (docs/nightly.md, "Measured resources").
 set-resources:
   selfcal:
+    mem_mb: 2000
+  selfcal_epipolar:
     mem_mb: 2000
   eval:
     mem_mb: 1000

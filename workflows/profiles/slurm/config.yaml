@@ -23,12 +23,16 @@ default-resources:
 # Threads per job: selfcal's feature extraction and eval's SGBM use them.
 set-threads:
   selfcal: 4
+  selfcal_epipolar: 4
   eval: 4
 
 # Per rule, from the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB) (docs/nightly.md, "Measured resources"): peak memory with
 # headroom, wall time with headroom for slower nodes.
 set-resources:
   selfcal:
+    mem_mb: 2000
+    runtime: 30
+  selfcal_epipolar:
     mem_mb: 2000
     runtime: 30
   eval:
