@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -76,9 +77,14 @@ TEST_CASE(
     "trends and alerts",
     "[nightly][integration]") {
   TempDir tmp("nightly");
-  MakeReference(tmp / "reference");
   const std::string day = tmp / "day1", html_name = "<img src=x onerror=alert(1)>";
-  MakeNightlyDay(day, html_name);
+  MakeReferenceAndDay(tmp / "reference", day, html_name);
+  // Night 2's knocked session renders while night 1 runs (its truth/ is not needed: the alert
+  // comes from selfcal's rig change against the reference).
+  const std::string day2 = tmp / "day2";
+  fs::create_directories(day2);
+  const std::string knocked_simulation = SeaSimulation(day2 + "/knocked", "", 0.5);
+  auto knocked = std::async(std::launch::async, [&] { return RunCli(knocked_simulation); });
   const std::string base =
       "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;
 
@@ -170,9 +176,11 @@ TEST_CASE(
   // Night 2, default method, one job at a time: s2-a again and a session whose right camera
   // turned 0.5 deg: it is appended, the trend is drawn, and the rig change alerts (exit 3)
   // naming the session.
-  const std::string day2 = tmp / "day2";
-  REQUIRE(Run("mkdir -p " + day2 + " && cp -al " + day + "/s2-a " + day2 + "/s2-a").exit_code == 0);
-  SimulateSea(day2 + "/knocked", "", 0.5);
+  const CommandResult simulated = knocked.get();
+  INFO(simulated.output);
+  REQUIRE(simulated.exit_code == 0);
+  fs::remove_all(day2 + "/knocked/truth");
+  REQUIRE(Run("cp -al " + day + "/s2-a " + day2 + "/s2-a").exit_code == 0);
   r = RunCli("nightly --sessions " + day2 + " --reference " + (tmp / "reference") + kFast +
              " --out " + (tmp / "out") + " --night 2026-12-02 --jobs 1");
   INFO(r.output);
@@ -341,9 +349,8 @@ TEST_CASE("nightly on Slurm: every rule a Slurm job, the same history and index 
   const char* slurm_dir = std::getenv("STEREOCAL_SLURM_DIR");
   if (!slurm_dir) FAIL("run through tests/nightly/with_slurm.sh (it starts the cluster)");
   TempDir tmp("nightly-slurm");
-  MakeReference(tmp / "reference");
   const std::string day = tmp / "day";
-  MakeNightlyDay(day, "no-nav");
+  MakeReferenceAndDay(tmp / "reference", day, "no-nav");
   // The node has the machine's cores (2 here): selfcal asks for 2, eval for 1, in both runs.
   const std::string threads = " --config 'threads={\"selfcal\": 2, \"eval\": 1}'";
   const std::string base = "nightly --sessions " + day + " --reference " + (tmp / "reference") +

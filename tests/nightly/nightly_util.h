@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -30,22 +31,41 @@ inline nlohmann::json ReadJson(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
-// The base rig as the onshore reference: the truth of a one-frame onshore session (the onshore
-// preset renders the base rig unperturbed, docs/scenario-format.md).
-inline void MakeReference(const std::string& dir) {
-  const auto r =
-      RunCli("simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
+// Runs the CLI commands at the same time (the simulations are partly serial, so two of them fill
+// the cores better than one after the other) and requires each to succeed.
+inline void RunCliConcurrently(const std::vector<std::string>& commands) {
+  std::vector<std::future<CommandResult>> runs;
+  for (const auto& c : commands)
+    runs.push_back(std::async(std::launch::async, [c] { return RunCli(c); }));
+  for (auto& run : runs) {
+    const CommandResult r = run.get();
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  }
+}
+
+// The simulation of the base rig as the onshore reference: a one-frame onshore session (the
+// onshore preset renders the base rig unperturbed, docs/scenario-format.md) next to `dir`;
+// CopyReference makes its truth the reference CALDIR `dir`.
+inline std::string ReferenceSimulation(const std::string& dir) {
+  return "simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore";
+}
+
+inline void CopyReference(const std::string& dir) {
   std::filesystem::create_directories(dir);
   for (const char* f : {"left.cameramodel", "right.cameramodel"})
     std::filesystem::copy_file(dir + ".onshore/truth/" + f, dir + "/" + f);
 }
 
-// A short s2-facade session; with right_yaw_deg != 0 its right camera is turned that much
-// further inwards than the base rig (instead of the preset's 0.05 deg).
-inline void SimulateSea(const std::string& dir, const std::string& preset,
-                        double right_yaw_deg = 0) {
+inline void MakeReference(const std::string& dir) {
+  RunCliConcurrently({ReferenceSimulation(dir)});
+  CopyReference(dir);
+}
+
+// The simulation of a short s2-facade session; with right_yaw_deg != 0 its right camera is
+// turned that much further inwards than the base rig (instead of the preset's 0.05 deg).
+inline std::string SeaSimulation(const std::string& dir, const std::string& preset,
+                                 double right_yaw_deg = 0) {
   std::string source = "--preset " + (preset.empty() ? std::string("s2-facade") : preset);
   if (right_yaw_deg != 0) {
     std::string text = ReadText(SourcePath("scenarios/s2-facade.yaml"));
@@ -58,10 +78,13 @@ inline void SimulateSea(const std::string& dir, const std::string& preset,
     std::ofstream(dir + ".yaml") << text;
     source = "--scenario " + dir + ".yaml";
   }
-  const auto r = RunCli("simulate " + source + " --frames " + std::to_string(kNightlyFrames) +
-                        " --threads 2 --quiet --out " + dir);
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
+  return "simulate " + source + " --frames " + std::to_string(kNightlyFrames) +
+         " --threads 2 --quiet --out " + dir;
+}
+
+inline void SimulateSea(const std::string& dir, const std::string& preset,
+                        double right_yaw_deg = 0) {
+  RunCliConcurrently({SeaSimulation(dir, preset, right_yaw_deg)});
 }
 
 // The lines of a history.jsonl.
@@ -73,14 +96,18 @@ inline std::vector<nlohmann::json> History(const std::string& path) {
   return rows;
 }
 
-// A night's folder of three sessions: `s2-a` (a short s2-facade session), `no_nav_name` (the same
-// images without nav0/, so the epipolar method) and `broken` (no session.yaml, fails in selfcal).
-inline void MakeNightlyDay(const std::string& day, const std::string& no_nav_name) {
-  SimulateSea(day + "/s2-a", "s2-facade");
+// The reference CALDIR and a night's folder of three sessions: `s2-a` (a short s2-facade
+// session), `no_nav_name` (the same images without nav0/, so the epipolar method, and without
+// truth/, which nothing checks there and eval would spend time on) and `broken` (no
+// session.yaml, fails in selfcal).
+inline void MakeReferenceAndDay(const std::string& reference, const std::string& day,
+                                const std::string& no_nav_name) {
+  RunCliConcurrently({ReferenceSimulation(reference), SeaSimulation(day + "/s2-a", "s2-facade")});
+  CopyReference(reference);
   const std::filesystem::path no_nav = std::filesystem::path(day) / no_nav_name;
   std::filesystem::create_directories(no_nav);
   for (const auto& e : std::filesystem::directory_iterator(day + "/s2-a"))
-    if (e.path().filename() != "nav0")
+    if (e.path().filename() != "nav0" && e.path().filename() != "truth")
       std::filesystem::copy(e.path(), no_nav / e.path().filename(),
                             std::filesystem::copy_options::recursive |
                                 std::filesystem::copy_options::create_hard_links);
