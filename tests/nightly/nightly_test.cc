@@ -83,7 +83,7 @@ TEST_CASE(
   // comes from selfcal's rig change against the reference).
   const std::string day2 = tmp / "day2";
   fs::create_directories(day2);
-  const std::string knocked_simulation = SeaSimulation(day2 + "/knocked", "", 0.5);
+  const std::string knocked_simulation = SeaSimulation(day2 + "/knocked", 0.5);
   auto knocked = std::async(std::launch::async, [&] { return RunCli(knocked_simulation); });
   const std::string base =
       "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;

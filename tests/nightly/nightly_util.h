@@ -44,11 +44,54 @@ inline void RunCliConcurrently(const std::vector<std::string>& commands) {
   }
 }
 
+// The base rig at half resolution next to `dir` (`dir`.rig.yaml): the same lenses, baseline and
+// mounting with a quarter of the pixels (the focal lengths and principal point halved; the
+// distortion acts on normalized coordinates and stays). The nightly tests check the workflow,
+// not calibration accuracy, and rendering, features and SGBM scale with the pixel count.
+inline std::string HalfResolutionRig(const std::string& dir) {
+  std::string text = ReadText(SourcePath("scenarios/rig.yaml"));
+  const std::string before = text;
+  text = std::regex_replace(text, std::regex("width: 1224"), "width: 612");
+  text = std::regex_replace(text, std::regex("height: 1024"), "height: 512");
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"1238.0, 1238.0, 615.0, 538.0,", "619.0, 619.0, 307.5, 269.0,"},
+           {"1236.5, 1236.5, 622.0, 533.0,", "618.25, 618.25, 311.0, 266.5,"}}) {
+    const size_t at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+  }
+  REQUIRE(text.find("width: 612") != std::string::npos);
+  REQUIRE(text.find("height: 512") != std::string::npos);
+  const std::string path = dir + ".rig.yaml";
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream(path) << text;
+  return path;
+}
+
+// A preset's scenario on the half-resolution rig, written next to `dir` (`dir`.yaml); with
+// right_yaw_deg != 0 its right camera is turned that much further inwards than the base rig
+// (instead of the preset's perturbation).
+inline std::string HalfResolutionScenario(const std::string& dir, const std::string& preset,
+                                          double right_yaw_deg = 0) {
+  std::string text = ReadText(SourcePath("scenarios/" + preset + ".yaml"));
+  REQUIRE(text.find("rig: rig.yaml") != std::string::npos);
+  text = std::regex_replace(text, std::regex("rig: rig.yaml"), "rig: " + HalfResolutionRig(dir));
+  if (right_yaw_deg != 0) {
+    text = std::regex_replace(text, std::regex("rig_perturbation: \\{[^}]*\\}"),
+                              "rig_perturbation: {right_yaw_deg: " + std::to_string(right_yaw_deg) +
+                                  ", right_focal_scale: 1.003}");
+    REQUIRE(text.find("right_yaw_deg: " + std::to_string(right_yaw_deg)) != std::string::npos);
+  }
+  std::ofstream(dir + ".yaml") << text;
+  return dir + ".yaml";
+}
+
 // The simulation of the base rig as the onshore reference: a one-frame onshore session (the
 // onshore preset renders the base rig unperturbed, docs/scenario-format.md) next to `dir`;
 // CopyReference makes its truth the reference CALDIR `dir`.
 inline std::string ReferenceSimulation(const std::string& dir) {
-  return "simulate --preset onshore --frames 1 --threads 2 --quiet --out " + dir + ".onshore";
+  return "simulate --scenario " + HalfResolutionScenario(dir + ".onshore", "onshore") +
+         " --frames 1 --threads 2 --quiet --out " + dir + ".onshore";
 }
 
 inline void CopyReference(const std::string& dir) {
@@ -57,34 +100,11 @@ inline void CopyReference(const std::string& dir) {
     std::filesystem::copy_file(dir + ".onshore/truth/" + f, dir + "/" + f);
 }
 
-inline void MakeReference(const std::string& dir) {
-  RunCliConcurrently({ReferenceSimulation(dir)});
-  CopyReference(dir);
-}
-
 // The simulation of a short s2-facade session; with right_yaw_deg != 0 its right camera is
 // turned that much further inwards than the base rig (instead of the preset's 0.05 deg).
-inline std::string SeaSimulation(const std::string& dir, const std::string& preset,
-                                 double right_yaw_deg = 0) {
-  std::string source = "--preset " + (preset.empty() ? std::string("s2-facade") : preset);
-  if (right_yaw_deg != 0) {
-    std::string text = ReadText(SourcePath("scenarios/s2-facade.yaml"));
-    text = std::regex_replace(text, std::regex("rig: rig.yaml"),
-                              "rig: " + SourcePath("scenarios/rig.yaml"));
-    text = std::regex_replace(text, std::regex("rig_perturbation: \\{[^}]*\\}"),
-                              "rig_perturbation: {right_yaw_deg: " + std::to_string(right_yaw_deg) +
-                                  ", right_focal_scale: 1.003}");
-    REQUIRE(text.find("right_yaw_deg: " + std::to_string(right_yaw_deg)) != std::string::npos);
-    std::ofstream(dir + ".yaml") << text;
-    source = "--scenario " + dir + ".yaml";
-  }
-  return "simulate " + source + " --frames " + std::to_string(kNightlyFrames) +
-         " --threads 2 --quiet --out " + dir;
-}
-
-inline void SimulateSea(const std::string& dir, const std::string& preset,
-                        double right_yaw_deg = 0) {
-  RunCliConcurrently({SeaSimulation(dir, preset, right_yaw_deg)});
+inline std::string SeaSimulation(const std::string& dir, double right_yaw_deg = 0) {
+  return "simulate --scenario " + HalfResolutionScenario(dir, "s2-facade", right_yaw_deg) +
+         " --frames " + std::to_string(kNightlyFrames) + " --threads 2 --quiet --out " + dir;
 }
 
 // The lines of a history.jsonl.
@@ -102,7 +122,7 @@ inline std::vector<nlohmann::json> History(const std::string& path) {
 // session.yaml, fails in selfcal).
 inline void MakeReferenceAndDay(const std::string& reference, const std::string& day,
                                 const std::string& no_nav_name) {
-  RunCliConcurrently({ReferenceSimulation(reference), SeaSimulation(day + "/s2-a", "s2-facade")});
+  RunCliConcurrently({ReferenceSimulation(reference), SeaSimulation(day + "/s2-a")});
   CopyReference(reference);
   const std::filesystem::path no_nav = std::filesystem::path(day) / no_nav_name;
   std::filesystem::create_directories(no_nav);
