@@ -179,6 +179,52 @@ def accepted_flag(info):
     return info["accepted"] if isinstance(info.get("accepted"), bool) else None
 
 
+HEALTH_RANGES_M = [10, 25, 50, 100, 200]
+FOCALS = ["left.fx", "left.fy", "right.fx", "right.fy"]
+
+
+def common_focal_scale_sigma(state):
+    """1-sigma of the mean relative change of the four focal lengths, from the covariance when
+    it has them (else their sigmas, taken as independent)."""
+    names, values = state.get("names") or [], state.get("values") or []
+    if not all(f in names for f in FOCALS):
+        return None
+    grad = np.array([0.25 / values[names.index(f)] for f in FOCALS])
+    cov_names = state.get("covariance_names") or []
+    cov = state.get("covariance")
+    if cov and all(f in cov_names for f in FOCALS):
+        idx = [cov_names.index(f) for f in FOCALS]
+        c = np.array([[cov[i][j] if cov[i][j] is not None else 0.0 for j in idx] for i in idx])
+    else:
+        sig = state.get("sigma") or []
+        c = np.diag([(sig[names.index(f)] or 0.0) ** 2 for f in FOCALS])
+    return float(math.sqrt(max(0.0, grad @ c @ grad)))
+
+
+def depth_health(metrics, info, accepted):
+    """What keeping the reference instead of selfcal's calibration costs in depth at
+    HEALTH_RANGES_M, from selfcal's change and its 1-sigma (calibration.json state): a yaw error
+    dpsi shifts the disparity by f dpsi, so the depth by Z^2 f dpsi / (f B) = Z^2 dpsi / B; a
+    common focal scale error s scales every depth by s, so Z s."""
+    state = info.get("state") or {}
+    names, sigma = state.get("names") or [], state.get("sigma") or []
+    baseline = state.get("baseline_m")
+    if "yaw" not in names or not baseline or "yaw_change_deg" not in metrics:
+        return None
+    dpsi = math.radians(metrics["yaw_change_deg"])
+    sigma_psi = sigma[names.index("yaw")] or 0.0
+    scale = (metrics["focal_change_left_pct"] + metrics["focal_change_right_pct"]) / 200
+    sigma_scale = common_focal_scale_sigma(state) or 0.0
+    zs = HEALTH_RANGES_M
+    return {"accepted": accepted, "baseline_m": baseline, "yaw_change_rad": dpsi,
+            "yaw_sigma_rad": sigma_psi, "focal_scale_change": scale, "focal_scale_sigma": sigma_scale,
+            "ranges_m": zs,
+            "depth_error_yaw_m": [z * z * abs(dpsi) / baseline for z in zs],
+            "depth_error_yaw_sigma_m": [z * z * sigma_psi / baseline for z in zs],
+            "depth_error_focal_m": [z * abs(scale) for z in zs],
+            "depth_error_focal_sigma_m": [z * sigma_scale for z in zs]}
+
+
 def cmd_record(a):
     compare = parse_compare(a.compare)
     steps = step_statuses(a, compare)
@@ -201,6 +247,7 @@ def cmd_record(a):
         "reference": {"dir": os.path.abspath(a.reference), "sha256": file_digest(ref_files)},
         "accepted": None,
         "report": None,
+        "health": None,
         "metrics": {},
     }
     metrics = {}
@@ -210,6 +257,7 @@ def cmd_record(a):
         metrics.update(m)
         rec["accepted"] = accepted_flag(info)
         rec["git"] = (info.get("software") or {}).get("git") or info.get("software_git") or ""
+        rec["health"] = depth_health(m, info, rec["accepted"])
     for name, d in compare.items():
         if steps[f"selfcal_{name}"].get("status") == "ok":
             m, info = selfcal_metrics(ref, d, f"{name}_")
@@ -268,7 +316,21 @@ def load_thresholds(path):
     for k, v in (trend["mad_floor"] or {}).items():
         if not isinstance(v, (int, float)) or not v >= 0:
             raise InputError(f"{path}: trend.mad_floor.{k}: '{v}' is not a number >= 0")
-    return {"limits": limits, "require_accepted": t.get("require_accepted", True), "trend": trend}
+    return {"limits": limits, "require_accepted": t.get("require_accepted", True), "trend": trend,
+            "health": load_health_limit(path, t.get("health"))}
+
+
+def load_health_limit(path, h):
+    """health: {range_m: R, max_depth_error_m: X}: alert when keeping the reference costs more
+    than X m of depth at R m (None: no such alert)."""
+    if h is None:
+        return None
+    if not isinstance(h, dict) or set(h) != {"range_m", "max_depth_error_m"}:
+        raise InputError(f"{path}: health must be {{range_m: R, max_depth_error_m: X}}")
+    for k, v in h.items():
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
+            raise InputError(f"{path}: health.{k}: '{v}' is not a positive number")
+    return h
 
 
 def matching(patterns, key):
@@ -323,6 +385,32 @@ def night_values(history, metric):
     return {n: float(np.median(v)) for n, v in per.items()}
 
 
+def keep_reference_error_m(health, z):
+    """(depth error, its 1-sigma) of keeping the reference at range z: the rotation and focal
+    parts added (their signs depend on the scene side; the sum is the bound), sigmas in
+    quadrature."""
+    yaw = z * z * abs(health["yaw_change_rad"]) / health["baseline_m"]
+    focal = z * abs(health["focal_scale_change"])
+    sigma = math.hypot(z * z * health["yaw_sigma_rad"] / health["baseline_m"], z * health["focal_scale_sigma"])
+    return yaw + focal, sigma
+
+
+def health_alerts(records, limit):
+    alerts = []
+    for r in records:
+        h = r.get("health")
+        # Only an accepted calibration (or one not judged) says what the reference costs.
+        if limit is None or r["status"] != "ok" or not h or h.get("accepted") is False:
+            continue
+        err, sigma = keep_reference_error_m(h, limit["range_m"])
+        if err > limit["max_depth_error_m"]:
+            alerts.append({"session": r["session"], "kind": "health", "metric": "keep_reference_depth_error_m",
+                           "value": err, "limit": limit["max_depth_error_m"], "range_m": limit["range_m"],
+                           "message": f"keeping the reference costs {err:.3g} +- {sigma:.2g} m of depth at "
+                                      f"{limit['range_m']:g} m (limit {limit['max_depth_error_m']:g} m)"})
+    return alerts
+
+
 def alerts_for(night, records, history, th):
     alerts = []
     for r in records:
@@ -338,6 +426,7 @@ def alerts_for(night, records, history, th):
                 alerts.append({"session": r["session"], "kind": "threshold", "metric": k, "value": v,
                                "limit": th["limits"][p],
                                "message": f"|{k}| = {abs(v):.4g} exceeds {th['limits'][p]:g}"})
+    alerts += health_alerts(records, th["health"])
     tr = th["trend"]
     for metric in tr["metrics"]:
         earlier = night_values([h for h in history if h["night"] < night], metric)
@@ -437,6 +526,14 @@ def trend_plots(history, metrics, th):
     return out
 
 
+def health_cell(h):
+    if not h:
+        return "n/a"
+    parts = [keep_reference_error_m(h, z) for z in HEALTH_RANGES_M]
+    text = " / ".join(f"{e:.2f}&plusmn;{sg:.2f}" for e, sg in parts)
+    return text + ("" if h.get("accepted") is not False else "<br>(not accepted)")
+
+
 def session_table(records, base):
     bins = sorted({k.split(".", 2)[2] for r in records for k in r["metrics"] if k.startswith("depth_bias_m.")},
                   key=lambda b: float(b.split("-")[0]))
@@ -448,6 +545,7 @@ def session_table(records, base):
                       f"<th>{esc(p + ' ' if p else '')}focal change L / R [%]</th>" for p in rigs)
             + "".join(f"<th>rect. median |dy| {esc(c)} [px]</th>" for c in cals)
             + "".join(f"<th>depth bias vs GNSS {esc(b)} [m] ({'/'.join(cals)})</th>" for b in bins)
+            + f"<th>keep reference: depth error at {'/'.join(f'{z:g}' for z in HEALTH_RANGES_M)} m [m]</th>"
             + "<th>report</th></tr>")
     rows = []
     for r in records:
@@ -466,6 +564,7 @@ def session_table(records, base):
                       f"{fmt(m.get(p + 'focal_change_right_pct'))}</td>"]
         cells += [f"<td>{fmt(m.get(f'rect_median_abs_dy_px.{c}'), 4)}</td>" for c in cals]
         cells += ["<td>" + " / ".join(fmt(m.get(f"depth_bias_m.{c}.{b}"), 2) for c in cals) + "</td>" for b in bins]
+        cells.append(f"<td>{health_cell(r.get('health'))}</td>")
         link = f"<a href='{href(r['report'], base)}'>report</a>" if r.get("report") else "-"
         cells.append(f"<td>{link}</td>")
         rows.append("<tr>" + "".join(cells) + "</tr>")

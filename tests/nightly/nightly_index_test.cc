@@ -91,3 +91,51 @@ TEST_CASE("make_index: a bad thresholds file is refused naming the key", "[night
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("format") != std::string::npos);
 }
+
+namespace {
+
+// A record whose selfcal moved the yaw by `yaw_rad` and the common focal scale by `scale`.
+nlohmann::json HealthRecord(const std::string& session, double yaw_rad, double scale,
+                            bool accepted) {
+  nlohmann::json r = Record("2026-11-07", session, yaw_rad * 180 / M_PI);
+  r["accepted"] = accepted;
+  r["health"] = {{"accepted", accepted},        {"baseline_m", 1.8},
+                 {"yaw_change_rad", yaw_rad},   {"yaw_sigma_rad", 1e-4},
+                 {"focal_scale_change", scale}, {"focal_scale_sigma", 0.001}};
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("make_index: the health alert when keeping the reference costs too much depth",
+          "[nightly][unit]") {
+  TempDir tmp("nightly-index-health");
+  std::ofstream(tmp / "th.yaml") << "format: stereocal-nightly-thresholds/1\n"
+                                    "require_accepted: false\n"
+                                    "health: {range_m: 100, max_depth_error_m: 5.0}\n";
+  // At 100 m: yaw part 100^2 * 0.001 / 1.8 = 5.556 m, focal part 100 * 0.002 = 0.2 m.
+  const auto r = RunIndex(tmp.path(), "2026-11-07",
+                          {HealthRecord("moved", 0.001, 0.002, true),
+                           HealthRecord("steady", 0.0005, -0.002, true),  // 2.778 + 0.2 m
+                           HealthRecord("refused", 0.001, 0.002, false)},
+                          tmp / "th.yaml");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json alerts = ReadJson(tmp / "night.json")["alerts"];
+  REQUIRE(alerts.size() == 1);
+  CHECK(alerts[0]["session"] == "moved");
+  CHECK(alerts[0]["kind"] == "health");
+  CHECK(std::abs(alerts[0]["value"].get<double>() - (1e4 * 0.001 / 1.8 + 0.2)) < 1e-9);
+  // The index shows each session's cost at the five ranges with its 1-sigma: 10 m for "moved":
+  // 100 * 0.001 / 1.8 + 10 * 0.002 = 0.076 m, sigma hypot(100 * 1e-4 / 1.8, 10 * 0.001) = 0.011.
+  const std::string index = ReadText(tmp / "index.html");
+  CHECK(index.find("keep reference: depth error at 10/25/50/100/200 m [m]") != std::string::npos);
+  CHECK(index.find("0.08&plusmn;0.01 / ") != std::string::npos);
+  // A bad health limit is refused naming the key.
+  std::ofstream(tmp / "bad.yaml") << "format: stereocal-nightly-thresholds/1\n"
+                                     "health: {range_m: -1, max_depth_error_m: 5.0}\n";
+  const auto bad = Run(std::string(STEREOCAL_PYTHON) + " " + SourcePath("report/make_index.py") +
+                       " check-thresholds " + (tmp / "bad.yaml"));
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.output.find("health.range_m") != std::string::npos);
+}

@@ -29,6 +29,11 @@ limits:
 # write the flag; then nothing is judged).
 require_accepted: true
 
+# Health: alert when keeping the reference instead of an accepted selfcal calibration costs more
+# than max_depth_error_m of depth at range_m (the record's `health`: Z^2 |dyaw| / B plus
+# Z |common focal change|, docs/nightly.md "Health"). Off unless given, e.g.
+# health: {range_m: 100, max_depth_error_m: 5.0}
+
 # Trend alert: a session's figure compared with the nightly medians of the last `nights` nights
 # before this one: robust z = (value - median) / max(1.4826 * MAD, mad_floor). |z| > robust_z
 # alerts. Fewer than `min_nights` earlier nights: no trend alert for that figure.
