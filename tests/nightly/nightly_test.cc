@@ -2,6 +2,7 @@
 // per session, failures recorded, reruns idempotent, --jobs independent, trends and alerts; dry
 // runs with the shipped profiles; bad inputs; and (CTest `nightly_slurm`) a night on a real
 // single-node Slurm cluster.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -159,6 +160,29 @@ TEST_CASE(
                      selfcal::kRadToDeg) < 1e-9);
   CHECK(m["rect_median_abs_dy_px.selfcal"] ==
         summary["calibrations"]["selfcal"]["rectification"]["median_abs_dy_px"]);
+  // The health: what keeping the reference costs in depth at 100 m, from the rig decomposition
+  // above, the reference's own baseline and focal lengths: Z^2 |dyaw| / B and Z |common focal
+  // change|, with selfcal's yaw 1-sigma.
+  const nlohmann::json& health = rec["health"];
+  REQUIRE(health.is_object());
+  const StereoRig reference_rig = ReadCalDir(tmp / "reference").rig;
+  const StereoRig selfcal_rig = ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig;
+  const double dyaw = std::abs(sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]);
+  CHECK(health["ranges_m"][3] == 100);
+  CHECK(std::abs(health["depth_error_yaw_m"][3].get<double>() /
+                     (100.0 * 100.0 * dyaw / reference_rig.Baseline()) -
+                 1) < 1e-3);
+  const auto mean_f = [](const CameraModel& c) { return (c.fx() + c.fy()) / 2; };
+  const double common_scale = (mean_f(selfcal_rig.left) / mean_f(reference_rig.left) +
+                               mean_f(selfcal_rig.right) / mean_f(reference_rig.right)) /
+                                  2 -
+                              1;
+  CHECK(std::abs(health["depth_error_focal_m"][3].get<double>() - 100 * std::abs(common_scale)) <
+        1e-6);
+  const nlohmann::json state = ReadJson(n1 + "/s2-a/selfcal/caldir/calibration.json")["state"];
+  const auto& names = state["names"];
+  const size_t yaw_at = std::find(names.begin(), names.end(), "yaw") - names.begin();
+  CHECK(health["yaw_sigma_rad"] == state["sigma"][yaw_at]);
 
   auto hist = History(tmp / "out/history.jsonl");
   REQUIRE(hist.size() == 3);
@@ -215,6 +239,16 @@ TEST_CASE(
   CHECK(index2.find("knocked", alerts_at) < index2.find("Sessions of night"));
   CHECK(index2.find("Night 2026-12-01") != std::string::npos);  // the earlier night's table
   CHECK(index2.find("alt=\"trend of yaw_change_deg\"") != std::string::npos);
+  // Every record (a history line) matches docs/schemas/nightly-record.schema.json.
+  int records = 0;
+  for (const auto& e : fs::recursive_directory_iterator(tmp / "out/nights"))
+    if (e.path().filename() == "record.json") {
+      const auto v = ValidateJson("nightly-record", e.path().string());
+      INFO(v.output);
+      CHECK(v.exit_code == 0);
+      ++records;
+    }
+  CHECK(records == 5);
 }
 
 TEST_CASE("nightly: dry runs with the Slurm and Kubernetes profiles list the jobs offline",
@@ -332,6 +366,27 @@ std::string JobField(const std::string& job_line, const std::string& key) {
   return m[2];
 }
 
+// a == b, numbers to a relative 1e-12 (selfcal's covariance may differ in the last bit between
+// two runs of the same input: its solver's parallel reductions).
+bool JsonNear(const nlohmann::json& a, const nlohmann::json& b) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) <= 1e-12 * std::max(std::abs(x), std::abs(y));
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return false;
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it)
+      if (!b.contains(it.key()) || !JsonNear(it.value(), b.at(it.key()))) return false;
+    return true;
+  }
+  if (a.is_array()) {
+    for (size_t i = 0; i < a.size(); ++i)
+      if (!JsonNear(a[i], b[i])) return false;
+    return true;
+  }
+  return a == b;
+}
+
 // history.jsonl without the steps' wall times (the only figures that differ between runs).
 std::vector<nlohmann::json> HistoryWithoutTimes(const std::string& path) {
   std::vector<nlohmann::json> rows = History(path);
@@ -400,8 +455,13 @@ TEST_CASE("nightly on Slurm: every rule a Slurm job, the same history and index 
   CHECK(job_names.size() == 1);  // Snakemake names every job of a run by the run's id
 
   // The same history (but the wall times) and the same index as the local run.
-  CHECK(HistoryWithoutTimes(tmp / "local/history.jsonl") ==
-        HistoryWithoutTimes(tmp / "slurm/history.jsonl"));
+  const auto local_history = HistoryWithoutTimes(tmp / "local/history.jsonl");
+  const auto slurm_history = HistoryWithoutTimes(tmp / "slurm/history.jsonl");
+  REQUIRE(local_history.size() == slurm_history.size());
+  for (size_t i = 0; i < local_history.size(); ++i) {
+    INFO(local_history[i].dump(1) << "\n" << slurm_history[i].dump(1));
+    CHECK(JsonNear(local_history[i], slurm_history[i]));
+  }
   CHECK(History(tmp / "slurm/history.jsonl").size() == 3);
   CHECK(ReadText(tmp / "local/index.html") == ReadText(tmp / "slurm/index.html"));
   for (const char* s : {"s2-a", "no-nav", "broken"})
