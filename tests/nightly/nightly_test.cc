@@ -65,39 +65,14 @@ double YawChangeDeg(const std::string& caldir, const std::string& reference) {
   return (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg;
 }
 
-}  // namespace
+// The folders of the flow test.
+struct Flow {
+  std::string tmp, reference, n1, n2, html_name;
+};
 
-// One flow shares its sessions between the checks (simulating and self-calibrating dominate):
-// night 1 runs both methods (SRE where there is navigation, the epipolar method everywhere) on
-// a session, a session without navigation and a broken folder, two jobs at once; its rerun does
-// nothing; night 2 (the default method, one job at a time) gets the same session again, so its
-// figures must equal night 1's, and a knocked camera, which alerts.
-TEST_CASE(
-    "nightly: both methods side by side, a session without navigation gets the epipolar method, "
-    "a broken session is listed, a rerun does nothing, --jobs 1 equals --jobs 2, a second night "
-    "trends and alerts",
-    "[nightly][integration]") {
-  TempDir tmp("nightly");
-  const std::string day = tmp / "day1", html_name = "<img src=x onerror=alert(1)>";
-  MakeReferenceAndDay(tmp / "reference", day, html_name);
-  // Night 2's knocked session renders while night 1 runs (its truth/ is not needed: the alert
-  // comes from selfcal's rig change against the reference).
-  const std::string day2 = tmp / "day2";
-  fs::create_directories(day2);
-  const std::string knocked_simulation = SeaSimulation(day2 + "/knocked", 0.5);
-  auto knocked = std::async(std::launch::async, [&] { return RunCli(knocked_simulation); });
-  const std::string base =
-      "nightly --sessions " + day + " --reference " + (tmp / "reference") + kFast;
-
-  // Night 1, two jobs at once: the broken session fails (exit 1), the others go on; the session
-  // without navigation is self-calibrated with the epipolar method and is not a failure.
-  const std::string both = " --config method=both";
-  auto r = RunCli(base + both + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 1);
-  CHECK(r.output.find("FAILED broken (selfcal)") != std::string::npos);
-  CHECK(r.output.find("FAILED <img") == std::string::npos);
-  const std::string n1 = tmp / "out/nights/2026-12-01";
+// Night 1's sessions: statuses, which method ran, the index and the report of the HTML-named one.
+void CheckNight1(const Flow& f) {
+  const std::string &n1 = f.n1, &html_name = f.html_name;
   const nlohmann::json night = ReadJson(n1 + "/night.json");
   REQUIRE(night["sessions"].size() == 3);
   std::map<std::string, nlohmann::json> by_name;
@@ -118,10 +93,10 @@ TEST_CASE(
   const nlohmann::json rec_html = ReadJson(n1 + "/" + html_name + "/record.json");
   CHECK(rec_html["method"] == "epipolar");
   CHECK(std::abs(rec_html["metrics"]["yaw_change_deg"].get<double>() -
-                 YawChangeDeg(n1 + "/" + html_name + "/selfcal/caldir", tmp / "reference")) < 1e-9);
+                 YawChangeDeg(n1 + "/" + html_name + "/selfcal/caldir", f.reference)) < 1e-9);
   // The index lists all three, the broken one with its error, the session without navigation
   // as ok, and escapes the HTML-like name.
-  const std::string index = ReadText(tmp / "out/index.html");
+  const std::string index = ReadText(f.tmp + "/out/index.html");
   CHECK(index.find("has no navigation") == std::string::npos);
   CHECK(index.find("failed in selfcal") != std::string::npos);
   CHECK(index.find("&lt;img src=x onerror=alert(1)&gt;") != std::string::npos);
@@ -129,14 +104,18 @@ TEST_CASE(
   CHECK(index.find("s2-a") != std::string::npos);
   const std::string report = ReadText(n1 + "/" + html_name + "/report/report.html");
   CHECK(report.find("<img src=x") == std::string::npos);
+}
 
-  // Both methods side by side: the record, the eval and the index carry the epipolar one too.
-  const nlohmann::json rec = ReadJson(n1 + "/s2-a/record.json");
+// Both methods side by side: the record, the eval and the index carry the epipolar one too; the
+// figures against the simulator's truth and the C++ rig decomposition.
+void CheckBothMethods(const Flow& f, const nlohmann::json& rec) {
+  const std::string& n1 = f.n1;
+  const std::string index = ReadText(f.tmp + "/out/index.html");
   const nlohmann::json& m = rec["metrics"];
   CHECK(rec["method"] == "sre");
   CHECK(rec["compared"].contains("epipolar"));
   CHECK(std::abs(m["epipolar_yaw_change_deg"].get<double>() -
-                 YawChangeDeg(n1 + "/s2-a/selfcal-epipolar/caldir", tmp / "reference")) < 1e-9);
+                 YawChangeDeg(n1 + "/s2-a/selfcal-epipolar/caldir", f.reference)) < 1e-9);
   const nlohmann::json summary = ReadJson(n1 + "/s2-a/eval/out/summary.json");
   REQUIRE(summary["calibrations"].contains("epipolar"));
   CHECK(m["rect_median_abs_dy_px.epipolar"] ==
@@ -151,23 +130,27 @@ TEST_CASE(
   CHECK(std::abs(std::abs(m["truth_yaw_change_deg"].get<double>()) - 0.05) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_right_pct"].get<double>() - 0.3) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_left_pct"].get<double>()) < 1e-9);
-  const auto ref = selfcal::SreState::FromRig(ReadCalDir(tmp / "reference").rig);
+  const auto ref = selfcal::SreState::FromRig(ReadCalDir(f.reference).rig);
   const auto sc = selfcal::SreState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
   CHECK(std::abs(m["yaw_change_deg"].get<double>() -
-                 YawChangeDeg(n1 + "/s2-a/selfcal/caldir", tmp / "reference")) < 1e-9);
+                 YawChangeDeg(n1 + "/s2-a/selfcal/caldir", f.reference)) < 1e-9);
   CHECK(std::abs(m["pitch_change_deg"].get<double>() -
                  (sc.rotation[selfcal::kPitch] - ref.rotation[selfcal::kPitch]) *
                      selfcal::kRadToDeg) < 1e-9);
   CHECK(m["rect_median_abs_dy_px.selfcal"] ==
         summary["calibrations"]["selfcal"]["rectification"]["median_abs_dy_px"]);
-  // The health: what keeping the reference costs in depth at 100 m, from the rig decomposition
-  // above, the reference's own baseline and focal lengths: Z^2 |dyaw| / B and Z |common focal
-  // change|, with selfcal's yaw 1-sigma.
+}
+
+// The health: what keeping the reference costs in depth at 100 m, from the C++ rig
+// decomposition, the reference's own baseline and focal lengths: Z^2 |dyaw| / B and Z |common
+// focal change|, with selfcal's yaw 1-sigma.
+void CheckHealth(const Flow& f, const nlohmann::json& rec) {
+  const std::string caldir = f.n1 + "/s2-a/selfcal/caldir";
   const nlohmann::json& health = rec["health"];
   REQUIRE(health.is_object());
-  const StereoRig reference_rig = ReadCalDir(tmp / "reference").rig;
-  const StereoRig selfcal_rig = ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig;
-  const double dyaw = std::abs(sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]);
+  const StereoRig reference_rig = ReadCalDir(f.reference).rig;
+  const StereoRig selfcal_rig = ReadCalDir(caldir).rig;
+  const double dyaw = std::abs(YawChangeDeg(caldir, f.reference)) / selfcal::kRadToDeg;
   CHECK(health["ranges_m"][3] == 100);
   CHECK(std::abs(health["depth_error_yaw_m"][3].get<double>() /
                      (100.0 * 100.0 * dyaw / reference_rig.Baseline()) -
@@ -179,11 +162,87 @@ TEST_CASE(
                               1;
   CHECK(std::abs(health["depth_error_focal_m"][3].get<double>() - 100 * std::abs(common_scale)) <
         1e-6);
-  const nlohmann::json state = ReadJson(n1 + "/s2-a/selfcal/caldir/calibration.json")["state"];
+  const nlohmann::json state = ReadJson(caldir + "/calibration.json")["state"];
   const auto& names = state["names"];
   const size_t yaw_at = std::find(names.begin(), names.end(), "yaw") - names.begin();
   CHECK(health["yaw_sigma_rad"] == state["sigma"][yaw_at]);
+}
 
+// Night 2's alerts, history and index.
+void CheckNight2(const Flow& f, const CommandResult& r) {
+  // s2-a is the same session as night 1: no threshold or trend alert on its figures. (On these
+  // few frames selfcal's do-no-harm test may refuse its estimate; require_accepted reports that.)
+  {
+    std::istringstream lines(r.output);
+    std::string line;
+    while (std::getline(lines, line))
+      if (line.find("ALERT s2-a") != std::string::npos)
+        CHECK(line.find("did not accept its calibration") != std::string::npos);
+  }
+  const auto hist = History(f.tmp + "/out/history.jsonl");
+  CHECK(hist.size() == 5);
+  std::set<std::pair<std::string, std::string>> keys;
+  for (const auto& h : hist)
+    keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
+  CHECK(keys.size() == 5);
+  const std::string index2 = ReadText(f.tmp + "/out/index.html");
+  const size_t alerts_at = index2.find("Alerts, night 2026-12-02");
+  REQUIRE(alerts_at != std::string::npos);
+  CHECK(index2.find("knocked", alerts_at) < index2.find("Sessions of night"));
+  CHECK(index2.find("Night 2026-12-01") != std::string::npos);  // the earlier night's table
+  CHECK(index2.find("alt=\"trend of yaw_change_deg\"") != std::string::npos);
+}
+
+// Every record (a history line) matches docs/schemas/nightly-record.schema.json.
+void CheckRecordSchema(const std::string& nights, int expected) {
+  int records = 0;
+  for (const auto& e : fs::recursive_directory_iterator(nights))
+    if (e.path().filename() == "record.json") {
+      const auto v = ValidateJson("nightly-record", e.path().string());
+      INFO(v.output);
+      CHECK(v.exit_code == 0);
+      ++records;
+    }
+  CHECK(records == expected);
+}
+
+}  // namespace
+
+// One flow shares its sessions between the checks (simulating and self-calibrating dominate):
+// night 1 runs both methods (SRE where there is navigation, the epipolar method everywhere) on
+// a session, a session without navigation and a broken folder, two jobs at once; its rerun does
+// nothing; night 2 (the default method, one job at a time) gets the same session again, so its
+// figures must equal night 1's, and a knocked camera, which alerts.
+TEST_CASE(
+    "nightly: both methods side by side, a session without navigation gets the epipolar method, "
+    "a broken session is listed, a rerun does nothing, --jobs 1 equals --jobs 2, a second night "
+    "trends and alerts",
+    "[nightly][integration]") {
+  TempDir tmp("nightly");
+  const Flow f{tmp.path(), tmp / "reference", tmp / "out/nights/2026-12-01",
+               tmp / "out/nights/2026-12-02", "<img src=x onerror=alert(1)>"};
+  const std::string day = tmp / "day1";
+  MakeReferenceAndDay(f.reference, day, f.html_name);
+  // Night 2's knocked session renders while night 1 runs (its truth/ is not needed: the alert
+  // comes from selfcal's rig change against the reference).
+  const std::string day2 = tmp / "day2";
+  fs::create_directories(day2);
+  const std::string knocked_simulation = SeaSimulation(day2 + "/knocked", 0.5);
+  auto knocked = std::async(std::launch::async, [&] { return RunCli(knocked_simulation); });
+  const std::string base = "nightly --sessions " + day + " --reference " + f.reference + kFast;
+
+  // Night 1, two jobs at once: the broken session fails (exit 1), the others go on; the session
+  // without navigation is self-calibrated with the epipolar method and is not a failure.
+  const std::string both = " --config method=both";
+  auto r = RunCli(base + both + " --out " + (tmp / "out") + " --night 2026-12-01 --jobs 2");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 1);
+  CHECK(r.output.find("FAILED broken (selfcal)") != std::string::npos);
+  CHECK(r.output.find("FAILED <img") == std::string::npos);
+  CheckNight1(f);
+  const nlohmann::json rec = ReadJson(f.n1 + "/s2-a/record.json");
+  CheckBothMethods(f, rec);
+  CheckHealth(f, rec);
   auto hist = History(tmp / "out/history.jsonl");
   REQUIRE(hist.size() == 3);
   for (const auto& h : hist)
@@ -205,50 +264,20 @@ TEST_CASE(
   REQUIRE(simulated.exit_code == 0);
   fs::remove_all(day2 + "/knocked/truth");
   REQUIRE(Run("cp -al " + day + "/s2-a " + day2 + "/s2-a").exit_code == 0);
-  r = RunCli("nightly --sessions " + day2 + " --reference " + (tmp / "reference") + kFast +
-             " --out " + (tmp / "out") + " --night 2026-12-02 --jobs 1");
+  r = RunCli("nightly --sessions " + day2 + " --reference " + f.reference + kFast + " --out " +
+             (tmp / "out") + " --night 2026-12-02 --jobs 1");
   INFO(r.output);
   CHECK(r.exit_code == 3);
   CHECK(r.output.find("ALERT knocked: |yaw_change_deg|") != std::string::npos);
   // One job at a time gives night 1's summary and figures for the same session (without the
   // epipolar calibration night 1 added).
-  const std::string n2 = tmp / "out/nights/2026-12-02";
-  CHECK(Comparable(n1 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}) ==
-        Comparable(n2 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}));
-  const nlohmann::json rec2 = ReadJson(n2 + "/s2-a/record.json");
+  CHECK(Comparable(f.n1 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}) ==
+        Comparable(f.n2 + "/s2-a/eval/out/summary.json", {"reference", "selfcal", "truth"}));
+  const nlohmann::json rec2 = ReadJson(f.n2 + "/s2-a/record.json");
   CHECK(MetricsWithout(rec, "epipolar") == rec2["metrics"]);
   CHECK(rec2["compared"].empty());
-  // s2-a is the same session as night 1: no threshold or trend alert on its figures. (On these
-  // few frames selfcal's do-no-harm test may refuse its estimate; require_accepted reports that.)
-  {
-    std::istringstream lines(r.output);
-    std::string line;
-    while (std::getline(lines, line))
-      if (line.find("ALERT s2-a") != std::string::npos)
-        CHECK(line.find("did not accept its calibration") != std::string::npos);
-  }
-  hist = History(tmp / "out/history.jsonl");
-  CHECK(hist.size() == 5);
-  std::set<std::pair<std::string, std::string>> keys;
-  for (const auto& h : hist)
-    keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
-  CHECK(keys.size() == 5);
-  const std::string index2 = ReadText(tmp / "out/index.html");
-  const size_t alerts_at = index2.find("Alerts, night 2026-12-02");
-  REQUIRE(alerts_at != std::string::npos);
-  CHECK(index2.find("knocked", alerts_at) < index2.find("Sessions of night"));
-  CHECK(index2.find("Night 2026-12-01") != std::string::npos);  // the earlier night's table
-  CHECK(index2.find("alt=\"trend of yaw_change_deg\"") != std::string::npos);
-  // Every record (a history line) matches docs/schemas/nightly-record.schema.json.
-  int records = 0;
-  for (const auto& e : fs::recursive_directory_iterator(tmp / "out/nights"))
-    if (e.path().filename() == "record.json") {
-      const auto v = ValidateJson("nightly-record", e.path().string());
-      INFO(v.output);
-      CHECK(v.exit_code == 0);
-      ++records;
-    }
-  CHECK(records == 5);
+  CheckNight2(f, r);
+  CheckRecordSchema(tmp / "out/nights", 5);
 }
 
 TEST_CASE("nightly: dry runs with the Slurm and Kubernetes profiles list the jobs offline",
