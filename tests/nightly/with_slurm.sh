@@ -30,8 +30,9 @@ chmod 700 "$DIR"
 PIDS=""
 CMD_PID=""
 cleanup() {
-  # The command first (interrupted runs), then the daemons.
-  [ -n "$CMD_PID" ] && kill "$CMD_PID" 2>/dev/null && wait "$CMD_PID" 2>/dev/null
+  # The command's process group first (an interrupted run: the test, its snakemake and their
+  # jobs), then the daemons.
+  [ -n "$CMD_PID" ] && kill -- "-$CMD_PID" 2>/dev/null && wait "$CMD_PID" 2>/dev/null
   for pid in $PIDS; do kill "$pid" 2>/dev/null; done
   for pid in $PIDS; do
     i=0
@@ -138,8 +139,10 @@ chmod +x "$DIR/bin/srun"
 export PATH="$DIR/bin:$PATH"
 
 export STEREOCAL_SLURM_DIR="$DIR"
-# In the background, so that a signal reaches the trap (and the trap stops the command) at once.
-"$@" &
+# In the background, so that a signal reaches the trap (and the trap stops the command) at once;
+# in its own process group (setsid: the shell has no job control here), so that the trap stops
+# everything it started.
+setsid "$@" &
 CMD_PID=$!
 wait "$CMD_PID"
 rc=$?
