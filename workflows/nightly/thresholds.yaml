@@ -13,6 +13,9 @@ limits:
   roll_change_deg: 0.2
   focal_change_left_pct: 1.0
   focal_change_right_pct: 1.0
+  # The epipolar method's rig change when it runs beside SRE (method both), the same limits.
+  epipolar_*_change_deg: 0.2
+  epipolar_focal_change_*_pct: 1.0
   # Median vertical disparity after rectification, per calibration (a good calibration leaves a
   # few hundredths of a pixel; 0.5 px starts to cost SGBM matches).
   rect_median_abs_dy_px.reference: 0.5
@@ -25,6 +28,11 @@ limits:
 # Alert when selfcal wrote `accepted: false` into calibration.json (older selfcal versions do not
 # write the flag; then nothing is judged).
 require_accepted: true
+
+# Health: alert when keeping the reference instead of an accepted selfcal calibration costs more
+# than max_depth_error_m of depth at range_m (the record's `health`: Z^2 |dyaw| / B plus
+# Z |common focal change|, docs/nightly.md "Health"). Off unless given, e.g.
+# health: {range_m: 100, max_depth_error_m: 5.0}
 
 # Trend alert: a session's figure compared with the nightly medians of the last `nights` nights
 # before this one: robust z = (value - median) / max(1.4826 * MAD, mad_floor). |z| > robust_z
