@@ -28,6 +28,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import kitti_drive as kd  # noqa: E402
 
+MIN_POINTS = 20  # a window with fewer tracked points after the depth / band filter is left out
 LK = dict(winSize=(21, 21), maxLevel=3, criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 40, 0.01))
 
 
@@ -161,9 +162,17 @@ def image_windows(args, rig, images, lidar, starts):
     img, synthetic = [], []
     for s in starts:
         a, b = track(images, s, args.gap)
-        img.append(essential_rotation(a, b, rig["K"]))
         right = cv2.imread(kd.image_path(args.drive, 1, s), cv2.IMREAD_GRAYSCALE)
         depth = stereo_depth(images[s], right, a, rig)
+        off_axis = np.abs(a[:, 0] - rig["K"][0, 2])
+        keep = (depth >= args.depth[0]) & (depth < args.depth[1])
+        keep &= (off_axis >= args.band[0]) & (off_axis < args.band[1])
+        a, b, depth = a[keep], b[keep], depth[keep]
+        if len(a) < MIN_POINTS:
+            img.append(None)
+            synthetic.append(None)
+            continue
+        img.append(essential_rotation(a, b, rig["K"]))
         start_from_end = M @ np.linalg.inv(lidar[s]) @ lidar[s + args.gap] @ np.linalg.inv(M)
         synthetic.append(synthetic_rotation(a, depth, start_from_end, rig["K"], rng, args.noise_px))
     return img, synthetic
@@ -175,6 +184,10 @@ def main():
     ap.add_argument("lidar_poses")
     ap.add_argument("--gap", type=int, default=5)
     ap.add_argument("--bootstrap", type=int, default=2000)
+    ap.add_argument("--depth", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
+                    help="image points with LO <= stereo depth < HI m (200 m where the disparity is under 0.5 px)")
+    ap.add_argument("--band", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
+                    help="image points with LO <= |u - cx| < HI px")
     ap.add_argument("--noise-px", type=float, default=0.1, help="pixel noise of the synthetic check")
     args = ap.parse_args()
     rig, oxts, n = kd.read_rig(args.drive), kd.read_oxts(args.drive), kd.frame_count(args.drive)
@@ -187,10 +200,16 @@ def main():
     att, body, heading_rate = oxts_rotations(args.drive, oxts, n)
     starts = list(range(0, n - args.gap, args.gap))
     img, synthetic = image_windows(args, rig, images, lidar, starts)
+    if any(R is None for R in img):
+        print(f"{sum(R is None for R in img)} of {len(img)} windows left out: under {MIN_POINTS} points")
+        if all(R is None for R in img):
+            raise kd.DriveError(f"{args.drive}: no window has {MIN_POINTS} image points with these filters")
     chain = np.eye(3)
     for R in img:
-        chain = chain @ R
+        chain = chain @ (R if R is not None else np.eye(3))  # a left-out window counts as no rotation
     print_totals(rig, att, body, heading_rate, lidar, chain, oxts, starts[-1] + args.gap + 1)
+    kept = [i for i, R in enumerate(img) if R is not None]
+    starts, img, synthetic = [starts[i] for i in kept], [img[i] for i in kept], [synthetic[i] for i in kept]
     vec = {
         "image": np.array([kd.rotation_vector(R) for R in img]),
         "synthetic": np.array([kd.rotation_vector(R) for R in synthetic]),
