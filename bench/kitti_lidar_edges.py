@@ -27,13 +27,13 @@ SHIFTS = np.arange(-4.0, 4.01, 0.25)
 TRUNCATE_PX = 4.0
 
 
-def deskew(points, delta):
+def deskew(points, delta, spin):
     """Points at their capture time -> the trigger (forward-facing) time, constant velocity.
 
     delta is velo_k_from_velo_k+1 over one scan period; a point at azimuth a was captured a / 2pi
     of a period before the forward-facing instant (the head turns clockwise seen from above).
     """
-    tau = -np.arctan2(points[:, 1], points[:, 0]) / (2 * np.pi)
+    tau = -spin * np.arctan2(points[:, 1], points[:, 0]) / (2 * np.pi)
     rv, t = kd.rotation_vector(delta[:3, :3]), delta[:3, 3]
     out = np.empty_like(points)
     for i in range(0, len(points), 20000):
@@ -90,6 +90,8 @@ def main():
     ap.add_argument("--step", type=int, default=3)
     ap.add_argument("--no-deskew", action="store_true")
     ap.add_argument("--bootstrap", type=int, default=1000)
+    ap.add_argument("--reverse-spin", action="store_true",
+                    help="deskew as if the head turned counter-clockwise (a check of the spin direction)")
     ap.add_argument("--plant-scale", type=float, default=1.0,
                     help="self-check: scale the projected points about cx first; the fit must return 1 / this")
     args = ap.parse_args()
@@ -103,7 +105,7 @@ def main():
     for k in range(0, n - 1, args.step):
         points = kd.read_scan(args.drive, k)[:, :3].astype(np.float64)
         if not args.no_deskew:
-            points = deskew(points, np.linalg.inv(poses[k]) @ poses[k + 1])
+            points = deskew(points, np.linalg.inv(poses[k]) @ poses[k + 1], -1 if args.reverse_spin else 1)
         uv = project(rig, depth_edges(points))
         uv[:, 0] = rig["K"][0, 2] + args.plant_scale * (uv[:, 0] - rig["K"][0, 2])
         per_frame.append(frame_scores(rig, cv2.imread(kd.image_path(args.drive, 0, k), cv2.IMREAD_GRAYSCALE), uv))
@@ -114,7 +116,7 @@ def main():
     boots = np.array([best(per_frame[rng.integers(0, len(per_frame), len(per_frame))].mean(0))
                       for _ in range(args.bootstrap)])
     print(f"{len(per_frame)} frames, {int(np.median(counts))} edge points a frame (median), "
-          f"deskew {'off' if args.no_deskew else 'on'}")
+          f"deskew {'off' if args.no_deskew else 'on'}{', reversed spin' if args.reverse_spin else ''}")
     print(f"scale s = {s:.4f} +- {boots[:, 0].std():.4f} (f_images = {s * rig['K'][0, 0]:.1f} px), "
           f"shift du = {du:.2f} +- {boots[:, 1].std():.2f} px ({np.degrees(du / rig['K'][0, 0]):.3f} deg)")
     print(f"mean truncated edge distance {per_frame.mean(0).min():.3f} px at best, "
