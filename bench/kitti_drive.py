@@ -8,6 +8,7 @@ Frames: `imu` is the OXTS body (x forward, y left, z up), `velo` the Velodyne, `
 camera before rectification, `rect` the rectified left camera (x right, y down, z forward). The
 drive's calibration gives velo_from_imu, cam0_from_velo and rect_from_cam0 (R_rect_00).
 """
+import argparse
 import datetime
 import os
 import sys
@@ -151,6 +152,19 @@ def read_scan(drive, index):
     return raw.reshape(-1, 4)
 
 
+def read_lidar_poses(path, count):
+    """A trajectory of bench/kitti_lidar_odometry.py: (count, 4, 4) velo0_from_velo per scan."""
+    if not os.path.isfile(path):
+        raise DriveError(f"{path}: missing LiDAR trajectory (run bench/kitti_lidar_odometry.py)")
+    try:
+        poses = np.load(path)
+    except ValueError as e:
+        raise DriveError(f"{path}: not a numpy array file") from e
+    if poses.shape != (count, 4, 4) or not np.all(np.isfinite(poses)):
+        raise DriveError(f"{path}: expected {count} finite 4x4 poses, got shape {poses.shape}")
+    return poses
+
+
 def image_path(drive, camera, index):
     path = os.path.join(drive, f"image_{camera:02d}", "data", f"{index:010d}.png")
     if not os.path.isfile(path):
@@ -175,6 +189,24 @@ def rotation_vector(R):
     angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return w * (0.5 / np.sinc(angle / np.pi)) if angle > 1e-12 else 0.5 * w
+
+
+def drive_parser(doc, lidar_poses=True):
+    """Command line of the bench/kitti_*.py scripts: DRIVE [LIDAR_POSES.npy] and their own options."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("drive", help="KITTI raw drive folder (synced + rectified)")
+    if lidar_poses:
+        ap.add_argument("lidar_poses", help="trajectory from bench/kitti_lidar_odometry.py")
+    return ap
+
+
+def read_drive(args):
+    """(rig, OXTS packets, frame count, LiDAR trajectory) for a drive_parser command line."""
+    rig, oxts, count = read_rig(args.drive), read_oxts(args.drive), frame_count(args.drive)
+    if len(oxts["lat"]) != count:
+        raise DriveError(f"{args.drive}: {len(oxts['lat'])} OXTS packets for {count} images")
+    lidar = read_lidar_poses(args.lidar_poses, count) if hasattr(args, "lidar_poses") else None
+    return rig, oxts, count, lidar
 
 
 def run_main(main):

@@ -12,7 +12,6 @@ the principal point, u' = cx + s (u - cx) + du; the (s, du) of the lowest mean t
 distance says by how much the images' angular focal differs from P_rect_00's (s = f_images /
 721.54) and how far the LiDAR-camera yaw is off (du / f). 1-sigma by a bootstrap over frames.
 """
-import argparse
 import os
 import sys
 
@@ -84,9 +83,7 @@ def best(scores):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
-    ap.add_argument("lidar_poses")
+    ap = kd.drive_parser(__doc__)
     ap.add_argument("--step", type=int, default=3)
     ap.add_argument("--no-deskew", action="store_true")
     ap.add_argument("--bootstrap", type=int, default=1000)
@@ -96,11 +93,7 @@ def main():
                     help="self-check: scale the projected points about cx first; the fit must return 1 / this")
     args = ap.parse_args()
     rig, n = kd.read_rig(args.drive), kd.frame_count(args.drive)
-    if not os.path.isfile(args.lidar_poses):
-        raise kd.DriveError(f"{args.lidar_poses}: missing LiDAR trajectory (run kitti_lidar_odometry.py)")
-    poses = np.load(args.lidar_poses)
-    if poses.shape != (n, 4, 4) or not np.all(np.isfinite(poses)):
-        raise kd.DriveError(f"{args.lidar_poses}: expected {n} finite 4x4 poses, got shape {poses.shape}")
+    poses = kd.read_lidar_poses(args.lidar_poses, n)
     per_frame, counts = [], []
     for k in range(0, n - 1, args.step):
         points = kd.read_scan(args.drive, k)[:, :3].astype(np.float64)

@@ -10,7 +10,6 @@ per-point time from the azimuth as kiss-icp's own KITTI reader does) on / off, a
 KITTI vertical-angle correction on / off. Prints each variant's path length and the rotation angle
 first to last scan, the two figures compared with the OXTS in kitti_rotation_check.py.
 """
-import argparse
 import os
 import sys
 
@@ -44,8 +43,7 @@ def odometry(drive, count, voxel, deskew, correct):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
+    ap = kd.drive_parser(__doc__, lidar_poses=False)
     ap.add_argument("outdir")
     ap.add_argument("--voxel", type=float, default=1.0)
     args = ap.parse_args()

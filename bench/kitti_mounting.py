@@ -14,7 +14,6 @@ Camera motion per frame from the OXTS poses through rect_from_imu. Prints
   OXTS attitude's (Kabsch); its angle and the tilt of the vertical axis (the part a drive that
   mostly yaws can decide).
 """
-import argparse
 import os
 import sys
 
@@ -88,17 +87,10 @@ def mounting_from_data(att, lidar, velo_from_imu, gap):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
-    ap.add_argument("lidar_poses")
+    ap = kd.drive_parser(__doc__)
     ap.add_argument("--gap", type=int, default=5)
     args = ap.parse_args()
-    rig, oxts, n = kd.read_rig(args.drive), kd.read_oxts(args.drive), kd.frame_count(args.drive)
-    if not os.path.isfile(args.lidar_poses):
-        raise kd.DriveError(f"{args.lidar_poses}: missing LiDAR trajectory (run kitti_lidar_odometry.py)")
-    lidar = np.load(args.lidar_poses)
-    if lidar.shape != (n, 4, 4) or not np.all(np.isfinite(lidar)):
-        raise kd.DriveError(f"{args.lidar_poses}: expected {n} finite 4x4 poses, got shape {lidar.shape}")
+    rig, oxts, n, lidar = kd.read_drive(args)
     att = kd.oxts_poses(oxts)[:n]
     lever_arm_effects(att, rig["rect_from_imu"])
     mounting_from_data(att, lidar, rig["velo_from_imu"], args.gap)

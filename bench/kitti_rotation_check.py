@@ -18,7 +18,6 @@ Image rotations: Shi-Tomasi corners tracked with pyramidal Lucas-Kanade (forward
 checked) over GAP frames, cv2.findEssentialMat (USAC_ACCURATE, which refines on the inliers) and
 cv2.recoverPose with the drive's rectified K.
 """
-import argparse
 import os
 import sys
 
@@ -179,9 +178,7 @@ def image_windows(args, rig, images, lidar, starts):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
-    ap.add_argument("lidar_poses")
+    ap = kd.drive_parser(__doc__)
     ap.add_argument("--gap", type=int, default=5)
     ap.add_argument("--bootstrap", type=int, default=2000)
     ap.add_argument("--depth", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
@@ -190,12 +187,7 @@ def main():
                     help="image points with LO <= |u - cx| < HI px")
     ap.add_argument("--noise-px", type=float, default=0.1, help="pixel noise of the synthetic check")
     args = ap.parse_args()
-    rig, oxts, n = kd.read_rig(args.drive), kd.read_oxts(args.drive), kd.frame_count(args.drive)
-    if not os.path.isfile(args.lidar_poses):
-        raise kd.DriveError(f"{args.lidar_poses}: missing LiDAR trajectory (run kitti_lidar_odometry.py)")
-    lidar = np.load(args.lidar_poses)
-    if lidar.shape != (n, 4, 4) or not np.all(np.isfinite(lidar)):
-        raise kd.DriveError(f"{args.lidar_poses}: expected {n} finite 4x4 poses, got shape {lidar.shape}")
+    rig, oxts, n, lidar = kd.read_drive(args)
     images = [cv2.imread(kd.image_path(args.drive, 0, k), cv2.IMREAD_GRAYSCALE) for k in range(n)]
     att, body, heading_rate = oxts_rotations(args.drive, oxts, n)
     starts = list(range(0, n - args.gap, args.gap))

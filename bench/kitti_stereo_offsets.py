@@ -13,7 +13,6 @@ right camera's timestamp minus the left's: if the cameras really exposed dt apar
 turned by w dt in between and a would follow f w dt with slope +-1; slope 0 means the timestamp
 difference is logging jitter, not exposure.
 """
-import argparse
 import os
 import sys
 
@@ -53,17 +52,10 @@ def frame_offset(rig, left, right, points):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
-    ap.add_argument("lidar_poses")
+    ap = kd.drive_parser(__doc__)
     ap.add_argument("--step", type=int, default=1)
     args = ap.parse_args()
-    rig, oxts, n = kd.read_rig(args.drive), kd.read_oxts(args.drive), kd.frame_count(args.drive)
-    if not os.path.isfile(args.lidar_poses):
-        raise kd.DriveError(f"{args.lidar_poses}: missing LiDAR trajectory (run kitti_lidar_odometry.py)")
-    poses = np.load(args.lidar_poses)
-    if poses.shape != (n, 4, 4) or not np.all(np.isfinite(poses)):
-        raise kd.DriveError(f"{args.lidar_poses}: expected {n} finite 4x4 poses, got shape {poses.shape}")
+    rig, oxts, n, poses = kd.read_drive(args)
     dt = (kd.read_timestamps(os.path.join(args.drive, "image_01", "timestamps.txt"))
           - kd.read_timestamps(os.path.join(args.drive, "image_00", "timestamps.txt")))
     frames = list(range(0, n - 1, args.step))

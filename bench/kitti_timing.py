@@ -120,9 +120,7 @@ def main():
     print_timing(t)
     print_speeds(oxts, t["oxts"])
     if len(sys.argv) == 3:
-        if not os.path.isfile(sys.argv[2]):
-            raise kd.DriveError(f"{sys.argv[2]}: missing LiDAR trajectory (run kitti_lidar_odometry.py)")
-        print_lidar(oxts, t["velodyne (forward)"], np.load(sys.argv[2]))
+        print_lidar(oxts, t["velodyne (forward)"], kd.read_lidar_poses(sys.argv[2], len(t["image_00"])))
     return 0
 
 

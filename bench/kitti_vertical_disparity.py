@@ -20,7 +20,6 @@ roll wz) of the right camera and a right/left focal ratio 1 + k give the vertica
   residuals (x^2, x^2 y, x^3 y), to show what else the x y pattern can be;
 - the residual pattern after the (pitch, yaw, roll, k) fit.
 """
-import argparse
 import os
 import sys
 
@@ -95,8 +94,8 @@ def print_fit(per_frame, K, draws):
     corr = cov / np.sqrt(np.outer(np.diag(cov), np.diag(cov)))
     print(f"fit of {len(m)} matches (3-sigma inliers), residual rms {res.std():.3f} px:")
     for i, name in enumerate(names):
-        to_deg = 1 if i == 3 else np.degrees(1)
-        unit = "" if i == 3 else " deg"
+        to_deg = 100 if i == 3 else np.degrees(1)  # the focal ratio in percent, angles in degrees
+        unit = " %" if i == 3 else " deg"
         print(f"  {name:16s} {sol[i] * to_deg:+.4f}{unit}  formal {np.sqrt(cov[i, i]) * to_deg:.4f}  bootstrap over "
               f"frames {boots[:, i].std() * to_deg:.4f}  per-frame fits: spread {frames[:, i].std() * to_deg:.4f}"
               f" / sqrt({len(frames)}) = {frames[:, i].std() * to_deg / np.sqrt(len(frames)):.4f}")
@@ -112,8 +111,7 @@ def print_fit(per_frame, K, draws):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("drive")
+    ap = kd.drive_parser(__doc__, lidar_poses=False)
     ap.add_argument("--step", type=int, default=1)
     ap.add_argument("--bootstrap", type=int, default=2000)
     args = ap.parse_args()
