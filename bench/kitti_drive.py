@@ -12,6 +12,7 @@ import argparse
 import datetime
 import os
 import sys
+import xml.etree.ElementTree as ET
 
 import numpy as np
 
@@ -163,6 +164,28 @@ def read_lidar_poses(path, count):
     if poses.shape != (count, 4, 4) or not np.all(np.isfinite(poses)):
         raise DriveError(f"{path}: expected {count} finite 4x4 poses, got shape {poses.shape}")
     return poses
+
+
+def read_tracklets(drive):
+    """The drive's labelled objects: type, size (h, w, l m), first frame, (N, 4) tx ty tz rz per frame
+    (box bottom centre and heading in the Velodyne frame)."""
+    path = os.path.join(drive, "tracklet_labels.xml")
+    if not os.path.isfile(path):
+        raise DriveError(f"{path}: missing tracklet labels")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise DriveError(f"{path}: not XML: {e}") from e
+    out = []
+    for item in root.find("tracklets").findall("item"):
+        try:
+            frames = item.find("poses").findall("item")
+            poses = [[float(p.find(k).text) for k in ("tx", "ty", "tz", "rz")] for p in frames]
+            out.append({"type": item.find("objectType").text, "first_frame": int(item.find("first_frame").text),
+                        "hwl": [float(item.find(k).text) for k in ("h", "w", "l")], "poses": np.array(poses)})
+        except (AttributeError, TypeError, ValueError) as e:
+            raise DriveError(f"{path}: tracklet {len(out)} lacks a field or a number") from e
+    return out
 
 
 def image_path(drive, camera, index):

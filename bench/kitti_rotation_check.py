@@ -16,7 +16,8 @@ scan). Prints
   the rectified images' angular focal over 721.54 px, independent of the INS.
 Image rotations: Shi-Tomasi corners tracked with pyramidal Lucas-Kanade (forward-backward
 checked) over GAP frames, cv2.findEssentialMat (USAC_ACCURATE, which refines on the inliers) and
-cv2.recoverPose with the drive's rectified K.
+cv2.recoverPose with the drive's rectified K. --depth, --band and --mask-objects select the image
+points (by stereo depth, distance from cx, and outside the labelled objects' boxes).
 """
 import os
 import sys
@@ -49,6 +50,33 @@ def essential_rotation(a, b, K):
     E, inl = cv2.findEssentialMat(a, b, K, method=cv2.USAC_ACCURATE, prob=0.9999, threshold=0.5)
     _, R, _, _ = cv2.recoverPose(E[:3], a, b, K, mask=inl)
     return R.T  # recoverPose gives end_from_start
+
+
+def object_boxes(tracklets, lidar, rig, which):
+    """Per frame, the image rectangles (u0, v0, u1, v1) of the labelled objects: all of them, or
+    those that move (more than 2 m in the LiDAR odometry's world over their track)."""
+    boxes = {}
+    for t in tracklets:
+        f0, P = t["first_frame"], t["poses"]
+        world = np.array([lidar[f0 + i, :3, :3] @ P[i, :3] + lidar[f0 + i, :3, 3] for i in range(len(P))])
+        if which == "moving" and np.linalg.norm(world[-1] - world[0]) < 2.0:
+            continue
+        h, w, length = t["hwl"]
+        corners = np.array([[x, y, z] for x in (-length / 2, length / 2) for y in (-w / 2, w / 2) for z in (0, h)])
+        for i, (tx, ty, tz, rz) in enumerate(P):
+            X = corners @ kd.rot_z(rz).T + [tx, ty, tz]
+            X = X @ rig["rect_from_velo"][:3, :3].T + rig["rect_from_velo"][:3, 3]
+            if np.all(X[:, 2] > 0.5):
+                uv = (X @ rig["K"].T)[:, :2] / X[:, 2:3]
+                boxes.setdefault(f0 + i, []).append((*uv.min(0) - 5, *uv.max(0) + 5))
+    return boxes
+
+
+def outside(points, rects):
+    keep = np.ones(len(points), bool)
+    for u0, v0, u1, v1 in rects:
+        keep &= ~((points[:, 0] >= u0) & (points[:, 0] <= u1) & (points[:, 1] >= v0) & (points[:, 1] <= v1))
+    return keep
 
 
 def stereo_depth(left, right, points, rig):
@@ -158,6 +186,7 @@ def image_windows(args, rig, images, lidar, starts):
     """Image rotation per window, and the estimator run on the same points moved by the LiDAR motion."""
     rng = np.random.default_rng(2)
     M = rig["rect_from_velo"]
+    boxes = object_boxes(kd.read_tracklets(args.drive), lidar, rig, args.mask_objects) if args.mask_objects else {}
     img, synthetic = [], []
     for s in starts:
         a, b = track(images, s, args.gap)
@@ -166,6 +195,7 @@ def image_windows(args, rig, images, lidar, starts):
         off_axis = np.abs(a[:, 0] - rig["K"][0, 2])
         keep = (depth >= args.depth[0]) & (depth < args.depth[1])
         keep &= (off_axis >= args.band[0]) & (off_axis < args.band[1])
+        keep &= outside(a, boxes.get(s, [])) & outside(b, boxes.get(s + args.gap, []))
         a, b, depth = a[keep], b[keep], depth[keep]
         if len(a) < MIN_POINTS:
             img.append(None)
@@ -185,6 +215,8 @@ def main():
                     help="image points with LO <= stereo depth < HI m (200 m where the disparity is under 0.5 px)")
     ap.add_argument("--band", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
                     help="image points with LO <= |u - cx| < HI px")
+    ap.add_argument("--mask-objects", choices=["moving", "all"],
+                    help="leave out image points on the drive's labelled objects (tracklet_labels.xml)")
     ap.add_argument("--noise-px", type=float, default=0.1, help="pixel noise of the synthetic check")
     args = ap.parse_args()
     rig, oxts, n, lidar = kd.read_drive(args)

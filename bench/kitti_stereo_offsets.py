@@ -5,13 +5,15 @@
 
 Per frame: the Velodyne scan, motion-compensated to the trigger (bench/kitti_lidar_edges.py's
 deskew, motion from LIDAR_POSES.npy), projected with P_rect_00 gives the disparity f B / Z at its
-pixels (5-40 m); OpenCV SGBM of the pair is sampled there; d_sgbm - d_lidar = a + b d_lidar by
-least squares (3-sigma clipped). A right-camera yaw psi shifts every disparity by f psi, so a is
-the frame's yaw (a / f) and b its depth scale. Prints the drive's median a (yaw) and b, their
-spread over frames, and the regression of a on f w dt, with w the yaw rate (OXTS wu) and dt the
-right camera's timestamp minus the left's: if the cameras really exposed dt apart, the right one
-turned by w dt in between and a would follow f w dt with slope +-1; slope 0 means the timestamp
-difference is logging jitter, not exposure.
+pixels (5-40 m); OpenCV SGBM of the pair is sampled there; d_sgbm - d_lidar = a + b d_lidar + c x^2
+by least squares (3-sigma clipped), x = (u - cx) / f. A right-camera yaw psi shifts every
+disparity by f psi, so a is the frame's yaw (a / f) and b its depth scale; c is a horizontal
+disparity error growing to the image sides (what a lens residual of the rectification would also
+put there). Prints the drive's medians of a (yaw), b and c and their spread over frames, and the
+regression of a on f w dt, with w the yaw rate (OXTS wu) and dt the right camera's timestamp
+minus the left's: if the cameras really exposed dt apart, the right one turned by w dt in between
+and a would follow f w dt with slope +-1; slope 0 means the timestamp difference is logging
+jitter, not exposure.
 """
 import os
 import sys
@@ -37,12 +39,13 @@ def lidar_disparity(rig, points, shape):
 
 
 def frame_offset(rig, left, right, points):
-    """(a px, b) of d_sgbm - d_lidar = a + b d_lidar for one frame."""
+    """(a px, b, c px) of d_sgbm - d_lidar = a + b d_lidar + c x^2 for one frame, x = (u - cx) / f."""
     disp = cv2.StereoSGBM_create(**SGBM).compute(left, right).astype(np.float32) / 16.0
     u, v, d_lidar = lidar_disparity(rig, points, left.shape)
     d = disp[v, u]
     ok = d > 0
-    A, r = np.c_[np.ones(ok.sum()), d_lidar[ok]], d[ok] - d_lidar[ok]
+    x = (u[ok] - rig["K"][0, 2]) / rig["K"][0, 0]
+    A, r = np.c_[np.ones(ok.sum()), d_lidar[ok], x**2], d[ok] - d_lidar[ok]
     keep = np.ones(len(r), bool)
     for _ in range(3):
         sol = np.linalg.lstsq(A[keep], r[keep], rcond=None)[0]
@@ -66,9 +69,10 @@ def main():
         left, right = (cv2.imread(kd.image_path(args.drive, c, k), cv2.IMREAD_GRAYSCALE) for c in (0, 1))
         ab.append(frame_offset(rig, left, right, points))
     ab, f = np.array(ab), rig["K"][0, 0]
-    a, b = ab[:, 0], ab[:, 1]
+    a, b, c = ab[:, 0], ab[:, 1], ab[:, 2]
     print(f"{len(frames)} frames: offset a median {np.median(a):+.3f} px (yaw {np.degrees(np.median(a) / f):+.4f} deg),"
-          f" spread {a.std():.3f} px; scale b median {np.median(b):+.4f}, spread {b.std():.4f}")
+          f" spread {a.std():.3f} px; scale b median {np.median(b):+.4f}, spread {b.std():.4f};"
+          f" x^2 term c median {np.median(c):+.3f} px, spread {c.std():.3f} px")
     expected = f * oxts["wu"][frames] * dt[frames]
     (slope, icpt), cov = np.polyfit(expected, a, 1, cov=True)
     print(f"f w dt over the frames: {expected.min():+.3f}..{expected.max():+.3f} px (std {expected.std():.3f});"
