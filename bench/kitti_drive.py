@@ -232,6 +232,14 @@ def read_drive(args):
     return rig, oxts, count, lidar
 
 
+def lead_time(inc_a, inc_b, period):
+    """Time (s, with 1-sigma) by which series a leads series b, from their per-step increments of
+    one angle: a(t) = b(t + tau) gives inc_a - inc_b = (tau / period) (change of inc_b per step)."""
+    change = 0.5 * (inc_b[2:] - inc_b[:-2])
+    (slope, _), cov = np.polyfit(change, (inc_a - inc_b)[1:-1], 1, cov=True)
+    return slope * period, np.sqrt(cov[0, 0]) * period
+
+
 def run_main(main):
     """Call main(), mapping DriveError to a message naming the file and exit code 2."""
     try:

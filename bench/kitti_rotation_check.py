@@ -165,7 +165,7 @@ def window_vectors(poses, starts, gap, frame_from_sensor):
     return np.array([kd.rotation_vector(relative(poses, s, s + gap, frame_from_sensor)) for s in starts])
 
 
-def print_windows(vec, gap, draws):
+def print_windows(vec, gap, draws, contiguous, period):
     rng = np.random.default_rng(1)
     cumulative = np.degrees(np.sum(np.linalg.norm(vec["lidar"], axis=1)))
     print(f"per window of {gap} frames ({len(vec['lidar'])} windows, LiDAR rotation summed over windows"
@@ -176,6 +176,10 @@ def print_windows(vec, gap, draws):
             print(f"  {label:16s} {src:9s}/lidar = {s:.4f} +- {e:.4f}")
     s, e = slope_ci(vec["oxts"][:, 1], vec["image"][:, 1], draws, rng)
     print(f"  yaw (about y)    image/oxts  = {s:.4f} +- {e:.4f}")
+    if contiguous:
+        for src, ref in (("image", "oxts"), ("image", "lidar"), ("oxts", "lidar")):
+            tau, sigma = kd.lead_time(vec[src][:, 1], vec[ref][:, 1], period)
+            print(f"  yaw of {src} leads {ref} by {1e3 * tau:+.1f} +- {1e3 * sigma:.1f} ms")
     for src, ref in (("image", "lidar"), ("oxts", "lidar"), ("rates", "lidar"), ("image", "oxts")):
         d = np.degrees(vec[src] - vec[ref])
         rms = np.sqrt((d**2).mean(0))
@@ -241,7 +245,9 @@ def main():
         "oxts": window_vectors(att, starts, args.gap, rig["rect_from_imu"]),
         "rates": window_vectors(body_poses(body), starts, args.gap, rig["rect_from_imu"]),
     }
-    print_windows(vec, args.gap, args.bootstrap)
+    frame_period = np.median(np.diff(kd.read_timestamps(os.path.join(args.drive, "image_00", "timestamps.txt"))))
+    print_windows(vec, args.gap, args.bootstrap, len(starts) == len(range(0, n - args.gap, args.gap)),
+                  frame_period * args.gap)
     return 0
 
 

@@ -13,7 +13,9 @@ Prints
   shifted by -2..2 frames against the velocity (a latency shows as a lag of best agreement); and
   the OXTS navigation modes over the drive;
 - with LIDAR_POSES.npy (bench/kitti_lidar_odometry.py): path lengths of the LiDAR odometry, the
-  OXTS positions and the integrated velocity, and the per-frame LiDAR speed against vf.
+  OXTS positions and the integrated velocity, the per-frame LiDAR speed against the velocity,
+  and the time by which the OXTS heading leads the LiDAR odometry's (from the per-frame heading
+  increments against their change), next to what the timestamps say.
 """
 import os
 import sys
@@ -110,6 +112,18 @@ def print_lidar(oxts, t, lidar):
     print(f"  LiDAR step / (|vn,ve| dt) per frame: median {np.median(r):.4f}, MAD {mad:.4f}")
 
 
+def print_attitude_lag(oxts, lidar, velo_from_imu, t_velo, t_oxts):
+    """Time lead of the OXTS heading over the LiDAR's: per frame, heading increment difference
+    against the change of the LiDAR's increment (o(t) = l(t + tau) gives slope tau / frame)."""
+    imu_from_velo = np.linalg.inv(velo_from_imu)
+    dl = np.array([kd.rotation_vector((imu_from_velo @ np.linalg.inv(a) @ b @ velo_from_imu)[:3, :3])[2]
+                   for a, b in zip(lidar[:-1], lidar[1:])])
+    do = np.diff(np.unwrap(oxts["yaw"][:len(lidar)]))
+    tau, sigma = kd.lead_time(do, dl, np.median(np.diff(t_velo)))
+    print(f"OXTS heading leads the LiDAR's by {1e3 * tau:+.1f} +- {1e3 * sigma:.1f} ms"
+          f" (timestamps say {1e3 * np.median(t_oxts - t_velo):+.1f} ms)")
+
+
 def main():
     if len(sys.argv) not in (2, 3):
         print(__doc__, file=sys.stderr)
@@ -120,7 +134,9 @@ def main():
     print_timing(t)
     print_speeds(oxts, t["oxts"])
     if len(sys.argv) == 3:
-        print_lidar(oxts, t["velodyne (forward)"], kd.read_lidar_poses(sys.argv[2], len(t["image_00"])))
+        lidar = kd.read_lidar_poses(sys.argv[2], len(t["image_00"]))
+        print_lidar(oxts, t["velodyne (forward)"], lidar)
+        print_attitude_lag(oxts, lidar, kd.read_rig(drive)["velo_from_imu"], t["velodyne (forward)"], t["oxts"])
     return 0
 
 
