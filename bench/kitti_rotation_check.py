@@ -16,8 +16,8 @@ scan). Prints
   the rectified images' angular focal over 721.54 px, independent of the INS.
 Image rotations: Shi-Tomasi corners tracked with pyramidal Lucas-Kanade (forward-backward
 checked) over GAP frames, cv2.findEssentialMat (USAC_ACCURATE, which refines on the inliers) and
-cv2.recoverPose with the drive's rectified K. --depth, --band and --mask-objects select the image
-points (by stereo depth, distance from cx, and outside the labelled objects' boxes).
+cv2.recoverPose with the drive's rectified K. --depth, --band, --rows and --mask-objects select the
+image points (by stereo depth, distance from cx, image row, and outside the labelled objects' boxes).
 """
 import os
 import sys
@@ -199,6 +199,7 @@ def image_windows(args, rig, images, lidar, starts):
         off_axis = np.abs(a[:, 0] - rig["K"][0, 2])
         keep = (depth >= args.depth[0]) & (depth < args.depth[1])
         keep &= (off_axis >= args.band[0]) & (off_axis < args.band[1])
+        keep &= (a[:, 1] >= args.rows[0]) & (a[:, 1] < args.rows[1])
         keep &= outside(a, boxes.get(s, [])) & outside(b, boxes.get(s + args.gap, []))
         a, b, depth = a[keep], b[keep], depth[keep]
         if len(a) < MIN_POINTS:
@@ -219,6 +220,8 @@ def main():
                     help="image points with LO <= stereo depth < HI m (200 m where the disparity is under 0.5 px)")
     ap.add_argument("--band", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
                     help="image points with LO <= |u - cx| < HI px")
+    ap.add_argument("--rows", type=float, nargs=2, default=[0.0, 1e9], metavar=("LO", "HI"),
+                    help="image points with LO <= v < HI px (in the window's first image)")
     ap.add_argument("--mask-objects", choices=["moving", "all"],
                     help="leave out image points on the drive's labelled objects (tracklet_labels.xml)")
     ap.add_argument("--noise-px", type=float, default=0.1, help="pixel noise of the synthetic check")
