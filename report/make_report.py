@@ -453,7 +453,7 @@ def section_depth_lidar(names, summary):
         z = np.array([b["median_range_m"] for b in bins], dtype=float)
         r = np.array([b["median_ratio"] for b in bins], dtype=float)
         # 1.253 sigma / sqrt(n): the standard error of a median.
-        err = np.array([1.253 * (b["spread_ratio"] or 0.0) / math.sqrt(b["count"]) for b in bins])
+        err = np.array([1.253 * (b["spread_ratio"] or 0.0) / np.sqrt(b["count"]) for b in bins])
         line = ax.errorbar(z, r, yerr=err, marker="o", markersize=4, linestyle="none", label=f"{n} (bin medians)")
         fit = l["fit"]
         c = summary["calibrations"][n]["rectified"]
