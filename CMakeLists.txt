@@ -35,6 +35,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
 include(cmake/Dependencies.cmake)
 
 # Version string with the git revision, for calibration.json and summary.json.

@@ -85,30 +85,60 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& pat
   return svd.matrixU() * svd.matrixV().transpose();
 }
 
+namespace {
+
+// mrcal's comment above the blob (cameramodel.py _write), so a reader of our file sees the same.
+const char kOptimizationInputsComment[] =
+    "    # The optimization inputs contain all the data used to compute this model.\n"
+    "    # This contains ALL the observations for ALL the cameras in the solve. They are used\n"
+    "    # to compute projection uncertainties, to visualize the calibration-time geometry and\n"
+    "    # to re-run the original optimization. Stored in binary, compressed, and encoded to\n"
+    "    # ascii in base-85. Modifying the intrinsics of the model invalidates them.\n";
+
+void WriteNumberList(std::ostringstream& s, const char* key, const std::vector<double>& values) {
+  s << "    '" << key << "': [";
+  for (double v : values) s << " " << FormatDouble(v) << ",";
+  s << " ],\n\n";
+}
+
+void WriteValidIntrinsicsRegion(std::ostringstream& s, const std::vector<Eigen::Vector2d>& region) {
+  s << "    'valid_intrinsics_region': [\n";
+  for (const Eigen::Vector2d& p : region)
+    s << "    [ " << FormatDouble(p.x()) << ", " << FormatDouble(p.y()) << " ],\n";
+  s << "],\n\n";
+}
+
+}  // namespace
+
 std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
-                                 const std::string& note) {
+                                 const std::string& note, const MrcalSolveRecord& solve_in) {
   // Layout of mrcal's own Python writer (cameramodel.py _write), which libmrcal's C parser and
   // python3-mrcal both read; only the number format differs (17 digits instead of 10).
+  const MrcalSolveRecord solve = solve_in.Describes(camera) ? solve_in : MrcalSolveRecord();
   std::ostringstream s;
   s << "# Written by stereocal " << SoftwareVersion() << " (" << SoftwareGit() << ")\n";
-  if (!note.empty()) {
-    std::istringstream lines(note);
-    std::string line;
-    while (std::getline(lines, line)) s << "# " << line << "\n";
-  }
+  std::istringstream lines(note);
+  std::string line;
+  while (std::getline(lines, line)) s << "# " << line << "\n";
+  if (solve.optimization_inputs.empty())
+    s << "# no optimization_inputs: this model is not the result of a mrcal solve (or its\n"
+         "# intrinsics changed since), so mrcal's uncertainty tools cannot use it\n";
   s << "{\n";
   s << "    'lensmodel':  '" << LensModelName(camera.lens) << "',\n\n";
   s << "    # intrinsics are fx,fy,cx,cy,distortion0,distortion1,....\n";
-  s << "    'intrinsics': [";
-  for (double v : camera.intrinsics) s << " " << FormatDouble(v) << ",";
-  s << " ],\n\n";
+  WriteNumberList(s, "intrinsics", camera.intrinsics);
+  if (solve.has_valid_intrinsics_region)
+    WriteValidIntrinsicsRegion(s, solve.valid_intrinsics_region);
   double rt[6];
   cam_from_ref.ToRt(rt);
   s << "    # extrinsics are rt_fromref\n";
-  s << "    'extrinsics': [";
-  for (double v : rt) s << " " << FormatDouble(v) << ",";
-  s << " ],\n\n";
+  WriteNumberList(s, "extrinsics", std::vector<double>(rt, rt + 6));
   s << "    'imagersize': [ " << camera.width << ", " << camera.height << ", ],\n";
+  if (!solve.optimization_inputs.empty()) {
+    s << "\n    'icam_intrinsics': " << solve.icam_intrinsics << ",\n\n";
+    s << kOptimizationInputsComment;
+    s << "    'optimization_inputs': b'" << solve.optimization_inputs << "',\n";
+  }
   s << "}\n";
   return s.str();
 }
@@ -477,6 +507,38 @@ std::vector<double> NumberList(const PyValue& v, const std::string& key, const s
   return out;
 }
 
+// mrcal's optional keys: the solve blob (kept as text), the camera's index in it, and the
+// valid-intrinsics contour. mrcal's reader refuses optimization_inputs without icam_intrinsics.
+MrcalSolveRecord ReadSolveRecord(const PyValue& root, const std::string& path,
+                                 const CameraModel& camera) {
+  MrcalSolveRecord solve;
+  solve.intrinsics = camera.intrinsics;
+  if (const PyValue* oi = root.Find("optimization_inputs")) {
+    if (oi->kind != PyValue::Kind::kBytes)
+      throw FileError(path, std::string("'optimization_inputs' must be a byte string, found ") +
+                                KindName(oi->kind));
+    const PyValue* icam = root.Find("icam_intrinsics");
+    if (!icam || icam->kind != PyValue::Kind::kNumber || !icam->is_integer || icam->number < 0)
+      throw FileError(path, "'optimization_inputs' needs 'icam_intrinsics', an integer >= 0");
+    solve.optimization_inputs = oi->text;
+    solve.icam_intrinsics = static_cast<int>(icam->number);
+  }
+  if (const PyValue* region = root.Find("valid_intrinsics_region")) {
+    if (region->kind != PyValue::Kind::kList)
+      throw FileError(path, std::string("'valid_intrinsics_region' must be a list, found ") +
+                                KindName(region->kind));
+    solve.has_valid_intrinsics_region = true;
+    for (const PyValue& point : region->items) {
+      const std::vector<double> xy = NumberList(point, "valid_intrinsics_region", path);
+      if (xy.size() != 2)
+        throw FileError(path, "'valid_intrinsics_region' (line " + std::to_string(point.line) +
+                                  "): each point must be [x, y]");
+      solve.valid_intrinsics_region.emplace_back(xy[0], xy[1]);
+    }
+  }
+  return solve;
+}
+
 std::string SupportedLensModels() {
   return "LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5, LENSMODEL_OPENCV8";
 }
@@ -546,14 +608,15 @@ MrcalCameraModel ReadMrcalCameraModel(const std::string& path) {
   out.camera.width = static_cast<int>(size[0]);
   out.camera.height = static_cast<int>(size[1]);
   io_internal::CheckCamera(out.camera, path, "the");
+  out.solve = ReadSolveRecord(root, path, out.camera);
   return out;
 }
 
 void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
-                           const Rigid3& cam_from_ref, bool force) {
+                           const Rigid3& cam_from_ref, bool force, const MrcalSolveRecord& solve) {
   io_internal::CheckCamera(camera, path, "the");
   io_internal::WriteTextFileAtomic(
-      path, io_internal::MrcalCameraModelText(camera, cam_from_ref, ""), force);
+      path, io_internal::MrcalCameraModelText(camera, cam_from_ref, "", solve), force);
 }
 
 // --- CALDIR ----------------------------------------------------------------------------------
@@ -575,11 +638,13 @@ std::map<std::string, std::string> CalDirTexts(const std::string& dir_in, const 
   if (cal.has_right) io_internal::CheckCamera(cal.rig.right, dir_in, "right");
   std::map<std::string, std::string> files;
   files["left.cameramodel"] = io_internal::MrcalCameraModelText(
-      cal.rig.left, Rigid3(), "left camera (cam0), the rig reference: extrinsics are identity");
+      cal.rig.left, Rigid3(), "left camera (cam0), the rig reference: extrinsics are identity",
+      cal.mrcal_solve[0]);
   if (cal.has_right) {
     files["right.cameramodel"] = io_internal::MrcalCameraModelText(
         cal.rig.right, cal.rig.right_from_left,
-        "right camera (cam1): extrinsics are rt_right_left (right_from_left, ref = left camera)");
+        "right camera (cam1): extrinsics are rt_right_left (right_from_left, ref = left camera)",
+        cal.mrcal_solve[1]);
   }
   files["calibration.json"] = CalibrationFileJson(cal).dump(2) + "\n";
   std::string ros_left, ros_right;
@@ -686,11 +751,13 @@ Calibration ReadCalDir(const std::string& dir_in) {
   Calibration cal;
   const MrcalCameraModel left = ReadMrcalCameraModel(left_path.string());
   cal.rig.left = left.camera;
+  cal.mrcal_solve[0] = left.solve;
   const fs::path right_path = dir / "right.cameramodel";
   cal.has_right = fs::exists(right_path, ec);
   if (cal.has_right) {
     const MrcalCameraModel right = ReadMrcalCameraModel(right_path.string());
     cal.rig.right = right.camera;
+    cal.mrcal_solve[1] = right.solve;
     // Both extrinsics are cam_from_ref; ours have ref = left, but a pair written by other tools
     // may share some other reference.
     cal.rig.right_from_left = right.cam_from_ref * left.cam_from_ref.Inverse();
@@ -767,7 +834,9 @@ Calibration ReadAnyCalibration(const std::string& path) {
       return ReadCalDir(path);
     case CalFormat::kMrcal: {
       Calibration cal;
-      cal.rig.left = ReadMrcalCameraModel(path).camera;
+      const MrcalCameraModel model = ReadMrcalCameraModel(path);
+      cal.rig.left = model.camera;
+      cal.mrcal_solve[0] = model.solve;
       cal.has_right = false;
       return cal;
     }

@@ -6,6 +6,8 @@
 // Readers throw InputError("path: what is wrong"); writers refuse to overwrite without `force`.
 #pragma once
 
+#include <Eigen/Core>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -16,10 +18,56 @@
 
 namespace stereocal {
 
+// --- mrcal optimization_inputs ------------------------------------------------------------
+// One value of mrcal's optimization_inputs dict (the keyword arguments of mrcal.optimize()) as
+// numpy stores it: a float64 / int32 array of any shape (row-major values), a bool, a string or
+// an array of strings, or None.
+struct NpyValue {
+  enum class Type { kNone, kFloat64, kInt32, kBool, kString };
+  Type type = Type::kNone;
+  std::vector<size_t> shape;  // empty: a scalar
+  std::vector<double> f64;
+  std::vector<int32_t> i32;
+  std::vector<bool> b;
+  std::vector<std::string> strings;
+  static NpyValue Float64(std::vector<double> values, std::vector<size_t> shape);
+  static NpyValue Int32(std::vector<int32_t> values, std::vector<size_t> shape);
+  static NpyValue Scalar(double value);
+  static NpyValue Bool(bool value);
+  static NpyValue String(std::string value);
+  static NpyValue Strings(std::vector<std::string> values);  // shape (n,)
+  static NpyValue None();
+};
+// The dict's entries in order.
+using MrcalOptimizationInputs = std::vector<std::pair<std::string, NpyValue>>;
+// The text mrcal's cameramodel.py stores as `'optimization_inputs': b'...'`: base85 of
+// np.savez_compressed(**inputs), None stored as '' (_serialize_optimization_inputs).
+std::string SerializeMrcalOptimizationInputs(const MrcalOptimizationInputs& inputs);
+
+// What mrcal-calibrate-cameras adds to a .cameramodel beyond the camera: the solve the model came
+// from (`optimization_inputs`, this camera's `icam_intrinsics` in it) and the
+// `valid_intrinsics_region` (a closed contour in pixels). Both describe the camera with exactly
+// `intrinsics`: a writer leaves them out for a camera whose intrinsics differ (e.g. a
+// self-calibration started from this one), as mrcal says changed intrinsics invalidate them.
+struct MrcalSolveRecord {
+  std::string optimization_inputs;  // base85 text; empty: none
+  int icam_intrinsics = -1;
+  bool has_valid_intrinsics_region = false;  // an empty region (size 0) is also a region
+  std::vector<Eigen::Vector2d> valid_intrinsics_region;
+  std::vector<double> intrinsics;  // the camera the record describes
+  bool Empty() const { return optimization_inputs.empty() && !has_valid_intrinsics_region; }
+  bool Describes(const CameraModel& camera) const {
+    return !Empty() && camera.intrinsics == intrinsics;
+  }
+};
+
 // A stereo calibration (or a single camera when `has_right` is false) with its metadata.
 struct Calibration {
   StereoRig rig;
   bool has_right = true;
+  // Per camera (left, right): mrcal's record of the solve, written into the .cameramodel when it
+  // still describes the camera (MrcalSolveRecord::Describes).
+  MrcalSolveRecord mrcal_solve[2];
   // calibration.json contents (may be empty); ParseCalibrationInfo(info) is its typed view
   // (core/calibration_json.h).
   nlohmann::json info = nlohmann::json::object();
@@ -28,13 +76,17 @@ struct Calibration {
 // --- mrcal .cameramodel -------------------------------------------------------------------
 // mrcal's file stores `extrinsics` = rt_cam_ref (cam_from_ref). Written with 17 significant
 // digits (mrcal's C writer keeps 6 decimals; ours must round-trip to 1e-12).
+// The reader keeps `optimization_inputs` (as text, not decoded), `icam_intrinsics` and
+// `valid_intrinsics_region` in `solve`; other keys are skipped.
 struct MrcalCameraModel {
   CameraModel camera;
   Rigid3 cam_from_ref;
+  MrcalSolveRecord solve;
 };
 MrcalCameraModel ReadMrcalCameraModel(const std::string& path);
 void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
-                           const Rigid3& cam_from_ref, bool force);
+                           const Rigid3& cam_from_ref, bool force,
+                           const MrcalSolveRecord& solve = {});
 
 // --- OpenCV stereo YAML (stereo_calib sample's layout, %YAML:1.0, opencv-matrix) ------------
 // Reads M1 D1 (and M2 D2 R T when present; or the calibration sample's camera_matrix and

@@ -48,6 +48,9 @@ Calibration SelectCamera(const Calibration& cal, const std::string& camera, cons
   }
   Calibration mono;
   mono.rig.left = camera == "right" ? cal.rig.right : cal.rig.left;
+  // The record keeps the camera's icam_intrinsics, so it still points at the right camera's
+  // intrinsics in the solve.
+  mono.mrcal_solve[0] = cal.mrcal_solve[camera == "right" ? 1 : 0];
   mono.has_right = false;
   mono.info = cal.info;
   return mono;
@@ -93,17 +96,18 @@ std::vector<std::string> ConvertCalibration(const ConvertOptions& o) {
     if (EndsWith(o.out, ".cameramodel")) {
       RequireSingle(cal, o, ".cameramodel");
       const Rigid3 cam_from_ref = o.camera == "right" ? right_from_left : Rigid3();
-      WriteMrcalCameraModel(o.out, cal.rig.left, cam_from_ref, o.force);
+      WriteMrcalCameraModel(o.out, cal.rig.left, cam_from_ref, o.force, cal.mrcal_solve[0]);
       written.push_back(o.out);
     } else {
       const std::string left = (fs::path(o.out) / "left.cameramodel").string();
       const std::string right = (fs::path(o.out) / "right.cameramodel").string();
       io_internal::CheckOverwrite(left, o.force);
       if (cal.has_right) io_internal::CheckOverwrite(right, o.force);
-      WriteMrcalCameraModel(left, cal.rig.left, Rigid3(), o.force);
+      WriteMrcalCameraModel(left, cal.rig.left, Rigid3(), o.force, cal.mrcal_solve[0]);
       written.push_back(left);
       if (cal.has_right) {
-        WriteMrcalCameraModel(right, cal.rig.right, cal.rig.right_from_left, o.force);
+        WriteMrcalCameraModel(right, cal.rig.right, cal.rig.right_from_left, o.force,
+                              cal.mrcal_solve[1]);
         written.push_back(right);
       }
     }

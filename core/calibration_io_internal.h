@@ -33,8 +33,9 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& pat
                                 const std::string& what);
 
 // Texts of the single-file formats, so WriteCalDir can write them all into its temporary folder.
+// `solve` is written only when it describes `camera` (MrcalSolveRecord::Describes).
 std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
-                                 const std::string& note);
+                                 const std::string& note, const MrcalSolveRecord& solve = {});
 std::string OpenCvYamlText(const Calibration& cal);
 // ROS camera_info of one camera with rectification R (3x3) and projection P (3x4).
 std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/calibration_io.h"
 #include "core/error.h"
 #include "core/timer.h"
 #include "zhang/problem.h"
@@ -161,17 +162,88 @@ struct MrcalStage {
   bool core = false, distortion = false, regularize = false, outliers = false, warp = false;
 };
 
-// One mrcal_optimize call, refining `m` in place; its figures go into `sol` and `stages`.
-void RunMrcalStage(const MrcalStage& stage, const BackendOptions& options, MrcalProblem* m,
-                   Solution* sol, nlohmann::json* stages) {
+mrcal_problem_selections_t Selections(const MrcalStage& stage, const BackendOptions& options,
+                                      const MrcalProblem& m) {
   mrcal_problem_selections_t sel;
   sel.do_optimize_intrinsics_core = stage.core;
   sel.do_optimize_intrinsics_distortions = stage.distortion && options.lens != LensModel::kPinhole;
-  sel.do_optimize_extrinsics = m->ncam > 1;
+  sel.do_optimize_extrinsics = m.ncam > 1;
   sel.do_optimize_frames = true;
   sel.do_optimize_calobject_warp = stage.warp;
   sel.do_apply_regularization = stage.regularize;
   sel.do_apply_outlier_rejection = stage.outliers;
+  return sel;
+}
+
+std::vector<double> PoseValues(const std::vector<mrcal_pose_t>& poses) {
+  std::vector<double> v;
+  for (const mrcal_pose_t& p : poses) v.insert(v.end(), {p.r.x, p.r.y, p.r.z, p.t.x, p.t.y, p.t.z});
+  return v;
+}
+
+// The observations in mrcal.optimize()'s arrays: observations_board (Nobs, H, W, 3: x, y,
+// weight; weight < 0 an outlier or a point not seen), indices_frame_camintrinsics_camextrinsics
+// (Nobs, 3) and the image paths in the same order.
+void AddObservationInputs(const MrcalProblem& m, const Problem& problem,
+                          MrcalOptimizationInputs* oi) {
+  std::vector<double> board;
+  board.reserve(m.pool.size() * 3);
+  for (const mrcal_point3_t& p : m.pool) board.insert(board.end(), {p.x, p.y, p.z});
+  std::vector<int32_t> indices;
+  std::vector<std::string> paths;
+  for (int k = 0; k < m.nobs; ++k) {
+    const mrcal_observation_board_t& o = m.obs_board[k];
+    indices.insert(indices.end(), {o.iframe, o.icam.intrinsics, o.icam.extrinsics});
+    paths.push_back(problem.observations[m.order[k]].path);
+  }
+  const auto nobs = static_cast<size_t>(m.nobs);
+  oi->emplace_back("observations_board", NpyValue::Float64(board, {nobs, static_cast<size_t>(m.H),
+                                                                   static_cast<size_t>(m.W), 3}));
+  oi->emplace_back("indices_frame_camintrinsics_camextrinsics",
+                   NpyValue::Int32(indices, {nobs, 3}));
+  oi->emplace_back("imagepaths", NpyValue::Strings(paths));
+}
+
+// The keyword arguments of mrcal.optimize() for the problem `m` holds after the stage `sel`
+// solved it, as mrcal-calibrate-cameras stores them: re-running mrcal.optimize(**inputs) is that
+// stage again, from its optimum.
+MrcalOptimizationInputs OptimizationInputs(const MrcalProblem& m, const Problem& problem,
+                                           const mrcal_problem_selections_t& sel,
+                                           const BackendOptions& options) {
+  const auto ncam = static_cast<size_t>(m.ncam);
+  MrcalOptimizationInputs oi;
+  oi.emplace_back("intrinsics",
+                  NpyValue::Float64(m.intrinsics, {ncam, static_cast<size_t>(m.nparams)}));
+  oi.emplace_back("extrinsics_rt_fromref",
+                  NpyValue::Float64(PoseValues(m.extrinsics), {ncam - 1, 6}));
+  oi.emplace_back("frames_rt_toref",
+                  NpyValue::Float64(PoseValues(m.frames), {static_cast<size_t>(m.nframes), 6}));
+  oi.emplace_back("points", NpyValue::None());
+  AddObservationInputs(m, problem, &oi);
+  oi.emplace_back("observations_point", NpyValue::None());
+  oi.emplace_back("indices_point_camintrinsics_camextrinsics", NpyValue::None());
+  oi.emplace_back("lensmodel", NpyValue::String(LensModelName(options.lens)));
+  oi.emplace_back(
+      "imagersizes",
+      NpyValue::Int32(std::vector<int32_t>(m.imagersizes.begin(), m.imagersizes.end()), {ncam, 2}));
+  oi.emplace_back("calobject_warp", NpyValue::Float64({m.warp.x2, m.warp.y2}, {2}));
+  oi.emplace_back("do_optimize_intrinsics_core", NpyValue::Bool(sel.do_optimize_intrinsics_core));
+  oi.emplace_back("do_optimize_intrinsics_distortions",
+                  NpyValue::Bool(sel.do_optimize_intrinsics_distortions));
+  oi.emplace_back("do_optimize_extrinsics", NpyValue::Bool(sel.do_optimize_extrinsics));
+  oi.emplace_back("do_optimize_frames", NpyValue::Bool(sel.do_optimize_frames));
+  oi.emplace_back("do_optimize_calobject_warp", NpyValue::Bool(sel.do_optimize_calobject_warp));
+  oi.emplace_back("calibration_object_spacing", NpyValue::Scalar(m.spacing));
+  oi.emplace_back("do_apply_outlier_rejection", NpyValue::Bool(sel.do_apply_outlier_rejection));
+  oi.emplace_back("do_apply_regularization", NpyValue::Bool(sel.do_apply_regularization));
+  oi.emplace_back("verbose", NpyValue::Bool(false));
+  return oi;
+}
+
+// One mrcal_optimize call, refining `m` in place; its figures go into `sol` and `stages`.
+void RunMrcalStage(const MrcalStage& stage, const BackendOptions& options, MrcalProblem* m,
+                   Solution* sol, nlohmann::json* stages) {
+  const mrcal_problem_selections_t sel = Selections(stage, options, *m);
   const int nmeas = mrcal_num_measurements(m->nobs, 0, m->W, m->H, m->ncam, m->ncam - 1, m->nframes,
                                            0, 0, sel, &m->lensmodel);
   std::vector<double> x(nmeas);
@@ -225,15 +297,19 @@ Solution SolveMrcal(Problem* problem, const Solution& seed, const BackendOptions
   nlohmann::json stages = nlohmann::json::array();
   RunMrcalStage({"geometry"}, options, &m, &sol, &stages);
   RunMrcalStage({"core", true}, options, &m, &sol, &stages);
-  RunMrcalStage({"distortion", true, true, true, options.outlier_rejection}, options, &m, &sol,
-                &stages);
-  if (options.optimize_board_warp) {
-    RunMrcalStage({"board_warp", true, true, true, options.outlier_rejection, true}, options, &m,
-                  &sol, &stages);
-  }
+  const MrcalStage last =
+      options.optimize_board_warp
+          ? MrcalStage{"board_warp", true, true, true, options.outlier_rejection, true}
+          : MrcalStage{"distortion", true, true, true, options.outlier_rejection};
+  if (options.optimize_board_warp)
+    RunMrcalStage({"distortion", true, true, true, options.outlier_rejection}, options, &m, &sol,
+                  &stages);
+  RunMrcalStage(last, options, &m, &sol, &stages);
   sol.backend_info["stages"] = stages;
   sol.backend_info["library"] = "libmrcal mrcal_optimize";
   ReadBackMrcal(m, options, problem, &sol);
+  sol.mrcal_optimization_inputs = SerializeMrcalOptimizationInputs(
+      OptimizationInputs(m, *problem, Selections(last, options, m), options));
   return sol;
 }
 

@@ -44,6 +44,9 @@ struct Solution {
   std::map<std::string, double> stage_seconds;
   std::vector<std::string> stage_order;
   nlohmann::json backend_info = nlohmann::json::object();
+  // mrcal backend: the final solve as mrcal's optimization_inputs (SerializeMrcalOptimizationInputs
+  // text); empty for OpenCV, whose solve has no mrcal problem to record.
+  std::string mrcal_optimization_inputs;
 };
 
 // Board point in the board frame including mrcal's board warp (mrcal's definition:

@@ -483,6 +483,11 @@ ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed
   cal.rig.right = stereo ? sol.camera[1] : sol.camera[0];
   cal.rig.right_from_left = stereo ? sol.right_from_left : Rigid3();
   cal.has_right = stereo;
+  for (int c = 0; c < selected.problem.num_cameras && !sol.mrcal_optimization_inputs.empty(); ++c) {
+    cal.mrcal_solve[c].optimization_inputs = sol.mrcal_optimization_inputs;
+    cal.mrcal_solve[c].icam_intrinsics = c;
+    cal.mrcal_solve[c].intrinsics = sol.camera[c].intrinsics;
+  }
   cal.info = CalibrationInfo(selected, zhang, sol, residuals, cov, source, options);
   result.detections = std::move(selected.detections);
   return result;
