@@ -17,7 +17,10 @@ function(stereocal_test name)
     STEREOCAL_CLI="$<TARGET_FILE:stereocal>"
     STEREOCAL_PYTHON="${STEREOCAL_PYTHON}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # A test that cannot run prints STEREOCAL-SKIPPED (STEREOCAL_SKIP in test_util.h): CTest
+  # reports it skipped, not passed (Catch2 2.x has no SKIP of its own).
   catch_discover_tests(${name} PROPERTIES LABELS ${T_LABEL}
+    SKIP_REGULAR_EXPRESSION "STEREOCAL-SKIPPED"
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   if(T_LABEL STREQUAL "unit")
     add_dependencies(unit_tests ${name})

@@ -12,11 +12,20 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+
+// Ends a test that cannot run (a missing tool or package): CTest reports it as skipped through
+// the SKIP_REGULAR_EXPRESSION tests/CMakeLists.txt sets, never as passed.
+#define STEREOCAL_SKIP(reason)                                   \
+  do {                                                           \
+    std::cout << "STEREOCAL-SKIPPED: " << (reason) << std::endl; \
+    return;                                                      \
+  } while (0)
 
 namespace stereocal::test {
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "zhang/reference_calibrator.h"
 
 namespace stereocal::zhang {
@@ -145,18 +146,93 @@ bool CornerJacobian(const CameraModel& camera, int camera_index, const double* e
   return true;
 }
 
-StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
-  const StateLayout layout(problem, sol);
-  std::vector<double> frames_rt(6 * layout.num_frames);
-  for (int f = 0; f < layout.num_frames; ++f) sol.ref_from_board[f].ToRt(&frames_rt[6 * f]);
-  double extr_rt[6] = {0, 0, 0, 0, 0, 0};
-  if (layout.num_cameras == 2) sol.right_from_left.ToRt(extr_rt);
+namespace {
 
-  const NormalEquations eq = AccumulateNormalEquations(problem, sol, layout, extr_rt, frames_rt);
+// The solution's state as the Jacobians take it, its normal equations and the noise estimate.
+struct Linearisation {
+  StateLayout layout;
+  std::vector<double> frames_rt;
+  double extr_rt[6] = {0, 0, 0, 0, 0, 0};
+  NormalEquations eq;
+  double noise_sigma_px = 0;
+  Linearisation(const Problem& problem, const Solution& sol) : layout(problem, sol) {
+    frames_rt.resize(6 * layout.num_frames);
+    for (int f = 0; f < layout.num_frames; ++f) sol.ref_from_board[f].ToRt(&frames_rt[6 * f]);
+    if (layout.num_cameras == 2) sol.right_from_left.ToRt(extr_rt);
+    eq = AccumulateNormalEquations(problem, sol, layout, extr_rt, frames_rt);
+    noise_sigma_px = eq.m > layout.size ? std::sqrt(eq.sum_r2 / (eq.m - layout.size)) : 0.0;
+  }
+  // s^2 (J^T J)^-1, its top-left `keep` block.
+  Eigen::MatrixXd Covariance(int keep) const {
+    return noise_sigma_px * noise_sigma_px * MarginalPseudoInverse(eq.JtJ, keep);
+  }
+};
+
+// d(T(rt) x) / d rt for a point (finite) or d(R(r) x) / d rt for a direction (translation
+// columns zero).
+Eigen::Matrix<double, 3, 6> MovedByRt(const double* rt, const Eigen::Vector3d& x, bool finite) {
+  if (finite) return TransformedPointByRt(rt, x);
+  Eigen::Matrix<double, 3, 6> d = Eigen::Matrix<double, 3, 6>::Zero();
+  d.leftCols<3>() = RotatedPointByRotation(rt, x);
+  return d;
+}
+
+// x in the frame of rt_to (x_to = T(rt_to) x_from): T^-1 x for a point, R^T x for a direction.
+Eigen::Vector3d InverseMoved(const double* rt_to, const Eigen::Vector3d& x, bool finite) {
+  const Rigid3 T = Rigid3::FromRt(rt_to);
+  return finite ? T.Inverse() * x : T.RotationMatrix().transpose() * x;
+}
+
+// d p_ref / d frames: the point held in each frame's board coordinates, carried back through
+// that frame, averaged over the frames (mrcal's mean-frames reference).
+void AddFrameColumns(const Linearisation& lin, const Eigen::Vector3d& p_ref, bool finite,
+                     const Eigen::Matrix<double, 2, 3>& dq_dpref, Eigen::MatrixXd* dq_dstate) {
+  const StateLayout& layout = lin.layout;
+  for (int f = 0; f < layout.num_frames; ++f) {
+    const double* rt = &lin.frames_rt[6 * f];
+    const Eigen::Vector3d p_board = InverseMoved(rt, p_ref, finite);
+    dq_dstate->middleCols(layout.frames + 6 * f, 6) =
+        dq_dpref * MovedByRt(rt, p_board, finite) / layout.num_frames;
+  }
+}
+
+// dq / dstate of one query (2 x state size).
+Eigen::MatrixXd ProjectionJacobian(const Solution& sol, const Linearisation& lin,
+                                   const ProjectionQuery& query) {
+  const CameraModel& camera = sol.camera[query.camera];
+  const bool finite = std::isfinite(query.range_m);
+  Eigen::Vector3d v;
+  if (!camera.Unproject(query.pixel, &v))
+    throw InputError("pixel (" + std::to_string(query.pixel.x()) + ", " +
+                     std::to_string(query.pixel.y()) + ") is outside the lens model's domain");
+  const Eigen::Vector3d p_cam = finite ? Eigen::Vector3d(v.normalized() * query.range_m) : v;
+  Eigen::Vector2d q;
+  Eigen::Matrix<double, 2, 3> dq_dpcam;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> dq_dintrinsics;
+  camera.Project(p_cam, &q, &dq_dpcam, &dq_dintrinsics);
+  const StateLayout& layout = lin.layout;
+  Eigen::MatrixXd dq_dstate = Eigen::MatrixXd::Zero(2, layout.size);
+  dq_dstate.middleCols(query.camera * layout.num_intrinsics, layout.num_intrinsics) =
+      dq_dintrinsics;
+  Eigen::Vector3d p_ref = p_cam;
+  Eigen::Matrix<double, 2, 3> dq_dpref = dq_dpcam;
+  if (query.camera == 1) {
+    p_ref = InverseMoved(lin.extr_rt, p_cam, finite);
+    dq_dstate.middleCols(layout.extrinsics, 6) = dq_dpcam * MovedByRt(lin.extr_rt, p_ref, finite);
+    dq_dpref = dq_dpcam * Rigid3::FromRt(lin.extr_rt).RotationMatrix();
+  }
+  AddFrameColumns(lin, p_ref, finite, dq_dpref, &dq_dstate);
+  return dq_dstate;
+}
+
+}  // namespace
+
+StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
+  const Linearisation lin(problem, sol);
+  const StateLayout& layout = lin.layout;
   StateCovariance out;
-  out.noise_sigma_px = eq.m > layout.size ? std::sqrt(eq.sum_r2 / (eq.m - layout.size)) : 0.0;
-  out.covariance =
-      out.noise_sigma_px * out.noise_sigma_px * MarginalPseudoInverse(eq.JtJ, layout.frames);
+  out.noise_sigma_px = lin.noise_sigma_px;
+  out.covariance = lin.Covariance(layout.frames);
   out.values.resize(layout.frames);
   const int n = layout.num_intrinsics;
   for (int c = 0; c < layout.num_cameras; ++c) {
@@ -169,10 +245,35 @@ StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
     const char* en[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
     for (int i = 0; i < 6; ++i) {
       out.names.push_back(std::string("right_from_left.") + en[i]);
-      out.values[layout.extrinsics + i] = extr_rt[i];
+      out.values[layout.extrinsics + i] = lin.extr_rt[i];
     }
   }
   return out;
+}
+
+std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const Solution& sol,
+                                                  const std::vector<ProjectionQuery>& queries) {
+  const Linearisation lin(problem, sol);
+  const Eigen::MatrixXd covariance = lin.Covariance(lin.layout.size);
+  std::vector<Eigen::Matrix2d> out;
+  for (const ProjectionQuery& query : queries) {
+    if (query.camera < 0 || query.camera >= problem.num_cameras)
+      throw InputError("projection uncertainty: camera " + std::to_string(query.camera) +
+                       " is not in this calibration");
+    if (!(query.range_m > 0))
+      throw InputError("projection uncertainty: range must be > 0 (or infinite), not " +
+                       std::to_string(query.range_m));
+    const Eigen::MatrixXd J = ProjectionJacobian(sol, lin, query);
+    out.push_back(J * covariance * J.transpose());
+  }
+  return out;
+}
+
+double WorstDirectionStdev(const Eigen::Matrix2d& c) {
+  // Larger eigenvalue of [[a b] [b d]]: (a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2).
+  const double half_trace = (c(0, 0) + c(1, 1)) / 2, half_diff = (c(0, 0) - c(1, 1)) / 2;
+  const double b = (c(0, 1) + c(1, 0)) / 2;
+  return std::sqrt(std::max(0.0, half_trace + std::hypot(half_diff, b)));
 }
 
 }  // namespace stereocal::zhang

@@ -471,6 +471,18 @@ nlohmann::json CalibrationInfo(const SelectedDetections& selected, const ZhangSe
   return j;
 }
 
+// The mrcal backend's solve, recorded in both cameras' .cameramodel (the OpenCV backend has
+// none: its files say so).
+void AddMrcalSolveRecords(const Problem& problem, const Solution& sol, Calibration* cal) {
+  if (sol.mrcal_optimization_inputs.empty()) return;
+  for (int c = 0; c < problem.num_cameras; ++c) {
+    MrcalSolveRecord& record = cal->mrcal_solve[c];
+    record.optimization_inputs = sol.mrcal_optimization_inputs;
+    record.icam_intrinsics = c;
+    record.intrinsics = sol.camera[c].intrinsics;
+  }
+}
+
 ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed& zhang,
                                     const Solution& sol, const ResidualSummary& residuals,
                                     const StateCovariance& cov, const std::string& source,
@@ -483,13 +495,11 @@ ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed
   cal.rig.right = stereo ? sol.camera[1] : sol.camera[0];
   cal.rig.right_from_left = stereo ? sol.right_from_left : Rigid3();
   cal.has_right = stereo;
-  for (int c = 0; c < selected.problem.num_cameras && !sol.mrcal_optimization_inputs.empty(); ++c) {
-    cal.mrcal_solve[c].optimization_inputs = sol.mrcal_optimization_inputs;
-    cal.mrcal_solve[c].icam_intrinsics = c;
-    cal.mrcal_solve[c].intrinsics = sol.camera[c].intrinsics;
-  }
+  AddMrcalSolveRecords(selected.problem, sol, &cal);
   cal.info = CalibrationInfo(selected, zhang, sol, residuals, cov, source, options);
   result.detections = std::move(selected.detections);
+  result.problem = std::move(selected.problem);
+  result.solution = sol;
   return result;
 }
 

@@ -54,6 +54,10 @@ struct ReferenceCalibration {
   Calibration calibration;  // rig (+ has_right) and info = calibration.json
   BoardSpec board;
   std::vector<ImageDetection> detections;  // every image of every camera (corners.vnl)
+  // The solved problem (observations with their outlier marks, frames), for ComputeCovariance
+  // and ProjectionCovariance.
+  Problem problem;
+  Solution solution;
 };
 
 class ReferenceCalibrator {
@@ -96,5 +100,25 @@ struct StateCovariance {
   double noise_sigma_px = 0;
 };
 StateCovariance ComputeCovariance(const Problem& problem, const Solution& solution);
+
+// Projection uncertainty of a point fixed in space, by mrcal's method
+// (mrcal.projection_uncertainty(), docs/reference-calibration.md "Projection uncertainty"): the
+// point at `range_m` along the ray of `pixel` in camera `camera` (0 left, 1 right; an infinite
+// range is a direction, which only rotations move) is expressed in every frame's board
+// coordinates, carried back to the reference through the frames and averaged, then into the
+// camera through right_from_left and projected. The full state covariance of ComputeCovariance
+// (intrinsics, right_from_left, every frame; s^2 (J^T J)^-1) propagated through that map gives
+// the pixel's 2x2 covariance. InputError for a camera the problem does not have or a pixel
+// outside the lens model's domain.
+struct ProjectionQuery {
+  int camera = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  double range_m = 0;  // > 0; std::numeric_limits<double>::infinity() for a direction
+};
+std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const Solution& solution,
+                                                  const std::vector<ProjectionQuery>& queries);
+// sqrt of the larger eigenvalue of a 2x2 covariance: the 1-sigma in its worst direction, px
+// (mrcal's 'worstdirection-stdev').
+double WorstDirectionStdev(const Eigen::Matrix2d& covariance);
 
 }  // namespace stereocal::zhang

@@ -3,6 +3,7 @@
 # integration: the CLI on bad input and on a short simulated onshore session.
 stereocal_test(zhang_unit_tests LABEL unit
   SOURCES zhang_init_test.cc backend_test.cc saddle_refine_test.cc covariance_test.cc
+    mrcal_model_test.cc
   LIBS stereocal_zhang stereocal_core ${OpenCV_LIBS})
 target_include_directories(zhang_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 

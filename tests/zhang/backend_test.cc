@@ -11,32 +11,6 @@ using namespace stereocal::zhang;
 
 namespace {
 
-struct SyntheticRig {
-  BoardSpec board = BoardSpec::Parse("chessboard:9x6:0.03");
-  CameraModel left{LensModel::kOpenCV5,
-                   {802.0, 799.0, 322.5, 238.0, -0.21, 0.05, 0.0008, -0.0005, 0.01},
-                   640,
-                   480};
-  CameraModel right{LensModel::kOpenCV5,
-                    {805.0, 803.0, 317.0, 243.5, -0.19, 0.04, -0.0004, 0.0006, 0.0},
-                    640,
-                    480};
-  Rigid3 right_from_left{
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.1, 1, 0.05).normalized())),
-      Eigen::Vector3d(-0.06, 0.002, 0.001)};
-
-  std::vector<std::vector<ImageDetection>> Detections(int n, double sigma, bool stereo) const {
-    const auto left_from_board = test::BoardPoses(n, 0.75, board, 5, 0.03);
-    std::vector<Rigid3> right_from_board;
-    for (const auto& p : left_from_board) right_from_board.push_back(right_from_left * p);
-    std::vector<std::vector<ImageDetection>> out;
-    out.push_back(test::SyntheticDetections(left, left_from_board, board, sigma, 1, "left"));
-    if (stereo)
-      out.push_back(test::SyntheticDetections(right, right_from_board, board, sigma, 2, "right"));
-    return out;
-  }
-};
-
 double Sigma(const nlohmann::json& info, const std::string& name) {
   const auto& names = info["state"]["names"];
   for (size_t i = 0; i < names.size(); ++i)
@@ -48,7 +22,7 @@ double Sigma(const nlohmann::json& info, const std::string& name) {
 }  // namespace
 
 TEST_CASE("Both backends recover a synthetic stereo rig from noise-free corners", "[zhang]") {
-  const SyntheticRig rig;
+  const test::SyntheticRig rig;
   const auto dets = rig.Detections(20, 0.0, true);
   for (Backend backend : {Backend::kMrcal, Backend::kOpenCv}) {
     INFO(BackendName(backend));
@@ -72,7 +46,7 @@ TEST_CASE("Both backends recover a synthetic stereo rig from noise-free corners"
 }
 
 TEST_CASE("With 0.3 px noise errors are consistent with the reported 1-sigma", "[zhang]") {
-  const SyntheticRig rig;
+  const test::SyntheticRig rig;
   const auto dets = rig.Detections(25, 0.3, true);
   ReferenceCalibrationOptions opt;
   opt.optimize_board_warp = false;
@@ -95,7 +69,7 @@ TEST_CASE("With 0.3 px noise errors are consistent with the reported 1-sigma", "
 }
 
 TEST_CASE("Mono calibration through both backends agrees on noisy corners", "[zhang]") {
-  const SyntheticRig rig;
+  const test::SyntheticRig rig;
   const auto dets = rig.Detections(15, 0.2, false);
   ReferenceCalibrationOptions opt;
   opt.optimize_board_warp = false;
@@ -114,7 +88,7 @@ TEST_CASE("Mono calibration through both backends agrees on noisy corners", "[zh
 }
 
 TEST_CASE("Bad detections: too few views, mixed sizes, no board", "[zhang]") {
-  const SyntheticRig rig;
+  const test::SyntheticRig rig;
   ReferenceCalibrationOptions opt;
   auto dets = rig.Detections(15, 0.0, false);
   {

@@ -73,4 +73,33 @@ inline std::vector<zhang::ImageDetection> SyntheticDetections(
   return out;
 }
 
+// A known stereo rig (OpenCV5 lenses, 640x480, 6 cm baseline) and its view of a 9x6 board of
+// 3 cm squares from n poses, with Gaussian corner noise `sigma` px.
+struct SyntheticRig {
+  zhang::BoardSpec board = zhang::BoardSpec::Parse("chessboard:9x6:0.03");
+  CameraModel left{LensModel::kOpenCV5,
+                   {802.0, 799.0, 322.5, 238.0, -0.21, 0.05, 0.0008, -0.0005, 0.01},
+                   640,
+                   480};
+  CameraModel right{LensModel::kOpenCV5,
+                    {805.0, 803.0, 317.0, 243.5, -0.19, 0.04, -0.0004, 0.0006, 0.0},
+                    640,
+                    480};
+  Rigid3 right_from_left{
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.1, 1, 0.05).normalized())),
+      Eigen::Vector3d(-0.06, 0.002, 0.001)};
+
+  std::vector<std::vector<zhang::ImageDetection>> Detections(int n, double sigma,
+                                                             bool stereo) const {
+    const auto left_from_board = BoardPoses(n, 0.75, board, 5, 0.03);
+    std::vector<Rigid3> right_from_board;
+    for (const auto& p : left_from_board) right_from_board.push_back(right_from_left * p);
+    std::vector<std::vector<zhang::ImageDetection>> out;
+    out.push_back(SyntheticDetections(left, left_from_board, board, sigma, 1, "left"));
+    if (stereo)
+      out.push_back(SyntheticDetections(right, right_from_board, board, sigma, 2, "right"));
+    return out;
+  }
+};
+
 }  // namespace stereocal::test
