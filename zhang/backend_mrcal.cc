@@ -281,6 +281,7 @@ void ReadBackMrcal(const MrcalProblem& m, const BackendOptions& options, Problem
   for (int f = 0; f < m.nframes; ++f) sol->ref_from_board[f] = FromPose(m.frames[f]);
   sol->board_warp[0] = options.optimize_board_warp ? m.warp.x2 : 0.0;
   sol->board_warp[1] = options.optimize_board_warp ? m.warp.y2 : 0.0;
+  sol->board_warp_solved = options.optimize_board_warp;
   for (int k = 0; k < m.nobs; ++k) {
     Observation& o = problem->observations[m.order[k]];
     for (size_t i = 0; i < o.ids.size(); ++i)

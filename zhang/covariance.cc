@@ -45,11 +45,13 @@ Eigen::Matrix<double, 3, 6> TransformedPointByRt(const double* rt, const Eigen::
 }
 
 // Where each camera's, the extrinsics' and each frame's parameters sit in the state vector
-// [intrinsics of each camera, right_from_left rt (stereo), frame rt...].
+// [intrinsics of each camera, right_from_left rt (stereo), frame rt..., board warp x2 y2 (when
+// the solve freed it)].
 struct StateLayout {
   int num_cameras = 1, num_intrinsics = 0, num_frames = 0;
   int extrinsics = 0;  // first column of right_from_left
   int frames = 0;      // first column of frame 0; also the size of the reported block
+  int warp = -1;       // first column of the board warp; -1: held
   int size = 0;
   explicit StateLayout(const Problem& problem, const Solution& sol)
       : num_cameras(problem.num_cameras),
@@ -57,17 +59,33 @@ struct StateLayout {
         num_frames(static_cast<int>(problem.frame_t_ns.size())),
         extrinsics(num_cameras * num_intrinsics),
         frames(extrinsics + (num_cameras == 2 ? 6 : 0)),
-        size(frames + 6 * num_frames) {}
-  // State column of each column of CornerJacobian for an observation; -1: not in the state.
+        warp(sol.board_warp_solved ? frames + 6 * num_frames : -1),
+        size(frames + 6 * num_frames + (sol.board_warp_solved ? 2 : 0)) {}
+  // State column of each column of CornerJacobian, then of the two warp derivatives, for an
+  // observation; -1: not in the state.
   std::vector<int> Columns(const Observation& o) const {
     const int n = num_intrinsics;
-    std::vector<int> cols(n + 12);
+    std::vector<int> cols(n + 14);
     for (int i = 0; i < n; ++i) cols[i] = o.camera * n + i;
     for (int i = 0; i < 6; ++i) cols[n + i] = o.camera == 1 ? extrinsics + i : -1;
     for (int i = 0; i < 6; ++i) cols[n + 6 + i] = frames + 6 * o.frame + i;
+    for (int i = 0; i < 2; ++i) cols[n + 12 + i] = warp < 0 ? -1 : warp + i;
     return cols;
   }
 };
+
+// CornerJacobian's columns plus dq / d(board warp x2, y2): the warp moves the board point along
+// the board's z, so it acts through dq/dp_ref (the frame translation columns) and the frame's
+// rotation.
+Eigen::MatrixXd WithWarpColumns(const Problem& problem, int id, const double* frame_rt,
+                                const Eigen::Matrix<double, 2, Eigen::Dynamic>& dq_dcorner) {
+  Eigen::MatrixXd out(2, dq_dcorner.cols() + 2);
+  out.leftCols(dq_dcorner.cols()) = dq_dcorner;
+  const Eigen::Vector2d dq_dz =
+      dq_dcorner.rightCols<3>() * Rigid3::FromRt(frame_rt).RotationMatrix().col(2);
+  out.rightCols<2>() = dq_dz * BoardWarpBasis(problem, id).transpose();
+  return out;
+}
 
 // J^T J of the inlier residuals, their squared sum and count (coordinates).
 struct NormalEquations {
@@ -94,7 +112,8 @@ NormalEquations AccumulateNormalEquations(const Problem& problem, const Solution
         continue;
       eq.sum_r2 += (q0 - o.pixels[k]).squaredNorm();
       eq.m += 2;
-      const Eigen::MatrixXd JtJl = Jl.transpose() * Jl;
+      const Eigen::MatrixXd J = WithWarpColumns(problem, o.ids[k], &frames_rt[6 * o.frame], Jl);
+      const Eigen::MatrixXd JtJl = J.transpose() * J;
       for (int a = 0; a < nl; ++a) {
         if (cols[a] < 0) continue;
         for (int b = 0; b < nl; ++b)

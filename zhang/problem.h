@@ -40,6 +40,7 @@ struct Solution {
   Rigid3 right_from_left;
   std::vector<Rigid3> ref_from_board;  // per frame
   double board_warp[2] = {0, 0};       // mrcal's calobject_warp (x2, y2), metres; 0 for OpenCV
+  bool board_warp_solved = false;      // the warp was a free parameter of the solve
   double backend_rms_px = 0;           // the RMS the backend itself reports
   std::map<std::string, double> stage_seconds;
   std::vector<std::string> stage_order;
@@ -52,6 +53,9 @@ struct Solution {
 // Board point in the board frame including mrcal's board warp (mrcal's definition:
 //   z += warp_x2 (1 - u^2) + warp_y2 (1 - v^2), u, v the grid indices scaled to [-1, 1]).
 Eigen::Vector3d WarpedBoardPoint(const Problem& problem, int id, const double* warp);
+// d z / d(warp x2, y2) of board point `id`: (1 - u^2, 1 - v^2); zero for a board mrcal does not
+// model as a grid.
+Eigen::Vector2d BoardWarpBasis(const Problem& problem, int id);
 
 // Pixel of board point `id` of `obs` under the solution; false outside the lens model's domain.
 bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs, int id,

@@ -408,7 +408,8 @@ nlohmann::json StateJson(const StateCovariance& cov) {
   state["covariance"] = covariance;
   state["covariance_note"] =
       "s^2 (J^T J)^-1 over intrinsics, right_from_left (rt: Rodrigues rx ry rz, translation "
-      "tx ty tz, metres) and the frame poses (marginalised); board warp held fixed; "
+      "tx ty tz, metres) and the frame poses and the board warp when it was solved "
+      "(marginalised); "
       "s = noise_sigma_px";
   return state;
 }

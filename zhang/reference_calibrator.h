@@ -90,9 +90,9 @@ void WriteReferenceCalibration(const std::string& caldir, const ReferenceCalibra
                                bool force);
 
 // Covariance of the solved state, s^2 (J^T J)^-1 with J the Jacobian of the inlier reprojection
-// residuals with respect to [intrinsics of each camera, right_from_left rt, frame rt...] (board
-// warp held fixed) and s^2 = |r|^2 / (m - n) the residual variance per coordinate. Returns the
-// block for the intrinsics and extrinsics and their names. Exposed for tests.
+// residuals with respect to [intrinsics of each camera, right_from_left rt, frame rt..., board
+// warp when the solve freed it] and s^2 = |r|^2 / (m - n) the residual variance per coordinate.
+// Returns the block for the intrinsics and extrinsics and their names. Exposed for tests.
 struct StateCovariance {
   std::vector<std::string> names;
   Eigen::VectorXd values;
