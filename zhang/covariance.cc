@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -215,22 +216,21 @@ void AddFrameColumns(const Linearisation& lin, const Eigen::Vector3d& p_ref, boo
   }
 }
 
-// dq / dstate of one query (2 x state size).
-Eigen::MatrixXd ProjectionJacobian(const Solution& sol, const Linearisation& lin,
-                                   const ProjectionQuery& query) {
+// dq / dstate of one query (2 x state size); false for a pixel outside the lens model's domain.
+bool ProjectionJacobian(const Solution& sol, const Linearisation& lin, const ProjectionQuery& query,
+                        Eigen::MatrixXd* J) {
   const CameraModel& camera = sol.camera[query.camera];
   const bool finite = std::isfinite(query.range_m);
   Eigen::Vector3d v;
-  if (!camera.Unproject(query.pixel, &v))
-    throw InputError("pixel (" + std::to_string(query.pixel.x()) + ", " +
-                     std::to_string(query.pixel.y()) + ") is outside the lens model's domain");
+  if (!camera.Unproject(query.pixel, &v)) return false;
   const Eigen::Vector3d p_cam = finite ? Eigen::Vector3d(v.normalized() * query.range_m) : v;
   Eigen::Vector2d q;
   Eigen::Matrix<double, 2, 3> dq_dpcam;
   Eigen::Matrix<double, 2, Eigen::Dynamic> dq_dintrinsics;
-  camera.Project(p_cam, &q, &dq_dpcam, &dq_dintrinsics);
+  if (!camera.Project(p_cam, &q, &dq_dpcam, &dq_dintrinsics)) return false;
   const StateLayout& layout = lin.layout;
-  Eigen::MatrixXd dq_dstate = Eigen::MatrixXd::Zero(2, layout.size);
+  Eigen::MatrixXd& dq_dstate = *J;
+  dq_dstate = Eigen::MatrixXd::Zero(2, layout.size);
   dq_dstate.middleCols(query.camera * layout.num_intrinsics, layout.num_intrinsics) =
       dq_dintrinsics;
   Eigen::Vector3d p_ref = p_cam;
@@ -241,7 +241,7 @@ Eigen::MatrixXd ProjectionJacobian(const Solution& sol, const Linearisation& lin
     dq_dpref = dq_dpcam * Rigid3::FromRt(lin.extr_rt).RotationMatrix();
   }
   AddFrameColumns(lin, p_ref, finite, dq_dpref, &dq_dstate);
-  return dq_dstate;
+  return true;
 }
 
 }  // namespace
@@ -270,9 +270,11 @@ StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
   return out;
 }
 
-std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const Solution& sol,
-                                                  const std::vector<ProjectionQuery>& queries) {
+std::vector<Eigen::Matrix2d> ProjectionCovarianceOrNan(const Problem& problem, const Solution& sol,
+                                                       const std::vector<ProjectionQuery>& queries,
+                                                       double* noise_sigma_px) {
   const Linearisation lin(problem, sol);
+  if (noise_sigma_px) *noise_sigma_px = lin.noise_sigma_px;
   const Eigen::MatrixXd covariance = lin.Covariance(lin.layout.size);
   std::vector<Eigen::Matrix2d> out;
   for (const ProjectionQuery& query : queries) {
@@ -282,9 +284,24 @@ std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const 
     if (!(query.range_m > 0))
       throw InputError("projection uncertainty: range must be > 0 (or infinite), not " +
                        std::to_string(query.range_m));
-    const Eigen::MatrixXd J = ProjectionJacobian(sol, lin, query);
+    Eigen::MatrixXd J;
+    if (!ProjectionJacobian(sol, lin, query, &J)) {
+      out.push_back(Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      continue;
+    }
     out.push_back(J * covariance * J.transpose());
   }
+  return out;
+}
+
+std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const Solution& sol,
+                                                  const std::vector<ProjectionQuery>& queries) {
+  std::vector<Eigen::Matrix2d> out = ProjectionCovarianceOrNan(problem, sol, queries);
+  for (size_t k = 0; k < out.size(); ++k)
+    if (std::isnan(out[k](0, 0)))
+      throw InputError("projection uncertainty: pixel (" + std::to_string(queries[k].pixel.x()) +
+                       ", " + std::to_string(queries[k].pixel.y()) +
+                       ") is outside the lens model's domain");
   return out;
 }
 

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "core/camera_model.h"
+#include "zhang/reference_calibrator.h"
 
 namespace stereocal::zhang {
 
@@ -17,5 +19,12 @@ namespace stereocal::zhang {
 bool CornerJacobian(const CameraModel& camera, int camera_index, const double* extr_rt,
                     const double* frame_rt, const Eigen::Vector3d& board_point, Eigen::Vector2d* q,
                     Eigen::Matrix<double, 2, Eigen::Dynamic>* dq_dstate);
+
+// ProjectionCovariance (reference_calibrator.h) with a NaN covariance for a pixel outside the lens
+// model's domain instead of an error (valid_intrinsics_region.cc samples the whole imager), and
+// the residual sigma s the covariance is scaled with.
+std::vector<Eigen::Matrix2d> ProjectionCovarianceOrNan(const Problem& problem, const Solution& sol,
+                                                       const std::vector<ProjectionQuery>& queries,
+                                                       double* noise_sigma_px = nullptr);
 
 }  // namespace stereocal::zhang

@@ -13,6 +13,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "core/version.h"
+#include "zhang/valid_intrinsics_region.h"
 #include "zhang/zhang_init.h"
 
 namespace stereocal::zhang {
@@ -472,8 +473,8 @@ nlohmann::json CalibrationInfo(const SelectedDetections& selected, const ZhangSe
   return j;
 }
 
-// The mrcal backend's solve, recorded in both cameras' .cameramodel (the OpenCV backend has
-// none: its files say so).
+// The mrcal backend's solve and the valid-intrinsics region derived from it, recorded in both
+// cameras' .cameramodel (the OpenCV backend has neither: its files say so).
 void AddMrcalSolveRecords(const Problem& problem, const Solution& sol, Calibration* cal) {
   if (sol.mrcal_optimization_inputs.empty()) return;
   for (int c = 0; c < problem.num_cameras; ++c) {
@@ -481,6 +482,8 @@ void AddMrcalSolveRecords(const Problem& problem, const Solution& sol, Calibrati
     record.optimization_inputs = sol.mrcal_optimization_inputs;
     record.icam_intrinsics = c;
     record.intrinsics = sol.camera[c].intrinsics;
+    record.has_valid_intrinsics_region = true;
+    record.valid_intrinsics_region = ValidIntrinsicsRegion(problem, sol, c);
   }
 }
 

@@ -13,6 +13,7 @@
 #include "tests/test_util.h"
 #include "tests/zhang/synthetic.h"
 #include "zhang/reference_calibrator.h"
+#include "zhang/valid_intrinsics_region.h"
 
 using namespace stereocal;
 using namespace stereocal::zhang;
@@ -30,11 +31,12 @@ bool HavePythonMrcal() {
 // one, each tilted three ways, at 0.5 m: the data reach both cameras' corners, where the
 // uncertainty is compared (beyond the data mrcal's regularisation adds information the suite's
 // covariance does not have; docs/reference-calibration.md).
-std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig) {
+std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig, const BoardSpec& board) {
   const std::vector<Eigen::Vector2d> corners = {{200, 130}, {440, 130}, {200, 350}, {440, 350}};
-  const std::vector<Eigen::Vector3d> axes = {{1, 0, 0}, {0, 1, 0}, {1, -1, 0.2}};
-  const Eigen::Vector3d board_centre((rig.board.cols - 1) * rig.board.square_m / 2,
-                                     (rig.board.rows - 1) * rig.board.square_m / 2, 0);
+  const std::vector<Eigen::Vector3d> axes = {
+      {1, 0, 0}, {0, 1, 0}, {1, -1, 0.2}, {-1, 0, 0}, {0, -1, 0}};
+  const Eigen::Vector3d board_centre((board.cols - 1) * board.square_m / 2,
+                                     (board.rows - 1) * board.square_m / 2, 0);
   std::vector<Rigid3> poses;
   auto add = [&](const CameraModel& camera, const Rigid3& left_from_camera,
                  const Eigen::Vector2d& q) {
@@ -57,29 +59,33 @@ std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig) {
 // A 27-pose stereo session of the synthetic rig with 0.3 px corner noise, solved by `backend`.
 ReferenceCalibration Solve(Backend backend) {
   const test::SyntheticRig rig;
-  const std::vector<Rigid3> left_from_board = CornerCoveringPoses(rig);
+  const BoardSpec board = rig.board;
+  const std::vector<Rigid3> left_from_board = CornerCoveringPoses(rig, board);
   std::vector<Rigid3> right_from_board;
   for (const Rigid3& p : left_from_board) right_from_board.push_back(rig.right_from_left * p);
   const std::vector<std::vector<ImageDetection>> detections = {
-      test::SyntheticDetections(rig.left, left_from_board, rig.board, 0.3, 1, "left"),
-      test::SyntheticDetections(rig.right, right_from_board, rig.board, 0.3, 2, "right")};
+      test::SyntheticDetections(rig.left, left_from_board, board, 0.3, 1, "left"),
+      test::SyntheticDetections(rig.right, right_from_board, board, 0.3, 2, "right")};
   ReferenceCalibrationOptions options;
   options.backend = backend;
-  return ReferenceCalibrator(options).CalibrateDetections(detections, rig.board);
+  return ReferenceCalibrator(options).CalibrateDetections(detections, board);
 }
 
 // The centre and two opposite corners of the 640x480 imager, each at 10 m, 50 m and infinity.
 const std::vector<Eigen::Vector2d> kPixels = {{319.5, 239.5}, {0, 0}, {639, 479}};
 const std::vector<double> kRanges = {10.0, 50.0, kInfinity};
 
-nlohmann::json RunMrcalCheck(const std::string& caldir) {
+// python3-mrcal's view of CALDIR's models (tests/zhang/mrcal_model_check.py); the
+// valid-intrinsics regions are compared with mrcal's for `region_uncertainty_factor`.
+nlohmann::json RunMrcalCheck(const std::string& caldir, double region_uncertainty_factor = 1.0) {
   std::string pixels, ranges;
   for (const auto& q : kPixels)
     pixels += (pixels.empty() ? "" : ";") + std::to_string(q.x()) + "," + std::to_string(q.y());
   for (double r : kRanges) ranges += (ranges.empty() ? "" : ";") + std::to_string(r);
-  const auto r = test::Run(std::string(STEREOCAL_PYTHON) + " " +
-                           test::SourcePath("tests/zhang/mrcal_model_check.py") + " " + caldir +
-                           " '" + pixels + "' '" + ranges + "'");
+  const auto r =
+      test::Run(std::string(STEREOCAL_PYTHON) + " " +
+                test::SourcePath("tests/zhang/mrcal_model_check.py") + " " + caldir + " '" +
+                pixels + "' '" + ranges + "' " + std::to_string(region_uncertainty_factor));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   // The JSON is the last line (python warnings, if any, come before it on stderr).
@@ -124,6 +130,11 @@ TEST_CASE("mrcal backend: python3-mrcal finds the solve in both models and agree
     // Re-solving from the stored state moves nothing: it is the optimum.
     CHECK(m["max_intrinsics_change"].get<double>() < 1e-6);
     CHECK(m["max_frames_change"].get<double>() < 1e-9);
+    // The valid-intrinsics region is there and is the one mrcal-calibrate-cameras computes on
+    // the same model (for this short session with mrcal's default threshold: empty, for both;
+    // the next test makes it wider).
+    CHECK(m["region_points"].get<int>() >= 0);
+    CHECK(m["region_iou"].get<double>() > 0.9);
     const auto& theirs = m["uncertainty_px"];
     REQUIRE(theirs.size() == kPixels.size() * kRanges.size());
     for (size_t k = 0; k < theirs.size(); ++k) {
@@ -131,6 +142,30 @@ TEST_CASE("mrcal backend: python3-mrcal finds the solve in both models and agree
       INFO("query " << k << ": suite " << suite << " px, mrcal " << theirs[k] << " px");
       CHECK(suite == Approx(theirs[k].get<double>()).epsilon(0.10));
     }
+  }
+}
+
+TEST_CASE("valid_intrinsics_region is the region mrcal computes from the same model",
+          "[zhang][mrcal]") {
+  if (!HavePythonMrcal()) STEREOCAL_SKIP("python3-mrcal is not importable by " STEREOCAL_PYTHON);
+  test::TempDir tmp("zhang-mrcal-region");
+  const ReferenceCalibration result = Solve(Backend::kMrcal);
+  // With the uncertainty threshold at 1.5 sigma the region covers a good part of the imager and
+  // both the uncertainty and the residual statistics bound it, so a difference in either shows
+  // in its area rather than in a few boundary cells.
+  ValidIntrinsicsRegionParameters wide;
+  wide.uncertainty_factor = 1.5;
+  Calibration cal = result.calibration;
+  for (int c = 0; c < 2; ++c)
+    cal.mrcal_solve[c].valid_intrinsics_region =
+        ValidIntrinsicsRegion(result.problem, result.solution, c, wide);
+  WriteCalDir(tmp / "cal", cal, false);
+  const nlohmann::json mrcal = RunMrcalCheck(tmp / "cal", wide.uncertainty_factor);
+  for (const char* name : {"left", "right"}) {
+    const nlohmann::json& m = mrcal[name];
+    INFO(name << ": " << m.dump());
+    CHECK(m["region_fraction"].get<double>() > 0.1);
+    CHECK(m["region_iou"].get<double>() > 0.9);
   }
 }
 
