@@ -162,12 +162,13 @@ struct MrcalStage {
   bool core = false, distortion = false, regularize = false, outliers = false, warp = false;
 };
 
-mrcal_problem_selections_t Selections(const MrcalStage& stage, const BackendOptions& options,
-                                      const MrcalProblem& m) {
+mrcal_problem_selections_t Selections(const MrcalStage& stage, const BackendOptions& options) {
   mrcal_problem_selections_t sel;
   sel.do_optimize_intrinsics_core = stage.core;
   sel.do_optimize_intrinsics_distortions = stage.distortion && options.lens != LensModel::kPinhole;
-  sel.do_optimize_extrinsics = m.ncam > 1;
+  // True also for one camera (no extrinsics: nothing to free), as mrcal-calibrate-cameras sets
+  // it; mrcal.projection_uncertainty() refuses a problem with it false.
+  sel.do_optimize_extrinsics = true;
   sel.do_optimize_frames = true;
   sel.do_optimize_calobject_warp = stage.warp;
   sel.do_apply_regularization = stage.regularize;
@@ -243,7 +244,7 @@ MrcalOptimizationInputs OptimizationInputs(const MrcalProblem& m, const Problem&
 // One mrcal_optimize call, refining `m` in place; its figures go into `sol` and `stages`.
 void RunMrcalStage(const MrcalStage& stage, const BackendOptions& options, MrcalProblem* m,
                    Solution* sol, nlohmann::json* stages) {
-  const mrcal_problem_selections_t sel = Selections(stage, options, *m);
+  const mrcal_problem_selections_t sel = Selections(stage, options);
   const int nmeas = mrcal_num_measurements(m->nobs, 0, m->W, m->H, m->ncam, m->ncam - 1, m->nframes,
                                            0, 0, sel, &m->lensmodel);
   std::vector<double> x(nmeas);
@@ -310,7 +311,7 @@ Solution SolveMrcal(Problem* problem, const Solution& seed, const BackendOptions
   sol.backend_info["library"] = "libmrcal mrcal_optimize";
   ReadBackMrcal(m, options, problem, &sol);
   sol.mrcal_optimization_inputs = SerializeMrcalOptimizationInputs(
-      OptimizationInputs(m, *problem, Selections(last, options, m), options));
+      OptimizationInputs(m, *problem, Selections(last, options), options));
   return sol;
 }
 

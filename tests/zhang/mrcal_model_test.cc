@@ -31,12 +31,12 @@ bool HavePythonMrcal() {
 // one, each tilted three ways, at 0.5 m: the data reach both cameras' corners, where the
 // uncertainty is compared (beyond the data mrcal's regularisation adds information the suite's
 // covariance does not have; docs/reference-calibration.md).
-std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig, const BoardSpec& board) {
+std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig) {
   const std::vector<Eigen::Vector2d> corners = {{200, 130}, {440, 130}, {200, 350}, {440, 350}};
   const std::vector<Eigen::Vector3d> axes = {
       {1, 0, 0}, {0, 1, 0}, {1, -1, 0.2}, {-1, 0, 0}, {0, -1, 0}};
-  const Eigen::Vector3d board_centre((board.cols - 1) * board.square_m / 2,
-                                     (board.rows - 1) * board.square_m / 2, 0);
+  const Eigen::Vector3d board_centre((rig.board.cols - 1) * rig.board.square_m / 2,
+                                     (rig.board.rows - 1) * rig.board.square_m / 2, 0);
   std::vector<Rigid3> poses;
   auto add = [&](const CameraModel& camera, const Rigid3& left_from_camera,
                  const Eigen::Vector2d& q) {
@@ -57,18 +57,20 @@ std::vector<Rigid3> CornerCoveringPoses(const test::SyntheticRig& rig, const Boa
 }
 
 // A 27-pose stereo session of the synthetic rig with 0.3 px corner noise, solved by `backend`.
-ReferenceCalibration Solve(Backend backend) {
+// `stereo` false: the left camera alone.
+ReferenceCalibration Solve(Backend backend, bool stereo = true) {
   const test::SyntheticRig rig;
-  const BoardSpec board = rig.board;
-  const std::vector<Rigid3> left_from_board = CornerCoveringPoses(rig, board);
+  const std::vector<Rigid3> left_from_board = CornerCoveringPoses(rig);
   std::vector<Rigid3> right_from_board;
   for (const Rigid3& p : left_from_board) right_from_board.push_back(rig.right_from_left * p);
-  const std::vector<std::vector<ImageDetection>> detections = {
-      test::SyntheticDetections(rig.left, left_from_board, board, 0.3, 1, "left"),
-      test::SyntheticDetections(rig.right, right_from_board, board, 0.3, 2, "right")};
+  std::vector<std::vector<ImageDetection>> detections = {
+      test::SyntheticDetections(rig.left, left_from_board, rig.board, 0.3, 1, "left")};
+  if (stereo)
+    detections.push_back(
+        test::SyntheticDetections(rig.right, right_from_board, rig.board, 0.3, 2, "right"));
   ReferenceCalibrationOptions options;
   options.backend = backend;
-  return ReferenceCalibrator(options).CalibrateDetections(detections, board);
+  return ReferenceCalibrator(options).CalibrateDetections(detections, rig.board);
 }
 
 // The centre and two opposite corners of the 640x480 imager, each at 10 m, 50 m and infinity.
@@ -143,6 +145,30 @@ TEST_CASE("mrcal backend: python3-mrcal finds the solve in both models and agree
       CHECK(suite == Approx(theirs[k].get<double>()).epsilon(0.10));
     }
   }
+}
+
+TEST_CASE("mrcal backend, one camera: its model works with mrcal's uncertainty", "[zhang][mrcal]") {
+  if (!HavePythonMrcal()) STEREOCAL_SKIP("python3-mrcal is not importable by " STEREOCAL_PYTHON);
+  test::TempDir tmp("zhang-mrcal-mono");
+  const ReferenceCalibration result = Solve(Backend::kMrcal, false);
+  WriteReferenceCalibration(tmp / "cal", result, false);
+  const nlohmann::json mrcal = RunMrcalCheck(tmp / "cal");
+  CHECK_FALSE(mrcal.contains("right"));
+  const nlohmann::json& m = mrcal["left"];
+  INFO(m.dump());
+  REQUIRE(m["has_optimization_inputs"] == true);
+  CHECK(m["rms_x_px"].get<double>() ==
+        Approx(result.calibration.info["residuals"]["backend_rms_px"].get<double>()));
+  CHECK(m["max_intrinsics_change"].get<double>() < 1e-6);
+  std::vector<ProjectionQuery> queries;
+  for (const auto& q : kPixels)
+    for (double range : kRanges) queries.push_back({0, q, range});
+  const std::vector<Eigen::Matrix2d> ours =
+      ProjectionCovariance(result.problem, result.solution, queries);
+  REQUIRE(m["uncertainty_px"].size() == queries.size());
+  for (size_t k = 0; k < queries.size(); ++k)
+    CHECK(WorstDirectionStdev(ours[k]) ==
+          Approx(m["uncertainty_px"][k].get<double>()).epsilon(0.1));
 }
 
 TEST_CASE("valid_intrinsics_region is the region mrcal computes from the same model",
