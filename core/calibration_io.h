@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -67,7 +68,7 @@ struct Calibration {
   bool has_right = true;
   // Per camera (left, right): mrcal's record of the solve, written into the .cameramodel when it
   // still describes the camera (MrcalSolveRecord::Describes).
-  MrcalSolveRecord mrcal_solve[2];
+  std::array<MrcalSolveRecord, 2> mrcal_solve;
   // calibration.json contents (may be empty); ParseCalibrationInfo(info) is its typed view
   // (core/calibration_json.h).
   nlohmann::json info = nlohmann::json::object();

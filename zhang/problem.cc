@@ -7,7 +7,8 @@ Eigen::Vector2d BoardWarpBasis(const Problem& problem, int id) {
   const int g = problem.board.GridIndex(id);
   const int w = problem.board.GridWidth(), h = problem.board.GridHeight();
   const double u = 2.0 * (g % w) / (w - 1) - 1.0;
-  const double v = 2.0 * (g / w) / (h - 1) - 1.0;
+  const int row = g / w;
+  const double v = 2.0 * row / (h - 1) - 1.0;
   return {1 - u * u, 1 - v * v};
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,7 +37,7 @@ struct Problem {
 };
 
 struct Solution {
-  CameraModel camera[2];
+  std::array<CameraModel, 2> camera;
   Rigid3 right_from_left;
   std::vector<Rigid3> ref_from_board;  // per frame
   double board_warp[2] = {0, 0};       // mrcal's calobject_warp (x2, y2), metres; 0 for OpenCV

@@ -106,6 +106,7 @@ std::vector<Eigen::Vector2d> LargestContour(const cv::Mat1b& mask, const Grid& g
   if (contour.front() != contour.back()) contour.push_back(contour.front());
   if (contour.size() < 4) return {};
   std::vector<Eigen::Vector2d> out;
+  out.reserve(contour.size());
   for (const cv::Point& p : contour)
     out.emplace_back(std::nearbyint(p.x * grid.cell_w), std::nearbyint(p.y * grid.cell_h));
   return out;
