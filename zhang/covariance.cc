@@ -7,9 +7,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "zhang/reference_calibrator.h"
 
 namespace stereocal::zhang {
@@ -44,11 +46,13 @@ Eigen::Matrix<double, 3, 6> TransformedPointByRt(const double* rt, const Eigen::
 }
 
 // Where each camera's, the extrinsics' and each frame's parameters sit in the state vector
-// [intrinsics of each camera, right_from_left rt (stereo), frame rt...].
+// [intrinsics of each camera, right_from_left rt (stereo), frame rt..., board warp x2 y2 (when
+// the solve freed it)].
 struct StateLayout {
   int num_cameras = 1, num_intrinsics = 0, num_frames = 0;
   int extrinsics = 0;  // first column of right_from_left
   int frames = 0;      // first column of frame 0; also the size of the reported block
+  int warp = -1;       // first column of the board warp; -1: held
   int size = 0;
   explicit StateLayout(const Problem& problem, const Solution& sol)
       : num_cameras(problem.num_cameras),
@@ -56,17 +60,33 @@ struct StateLayout {
         num_frames(static_cast<int>(problem.frame_t_ns.size())),
         extrinsics(num_cameras * num_intrinsics),
         frames(extrinsics + (num_cameras == 2 ? 6 : 0)),
-        size(frames + 6 * num_frames) {}
-  // State column of each column of CornerJacobian for an observation; -1: not in the state.
+        warp(sol.board_warp_solved ? frames + 6 * num_frames : -1),
+        size(frames + 6 * num_frames + (sol.board_warp_solved ? 2 : 0)) {}
+  // State column of each column of CornerJacobian, then of the two warp derivatives, for an
+  // observation; -1: not in the state.
   std::vector<int> Columns(const Observation& o) const {
     const int n = num_intrinsics;
-    std::vector<int> cols(n + 12);
+    std::vector<int> cols(n + 14);
     for (int i = 0; i < n; ++i) cols[i] = o.camera * n + i;
     for (int i = 0; i < 6; ++i) cols[n + i] = o.camera == 1 ? extrinsics + i : -1;
     for (int i = 0; i < 6; ++i) cols[n + 6 + i] = frames + 6 * o.frame + i;
+    for (int i = 0; i < 2; ++i) cols[n + 12 + i] = warp < 0 ? -1 : warp + i;
     return cols;
   }
 };
+
+// CornerJacobian's columns plus dq / d(board warp x2, y2): the warp moves the board point along
+// the board's z, so it acts through dq/dp_ref (the frame translation columns) and the frame's
+// rotation.
+Eigen::MatrixXd WithWarpColumns(const Problem& problem, int id, const double* frame_rt,
+                                const Eigen::Matrix<double, 2, Eigen::Dynamic>& dq_dcorner) {
+  Eigen::MatrixXd out(2, dq_dcorner.cols() + 2);
+  out.leftCols(dq_dcorner.cols()) = dq_dcorner;
+  const Eigen::Vector2d dq_dz =
+      dq_dcorner.rightCols<3>() * Rigid3::FromRt(frame_rt).RotationMatrix().col(2);
+  out.rightCols<2>() = dq_dz * BoardWarpBasis(problem, id).transpose();
+  return out;
+}
 
 // J^T J of the inlier residuals, their squared sum and count (coordinates).
 struct NormalEquations {
@@ -93,7 +113,8 @@ NormalEquations AccumulateNormalEquations(const Problem& problem, const Solution
         continue;
       eq.sum_r2 += (q0 - o.pixels[k]).squaredNorm();
       eq.m += 2;
-      const Eigen::MatrixXd JtJl = Jl.transpose() * Jl;
+      const Eigen::MatrixXd J = WithWarpColumns(problem, o.ids[k], &frames_rt[6 * o.frame], Jl);
+      const Eigen::MatrixXd JtJl = J.transpose() * J;
       for (int a = 0; a < nl; ++a) {
         if (cols[a] < 0) continue;
         for (int b = 0; b < nl; ++b)
@@ -145,18 +166,92 @@ bool CornerJacobian(const CameraModel& camera, int camera_index, const double* e
   return true;
 }
 
-StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
-  const StateLayout layout(problem, sol);
-  std::vector<double> frames_rt(6 * layout.num_frames);
-  for (int f = 0; f < layout.num_frames; ++f) sol.ref_from_board[f].ToRt(&frames_rt[6 * f]);
-  double extr_rt[6] = {0, 0, 0, 0, 0, 0};
-  if (layout.num_cameras == 2) sol.right_from_left.ToRt(extr_rt);
+namespace {
 
-  const NormalEquations eq = AccumulateNormalEquations(problem, sol, layout, extr_rt, frames_rt);
+// The solution's state as the Jacobians take it, its normal equations and the noise estimate.
+struct Linearisation {
+  StateLayout layout;
+  std::vector<double> frames_rt;
+  double extr_rt[6] = {0, 0, 0, 0, 0, 0};
+  NormalEquations eq;
+  double noise_sigma_px = 0;
+  Linearisation(const Problem& problem, const Solution& sol) : layout(problem, sol) {
+    frames_rt.resize(6 * layout.num_frames);
+    for (int f = 0; f < layout.num_frames; ++f) sol.ref_from_board[f].ToRt(&frames_rt[6 * f]);
+    if (layout.num_cameras == 2) sol.right_from_left.ToRt(extr_rt);
+    eq = AccumulateNormalEquations(problem, sol, layout, extr_rt, frames_rt);
+    noise_sigma_px = eq.m > layout.size ? std::sqrt(eq.sum_r2 / (eq.m - layout.size)) : 0.0;
+  }
+  // s^2 (J^T J)^-1, its top-left `keep` block.
+  Eigen::MatrixXd Covariance(int keep) const {
+    return noise_sigma_px * noise_sigma_px * MarginalPseudoInverse(eq.JtJ, keep);
+  }
+};
+
+// d(T(rt) x) / d rt for a point (finite) or d(R(r) x) / d rt for a direction (translation
+// columns zero).
+Eigen::Matrix<double, 3, 6> MovedByRt(const double* rt, const Eigen::Vector3d& x, bool finite) {
+  if (finite) return TransformedPointByRt(rt, x);
+  Eigen::Matrix<double, 3, 6> d = Eigen::Matrix<double, 3, 6>::Zero();
+  d.leftCols<3>() = RotatedPointByRotation(rt, x);
+  return d;
+}
+
+// x in the frame of rt_to (x_to = T(rt_to) x_from): T^-1 x for a point, R^T x for a direction.
+Eigen::Vector3d InverseMoved(const double* rt_to, const Eigen::Vector3d& x, bool finite) {
+  const Rigid3 T = Rigid3::FromRt(rt_to);
+  return finite ? T.Inverse() * x : T.RotationMatrix().transpose() * x;
+}
+
+// d p_ref / d frames: the point held in each frame's board coordinates, carried back through
+// that frame, averaged over the frames (mrcal's mean-frames reference).
+void AddFrameColumns(const Linearisation& lin, const Eigen::Vector3d& p_ref, bool finite,
+                     const Eigen::Matrix<double, 2, 3>& dq_dpref, Eigen::MatrixXd* dq_dstate) {
+  const StateLayout& layout = lin.layout;
+  for (int f = 0; f < layout.num_frames; ++f) {
+    const double* rt = &lin.frames_rt[6 * f];
+    const Eigen::Vector3d p_board = InverseMoved(rt, p_ref, finite);
+    dq_dstate->middleCols(layout.frames + 6 * f, 6) =
+        dq_dpref * MovedByRt(rt, p_board, finite) / layout.num_frames;
+  }
+}
+
+// dq / dstate of one query (2 x state size); false for a pixel outside the lens model's domain.
+bool ProjectionJacobian(const Solution& sol, const Linearisation& lin, const ProjectionQuery& query,
+                        Eigen::MatrixXd* J) {
+  const CameraModel& camera = sol.camera[query.camera];
+  const bool finite = std::isfinite(query.range_m);
+  Eigen::Vector3d v;
+  if (!camera.Unproject(query.pixel, &v)) return false;
+  const Eigen::Vector3d p_cam = finite ? Eigen::Vector3d(v.normalized() * query.range_m) : v;
+  Eigen::Vector2d q;
+  Eigen::Matrix<double, 2, 3> dq_dpcam;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> dq_dintrinsics;
+  if (!camera.Project(p_cam, &q, &dq_dpcam, &dq_dintrinsics)) return false;
+  const StateLayout& layout = lin.layout;
+  Eigen::MatrixXd& dq_dstate = *J;
+  dq_dstate = Eigen::MatrixXd::Zero(2, layout.size);
+  dq_dstate.middleCols(query.camera * layout.num_intrinsics, layout.num_intrinsics) =
+      dq_dintrinsics;
+  Eigen::Vector3d p_ref = p_cam;
+  Eigen::Matrix<double, 2, 3> dq_dpref = dq_dpcam;
+  if (query.camera == 1) {
+    p_ref = InverseMoved(lin.extr_rt, p_cam, finite);
+    dq_dstate.middleCols(layout.extrinsics, 6) = dq_dpcam * MovedByRt(lin.extr_rt, p_ref, finite);
+    dq_dpref = dq_dpcam * Rigid3::FromRt(lin.extr_rt).RotationMatrix();
+  }
+  AddFrameColumns(lin, p_ref, finite, dq_dpref, &dq_dstate);
+  return true;
+}
+
+}  // namespace
+
+StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
+  const Linearisation lin(problem, sol);
+  const StateLayout& layout = lin.layout;
   StateCovariance out;
-  out.noise_sigma_px = eq.m > layout.size ? std::sqrt(eq.sum_r2 / (eq.m - layout.size)) : 0.0;
-  out.covariance =
-      out.noise_sigma_px * out.noise_sigma_px * MarginalPseudoInverse(eq.JtJ, layout.frames);
+  out.noise_sigma_px = lin.noise_sigma_px;
+  out.covariance = lin.Covariance(layout.frames);
   out.values.resize(layout.frames);
   const int n = layout.num_intrinsics;
   for (int c = 0; c < layout.num_cameras; ++c) {
@@ -169,10 +264,52 @@ StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
     const char* en[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
     for (int i = 0; i < 6; ++i) {
       out.names.push_back(std::string("right_from_left.") + en[i]);
-      out.values[layout.extrinsics + i] = extr_rt[i];
+      out.values[layout.extrinsics + i] = lin.extr_rt[i];
     }
   }
   return out;
+}
+
+std::vector<Eigen::Matrix2d> ProjectionCovarianceOrNan(const Problem& problem, const Solution& sol,
+                                                       const std::vector<ProjectionQuery>& queries,
+                                                       double* noise_sigma_px) {
+  const Linearisation lin(problem, sol);
+  if (noise_sigma_px) *noise_sigma_px = lin.noise_sigma_px;
+  const Eigen::MatrixXd covariance = lin.Covariance(lin.layout.size);
+  std::vector<Eigen::Matrix2d> out;
+  for (const ProjectionQuery& query : queries) {
+    if (query.camera < 0 || query.camera >= problem.num_cameras)
+      throw InputError("projection uncertainty: camera " + std::to_string(query.camera) +
+                       " is not in this calibration");
+    if (!(query.range_m > 0))
+      throw InputError("projection uncertainty: range must be > 0 (or infinite), not " +
+                       std::to_string(query.range_m));
+    Eigen::MatrixXd J;
+    if (!ProjectionJacobian(sol, lin, query, &J)) {
+      out.push_back(Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      continue;
+    }
+    out.push_back(J * covariance * J.transpose());
+  }
+  return out;
+}
+
+std::vector<Eigen::Matrix2d> ProjectionCovariance(const Problem& problem, const Solution& sol,
+                                                  const std::vector<ProjectionQuery>& queries) {
+  std::vector<Eigen::Matrix2d> out = ProjectionCovarianceOrNan(problem, sol, queries);
+  for (size_t k = 0; k < out.size(); ++k)
+    if (std::isnan(out[k](0, 0)))
+      throw InputError("projection uncertainty: pixel (" + std::to_string(queries[k].pixel.x()) +
+                       ", " + std::to_string(queries[k].pixel.y()) +
+                       ") is outside the lens model's domain");
+  return out;
+}
+
+double WorstDirectionStdev(const Eigen::Matrix2d& c) {
+  // Larger eigenvalue of [[a b] [b d]]: (a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2).
+  const double half_trace = (c(0, 0) + c(1, 1)) / 2, half_diff = (c(0, 0) - c(1, 1)) / 2;
+  const double b = (c(0, 1) + c(1, 0)) / 2;
+  return std::sqrt(std::max(0.0, half_trace + std::hypot(half_diff, b)));
 }
 
 }  // namespace stereocal::zhang

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,19 +37,26 @@ struct Problem {
 };
 
 struct Solution {
-  CameraModel camera[2];
+  std::array<CameraModel, 2> camera;
   Rigid3 right_from_left;
   std::vector<Rigid3> ref_from_board;  // per frame
   double board_warp[2] = {0, 0};       // mrcal's calobject_warp (x2, y2), metres; 0 for OpenCV
+  bool board_warp_solved = false;      // the warp was a free parameter of the solve
   double backend_rms_px = 0;           // the RMS the backend itself reports
   std::map<std::string, double> stage_seconds;
   std::vector<std::string> stage_order;
   nlohmann::json backend_info = nlohmann::json::object();
+  // mrcal backend: the final solve as mrcal's optimization_inputs (SerializeMrcalOptimizationInputs
+  // text); empty for OpenCV, whose solve has no mrcal problem to record.
+  std::string mrcal_optimization_inputs;
 };
 
 // Board point in the board frame including mrcal's board warp (mrcal's definition:
 //   z += warp_x2 (1 - u^2) + warp_y2 (1 - v^2), u, v the grid indices scaled to [-1, 1]).
 Eigen::Vector3d WarpedBoardPoint(const Problem& problem, int id, const double* warp);
+// d z / d(warp x2, y2) of board point `id`: (1 - u^2, 1 - v^2); zero for a board mrcal does not
+// model as a grid.
+Eigen::Vector2d BoardWarpBasis(const Problem& problem, int id);
 
 // Pixel of board point `id` of `obs` under the solution; false outside the lens model's domain.
 bool ProjectObservation(const Problem& problem, const Solution& sol, const Observation& obs, int id,

@@ -13,6 +13,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "core/version.h"
+#include "zhang/valid_intrinsics_region.h"
 #include "zhang/zhang_init.h"
 
 namespace stereocal::zhang {
@@ -408,7 +409,8 @@ nlohmann::json StateJson(const StateCovariance& cov) {
   state["covariance"] = covariance;
   state["covariance_note"] =
       "s^2 (J^T J)^-1 over intrinsics, right_from_left (rt: Rodrigues rx ry rz, translation "
-      "tx ty tz, metres) and the frame poses (marginalised); board warp held fixed; "
+      "tx ty tz, metres) and the frame poses and the board warp when it was solved "
+      "(marginalised); "
       "s = noise_sigma_px";
   return state;
 }
@@ -471,6 +473,20 @@ nlohmann::json CalibrationInfo(const SelectedDetections& selected, const ZhangSe
   return j;
 }
 
+// The mrcal backend's solve and the valid-intrinsics region derived from it, recorded in both
+// cameras' .cameramodel (the OpenCV backend has neither: its files say so).
+void AddMrcalSolveRecords(const Problem& problem, const Solution& sol, Calibration* cal) {
+  if (sol.mrcal_optimization_inputs.empty()) return;
+  for (int c = 0; c < problem.num_cameras; ++c) {
+    MrcalSolveRecord& record = cal->mrcal_solve[c];
+    record.optimization_inputs = sol.mrcal_optimization_inputs;
+    record.icam_intrinsics = c;
+    record.intrinsics = sol.camera[c].intrinsics;
+    record.has_valid_intrinsics_region = true;
+    record.valid_intrinsics_region = ValidIntrinsicsRegion(problem, sol, c);
+  }
+}
+
 ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed& zhang,
                                     const Solution& sol, const ResidualSummary& residuals,
                                     const StateCovariance& cov, const std::string& source,
@@ -483,8 +499,11 @@ ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed
   cal.rig.right = stereo ? sol.camera[1] : sol.camera[0];
   cal.rig.right_from_left = stereo ? sol.right_from_left : Rigid3();
   cal.has_right = stereo;
+  AddMrcalSolveRecords(selected.problem, sol, &cal);
   cal.info = CalibrationInfo(selected, zhang, sol, residuals, cov, source, options);
   result.detections = std::move(selected.detections);
+  result.problem = std::move(selected.problem);
+  result.solution = sol;
   return result;
 }
 
