@@ -241,4 +241,13 @@ TEST_CASE("eval with lidar0: the truth calibration fits s = 1, a yaw or baseline
   CHECK(b.depth_scale_error_pct - t.depth_scale_error_pct ==
         Approx(100 * (1 / 1.02 - 1)).margin(0.3));
   CHECK(std::abs(b.yaw_error_deg - t.yaw_error_deg) < 0.05);
+  // The report draws the section from this summary (make_report.py under Debian's python3).
+  const test::CommandResult report =
+      test::Run(std::string(STEREOCAL_PYTHON) + " " + test::SourcePath("report/make_report.py") +
+                " --eval " + o.out + " --out " + (dir / "report.html"));
+  INFO(report.output);
+  REQUIRE(report.exit_code == 0);
+  std::ifstream html_file(dir / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(html_file)), {});
+  CHECK(html.find("<h2>Depth against LiDAR</h2>") != std::string::npos);
 }
