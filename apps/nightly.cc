@@ -56,7 +56,19 @@ void CheckMethod(const std::string& method) {
   throw InputError("--config method=" + method + ": expected auto, sre, epipolar or both");
 }
 
-// Non-hidden subfolders of DIR, sorted. At least one must hold session.yaml.
+bool IsBagFile(const fs::path& p) { return p.extension() == ".bag" || p.extension() == ".mcap"; }
+
+// What the workflow imports or runs (the Snakefile's `recording()` decides the kind; this only
+// needs to know that the day holds at least one): a session folder, a folder with a bag mapping
+// or a ROS2 bag, a KITTI raw drive.
+bool IsRecordingFolder(const fs::path& p) {
+  for (const char* f : {"session.yaml", "mapping.yaml", "metadata.yaml"})
+    if (fs::is_regular_file(p / f)) return true;
+  return fs::is_directory(p / "oxts") || fs::is_directory(p / "image_00");
+}
+
+// Non-hidden subfolders and bag files (NAME.bag, NAME.mcap: session NAME) of DIR, sorted. At
+// least one must be a session or a raw recording (docs/nightly.md "Inputs").
 std::vector<std::string> ListSessions(const std::string& dir) {
   if (!fs::exists(dir)) throw FileError(dir, "does not exist");
   if (!fs::is_directory(dir))
@@ -66,15 +78,23 @@ std::vector<std::string> ListSessions(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] == '.' || !e.is_directory()) continue;
-    names.push_back(name);
-    any_session = any_session || fs::exists(e.path() / "session.yaml");
+    if (name.empty() || name[0] == '.') continue;
+    if (e.is_directory()) {
+      names.push_back(name);
+      any_session = any_session || IsRecordingFolder(e.path());
+    } else if (IsBagFile(e.path())) {
+      names.push_back(e.path().stem().string());
+      any_session = true;
+    }
   }
   if (ec) throw FileError(dir, "cannot list: " + ec.message());
   if (names.empty()) throw FileError(dir, "is empty (no session folders)");
   if (!any_session)
-    throw FileError(dir, "is not a folder of sessions (no subfolder has a session.yaml)");
+    throw FileError(dir,
+                    "is not a folder of sessions (no subfolder has a session.yaml, and there is no "
+                    "ROS bag or KITTI drive)");
   std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
   return names;
 }
 

@@ -152,7 +152,8 @@ def reference_verdict(caldir):
 
 def step_statuses(a, compare):
     steps = {}
-    dirs = [("selfcal", a.selfcal)] + [(f"selfcal_{n}", d) for n, d in compare.items()]
+    dirs = [("import", a.import_step)] if a.import_step else []
+    dirs += [("selfcal", a.selfcal)] + [(f"selfcal_{n}", d) for n, d in compare.items()]
     for name, d in dirs + [("eval", a.eval), ("report", a.report)]:
         steps[name] = read_json_or_none(os.path.join(d, "status.json")) or {
             "status": "failed", "error": f"{d}/status.json missing or unreadable", "exit_code": None}
@@ -653,6 +654,8 @@ def main(argv):
     r = sub.add_parser("record")
     for k in ("night", "session", "session-dir", "reference", "selfcal", "eval", "report", "out"):
         r.add_argument(f"--{k}", required=True)
+    r.add_argument("--import", dest="import_step",
+                   help="the import step's folder (a raw recording: ROS bag or KITTI drive)")
     r.add_argument("--report-link", help="report.html's path relative to OUT (default: --report's)")
     r.add_argument("--method", default="sre", choices=["sre", "epipolar"],
                    help="the selfcal method of --selfcal")

@@ -16,6 +16,7 @@
 
 #include "core/calibration_io.h"
 #include "selfcal/sre_state.h"
+#include "tests/core/kitti_fixture.h"
 #include "tests/eval/synthetic_session.h"
 #include "tests/nightly/nightly_util.h"
 #include "tests/test_util.h"
@@ -71,10 +72,10 @@ struct Flow {
 };
 
 // Night 1's sessions: statuses, which method ran, the index and the report of the HTML-named one.
-void CheckNight1(const Flow& f) {
+void CheckNight1(const Flow& f, size_t sessions) {
   const std::string &n1 = f.n1, &html_name = f.html_name;
   const nlohmann::json night = ReadJson(n1 + "/night.json");
-  REQUIRE(night["sessions"].size() == 3);
+  REQUIRE(night["sessions"].size() == sessions);
   std::map<std::string, nlohmann::json> by_name;
   for (const auto& s : night["sessions"]) by_name[s["session"]] = s;
   CHECK(by_name.at("broken")["status"] == "failed");
@@ -168,8 +169,55 @@ void CheckHealth(const Flow& f, const nlohmann::json& rec) {
   CHECK(health["yaw_sigma_rad"] == state["sigma"][yaw_at]);
 }
 
+// Raw recordings beside the session folders of night 1 (docs/nightly.md "Inputs"): a KITTI raw
+// drive with its calib_*.txt one level up (the day's folder, KITTI's own layout), the same drive
+// without oxts/ (its import fails), and, where the venv with rosbags is there, a ROS1 bag folder
+// (bag + mapping.yaml) written by the bag tests' independent writer. Returns whether the bag is
+// in.
+const char* const kKittiDrive = "2011_09_26_drive_0001_sync";
+bool AddRawRecordings(const std::string& day) {
+  const std::string drive = kitti_fixture::WriteDrive(day);
+  REQUIRE(Run("cp -r " + drive + " " + day + "/kitti-no-oxts").exit_code == 0);
+  fs::remove_all(day + "/kitti-no-oxts/oxts");
+  const std::string python = SourcePath(".venv") + "/bin/python";
+  if (!fs::exists(python)) {
+    WARN("no ROS bag in the night: " << python << " is missing (tools/setup.sh)");
+    return false;
+  }
+  const auto r = Run(python + " " + SourcePath("tests/bagio/bag_fixtures.py") + " independent " +
+                     day + "/bag");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return true;
+}
+
+// Each raw recording's record: the drive and the bag imported (their session folders hold what
+// the importers wrote; whatever follows on such tiny images is not the import's), the drive
+// without oxts/ failed in import with the importer's message naming the folder.
+void CheckRawRecordings(const Flow& f, bool with_bag) {
+  std::vector<std::string> imported = {kKittiDrive};
+  if (with_bag) imported.push_back("bag");
+  for (const auto& name : imported) {
+    INFO(name);
+    const nlohmann::json rec = ReadJson(f.n1 + "/" + name + "/record.json");
+    CHECK(rec["steps"]["import"]["status"] == "ok");
+    CHECK(rec["failed_step"] != "import");
+    CHECK(fs::exists(f.n1 + "/" + name + "/session/session.yaml"));
+    CHECK(fs::exists(f.n1 + "/" + name + "/session/nav0/data.csv"));
+  }
+  const nlohmann::json broken = ReadJson(f.n1 + "/kitti-no-oxts/record.json");
+  CHECK(broken["status"] == "failed");
+  CHECK(broken["failed_step"] == "import");
+  CHECK(broken["exit_code"] == 2);
+  CHECK(broken["error"].get<std::string>().find("oxts") != std::string::npos);
+  CHECK(broken["steps"]["selfcal"]["status"] == "skipped");
+  CHECK(broken["steps"]["eval"]["status"] == "skipped");
+  const std::string index = ReadText(f.tmp + "/out/index.html");
+  CHECK(index.find("kitti-no-oxts</b>: session failed in import") != std::string::npos);
+}
+
 // Night 2's alerts, history and index.
-void CheckNight2(const Flow& f, const CommandResult& r) {
+void CheckNight2(const Flow& f, const CommandResult& r, size_t history_lines) {
   // s2-a is the same session as night 1: no threshold or trend alert on its figures. (On these
   // few frames selfcal's do-no-harm test may refuse its estimate; require_accepted reports that.)
   {
@@ -180,11 +228,11 @@ void CheckNight2(const Flow& f, const CommandResult& r) {
         CHECK(line.find("did not accept its calibration") != std::string::npos);
   }
   const auto hist = History(f.tmp + "/out/history.jsonl");
-  CHECK(hist.size() == 5);
+  CHECK(hist.size() == history_lines);
   std::set<std::pair<std::string, std::string>> keys;
   for (const auto& h : hist)
     keys.insert({h["night"].get<std::string>(), h["session"].get<std::string>()});
-  CHECK(keys.size() == 5);
+  CHECK(keys.size() == history_lines);
   const std::string index2 = ReadText(f.tmp + "/out/index.html");
   const size_t alerts_at = index2.find("Alerts, night 2026-12-02");
   REQUIRE(alerts_at != std::string::npos);
@@ -223,6 +271,8 @@ TEST_CASE(
                tmp / "out/nights/2026-12-02", "<img src=x onerror=alert(1)>"};
   const std::string day = tmp / "day1";
   MakeReferenceAndDay(f.reference, day, f.html_name);
+  const bool with_bag = AddRawRecordings(day);
+  const size_t night1_sessions = with_bag ? 6 : 5;
   // Night 2's knocked session renders while night 1 runs (its truth/ is not needed: the alert
   // comes from selfcal's rig change against the reference).
   const std::string day2 = tmp / "day2";
@@ -239,12 +289,14 @@ TEST_CASE(
   REQUIRE(r.exit_code == 1);
   CHECK(r.output.find("FAILED broken (selfcal)") != std::string::npos);
   CHECK(r.output.find("FAILED <img") == std::string::npos);
-  CheckNight1(f);
+  CheckNight1(f, night1_sessions);
   const nlohmann::json rec = ReadJson(f.n1 + "/s2-a/record.json");
   CheckBothMethods(f, rec);
   CheckHealth(f, rec);
+  CheckRawRecordings(f, with_bag);
+  CHECK(r.output.find("FAILED kitti-no-oxts (import)") != std::string::npos);
   auto hist = History(tmp / "out/history.jsonl");
-  REQUIRE(hist.size() == 3);
+  REQUIRE(hist.size() == night1_sessions);
   for (const auto& h : hist)
     if (h["session"] == "s2-a") CHECK(h["metrics"].contains("epipolar_yaw_change_deg"));
   const std::string hist_bytes = ReadText(tmp / "out/history.jsonl");
@@ -276,8 +328,8 @@ TEST_CASE(
   const nlohmann::json rec2 = ReadJson(f.n2 + "/s2-a/record.json");
   CHECK(MetricsWithout(rec, "epipolar") == rec2["metrics"]);
   CHECK(rec2["compared"].empty());
-  CheckNight2(f, r);
-  CheckRecordSchema(tmp / "out/nights", 5);
+  CheckNight2(f, r, night1_sessions + 2);
+  CheckRecordSchema(tmp / "out/nights", static_cast<int>(night1_sessions) + 2);
 }
 
 TEST_CASE("nightly: dry runs with the Slurm and Kubernetes profiles list the jobs offline",

@@ -39,6 +39,9 @@ set-threads:
 
 # From the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB), with headroom (docs/nightly.md, "Measured resources").
 set-resources:
+  # Raw recordings (ROS bags, KITTI drives) into session folders: one core, streaming.
+  import:
+    mem_mb: 1000
   selfcal:
     mem_mb: 2000
   selfcal_epipolar:

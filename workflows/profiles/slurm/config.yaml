@@ -29,6 +29,10 @@ set-threads:
 # Per rule, from the measured peaks (selfcal 955 MB, eval 405 MB, report 252 MB) (docs/nightly.md, "Measured resources"): peak memory with
 # headroom, wall time with headroom for slower nodes.
 set-resources:
+  # Raw recordings (ROS bags, KITTI drives) into session folders: one core, streaming.
+  import:
+    mem_mb: 1000
+    runtime: 30
   selfcal:
     mem_mb: 2000
     runtime: 30
