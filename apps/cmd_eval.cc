@@ -5,6 +5,7 @@
 
 #include "apps/commands.h"
 #include "apps/pair_tolerance.h"
+#include "apps/run_process.h"
 #include "core/error.h"
 #include "eval/evaluate.h"
 
@@ -37,6 +38,14 @@ void PrintSummary(const eval::Summary& s, const std::string& out) {
   std::cout << "written: " << out << "/summary.json\n";
 }
 
+// The depth cost of keeping the reference (summary.json "health") has one home, report/health.py,
+// which the nightly records and the reports use too; it rewrites summary.json atomically.
+void AddHealth(const std::string& out) {
+  const std::string script = ReportDir() + "/health.py";
+  const int rc = RunProcess({Python(), script, "summary", out + "/summary.json"});
+  if (rc != 0) throw RuntimeFailure(script + " failed with exit code " + std::to_string(rc));
+}
+
 }  // namespace
 
 void AddEvalCommand(CLI::App& root, Runner* run) {
@@ -64,6 +73,7 @@ void AddEvalCommand(CLI::App& root, Runner* run) {
       for (const auto& c : *cals) o->calibrations.push_back(eval::ParseNamedCal(c));
       if (!thresholds->empty()) o->thresholds = eval::LoadEvalThresholds(*thresholds);
       const eval::Summary s = eval::RunEval(*o);
+      AddHealth(o->out);
       PrintSummary(s, o->out);
       const std::string failures = eval::EvalFailures(s);
       if (!failures.empty())

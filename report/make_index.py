@@ -27,6 +27,9 @@ import urllib.parse
 import numpy as np
 import yaml
 
+from health import (HEALTH_RANGES_M, accepted_flag, depth_health, keep_reference_error_m, read_json_or_none,
+                    rig_angles_deg, rig_change)
+
 MAD_TO_SIGMA = 1.4826  # MAD of a normal distribution times this is its sigma
 CALS = ["reference", "selfcal", "epipolar", "truth"]
 
@@ -57,47 +60,7 @@ def read_json(path, what):
         raise InputError(f"{path}: {what} is not valid JSON ({e})")
 
 
-def read_json_or_none(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
-
-
 # ---------------------------------------------------------------- geometry
-
-
-def rig_angles_deg(caldir):
-    """Relative roll, pitch, yaw of a CALDIR's right camera, degrees (docs/conventions.md:
-    left_from_right = Ry(yaw) Rx(pitch) Rz(roll)), and its fx, fy per camera."""
-    import mrcal  # deferred: only `record` needs it
-    from rig_geometry import roll_pitch_yaw_deg
-
-    left = mrcal.cameramodel(os.path.join(caldir, "left.cameramodel"))
-    right = mrcal.cameramodel(os.path.join(caldir, "right.cameramodel"))
-    # In a CALDIR the reference is the left camera, so right's extrinsics are rt_right_left.
-    rt_right_left = right.extrinsics_rt_fromref()
-    rt_left = left.extrinsics_rt_fromref()
-    rt_right_left = mrcal.compose_rt(rt_right_left, mrcal.invert_rt(rt_left))
-    fl = left.intrinsics()[1][:2]
-    fr = right.intrinsics()[1][:2]
-    return {
-        **roll_pitch_yaw_deg(rt_right_left),
-        "f_left_px": float(np.mean(fl)),
-        "f_right_px": float(np.mean(fr)),
-    }
-
-
-def rig_change(a, b):
-    """b relative to a: angle differences in degrees, focal changes in percent."""
-    return {
-        "yaw_change_deg": b["yaw_deg"] - a["yaw_deg"],
-        "pitch_change_deg": b["pitch_deg"] - a["pitch_deg"],
-        "roll_change_deg": b["roll_deg"] - a["roll_deg"],
-        "focal_change_left_pct": (b["f_left_px"] / a["f_left_px"] - 1) * 100,
-        "focal_change_right_pct": (b["f_right_px"] / a["f_right_px"] - 1) * 100,
-    }
 
 
 def file_digest(paths):
@@ -178,57 +141,6 @@ def selfcal_metrics(ref, step_dir, prefix=""):
     return metrics, read_json_or_none(os.path.join(caldir, "calibration.json")) or {}
 
 
-def accepted_flag(info):
-    # `accepted` is written by newer selfcal versions only; absent means "not judged".
-    return info["accepted"] if isinstance(info.get("accepted"), bool) else None
-
-
-HEALTH_RANGES_M = [10, 25, 50, 100, 200]
-FOCALS = ["left.fx", "left.fy", "right.fx", "right.fy"]
-
-
-def common_focal_scale_sigma(state):
-    """1-sigma of the mean relative change of the four focal lengths, from the covariance when
-    it has them (else their sigmas, taken as independent)."""
-    names, values = state.get("names") or [], state.get("values") or []
-    if not all(f in names for f in FOCALS):
-        return None
-    grad = np.array([0.25 / values[names.index(f)] for f in FOCALS])
-    cov_names = state.get("covariance_names") or []
-    cov = state.get("covariance")
-    if cov and all(f in cov_names for f in FOCALS):
-        idx = [cov_names.index(f) for f in FOCALS]
-        c = np.array([[cov[i][j] if cov[i][j] is not None else 0.0 for j in idx] for i in idx])
-    else:
-        sig = state.get("sigma") or []
-        c = np.diag([(sig[names.index(f)] or 0.0) ** 2 for f in FOCALS])
-    return float(math.sqrt(max(0.0, grad @ c @ grad)))
-
-
-def depth_health(metrics, info, accepted):
-    """What keeping the reference instead of selfcal's calibration costs in depth at
-    HEALTH_RANGES_M, from selfcal's change and its 1-sigma (calibration.json state): a yaw error
-    dpsi shifts the disparity by f dpsi, so the depth by Z^2 f dpsi / (f B) = Z^2 dpsi / B; a
-    common focal scale error s scales every depth by s, so Z s."""
-    state = info.get("state") or {}
-    names, sigma = state.get("names") or [], state.get("sigma") or []
-    baseline = state.get("baseline_m")
-    if "yaw" not in names or not baseline or "yaw_change_deg" not in metrics:
-        return None
-    dpsi = math.radians(metrics["yaw_change_deg"])
-    sigma_psi = sigma[names.index("yaw")] or 0.0
-    scale = (metrics["focal_change_left_pct"] + metrics["focal_change_right_pct"]) / 200
-    sigma_scale = common_focal_scale_sigma(state) or 0.0
-    zs = HEALTH_RANGES_M
-    return {"accepted": accepted, "baseline_m": baseline, "yaw_change_rad": dpsi,
-            "yaw_sigma_rad": sigma_psi, "focal_scale_change": scale, "focal_scale_sigma": sigma_scale,
-            "ranges_m": zs,
-            "depth_error_yaw_m": [z * z * abs(dpsi) / baseline for z in zs],
-            "depth_error_yaw_sigma_m": [z * z * sigma_psi / baseline for z in zs],
-            "depth_error_focal_m": [z * abs(scale) for z in zs],
-            "depth_error_focal_sigma_m": [z * sigma_scale for z in zs]}
-
-
 def cmd_record(a):
     compare = parse_compare(a.compare)
     steps = step_statuses(a, compare)
@@ -244,6 +156,7 @@ def cmd_record(a):
         "failed_step": first,
         "exit_code": steps[first].get("exit_code") if first else 0,
         "steps": {n: {k: s.get(k) for k in ("status", "exit_code", "seconds")} for n, s in steps.items()},
+        "input": a.input_kind,
         "method": a.method,
         "compared": {n: {"accepted": None} for n in compare},
         "source": session_source(a.session_dir),
@@ -390,16 +303,6 @@ def night_values(history, metric):
     return {n: float(np.median(v)) for n, v in per.items()}
 
 
-def keep_reference_error_m(health, z):
-    """(depth error, its 1-sigma) of keeping the reference at range z: the rotation and focal
-    parts added (their signs depend on the scene side; the sum is the bound), sigmas in
-    quadrature."""
-    yaw = z * z * abs(health["yaw_change_rad"]) / health["baseline_m"]
-    focal = z * abs(health["focal_scale_change"])
-    sigma = math.hypot(z * z * health["yaw_sigma_rad"] / health["baseline_m"], z * health["focal_scale_sigma"])
-    return yaw + focal, sigma
-
-
 def health_alerts(records, limit):
     alerts = []
     for r in records:
@@ -539,6 +442,9 @@ def health_cell(h):
     return text + ("" if h.get("accepted") is not False else "<br>(not accepted)")
 
 
+INPUT_NOTE = {"bag": "<br><small>(ROS bag)</small>", "kitti": "<br><small>(KITTI drive)</small>"}
+
+
 def session_table(records, base):
     bins = sorted({k.split(".", 2)[2] for r in records for k in r["metrics"] if k.startswith("depth_bias_m.")},
                   key=lambda b: float(b.split("-")[0]))
@@ -561,8 +467,10 @@ def session_table(records, base):
         if r.get("accepted") is not None:
             status += f"<br>accepted: {fmt(r['accepted'])}"
         methods = [r.get("method") or "sre"] + sorted(r.get("compared") or {})
-        cells = [f"<td>{esc(r['session'])}</td>", f"<td>{status}</td>",
-                 f"<td>{esc(' + '.join(methods))}</td>"]
+        # A recording that did not import never ran a method.
+        ran = (r.get("steps") or {}).get("selfcal", {}).get("status") != "skipped"
+        cells = [f"<td>{esc(r['session'])}{INPUT_NOTE.get(r.get('input'), '')}</td>", f"<td>{status}</td>",
+                 f"<td>{esc(' + '.join(methods)) if ran else '-'}</td>"]
         for p in (f"{n}_" if n else "" for n in rigs):
             cells += [f"<td>{fmt(m.get(p + 'yaw_change_deg'), 4)}</td>",
                       f"<td>{fmt(m.get(p + 'focal_change_left_pct'))} / "
@@ -654,6 +562,8 @@ def main(argv):
     r = sub.add_parser("record")
     for k in ("night", "session", "session-dir", "reference", "selfcal", "eval", "report", "out"):
         r.add_argument(f"--{k}", required=True)
+    r.add_argument("--input-kind", default="session", choices=["session", "bag", "kitti"],
+                   help="what the night got: a session folder, a ROS bag or a KITTI raw drive")
     r.add_argument("--import", dest="import_step",
                    help="the import step's folder (a raw recording: ROS bag or KITTI drive)")
     r.add_argument("--report-link", help="report.html's path relative to OUT (default: --report's)")

@@ -18,6 +18,7 @@ import sys
 from html_util import fig_to_img, fmt, page, write_atomic  # first: selects matplotlib's Agg backend
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from health import keep_reference_error_m  # noqa: E402
 
 ORDER = ["reference", "selfcal", "sre", "epipolar", "truth"]
 SCHEMA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "schemas",
@@ -162,6 +163,32 @@ def section_selfcal(summary, names):
             "{}</table>".format("".join(rows)) +
             ("<h3>Which self-calibration is closer to truth</h3><table><tr><th>figure</th>"
              "<th>closer</th><th>distance to truth</th></tr>{}</table>".format(comp) if comp else ""))
+
+
+def section_health(summary):
+    """What keeping the reference instead of each self-calibration costs in depth
+    (summary.json "health", computed by report/health.py)."""
+    health = summary.get("health") or {}
+    if not health:
+        return ""
+    ranges = next(iter(health.values()))["ranges_m"]
+    rows = []
+    for name, h in sorted(health.items()):
+        parts = [keep_reference_error_m(h, z) for z in h["ranges_m"]]
+        cells = "".join(f"<td>{e:.2f} &plusmn; {sg:.2f}</td>" for e, sg in parts)
+        verdict = {True: "accepted", False: "not accepted"}.get(h.get("accepted"), "no verdict")
+        rows.append(f"<tr><td>{html.escape(name)}</td><td>{verdict}</td>"
+                    f"<td>{h['yaw_change_rad'] * 1e3:.3f} &plusmn; {h['yaw_sigma_rad'] * 1e3:.3f}</td>"
+                    f"<td>{h['focal_scale_change'] * 100:.3f} &plusmn; {h['focal_scale_sigma'] * 100:.3f}</td>"
+                    f"{cells}</tr>")
+    head = "".join(f"<th>{z:g} m [m]</th>" for z in ranges)
+    return ("<h2>Health: what keeping the reference costs in depth</h2><p>The self-calibration's "
+            "change against the reference, with its 1-sigma, as a depth error if the reference were "
+            "kept: the rotation part Z&sup2; |yaw change| / baseline plus the focal part Z |common "
+            "focal scale change| (their signs depend on the side of the scene, so the sum is the "
+            "bound; the sigmas added in quadrature).</p><table><tr><th>calibration</th><th>verdict</th>"
+            "<th>yaw change [mrad]</th><th>common focal scale change [%]</th>"
+            f"{head}</tr>{''.join(rows)}</table>")
 
 
 def section_parameters(eval_dir, names):
@@ -601,6 +628,7 @@ def main():
         reference_verdict(summary),
         section_summary(summary, names),
         section_selfcal(summary, names),
+        section_health(summary),
         section_parameters(a.eval_dir, names),
         section_projection_diff(a.eval_dir, names, summary),
         section_rectification(a.eval_dir, names, summary),

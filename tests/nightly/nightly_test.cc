@@ -48,6 +48,10 @@ nlohmann::json Comparable(const std::string& path, const std::set<std::string>& 
     cals[name] = c;
   }
   s["calibrations"] = cals;
+  nlohmann::json health = nlohmann::json::object();
+  for (const auto& [name, h] : s.value("health", nlohmann::json::object()).items())
+    if (keep.count(name)) health[name] = h;
+  s["health"] = health;
   return s;
 }
 
@@ -167,6 +171,15 @@ void CheckHealth(const Flow& f, const nlohmann::json& rec) {
   const auto& names = state["names"];
   const size_t yaw_at = std::find(names.begin(), names.end(), "yaw") - names.begin();
   CHECK(health["yaw_sigma_rad"] == state["sigma"][yaw_at]);
+  // eval's summary.json carries the same health (validated against its schema), and the session
+  // report shows it.
+  const std::string summary = f.n1 + "/s2-a/eval/out/summary.json";
+  const auto v = ValidateJson("summary", summary);
+  INFO(v.output);
+  CHECK(v.exit_code == 0);
+  CHECK(ReadJson(summary)["health"]["selfcal"] == health);
+  CHECK(ReadText(f.n1 + "/s2-a/report/report.html")
+            .find("Health: what keeping the reference costs in depth") != std::string::npos);
 }
 
 // Raw recordings beside the session folders of night 1 (docs/nightly.md "Inputs"): a KITTI raw
@@ -200,6 +213,7 @@ void CheckRawRecordings(const Flow& f, bool with_bag) {
   for (const auto& name : imported) {
     INFO(name);
     const nlohmann::json rec = ReadJson(f.n1 + "/" + name + "/record.json");
+    CHECK(rec["input"] == (name == "bag" ? "bag" : "kitti"));
     CHECK(rec["steps"]["import"]["status"] == "ok");
     CHECK(rec["failed_step"] != "import");
     CHECK(fs::exists(f.n1 + "/" + name + "/session/session.yaml"));
@@ -214,6 +228,8 @@ void CheckRawRecordings(const Flow& f, bool with_bag) {
   CHECK(broken["steps"]["eval"]["status"] == "skipped");
   const std::string index = ReadText(f.tmp + "/out/index.html");
   CHECK(index.find("kitti-no-oxts</b>: session failed in import") != std::string::npos);
+  CHECK(index.find("kitti-no-oxts<br><small>(KITTI drive)</small>") != std::string::npos);
+  CHECK(ReadJson(f.n1 + "/s2-a/record.json")["input"] == "session");
 }
 
 // Night 2's alerts, history and index.
