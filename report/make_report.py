@@ -181,12 +181,12 @@ def section_health(summary):
                     f"<td>{h['yaw_change_rad'] * 1e3:.3f} &plusmn; {h['yaw_sigma_rad'] * 1e3:.3f}</td>"
                     f"<td>{h['focal_scale_change'] * 100:.3f} &plusmn; {h['focal_scale_sigma'] * 100:.3f}</td>"
                     f"{cells}</tr>")
-    head = "".join(f"<th>{z:g} m [m]</th>" for z in ranges)
+    head = "".join(f"<th>depth error at {z:g} m [m]</th>" for z in ranges)
     return ("<h2>Health: what keeping the reference costs in depth</h2><p>The self-calibration's "
             "change against the reference, with its 1-sigma, as a depth error if the reference were "
             "kept: the rotation part Z&sup2; |yaw change| / baseline plus the focal part Z |common "
             "focal scale change| (their signs depend on the side of the scene, so the sum is the "
-            "bound; the sigmas added in quadrature).</p><table><tr><th>calibration</th><th>verdict</th>"
+            "bound; the sigmas added in quadrature). For the epipolar method the left focal length is held, so its focal part is the right camera's half of the ratio change.</p><table><tr><th>calibration</th><th>verdict</th>"
             "<th>yaw change [mrad]</th><th>common focal scale change [%]</th>"
             f"{head}</tr>{''.join(rows)}</table>")
 
