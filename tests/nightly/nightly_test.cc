@@ -373,6 +373,23 @@ TEST_CASE("nightly: dry runs with the Slurm and Kubernetes profiles list the job
     CHECK(!fs::exists(out + "/index.html"));
     CHECK(!fs::exists(out + "/nights/2026-12-03/a"));
   }
+  // A day of raw recordings only: a ROS bag file with its mapping beside it and a KITTI-layout
+  // folder are sessions (named after the bag's stem and the folder), each imported first; the
+  // mapping is not a session.
+  const std::string raw = tmp / "raw";
+  fs::create_directories(raw + "/drive/oxts");
+  fs::create_directories(raw + "/drive/image_00");
+  std::ofstream(raw + "/harbour.bag") << "not read in a dry run";
+  std::ofstream(raw + "/harbour.bag.mapping.yaml") << "format: stereocal-bag-mapping/1\n";
+  const auto r = RunCli("nightly --sessions " + raw + " --reference " + out + "/reference --out " +
+                        (tmp / "raw-out") + " --night 2026-12-03 --dry-run");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(JobCount(r.output, "import") == 2);
+  CHECK(JobCount(r.output, "selfcal") == 2);
+  CHECK(r.output.find("--bag " + raw + "/harbour.bag --mapping " + raw +
+                      "/harbour.bag.mapping.yaml") != std::string::npos);
+  CHECK(r.output.find("import-kitti --drive " + raw + "/drive") != std::string::npos);
 }
 
 TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]") {
