@@ -86,9 +86,9 @@ def load_thresholds(path):
         with open(path) as f:
             doc = yaml.safe_load(f)
     except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}")
+        raise InputError(f"{path}: cannot read: {e.strerror}") from e
     except yaml.YAMLError as e:
-        raise InputError(f"{path}: not YAML: {e}")
+        raise InputError(f"{path}: not YAML: {e}") from e
     if not isinstance(doc, dict):
         raise InputError(f"{path}: expected a map of thresholds")
     for k in doc:
@@ -116,7 +116,7 @@ def read_corners_vnl(path):
     try:
         lines = open(path).read().splitlines()
     except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}")
+        raise InputError(f"{path}: cannot read: {e.strerror}") from e
     for n, line in enumerate(lines, 1):
         if not line.strip() or line.startswith("#"):
             continue
@@ -129,7 +129,7 @@ def read_corners_vnl(path):
         try:
             xy = (float(f[1]), float(f[2])) if f[3] != "-" else (math.nan, math.nan)
         except ValueError:
-            raise InputError(f"{path}:{n}: x y are not numbers")
+            raise InputError(f"{path}:{n}: x y are not numbers") from None
         if not all(math.isfinite(c) for c in xy) and f[3] != "-":
             raise InputError(f"{path}:{n}: non-finite corner")
         out.setdefault(f[0], [])
@@ -141,7 +141,7 @@ def read_model(path):
     try:
         return mrcal.cameramodel(path)
     except Exception as e:  # mrcal raises plain Exceptions on parse errors
-        raise InputError(f"{path}: not a readable mrcal cameramodel: {e}")
+        raise InputError(f"{path}: not a readable mrcal cameramodel: {e}") from e
 
 
 def read_json(path):
@@ -151,9 +151,9 @@ def read_json(path):
         with open(path) as f:
             return json.load(f)
     except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}")
+        raise InputError(f"{path}: cannot read: {e.strerror}") from e
     except ValueError as e:
-        raise InputError(f"{path}: not JSON: {e}")
+        raise InputError(f"{path}: not JSON: {e}") from e
 
 
 def read_caldir(caldir):

@@ -136,7 +136,8 @@ def key_figures(report):
     stereo = ""
     if st:
         sig = [st.get(k) for k in ("roll_sigma_deg", "pitch_sigma_deg", "yaw_sigma_deg")]
-        stereo = (f"<p>Baseline {1e3 * st['baseline_m']:.2f} &plusmn; {fmt(st['baseline_sigma_m'] and 1e3 * st['baseline_sigma_m'], '', 3)} mm; "
+        baseline_sigma_mm = fmt(st['baseline_sigma_m'] and 1e3 * st['baseline_sigma_m'], '', 3)
+        stereo = (f"<p>Baseline {1e3 * st['baseline_m']:.2f} &plusmn; {baseline_sigma_mm} mm; "
                   f"rotation 1-sigma (roll / pitch / yaw) {' / '.join(fmt(s, '', 4) for s in sig)} deg.</p>")
     return ("<table><tr><th>camera</th><th>RMS</th><th>corners removed</th><th>views</th><th>cells covered</th>"
             "<th>max uncertainty at 10 m / 50 m / infinity</th></tr>" + "".join(rows) + "</table>" + stereo)

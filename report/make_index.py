@@ -55,9 +55,9 @@ def read_json(path, what):
         with open(path) as f:
             return json.load(f)
     except OSError as e:
-        raise InputError(f"{path}: cannot read {what} ({e.strerror})")
+        raise InputError(f"{path}: cannot read {what} ({e.strerror})") from e
     except ValueError as e:
-        raise InputError(f"{path}: {what} is not valid JSON ({e})")
+        raise InputError(f"{path}: {what} is not valid JSON ({e})") from e
 
 
 # ---------------------------------------------------------------- geometry
@@ -207,9 +207,9 @@ def load_thresholds(path):
         with open(path) as f:
             t = yaml.safe_load(f)
     except OSError as e:
-        raise InputError(f"{path}: cannot read thresholds ({e.strerror})")
+        raise InputError(f"{path}: cannot read thresholds ({e.strerror})") from e
     except yaml.YAMLError as e:
-        raise InputError(f"{path}: not valid YAML ({e})")
+        raise InputError(f"{path}: not valid YAML ({e})") from e
     if not isinstance(t, dict) or t.get("format") != "stereocal-nightly-thresholds/1":
         raise InputError(f"{path}: 'format' must be stereocal-nightly-thresholds/1")
     limits = t.get("limits") or {}
@@ -272,7 +272,7 @@ def read_history(path):
             try:
                 r = json.loads(line)
             except ValueError as e:
-                raise InputError(f"{path}:{i}: not a JSON line ({e})")
+                raise InputError(f"{path}:{i}: not a JSON line ({e})") from e
             if not isinstance(r, dict) or "night" not in r or "session" not in r:
                 raise InputError(f"{path}:{i}: a history line needs 'night' and 'session'")
             rows.append(r)
@@ -461,7 +461,7 @@ def session_table(records, base):
     rows = []
     for r in records:
         m = r["metrics"]
-        status = (f"<span class='ok'>ok</span>" if r["status"] == "ok" else
+        status = ("<span class='ok'>ok</span>" if r["status"] == "ok" else
                   f"<span class='failed'>failed</span> ({esc(r.get('failed_step'))}, exit "
                   f"{esc(r.get('exit_code'))})<pre>{esc(r.get('error', ''))}</pre>")
         if r.get("accepted") is not None:

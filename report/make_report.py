@@ -186,7 +186,8 @@ def section_health(summary):
             "change against the reference, with its 1-sigma, as a depth error if the reference were "
             "kept: the rotation part Z&sup2; |yaw change| / baseline plus the focal part Z |common "
             "focal scale change| (their signs depend on the side of the scene, so the sum is the "
-            "bound; the sigmas added in quadrature). For the epipolar method the left focal length is held, so its focal part is the right camera's half of the ratio change.</p><table><tr><th>calibration</th><th>verdict</th>"
+            "bound; the sigmas added in quadrature). For the epipolar method the left focal length is held, so its focal part "
+            "is the right camera's half of the ratio change.</p><table><tr><th>calibration</th><th>verdict</th>"
             "<th>yaw change [mrad]</th><th>common focal scale change [%]</th>"
             f"{head}</tr>{''.join(rows)}</table>")
 
@@ -436,7 +437,8 @@ def section_depth(eval_dir, names, summary):
     ax.set_xlabel("range to the hull (GNSS + hull model) [m]")
     ax.set_ylabel("stereo depth - GNSS depth [m]")
     ax.set_title("Target boat depth error vs range (bins 0-25-50-100-200 m dotted)", fontsize=10)
-    lim = max(float(np.nanmax(2.5 * band)), 0.5, *(abs(v) * 1.2 for line in ax.get_lines() for v in np.atleast_1d(line.get_ydata()) if np.isfinite(v)))
+    plotted = (abs(v) * 1.2 for line in ax.get_lines() for v in np.atleast_1d(line.get_ydata()) if np.isfinite(v))
+    lim = max(float(np.nanmax(2.5 * band)), 0.5, *plotted)
     ax.set_ylim(-lim, lim)
     ax.legend(fontsize=8)
     return ("<h2>Depth against the target's GNSS</h2><p>Median of per-pixel stereo depth minus the depth of "
@@ -469,12 +471,12 @@ def depth_table(names, summary):
 def section_depth_lidar(names, summary):
     """Stereo depth against sparse LiDAR depth (sessions with lidar0/): ratio per range bin and fit."""
     lidar = {n: summary["calibrations"][n].get("depth_vs_lidar") for n in names}
-    lidar = {n: l for n, l in lidar.items() if l}
+    lidar = {n: lid for n, lid in lidar.items() if lid}
     if not lidar:
         return ""
     fig, ax = plt.subplots(figsize=(10, 4.6))
-    for n, l in lidar.items():
-        bins = [b for b in l["ratio_bins"] if b["count"] and b["median_ratio"] is not None]
+    for n, lid in lidar.items():
+        bins = [b for b in lid["ratio_bins"] if b["count"] and b["median_ratio"] is not None]
         if not bins:
             continue
         z = np.array([b["median_range_m"] for b in bins], dtype=float)
@@ -482,7 +484,7 @@ def section_depth_lidar(names, summary):
         # 1.253 sigma / sqrt(n): the standard error of a median.
         err = np.array([1.253 * (b["spread_ratio"] or 0.0) / np.sqrt(b["count"]) for b in bins])
         line = ax.errorbar(z, r, yerr=err, marker="o", markersize=4, linestyle="none", label=f"{n} (bin medians)")
-        fit = l["fit"]
+        fit = lid["fit"]
         c = summary["calibrations"][n]["rectified"]
         if fit["ok"]:
             # The model at each bin of the fit: s (1 + delta g / d), g the bin's yaw gain.
@@ -501,9 +503,9 @@ def section_depth_lidar(names, summary):
     ax.set_title("Depth ratio against range (fit range dotted)", fontsize=10)
     ax.legend(fontsize=8)
     rows = []
-    for n, l in lidar.items():
-        d, fit = l.get("disparity") or {}, l["fit"]
-        rows.append(f"<tr><td>{html.escape(n)}</td><td>{l['frames']}</td><td>{l['points']}</td>"
+    for n, lid in lidar.items():
+        d, fit = lid.get("disparity") or {}, lid["fit"]
+        rows.append(f"<tr><td>{html.escape(n)}</td><td>{lid['frames']}</td><td>{lid['points']}</td>"
                     + "".join(f"<td>{fmt(d.get(k), u, 2)}</td>" for k, u in (
                         ("d1_pct", " %"), ("bad1_pct", " %"), ("bad2_pct", " %"), ("bad3_pct", " %"),
                         ("avgerr_px", " px"), ("density_pct", " %")))
