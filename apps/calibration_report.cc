@@ -52,7 +52,7 @@ void MakeCalibrationReport(const CalibrationReportOptions& o) {
   if (!fs::is_directory(o.caldir)) throw FileError(o.caldir, "not a folder");
   if (!fs::is_directory(o.session)) throw FileError(o.session, "session folder missing");
   for (const std::string& path : {ReportHtmlPath(o), ReportJsonPath(o)}) {
-    if (fs::exists(path) && !o.force) throw FileError(path, "exists (use --force to overwrite)");
+    if (fs::exists(path) && !o.force) throw OverwriteRefused(path);
   }
   std::vector<std::string> argv = {Python(),    Script(),         "--cal", o.caldir,
                                    "--session", o.session,        "--out", ReportHtmlPath(o),

@@ -32,7 +32,7 @@ void RunEvaluationReport(const std::string& eval_dir, const std::string& out, bo
   if (!fs::exists(eval_dir + "/summary.json"))
     throw FileError(eval_dir + "/summary.json", "missing (run stereocal eval first)");
   if (out.empty()) throw InputError("report --eval: --out is required");
-  if (fs::exists(out) && !force) throw FileError(out, "exists (use --force to overwrite)");
+  if (fs::exists(out) && !force) throw OverwriteRefused(out);
   const std::string script = ReportDir() + "/make_report.py";
   const int rc = RunProcess({Python(), script, "--eval", eval_dir, "--out", out});
   if (rc == kReportInputRejected)

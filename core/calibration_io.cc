@@ -54,7 +54,7 @@ std::string ReadTextFile(const std::string& path) {
 void CheckOverwrite(const std::string& path, bool force) {
   std::error_code ec;
   if (fs::exists(path, ec) && !force) {
-    throw FileError(path, "exists; refusing to overwrite it (use --force)");
+    throw OverwriteRefused(path);
   }
   if (fs::is_directory(path, ec)) {
     throw FileError(path, "is a directory, expected a file name");
@@ -721,7 +721,7 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
   }
   const bool existing = fs::exists(dir, ec) && !IsEmptyDir(dir);
   if (existing && !force) {
-    throw FileError(dir_in, "exists and is not empty; refusing to overwrite it (use --force)");
+    throw OverwriteRefused(dir_in, ExistingOutput::kNonEmptyFolder);
   }
   const std::map<std::string, std::string> files = CalDirTexts(dir_in, cal);
   const fs::path tmp = WriteTempCalDir(dir_in, dir, files);

@@ -15,7 +15,7 @@ std::string FormatDouble(double v);
 // Whole file as text; InputError "path: cannot open" / "is a directory" / "does not exist".
 std::string ReadTextFile(const std::string& path);
 
-// Throws InputError("path: exists; use --force to overwrite") when `path` exists and !force.
+// Throws OverwriteRefused(path) (core/error.h) when `path` exists and !force.
 void CheckOverwrite(const std::string& path, bool force);
 
 // Writes `text` to a temporary sibling of `path`, then renames it over `path`, so a reader never

@@ -37,4 +37,14 @@ inline InputError FileError(const std::string& path, const std::string& message)
   return InputError(path + ": " + message);
 }
 
+// The one refusal to replace an existing output without --force: a file ("exists") or a folder
+// with something in it ("exists and is not empty").
+enum class ExistingOutput { kFile, kNonEmptyFolder };
+inline InputError OverwriteRefused(const std::string& path,
+                                   ExistingOutput what = ExistingOutput::kFile) {
+  return FileError(
+      path, std::string(what == ExistingOutput::kFile ? "exists" : "exists and is not empty") +
+                "; use --force to overwrite it");
+}
+
 }  // namespace stereocal

@@ -213,7 +213,7 @@ void CheckOutputsFree(const ImportOptions& o) {
   for (const std::string& out : {o.out, o.calib_out}) {
     if (out.empty() || o.force || !fs::exists(out, ec)) continue;
     if (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))
-      throw FileError(out, "exists and is not empty (use --force to overwrite)");
+      throw OverwriteRefused(out, ExistingOutput::kNonEmptyFolder);
   }
 }
 

@@ -296,7 +296,7 @@ void CheckTargetSamples(const std::vector<TargetSample>& samples, const std::str
 FILE* OpenForWrite(const std::string& path, bool force) {
   std::error_code ec;
   if (fs::exists(path, ec) && !force) {
-    throw FileError(path, "already exists (use --force to overwrite)");
+    throw OverwriteRefused(path);
   }
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) {

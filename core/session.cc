@@ -214,8 +214,7 @@ std::string Vec3Text(const Eigen::Vector3d& v) {
 
 void WriteTextFile(const std::string& path, const std::string& text, bool force) {
   std::error_code ec;
-  if (fs::exists(path, ec) && !force)
-    throw FileError(path, "already exists (use --force to overwrite)");
+  if (fs::exists(path, ec) && !force) throw OverwriteRefused(path);
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) fs::create_directories(parent, ec);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -558,7 +557,7 @@ SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, bo
   if (fs::exists(dir_, ec)) {
     if (!fs::is_directory(dir_, ec)) throw FileError(dir_, "exists and is not a folder");
     if (!fs::is_empty(dir_, ec)) {
-      if (!force) throw FileError(dir_, "exists and is not empty (use --force to overwrite)");
+      if (!force) throw OverwriteRefused(dir_, ExistingOutput::kNonEmptyFolder);
       // Clear only what a session consists of; anything else the user put there stays.
       std::set<std::string> known(info_.cameras.begin(), info_.cameras.end());
       known.insert({"session.yaml", "nav0", "tags.csv", "truth", kLidarFolder});

@@ -19,7 +19,7 @@ void PrepareOutputDir(const std::string& dir, bool force) {
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw FileError(dir, "exists and is not a directory");
     if (!fs::is_empty(dir, ec) && !force)
-      throw FileError(dir, "exists and is not empty (use --force to overwrite)");
+      throw OverwriteRefused(dir, ExistingOutput::kNonEmptyFolder);
   }
   fs::create_directories(dir, ec);
   if (ec) throw FileError(dir, "cannot create: " + ec.message());

@@ -71,7 +71,7 @@ void PrepareOut(const PerturbOptions& o, const std::set<std::string>& names) {
   if (fs::exists(o.out, ec)) {
     if (!fs::is_directory(o.out, ec)) throw FileError(o.out, "exists and is not a folder");
     if (!fs::is_empty(o.out, ec) && !o.force)
-      throw FileError(o.out, "exists and is not empty (use --force to overwrite)");
+      throw OverwriteRefused(o.out, ExistingOutput::kNonEmptyFolder);
     for (const std::string& name : names) fs::remove_all(fs::path(o.out) / name, ec);
   }
   fs::create_directories(o.out, ec);

@@ -128,7 +128,7 @@ TEST_CASE(
   const auto size = fs::file_size(bag);
   const auto again = RunCli("export-bag --quiet --session " + sim + " --out " + bag);
   CHECK(again.exit_code == 2);
-  CHECK_THAT(again.output, Catch::Contains("already exists"));
+  CHECK_THAT(again.output, Catch::Contains("exists; use --force to overwrite it"));
   CHECK(fs::file_size(bag) == size);
 }
 

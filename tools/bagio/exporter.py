@@ -242,7 +242,7 @@ def run_export(opts):
     mapping_path = out + ".mapping.yaml"
     for p in (out, mapping_path):
         if os.path.exists(p) and not opts.force:
-            raise BagInputError(f"{p}: already exists (use --force to replace it)")
+            raise BagInputError(f"{p}: exists; use --force to overwrite it")
     # A temporary folder beside OUT holds the bag under its final name (rosbag2 names its storage
     # file after the folder) until everything is written; then both files are renamed into place.
     tmp = sessionio.temp_dir_beside(out, "export")

@@ -374,7 +374,7 @@ def prepare_out(out, force):
         if not os.path.isdir(out):
             raise BagInputError(f"{out}: exists and is not a folder")
         if os.listdir(out) and not force:
-            raise BagInputError(f"{out}: exists and is not empty (use --force to replace it)")
+            raise BagInputError(f"{out}: exists and is not empty; use --force to overwrite it")
     return out, sessionio.temp_dir_beside(out, "import")
 
 
