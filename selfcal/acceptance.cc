@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/epipolar_plane.h"
 #include "core/error.h"
 
 namespace stereocal::selfcal {
@@ -87,10 +88,8 @@ std::vector<double> HeldOutResidualsPx(const std::vector<HeldOutMatch>& matches,
     Eigen::Vector3d vl, vr;
     if (!rig.left.Unproject(matches[i].left, &vl) || !rig.right.Unproject(matches[i].right, &vr))
       continue;
-    const Eigen::Vector3d n = t.cross(R * vl);  // normal of the epipolar plane (right frame)
-    const double nn = n.norm();
-    if (!(nn > 0)) continue;
-    r[i] = std::asin(std::clamp(vr.normalized().dot(n / nn), -1.0, 1.0)) * px_per_rad;
+    // The epipolar plane in the right frame: the baseline and the left ray (NaN when parallel).
+    r[i] = OffPlaneAngle<double>(t, R * vl, vr.normalized()) * px_per_rad;
   }
   return r;
 }

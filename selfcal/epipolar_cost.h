@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/epipolar_plane.h"
 #include "selfcal/sre_cost.h"
 
 namespace stereocal::selfcal {
@@ -60,9 +61,7 @@ bool EpipolarResidual(const EpipolarFixed& fx, const Eigen::Vector3d& vl, const 
   const Mat3<T> R_lr = LeftFromRightRotation(x);  // x[0..2] = roll pitch yaw
   const T tyz[2] = {T(fx.tyz[0]), T(fx.tyz[1])};
   const Vec3<T> c_r = RightCentreInLeft(tyz, fx.length, fx.sign);
-  const Vec3<T> n = c_r.cross(vl.cast<T>());
-  using std::asin;
-  *r = asin((n / n.norm()).dot(R_lr * vr)) * T(fx.px_per_rad());
+  *r = OffPlaneAngle<T>(c_r, vl.cast<T>(), R_lr * vr) * T(fx.px_per_rad());
   return true;
 }
 

@@ -4,9 +4,6 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "selfcal/sre_cost.h"
 
-#include <algorithm>
-#include <limits>
-
 namespace stereocal::selfcal {
 
 namespace {
@@ -93,10 +90,7 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);
   auto off_plane_px = [&](int x) {
-    const Vec3<double> m = (C[x] - C[1]).cross(v[1]);
-    const double mn = m.norm();
-    if (!(mn > 0)) return std::numeric_limits<double>::infinity();
-    return std::asin(std::min(1.0, std::abs(v[x].dot(m) / (mn * v[x].norm())))) * f;
+    return std::abs(OffPlaneAngle<double>(C[x] - C[1], v[1], v[x].normalized())) * f;
   };
   *ab_px = off_plane_px(0);
   *cb_px = off_plane_px(2);

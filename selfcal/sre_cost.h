@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "core/epipolar_plane.h"
 #include "core/lens_model.h"
 #include "selfcal/sre_state.h"
 
@@ -232,7 +233,7 @@ bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T*
   }
   Vec3<T> vl, vr;
   if (!UnitRay(n, il, q, &vl) || !UnitRay(n, ir, q + 2, &vr)) return false;
-  *r = c_r.dot(vl.cross(R_lr * vr)) * (T(0.5) * (il[1] + ir[1]) / T(length));
+  *r = OffPlaneTripleProduct<T>(c_r, vl, R_lr * vr) * (T(0.5) * (il[1] + ir[1]) / T(length));
   return true;
 }
 
