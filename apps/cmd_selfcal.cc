@@ -43,7 +43,7 @@ int PrintSre(const selfcal::SelfCalibrationResult& r, const std::string& out, bo
     std::cout << ToJson(r.info).dump(2) << "\n";
     return 0;
   }
-  const selfcal::SreState& s = r.solution.state;
+  const selfcal::RigState& s = r.solution.state;
   std::cout << std::fixed << std::setprecision(4) << "selfcal: wrote " << out << "\n"
             << "  left  fx fy cx cy = " << s.left[0] << " " << s.left[1] << " " << s.left[2] << " "
             << s.left[3] << "\n  right fx fy cx cy = " << s.right[0] << " " << s.right[1] << " "

@@ -114,7 +114,7 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
   return info;
 }
 
-nlohmann::json RelativeDegJson(const SreState& s) {
+nlohmann::json RelativeDegJson(const RigState& s) {
   return {{"roll", s.rotation[kRoll] * kRadToDeg},
           {"pitch", s.rotation[kPitch] * kRadToDeg},
           {"yaw", s.rotation[kYaw] * kRadToDeg}};

@@ -55,8 +55,8 @@ class OutlierInjector {
 // lens_model, inputs.
 CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& method_detail,
                                   LensModel lens, const SelfCalibrationOptions& options);
-// 'relative_deg': the rig's roll, pitch, yaw (sre_state.h) in degrees.
-nlohmann::json RelativeDegJson(const SreState& state);
+// 'relative_deg': the rig's roll, pitch, yaw (rig_state.h) in degrees.
+nlohmann::json RelativeDegJson(const RigState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
 // 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration

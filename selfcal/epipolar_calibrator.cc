@@ -49,7 +49,7 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
 // reference's own 1-sigma in quadrature with the documented drift). The focal ratio's relative
 // sigma is both focal lengths' relative sigmas in quadrature.
 void SetPrior(const Calibration& pc, EpipolarSolveOptions* so) {
-  const SreState mean = SreState::FromRig(pc.rig);
+  const RigState mean = RigState::FromRig(pc.rig);
   const CalibrationInfo info = ParseCalibrationInfo(pc.info);
   const PriorSpec p = PriorFromCalibrationInfo(
       info, mean, {"roll", "pitch", "yaw", "left.fy", "right.fy", "right.cx", "right.cy"});
@@ -147,7 +147,7 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
 // aspect).
 CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSolution& sol,
                                           const HeldUncertainty& held) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   auto held_sigma = [&](const std::string& name) {
     for (size_t i = 0; i < held.names.size(); ++i)
       if (held.names[i] == name)
@@ -289,7 +289,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   res.info.observability = EpipolarObservabilityJson(sol);
   SetVerdict(res.acceptance, opt.init, &res.info);
   res.info.extra = EpipolarResultsJson(sol, matches);
-  res.info.extra["relative_deg"] = RelativeDegJson(SreState::FromRig(solved.rig));
+  res.info.extra["relative_deg"] = RelativeDegJson(RigState::FromRig(solved.rig));
   res.info.timings_s = {{"features", matches.build.features_seconds},
                         {"matching", matches.build.matching_seconds},
                         {"solve", sol.seconds},

@@ -76,7 +76,7 @@ Eigen::MatrixXd ReferenceCovariance(const CalibrationState& st,
 // Whitened residuals of the matches `which` with the rig `theta`, its free state coordinates
 // replaced by those of x (NaN where a pixel does not unproject).
 Eigen::VectorXd Residuals(const std::vector<StereoMatch>& m, const std::vector<int>& which,
-                          const SreState& theta, const State& x, const std::vector<int>& free_index,
+                          const RigState& theta, const State& x, const std::vector<int>& free_index,
                           double sigma_px) {
   const StereoRig rig = theta.ToRig();
   State xf = EpipolarStateFromRig(rig);
@@ -110,7 +110,7 @@ std::vector<std::string> EpipolarHeldNames(LensModel lens, const std::vector<int
   return held;
 }
 
-HeldUncertainty HeldUncertaintyFromCalibration(const CalibrationInfo& info, const SreState& mean,
+HeldUncertainty HeldUncertaintyFromCalibration(const CalibrationInfo& info, const RigState& mean,
                                                const std::vector<std::string>& held) {
   HeldUncertainty h;
   h.names = held;
@@ -147,7 +147,7 @@ Eigen::MatrixXd HeldSensitivity(const std::vector<StereoMatch>& matches,
                                 const State& x, const std::vector<int>& free_index,
                                 const std::vector<std::string>& held, double sigma_px,
                                 const Eigen::MatrixXd& prior_information) {
-  const SreState theta0 = SreState::FromRig(initial);
+  const RigState theta0 = RigState::FromRig(initial);
   const int m = static_cast<int>(which.size()), nf = static_cast<int>(free_index.size()),
             nh = static_cast<int>(held.size());
   Eigen::MatrixXd jx(m, nf), jh(m, nh);
@@ -164,7 +164,7 @@ Eigen::MatrixXd HeldSensitivity(const std::vector<StereoMatch>& matches,
   for (int c = 0; c < nh; ++c) {
     const ParamRef p = *FindParam(theta0.lens, held[c]);
     const double step = StepOf(held[c]);
-    SreState tp = theta0, tm = theta0;
+    RigState tp = theta0, tm = theta0;
     SetParam(&tp, p, GetParam(theta0, p) + step);
     SetParam(&tm, p, GetParam(theta0, p) - step);
     jh.col(c) = (Residuals(matches, which, tp, x, free_index, sigma_px) -

@@ -33,19 +33,19 @@
 #include "core/calibration_json.h"
 #include "core/camera_model.h"
 #include "selfcal/epipolar_cost.h"
+#include "selfcal/rig_state.h"
 #include "selfcal/sre_solver.h"
-#include "selfcal/sre_state.h"
 
 namespace stereocal::selfcal {
 
-// Uncertainty of the parameters an epipolar solve holds (SreState names, sre_state.h).
+// Uncertainty of the parameters an epipolar solve holds (RigState names, rig_state.h).
 struct HeldUncertainty {
   std::vector<std::string> names;
   Eigen::MatrixXd covariance;  // names order
   bool empty() const { return names.empty(); }
 };
 
-// The SreState parameters a solve with these free state indices (epipolar_cost.h offsets) holds:
+// The RigState parameters a solve with these free state indices (epipolar_cost.h offsets) holds:
 // every parameter of the lens model except the free rotation angles and a free right principal
 // point. (A free focal ratio still leaves the right pixel aspect held: right.fx and right.fy
 // both stay in, their covariance carries the aspect's.)
@@ -53,7 +53,7 @@ std::vector<std::string> EpipolarHeldNames(LensModel lens, const std::vector<int
 
 // C_h (see above) from a prior calibration's calibration.json at `mean` (the prior rig's state).
 // Parameters the state does not list get the drift alone.
-HeldUncertainty HeldUncertaintyFromCalibration(const CalibrationInfo& info, const SreState& mean,
+HeldUncertainty HeldUncertaintyFromCalibration(const CalibrationInfo& info, const RigState& mean,
                                                const std::vector<std::string>& held);
 
 // G (free x held) at the solution x of the matches `which` (whitened by sigma_px), the prior

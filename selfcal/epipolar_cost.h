@@ -2,7 +2,7 @@
 // match, in pixels. Templated on the scalar so doubles and ceres::Jets share the code.
 //
 // State (one parameter block of kEpipolarStateSize): the right camera's rotation relative to the
-// left one (roll pitch yaw, radians, as in sre_state.h: left_from_right = Ry(yaw) Rx(pitch)
+// left one (roll pitch yaw, radians, as in rig_state.h: left_from_right = Ry(yaw) Rx(pitch)
 // Rz(roll)), the right/left focal ratio right.fy / left.fy (right.fx follows with its initial
 // fx/fy aspect), and the right principal point (px). Everything else (the left camera, the right
 // distortion, the baseline direction and length) is held at the initial calibration: stereo
@@ -32,7 +32,7 @@ constexpr int kEpipolarStateSize = 6;
 struct EpipolarFixed {
   std::vector<double> left;     // left intrinsics (mrcal order)
   std::vector<double> right;    // initial right intrinsics (distortion and fx/fy are used)
-  double tyz[2] = {0, 0};       // baseline direction (sre_state.h)
+  double tyz[2] = {0, 0};       // baseline direction (rig_state.h)
   double length = 0, sign = 1;  // baseline length (m) and sign of its x component
   double px_per_rad() const { return left[1]; }  // the fixed pixel scale: left fy
 };

@@ -117,14 +117,14 @@ std::vector<std::string> ParseEpipolarFree(const std::string& spec) {
 }
 
 std::array<double, kEpipolarStateSize> EpipolarStateFromRig(const StereoRig& rig) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   return {s.rotation[kRoll],      s.rotation[kPitch], s.rotation[kYaw],
           s.right[1] / s.left[1], s.right[2],         s.right[3]};
 }
 
 StereoRig RigFromEpipolarState(const StereoRig& initial,
                                const std::array<double, kEpipolarStateSize>& x) {
-  SreState s = SreState::FromRig(initial);
+  RigState s = RigState::FromRig(initial);
   s.rotation[kRoll] = x[kEpiRoll];
   s.rotation[kPitch] = x[kEpiPitch];
   s.rotation[kYaw] = x[kEpiYaw];
@@ -137,7 +137,7 @@ StereoRig RigFromEpipolarState(const StereoRig& initial,
 }
 
 EpipolarFixed EpipolarFixedFromRig(const StereoRig& rig) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   EpipolarFixed f;
   f.left = s.left;
   f.right = s.right;

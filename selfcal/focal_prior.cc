@@ -5,7 +5,7 @@
 #include <Eigen/LU>
 #include <cmath>
 
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 
 namespace stereocal::selfcal {
 
@@ -23,7 +23,7 @@ Eigen::Matrix4d FocalCoordMatrix() {
 
 namespace {
 
-Eigen::Vector4d Focals(const SreState& s) {
+Eigen::Vector4d Focals(const RigState& s) {
   return Eigen::Vector4d(s.left[0], s.left[1], s.right[0], s.right[1]);
 }
 
@@ -48,7 +48,7 @@ struct FocalPriorFunctor {
 
 }  // namespace
 
-FocalPrior MakeFocalPrior(const SreState& mean, const std::array<double, 4>& ref) {
+FocalPrior MakeFocalPrior(const RigState& mean, const std::array<double, 4>& ref) {
   FocalPrior p;
   p.enabled = true;
   const Eigen::Vector4d f = Focals(mean);
@@ -79,15 +79,15 @@ ceres::CostFunction* MakeFocalPriorCost(const FocalPrior& p, int n) {
   return cost;
 }
 
-Eigen::Vector4d FocalCoordGradient(const SreState& s, int h) {
+Eigen::Vector4d FocalCoordGradient(const RigState& s, int h) {
   return FocalCoordMatrix().row(h).transpose().cwiseQuotient(Focals(s));
 }
 
-Eigen::Vector4d FocalCoordDirection(const SreState& s, int h) {
+Eigen::Vector4d FocalCoordDirection(const RigState& s, int h) {
   return FocalCoordMatrix().inverse().col(h).cwiseProduct(Focals(s));
 }
 
-Eigen::Vector4d FocalCoords(const SreState& s, const SreState& relative_to) {
+Eigen::Vector4d FocalCoords(const RigState& s, const RigState& relative_to) {
   const Eigen::Vector4d a = Focals(s), b = Focals(relative_to);
   Eigen::Vector4d u;
   for (int i = 0; i < 4; ++i) u[i] = std::log(a[i] / b[i]);

@@ -29,7 +29,7 @@ class CostFunction;
 
 namespace stereocal::selfcal {
 
-struct SreState;
+struct RigState;
 
 constexpr int kNumFocalCoords = 4;
 extern const char* const kFocalCoordNames[kNumFocalCoords];
@@ -47,7 +47,7 @@ constexpr double kHeldFraction = 1e-4;
 // Prior sigmas of the coordinates: the documented drift (docs/selfcal.md: a common temperature
 // drift of 0.5 %, each camera's own 0.3 %, pixel aspect 0.01 %) in quadrature with the
 // reference's relative focal sigmas (fx_l, fy_l, fx_r, fy_r, taken as independent).
-FocalPrior MakeFocalPrior(const SreState& mean, const std::array<double, 4>& reference_rel_sigma);
+FocalPrior MakeFocalPrior(const RigState& mean, const std::array<double, 4>& reference_rel_sigma);
 
 // Quadratic prior on the coordinates over the two intrinsics blocks (first four entries fx fy cx
 // cy of each; block size n).
@@ -55,9 +55,9 @@ ceres::CostFunction* MakeFocalPriorCost(const FocalPrior& p, int n);
 
 // Gradient of coordinate h with respect to (fx_l, fy_l, fx_r, fy_r) at a state, and the direction
 // in those parameters that changes coordinate h alone by one unit.
-Eigen::Vector4d FocalCoordGradient(const SreState& s, int h);
-Eigen::Vector4d FocalCoordDirection(const SreState& s, int h);
+Eigen::Vector4d FocalCoordGradient(const RigState& s, int h);
+Eigen::Vector4d FocalCoordDirection(const RigState& s, int h);
 // Coordinate values of a state relative to another (log units).
-Eigen::Vector4d FocalCoords(const SreState& s, const SreState& relative_to);
+Eigen::Vector4d FocalCoords(const RigState& s, const RigState& relative_to);
 
 }  // namespace stereocal::selfcal

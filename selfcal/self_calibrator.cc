@@ -50,7 +50,7 @@ void SelfCalibrationOptions::Check() const {
   matching.Check();
 }
 
-PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const SreState& mean,
+PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const RigState& mean,
                                    const std::vector<std::string>& free_params,
                                    bool structured_focal) {
   PriorSpec p;
@@ -106,7 +106,7 @@ nlohmann::json StatsJson(const ResidualStats& s) {
           {"median_abs_raw", s.median_abs_raw}};
 }
 
-void SaveFailed(const std::string& out, const SreState& last, const std::string& message) {
+void SaveFailed(const std::string& out, const RigState& last, const std::string& message) {
   const std::string dir = out + ".failed";
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -193,7 +193,7 @@ int TemporalGap(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch
 // differences of the navigation over +-0.5 s (one-sided at the ends of the track; a shorter
 // window differentiates the GNSS position jitter: +-50 ms gave 0.14-0.18 m/s of velocity error at
 // 1.4 m/s on s2-facade, +-0.5 s 0.05-0.08 m/s, while 6.5 s wave periods lose 4 %). For the time
-// offsets (sre_state.h TimingOffset), which need the motion to first order only.
+// offsets (rig_state.h TimingOffset), which need the motion to first order only.
 void SetMotion(const NavTrack& nav, const Rigid3& body_from_cam0, int64_t t_ns, EpochPose* pose) {
   constexpr int64_t kHalfStepNs = 500'000'000;
   const int64_t a = nav.Covers(t_ns - kHalfStepNs) ? t_ns - kHalfStepNs : t_ns;
@@ -236,7 +236,7 @@ SreEpochs MakeEpochs(const SelfCalibrationOptions& opt, const SreInputs& in) {
 // --- phase 3: solve options and the prior -----------------------------------------------------
 
 SreSolveOptions MakeSolveOptions(const SelfCalibrationOptions& opt, const SreInputs& in,
-                                 const SreState& state0) {
+                                 const RigState& state0) {
   SreSolveOptions so = opt.solve;
   so.free_params = ParseFreeParams(state0.lens, opt.free);
   so.robust = RobustLoss::Parse(opt.robust);
@@ -249,7 +249,7 @@ SreSolveOptions MakeSolveOptions(const SelfCalibrationOptions& opt, const SreInp
     so.prior.enabled = false;
   } else {
     so.prior = PriorFromCalibrationInfo(ParseCalibrationInfo(in.run.prior->info),
-                                        SreState::FromRig(in.run.prior->rig), so.free_params,
+                                        RigState::FromRig(in.run.prior->rig), so.free_params,
                                         opt.focal_prior == "structured");
   }
   return so;
@@ -323,7 +323,7 @@ struct SreSolve {
 // prior's (the reference's own sigma with the drift since, PriorFromCalibrationInfo); the focal
 // lengths' block from the structured prior's coordinates (focal_prior.h). Without a prior
 // nothing is free and every sigma is 0 (the initial values, unchanged).
-SreSolution UnsolvedSolution(const SreState& state0, const SreSolveOptions& so) {
+SreSolution UnsolvedSolution(const RigState& state0, const SreSolveOptions& so) {
   SreSolution sol;
   sol.state = state0;
   sol.termination = "not solved: insufficient data";
@@ -360,7 +360,7 @@ SreSolution UnsolvedSolution(const SreState& state0, const SreSolveOptions& so) 
 
 // Batch or incremental; a divergence leaves the last state in OUT.failed/last_state.json, never
 // in OUT.
-SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const SreState& state0,
+SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const RigState& state0,
                const SreSolveOptions& so) {
   SreSolve out;
   try {
@@ -403,7 +403,7 @@ struct SreVerdict {
 // initial and the new calibration, and every supported coordinate's move against the 1-sigma
 // the data support (focal lengths in the focal coordinates when their prior is structured).
 SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
-                  const StereoRig& initial, const SreState& state0, const SreSolve& solved) {
+                  const StereoRig& initial, const RigState& state0, const SreSolve& solved) {
   SreVerdict v;
   if (!solved.insufficient.empty()) {
     v.acceptance = NotSupported(solved.insufficient);
@@ -453,7 +453,7 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
   return j;
 }
 
-CalibrationState SreCalibrationState(const SreState& state0, const SreSolution& sol) {
+CalibrationState SreCalibrationState(const RigState& state0, const SreSolution& sol) {
   CalibrationState st;
   for (const ParamRef& p : AllParams(state0.lens)) {
     st.names.push_back(p.name);
@@ -555,7 +555,7 @@ nlohmann::json SreObservabilityJson(const SreSolution& sol) {
 
 CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions& so,
                         const SreEpochs& epochs, const SreTriplets& t,
-                        const bool (&use)[kNumConstellations], const SreState& state0,
+                        const bool (&use)[kNumConstellations], const RigState& state0,
                         const SreSolution& sol, const SreVerdict& verdict) {
   CalibrationInfo info = SelfcalInfoHeader("sre", kSreMethodDetail, state0.lens, opt);
   info.options = SreOptionsJson(opt, so, epochs, t);
@@ -600,7 +600,7 @@ void ReportHeldByPrior(const SreSolution& sol) {
 
 }  // namespace
 
-std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreState& initial) {
+std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigState& initial) {
   std::vector<ParameterMove> moves;
   const Eigen::Vector4d focal_move = FocalCoords(sol.state, initial);
   for (const CoordinateSupport& c : sol.support) {
@@ -633,7 +633,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   ParseConstellations(opt.constellations, &use);
   const SreInputs in = LoadSreInputs(opt);
   const SreEpochs epochs = MakeEpochs(opt, in);
-  const SreState state0 = SreState::FromRig(in.run.init.rig);
+  const RigState state0 = RigState::FromRig(in.run.init.rig);
   const SreSolveOptions so = MakeSolveOptions(opt, in, state0);
   SreTriplets triplets = BuildSreData(opt, in.run, epochs, use);
   SreSolve solved = Solve(opt, triplets.build.data, state0, so);

@@ -63,7 +63,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 // lengths as focal coordinates) from `initial`, with the 1-sigma the data support
 // (DataSupportedMoveSigma of its prior and posterior sigma); without a prior, every free
 // parameter with an unlimited sigma.
-std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreState& initial);
+std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigState& initial);
 
 // Prior sigmas for the free parameters: the prior CALDIR's calibration.json 'state' (names/sigma,
 // as stereocal calibrate and selfcal write; ParseCalibrationInfo) added in quadrature to
@@ -72,7 +72,7 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const SreStat
 // pitch (rx), yaw (ry), roll (rz), ty, tz to first order.
 // structured_focal: the four focal lengths' prior as common scale, ratio and aspects
 // (focal_prior.h, MakeFocalPrior), used by the solve when all four are free.
-PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const SreState& mean,
+PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const RigState& mean,
                                    const std::vector<std::string>& free_params,
                                    bool structured_focal = true);
 

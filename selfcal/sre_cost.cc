@@ -24,19 +24,19 @@ ceres::CostFunction* MakeCost(int n, Args&&... args) {
 }
 }  // namespace
 
-ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
+ceres::CostFunction* MakeSreCost(const RigState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
   return MakeCost<SreCost, 6, 6>(s.num_intrinsics(), obs, inv_sigma, s.baseline_length,
                                  s.baseline_sign);
 }
 
-ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
+ceres::CostFunction* MakeCoplanarityCost(const RigState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
                                          double inv_sigma) {
   return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma, s.baseline_length,
                                    s.baseline_sign);
 }
 
-bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
+bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
               double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
               double* sigma, double* range) {
   using J = ceres::Jet<double, 9>;
@@ -75,7 +75,7 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
   return std::isfinite(*r) && std::isfinite(*sigma) && *sigma > 0;
 }
 
-bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
+bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
                        const double* corr_c, double* ab_px, double* cb_px) {
   using namespace detail;
   const int n = s.num_intrinsics();
@@ -97,7 +97,7 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
   return std::isfinite(*ab_px) && std::isfinite(*cb_px);
 }
 
-bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                       const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma) {
   using J = ceres::Jet<double, 4>;
   const int n = s.num_intrinsics();

@@ -10,7 +10,7 @@
 
 #include "core/epipolar_plane.h"
 #include "core/lens_model.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 
 namespace stereocal::selfcal {
 
@@ -21,7 +21,7 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-// left_from_right rotation Ry(yaw) Rx(pitch) Rz(roll) (sre_state.h).
+// left_from_right rotation Ry(yaw) Rx(pitch) Rz(roll) (rig_state.h).
 template <typename T>
 Mat3<T> LeftFromRightRotation(const T* rpy) {
   using std::cos;
@@ -111,7 +111,7 @@ void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l
 
 // Ray direction and centre in the navigation frame, with the epoch's navigation correction
 // corr = (omega, delta) (rotation vector in the nav frame, position offset, may be null) and the
-// time offsets timing = (nav_dt, right_dt) (sre_state.h; may be null: none):
+// time offsets timing = (nav_dt, right_dt) (rig_state.h; may be null: none):
 //   R_nl, C_l = the navigation's pose dt later (ShiftInTime), dt = nav_dt (+ right_dt, right)
 //   R_nl' = Exp(omega) R_nl,  C_l' = C_l + delta
 //   left:  v = R_nl' ray,            C = C_l'
@@ -322,7 +322,7 @@ class PriorCost : public ceres::CostFunction {
 //   sigma^2 = sigma_px^2 |dr/dq|^2 + sigma_motion^2 |dr/dC_c|^2
 // Returns false outside the domain; range[0..1] get lambda_ab, lambda_cb.
 // corr_ab, corr_c: navigation corrections (6 each) or null.
-bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
+bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
               double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
               double* sigma, double* range);
 // Epipolar consistency of a triplet's two pairs: the distance of ray a (stereo partner) and of
@@ -331,17 +331,17 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
 // triangulates inside the epipolar plane and so does not see an observation that is off it (a
 // wrong match far from the epipolar line can still give a plausible range ratio): the solver
 // gates triplets on these. Returns false outside the domain.
-bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
+bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
                        const double* corr_c, double* ab_px, double* cb_px);
-bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                       const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma);
 
 // Cost functions for a lens model (dispatch on the number of intrinsics, the one switch).
 // SRE parameter blocks: left, right intrinsics, rotation, baseline direction, time offsets (2),
 // nav correction of the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first
 // five.
-ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma);
-ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
+ceres::CostFunction* MakeSreCost(const RigState& s, const ObsGeometry (&obs)[3], double inv_sigma);
+ceres::CostFunction* MakeCoplanarityCost(const RigState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
                                          double inv_sigma);
 

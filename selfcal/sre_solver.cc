@@ -140,7 +140,7 @@ LeftFrameMotion MotionOf(const SreData& data, int epoch) {
 // epipolar_gate_px > 0: triplets whose stereo pair is farther than that from its epipolar plane,
 // or whose temporal pair is farther than temporal_epipolar_gate_px, are left out
 // (TripletEpipolarPx: the scale restraint does not see an off-plane observation).
-Selection Select(const SreData& data, const SreState& s, const Corrections& corr,
+Selection Select(const SreData& data, const RigState& s, const Corrections& corr,
                  const SreSolveOptions& o, int max_epoch = kAllEpochs, double reject = 0,
                  double epipolar_gate_px = 0) {
   Selection sel;
@@ -226,7 +226,7 @@ struct FreeLayout {
   std::vector<std::string> names;  // tangent-space order: blocks in order, offsets ascending
 };
 
-FreeLayout Layout(const SreState& s, const std::vector<std::string>& free_params) {
+FreeLayout Layout(const RigState& s, const std::vector<std::string>& free_params) {
   FreeLayout l;
   for (const ParamRef& p : AllParams(s.lens)) {
     if (std::find(free_params.begin(), free_params.end(), p.name) == free_params.end()) continue;
@@ -269,7 +269,7 @@ ceres::LossFunction* MakeLoss(const RobustLoss& robust) {
 }
 
 // One SRE residual per selected triplet; marks the epochs whose navigation corrections they use.
-void AddSreResiduals(const SreData& data, const Selection& sel, SreState* s, Corrections* corr,
+void AddSreResiduals(const SreData& data, const Selection& sel, RigState* s, Corrections* corr,
                      ceres::LossFunction* loss, ceres::Problem* P, Built* b,
                      std::vector<bool>* nav_used) {
   for (const Weighted& w : sel.sre) {
@@ -315,7 +315,7 @@ void AddNavPriors(const SreData& data, const std::vector<bool>& nav_used, const 
   }
 }
 
-void AddCoplanarityResiduals(const SreData& data, const Selection& sel, SreState* s,
+void AddCoplanarityResiduals(const SreData& data, const Selection& sel, RigState* s,
                              ceres::LossFunction* loss, ceres::Problem* P, Built* b) {
   for (const Weighted& w : sel.cop) {
     const StereoMatch& m = data.stereo_matches[w.index];
@@ -335,7 +335,7 @@ ParamRef ParamAt(LensModel lens, int block, int offset) {
 
 // Quadratic prior on rig block k's free coordinates (no loss function: a robust loss would let
 // the data overrule the prior); fx, fy are left to the structured focal prior when it applies.
-void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const SreSolveOptions& o,
+void AddBlockPrior(RigState* s, int k, const std::vector<int>& free_index, const SreSolveOptions& o,
                    bool focal_structured, ceres::Problem* P, Built* b) {
   std::vector<double> mean, sigma;
   std::vector<int> index;
@@ -355,7 +355,7 @@ void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const
 }
 
 // Rig blocks: constant, partly constant (SubsetManifold) or free, with their priors.
-void SetRigBlocks(SreState* s, const FreeLayout& layout, const SreSolveOptions& o,
+void SetRigBlocks(RigState* s, const FreeLayout& layout, const SreSolveOptions& o,
                   ceres::Problem* P, Built* b) {
   const bool focal_structured = FocalStructured(o);
   for (int k = 0; k < kNumBlocks; ++k) {
@@ -383,7 +383,7 @@ void SetRigBlocks(SreState* s, const FreeLayout& layout, const SreSolveOptions& 
 }
 
 // The weighted problem at state *s and corrections *corr (both are its parameter blocks).
-Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
+Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection& sel,
             const FreeLayout& layout, const SreSolveOptions& o) {
   Built b;
   b.problem = std::make_unique<ceres::Problem>(ceres::Problem::Options());
@@ -398,7 +398,7 @@ Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection
   return b;
 }
 
-bool StateSane(const SreState& s, const SreState& init) {
+bool StateSane(const RigState& s, const RigState& init) {
   for (int k = 0; k < kNumBlocks; ++k)
     for (int i = 0; i < s.BlockSize(k); ++i)
       if (!std::isfinite(s.BlockData(k)[i])) return false;
@@ -467,7 +467,7 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
 // Navigation corrections are nuisance parameters: their (data + prior) information is
 // marginalised out by a Schur complement, so the report is about the rig alone.
 std::vector<WeakDirection> Observability(const SolveInformation& info, const FreeLayout& layout,
-                                         const SreState& s, const SreSolveOptions& o) {
+                                         const RigState& s, const SreSolveOptions& o) {
   std::vector<WeakDirection> out;
   if (info.data.rows() == 0) return out;
   // The navigation priors touch only the corrections: the rig block stays data-only, and the
@@ -516,7 +516,7 @@ std::vector<WeakDirection> Observability(const SolveInformation& info, const Fre
 }
 
 // One weighted solve (weights fixed within it). Returns the Ceres summary.
-ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* corr,
+ceres::Solver::Summary SolveOnce(const SreData& data, RigState* s, Corrections* corr,
                                  const Selection& sel, const FreeLayout& layout,
                                  const SreSolveOptions& o, Built* built,
                                  double function_tolerance = 1e-7) {
@@ -645,7 +645,7 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   if (!uncertainty) return;
 
   Stopwatch watch;
-  SreState s = sol->state;
+  RigState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
   if (EvaluateInformation(*b.problem, b, layout, o, &sol->information))
     sol->weakest = Observability(sol->information, layout, s, o);
@@ -763,12 +763,12 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
 }
 
 // start_corrections: the navigation corrections to start from (none: zero).
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
                            bool uncertainty = true, const Corrections* start_corrections = nullptr);
 
 }  // namespace
 
-SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& o) {
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& o) {
   o.Check();
   SreSolution sol = SolveSreUnheld(data, init, o);
   if (!o.prior.enabled) return sol;
@@ -776,7 +776,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
   if (!o.hold_unsupported) return sol;
   // Hold what the data cannot support at the prior and solve again from this solution.
   SreSolveOptions held = o;
-  SreState start = sol.state;
+  RigState start = sol.state;
   std::vector<std::string> names;
   for (const CoordinateSupport& c : sol.support) {
     if (!c.held_by_prior) continue;
@@ -843,7 +843,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 
 namespace {
 
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
                            bool uncertainty, const Corrections* start_corrections) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
@@ -861,7 +861,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
       sel = Select(data, sol.state, corr, o, kAllEpochs, o.reject_threshold, EpipolarGatePx(o));
     CheckCounts(sel, data);
     Built built;
-    SreState s = sol.state;
+    RigState s = sol.state;
     Corrections c = corr;
     // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
     // tolerance of 1e-7 LM crawled 20 more iterations after the first 3-5 (rho 0.01-0.3, cost
@@ -888,7 +888,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
 
 }  // namespace
 
-SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const SreSolveOptions& o,
                                 const std::function<void(const EpochEstimate&)>& on_epoch) {
   o.Check();
   const Stopwatch watch;
@@ -909,7 +909,7 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
             : Select(data, sol.state, corr, o, k, o.reject_threshold, EpipolarGatePx(o));
     if (sel.sre.empty()) continue;
     Built built;
-    SreState s = sol.state;
+    RigState s = sol.state;
     Corrections c = corr;
     const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
     sol.iterations += static_cast<int>(summary.iterations.size());
@@ -929,7 +929,7 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
   return sol;
 }
 
-std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
+std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
   const int n = s.num_intrinsics();
   for (const Triplet& t : data.triplets) {
@@ -948,7 +948,7 @@ std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
   return out;
 }
 
-std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s) {
+std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
   const int n = s.num_intrinsics();
   for (const StereoMatch& m : data.stereo_matches) {

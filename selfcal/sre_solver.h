@@ -15,7 +15,7 @@
 #include "core/error.h"
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 
 namespace stereocal::selfcal {
 
@@ -59,7 +59,7 @@ struct RobustLoss {
 
 struct PriorSpec {
   bool enabled = true;
-  SreState mean;
+  RigState mean;
   std::map<std::string, double> sigma;  // per parameter name; every free parameter needs one
   // Structured prior on the four focal lengths (focal_prior.h); used instead of their individual
   // sigmas when enabled and all four are free.
@@ -82,7 +82,7 @@ struct CoordinateSupport {
 };
 
 struct SreSolveOptions {
-  std::vector<std::string> free_params;  // names (sre_state.h); default: ParseFreeParams("default")
+  std::vector<std::string> free_params;  // names (rig_state.h); default: ParseFreeParams("default")
   PriorSpec prior;
   RobustLoss robust;
   bool whiten = true;  // false: one constant sigma per residual kind (the median), thesis-like
@@ -163,7 +163,7 @@ struct SolveInformation {
 };
 
 struct SreSolution {
-  SreState state;
+  RigState state;
   std::vector<std::string> free_params;
   std::map<std::string, double> sigma;  // 1-sigma of the free parameters
   Eigen::MatrixXd covariance;           // free_params order
@@ -190,15 +190,15 @@ struct SreSolution {
 // save it beside the output, never as a valid result.
 class SolveFailure : public RuntimeFailure {
  public:
-  SolveFailure(const std::string& what, SreState last)
+  SolveFailure(const std::string& what, RigState last)
       : RuntimeFailure(what), last_state(std::move(last)) {}
-  SreState last_state;
+  RigState last_state;
 };
 
 // Batch solve. Throws SolveFailure on divergence, InsufficientData when a constellation in use
 // has too few triplets left after the range and parallax gates (named), InputError on bad
 // options.
-SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& options);
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options);
 
 // Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last
 // with at most options.max_iterations iterations and weights refreshed per epoch. `on_epoch` gets
@@ -206,15 +206,15 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 struct EpochEstimate {
   int epoch = 0;
   int num_triplets = 0;
-  SreState state;
+  RigState state;
 };
-SreSolution SolveSreIncremental(const SreData& data, const SreState& init,
+SreSolution SolveSreIncremental(const SreData& data, const RigState& init,
                                 const SreSolveOptions& options,
                                 const std::function<void(const EpochEstimate&)>& on_epoch);
 
 // Raw residuals of the data at a state (for tests and reports): SRE per triplet, coplanarity per
 // stereo match; NaN where outside the domain.
-std::vector<double> SreResiduals(const SreData& data, const SreState& s);
-std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s);
+std::vector<double> SreResiduals(const SreData& data, const RigState& s);
+std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s);
 
 }  // namespace stereocal::selfcal

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/calibration_io.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 #include "tests/eval/synthetic_session.h"
 #include "tests/nightly/nightly_util.h"
 #include "tests/test_util.h"
@@ -88,14 +88,14 @@ TEST_CASE(
 
   // The metrics: the rig change of the simulator's truth against the reference must be the
   // scenario's perturbation (right camera +0.05 deg inwards, right focal x1.003), and the
-  // selfcal change must equal what the C++ rig decomposition (SreState) gives for the CALDIRs.
+  // selfcal change must equal what the C++ rig decomposition (RigState) gives for the CALDIRs.
   const nlohmann::json rec = ReadJson(n1 + "/s2-a/record.json");
   const nlohmann::json& m = rec["metrics"];
   CHECK(std::abs(std::abs(m["truth_yaw_change_deg"].get<double>()) - 0.05) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_right_pct"].get<double>() - 0.3) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_left_pct"].get<double>()) < 1e-9);
-  const auto ref = selfcal::SreState::FromRig(ReadCalDir(tmp / "reference").rig);
-  const auto sc = selfcal::SreState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
+  const auto ref = selfcal::RigState::FromRig(ReadCalDir(tmp / "reference").rig);
+  const auto sc = selfcal::RigState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
   CHECK(std::abs(m["yaw_change_deg"].get<double>() -
                  (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg) <
         1e-9);

@@ -18,7 +18,7 @@ namespace {
 using test::MakeMatches;
 
 StereoRig WithPitch(const StereoRig& rig, double pitch_deg) {
-  SreState s = SreState::FromRig(rig);
+  RigState s = RigState::FromRig(rig);
   s.rotation[kPitch] += pitch_deg / kRadToDeg;
   return s.ToRig();
 }

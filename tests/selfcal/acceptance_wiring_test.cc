@@ -18,8 +18,8 @@ AcceptanceResult Run(double nav_scale) {
   const StereoRig rig = TrueRig();
   // The perturbed reference, with the true pixel aspects (fy / fx does not drift; the structured
   // focal prior holds it tightly).
-  const SreState truth = SreState::FromRig(rig);
-  SreState init = SreState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  RigState init = RigState::FromRig(PerturbedRig(rig));
   init.left[1] = init.left[0] * truth.left[1] / truth.left[0];
   init.right[1] = init.right[0] * truth.right[1] / truth.right[0];
   SyntheticOptions so;

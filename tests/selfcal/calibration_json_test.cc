@@ -51,7 +51,7 @@ TEST_CASE("calibrate's calibration.json: schema, typed view and the SRE prior",
 
     // The prior: each free parameter's reference 1-sigma in quadrature with the drift; the
     // reference's right_from_left.ry stands for yaw.
-    const SreState mean = SreState::FromRig(cal.rig);
+    const RigState mean = RigState::FromRig(cal.rig);
     const PriorSpec prior = PriorFromCalibrationInfo(info, mean, {"left.fx", "yaw"}, false);
     CHECK(prior.sigma.at("left.fx") ==
           Approx(std::hypot(DefaultDriftSigma("left.fx", mean), *fx_sigma)).epsilon(1e-12));

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/calibration_io.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 #include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
 
@@ -29,8 +29,8 @@ TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig"
   REQUIRE(r.exit_code == 0);
   const Calibration est = ReadCalDir(tmp / "out");
   const Calibration truth = ReadCalDir(tmp / "s/truth");
-  const selfcal::SreState e = selfcal::SreState::FromRig(est.rig),
-                          t = selfcal::SreState::FromRig(truth.rig);
+  const selfcal::RigState e = selfcal::RigState::FromRig(est.rig),
+                          t = selfcal::RigState::FromRig(truth.rig);
   CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
         0.02);
   CHECK(std::abs(e.rotation[selfcal::kPitch] - t.rotation[selfcal::kPitch]) * selfcal::kRadToDeg <
@@ -78,8 +78,8 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
     CHECK(std::abs(va[i] - vb[i]) <= 1e-9 * std::max(1.0, std::abs(va[i])));
   const Calibration est = ReadCalDir(tmp / "a");
   const Calibration truth = ReadCalDir(tmp / "s/truth");
-  const selfcal::SreState e = selfcal::SreState::FromRig(est.rig),
-                          t = selfcal::SreState::FromRig(truth.rig);
+  const selfcal::RigState e = selfcal::RigState::FromRig(est.rig),
+                          t = selfcal::RigState::FromRig(truth.rig);
   // Started at the truth, a short forward run must not walk away from it.
   CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
         0.02);

@@ -20,7 +20,7 @@ namespace {
 // The initial calibration: the truth with its rotation and right focal length perturbed (the
 // baseline direction and the left camera are what the method holds, so they stay true).
 StereoRig PerturbedInit(const StereoRig& truth) {
-  SreState s = SreState::FromRig(truth);
+  RigState s = RigState::FromRig(truth);
   s.rotation[kYaw] += 0.05 / kRadToDeg;
   s.rotation[kPitch] -= 0.03 / kRadToDeg;
   s.rotation[kRoll] += 0.04 / kRadToDeg;
@@ -138,7 +138,7 @@ TEST_CASE(
   const std::vector<StereoMatch> m = ToStereo(test::MakeMatches(truth, 10, 200, 0.3, 11));
   // The initial calibration's right cy is 0.5 px off and held: pitch absorbs it.
   auto with_right_cy = [](const StereoRig& rig, double offset_px) {
-    SreState s = SreState::FromRig(rig);
+    RigState s = RigState::FromRig(rig);
     s.right[3] += offset_px;
     return s.ToRig();
   };

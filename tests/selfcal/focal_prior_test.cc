@@ -14,15 +14,15 @@ using namespace stereocal::selfcal::test;
 namespace {
 
 // The coordinates written out, independent of FocalCoordMatrix.
-Eigen::Vector4d Explicit(const SreState& s, const SreState& r) {
+Eigen::Vector4d Explicit(const RigState& s, const RigState& r) {
   const double lx = std::log(s.left[0] / r.left[0]), ly = std::log(s.left[1] / r.left[1]),
                rx = std::log(s.right[0] / r.right[0]), ry = std::log(s.right[1] / r.right[1]);
   return Eigen::Vector4d((lx + ly) / 2, (rx + ry) / 2 - (lx + ly) / 2, ly - lx, ry - rx);
 }
 
-double* Focal(SreState* s, int i) { return i < 2 ? &s->left[i] : &s->right[i - 2]; }
+double* Focal(RigState* s, int i) { return i < 2 ? &s->left[i] : &s->right[i - 2]; }
 
-SreSolveOptions Options(const SreState& prior) {
+SreSolveOptions Options(const RigState& prior) {
   SreSolveOptions o;
   o.free_params = ParseFreeParams(prior.lens, "default");
   o.prior.mean = prior;
@@ -40,8 +40,8 @@ SreSolveOptions Options(const SreState& prior) {
 }  // namespace
 
 TEST_CASE("Focal coordinates, their gradients and directions", "[selfcal][focal]") {
-  const SreState r = SreState::FromRig(TrueRig());
-  SreState s = r;
+  const RigState r = RigState::FromRig(TrueRig());
+  RigState s = r;
   s.left[0] *= 1.002;
   s.left[1] *= 0.999;
   s.right[0] *= 1.004;
@@ -51,7 +51,7 @@ TEST_CASE("Focal coordinates, their gradients and directions", "[selfcal][focal]
   for (int h = 0; h < 4; ++h) {
     const Eigen::Vector4d g = FocalCoordGradient(s, h), d = FocalCoordDirection(s, h);
     for (int i = 0; i < 4; ++i) {
-      SreState p = s, m = s;
+      RigState p = s, m = s;
       const double step = 1e-3 * *Focal(&p, i);
       *Focal(&p, i) += step;
       *Focal(&m, i) -= step;
@@ -67,11 +67,11 @@ TEST_CASE("Focal coordinates, their gradients and directions", "[selfcal][focal]
 TEST_CASE("A held common focal scale stays at the prior while the ratio is recovered",
           "[selfcal][focal]") {
   const StereoRig rig = TrueRig();
-  const SreState truth = SreState::FromRig(rig);
+  const RigState truth = RigState::FromRig(rig);
   // The prior: the right camera's focal lengths 0.3 % off (a ratio change); the left camera,
   // which carries the common scale, is right. Held, the scale must stay on the left camera and
   // the whole ratio change go to the right one.
-  SreState prior = truth;
+  RigState prior = truth;
   prior.right[0] *= 0.997;
   prior.right[1] *= 0.997;
   SyntheticOptions so;
@@ -99,8 +99,8 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
 TEST_CASE("What the data cannot see is held at the prior and reported with the prior's sigma",
           "[selfcal][focal]") {
   const StereoRig rig = TrueRig();
-  const SreState truth = SreState::FromRig(rig);
-  const SreState prior = SreState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  const RigState prior = RigState::FromRig(PerturbedRig(rig));
   SyntheticOptions so;
   so.epochs = 24;
   so.gap = 4;
@@ -125,7 +125,7 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
     CHECK(GetParam(sol.state, *p) == GetParam(prior, *p));
     CHECK(sol.sigma.at(c.name) >= c.prior_sigma * (1 - 1e-6));
   }
-  // The principal points trade against the relative yaw and pitch (sre_state.h): not all of
+  // The principal points trade against the relative yaw and pitch (rig_state.h): not all of
   // them can be supported by the data.
   CHECK(held > 0);
   (void)truth;
@@ -134,7 +134,7 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
 TEST_CASE("The systematic keypoint floor does not average out and holds what only it decides",
           "[selfcal][focal]") {
   const StereoRig rig = TrueRig();
-  const SreState prior = SreState::FromRig(PerturbedRig(rig));
+  const RigState prior = RigState::FromRig(PerturbedRig(rig));
   auto solve = [&](int per_epoch, double systematic_px) {
     SyntheticOptions so;
     so.epochs = 24;

@@ -84,7 +84,7 @@ TEST_CASE("The Gauss-Markov navigation prior has the covariance of the simulator
 namespace {
 
 // Mean log focal error over the four focal lengths and its 1-sigma from the solve's covariance.
-void CommonScale(const SreSolution& sol, const SreState& truth, double* err, double* sigma) {
+void CommonScale(const SreSolution& sol, const RigState& truth, double* err, double* sigma) {
   const std::vector<std::pair<std::string, double>> f = {{"left.fx", truth.left[0]},
                                                          {"left.fy", truth.left[1]},
                                                          {"right.fx", truth.right[0]},
@@ -105,7 +105,7 @@ void CommonScale(const SreSolution& sol, const SreState& truth, double* err, dou
 TEST_CASE("With a Gauss-Markov navigation error the focal scale's 1-sigma covers its error",
           "[selfcal][nav]") {
   const StereoRig rig = TrueRig();
-  const SreState truth = SreState::FromRig(rig);
+  const RigState truth = RigState::FromRig(rig);
   // A Monte Carlo of the model the solve assumes: per run a prior mean drawn around the truth
   // with the prior sigmas, a Gauss-Markov navigation error and pixel noise; the reported 1-sigma
   // of the common focal scale must match the spread of its error (normalised RMS 1).
@@ -127,7 +127,7 @@ TEST_CASE("With a Gauss-Markov navigation error the focal scale's 1-sigma covers
     const Synthetic syn = MakeSynthetic(rig, so);
     SreSolveOptions o;
     o.free_params = ParseFreeParams(truth.lens, "default");
-    SreState prior = truth;
+    RigState prior = truth;
     for (const std::string& n : o.free_params) {
       o.prior.sigma[n] = DefaultDriftSigma(n, truth);
       const ParamRef p = *FindParam(truth.lens, n);

@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "selfcal/rig_state.h"
 #include "selfcal/sre_solver.h"
-#include "selfcal/sre_state.h"
 #include "tests/selfcal/synthetic.h"
 #include "tests/test_util.h"
 
@@ -19,7 +19,7 @@ using namespace stereocal::selfcal::test;
 
 namespace {
 
-SreSolveOptions DefaultOptions(const SreState& reference) {
+SreSolveOptions DefaultOptions(const RigState& reference) {
   SreSolveOptions o;
   o.free_params = ParseFreeParams(reference.lens, "default");
   o.prior.mean = reference;
@@ -49,7 +49,7 @@ SyntheticOptions Noisy(int per_epoch) {
   so.nav_attitude_noise_deg = 0.003;
   return so;
 }
-SreSolveOptions NoisyOptions(const SreState& reference) {
+SreSolveOptions NoisyOptions(const RigState& reference) {
   SreSolveOptions o = DefaultOptions(reference);
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
@@ -62,7 +62,7 @@ SreSolveOptions NoisyOptions(const SreState& reference) {
 
 // The self-calibration targets (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3
 // px).
-void CheckWithinThresholds(const SreState& est, const SreState& truth) {
+void CheckWithinThresholds(const RigState& est, const RigState& truth) {
   CHECK(std::abs(est.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg < 0.01);
   CHECK(std::abs(est.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg < 0.02);
   CHECK(std::abs(est.rotation[kRoll] - truth.rotation[kRoll]) * kRadToDeg < 0.02);
@@ -80,7 +80,7 @@ void CheckWithinThresholds(const SreState& est, const SreState& truth) {
 
 TEST_CASE("SRE state round-trips a stereo rig", "[selfcal]") {
   const StereoRig rig = TrueRig();
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   const StereoRig back = s.ToRig();
   CHECK(RotationAngleBetween(back.right_from_left.rotation, rig.right_from_left.rotation) < 1e-12);
   CHECK((back.right_from_left.translation - rig.right_from_left.translation).norm() < 1e-12);
@@ -110,14 +110,14 @@ TEST_CASE("SRE and coplanarity residuals are zero at truth on noise-free data", 
   const StereoRig rig = TrueRig();
   const Synthetic syn = MakeSynthetic(rig, NoiseFree(10, 3, 30));
   REQUIRE(syn.data.triplets.size() > 300);
-  const SreState truth = SreState::FromRig(rig);
+  const RigState truth = RigState::FromRig(rig);
   double max_sre = 0, max_cop = 0;
   for (double r : SreResiduals(syn.data, truth)) max_sre = std::max(max_sre, std::abs(r));
   for (double r : CoplanarityResiduals(syn.data, truth)) max_cop = std::max(max_cop, std::abs(r));
   CHECK(max_sre < 1e-9);  // log range ratio
   CHECK(max_cop < 1e-9);  // px
   // ... and clearly not zero at a perturbed rig.
-  const SreState off = SreState::FromRig(PerturbedRig(rig));
+  const RigState off = RigState::FromRig(PerturbedRig(rig));
   double sum_sre = 0;
   for (double r : SreResiduals(syn.data, off)) sum_sre += std::abs(r);
   CHECK(sum_sre / syn.data.triplets.size() > 1e-4);
@@ -127,7 +127,7 @@ TEST_CASE("A triplet's epipolar distances are zero at truth and see an off-line 
           "[selfcal]") {
   const StereoRig rig = TrueRig();
   const Synthetic syn = MakeSynthetic(rig, NoiseFree(8, 3, 20));
-  const SreState truth = SreState::FromRig(rig);
+  const RigState truth = RigState::FromRig(rig);
   double worst = 0;
   for (const Triplet& t : syn.data.triplets) {
     double ab, cb;
@@ -186,7 +186,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
     pose.angular_velocity = Eigen::Vector3d(0.01, 0.05, -0.02);
     syn.data.epoch_poses.push_back(pose);
   }
-  SreState s0 = SreState::FromRig(PerturbedRig(rig));
+  RigState s0 = RigState::FromRig(PerturbedRig(rig));
   s0.timing[kNavDt] = 0.012;
   s0.timing[kRightDt] = 0.004;
   const int n = s0.num_intrinsics();
@@ -200,7 +200,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
   for (int i = 0; i < 2; ++i) x[2 * n + 3 + i] = s0.baseline_dir[i];
   for (int i = 0; i < 2; ++i) x[2 * n + 5 + i] = s0.timing[i];
   auto unpack = [&](const Eigen::VectorXd& v) {
-    SreState s = s0;
+    RigState s = s0;
     for (int i = 0; i < n; ++i) {
       s.left[i] = v[i];
       s.right[i] = v[n + i];
@@ -223,7 +223,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
           which == 0 ? MakeSreCost(s0, one.triplets[0].obs, inv_sigma)
                      : MakeCoplanarityCost(s0, one.stereo_matches[0].ql, one.stereo_matches[0].qr,
                                            LeftFrameMotion::Of(one.epoch_poses[0]), inv_sigma));
-      SreState s = s0;
+      RigState s = s0;
       const double zero6[6] = {0, 0, 0, 0, 0, 0};  // navigation corrections of the SRE cost
       const double* params[7] = {s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
                                  s.timing,      zero6,          zero6};
@@ -233,7 +233,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
       REQUIRE(cost->Evaluate(params, &r, jac));
       const Eigen::MatrixXd num = stereocal::test::NumericJacobian(
           [&](const Eigen::VectorXd& v) {
-            const SreState sv = unpack(v);
+            const RigState sv = unpack(v);
             Eigen::VectorXd out(1);
             out[0] = inv_sigma *
                      (which == 0 ? SreResiduals(one, sv)[0] : CoplanarityResiduals(one, sv)[0]);
@@ -260,8 +260,8 @@ TEST_CASE("A perturbed rig is recovered from noisy synthetic observations", "[se
   const StereoRig rig = TrueRig();
   SyntheticOptions so = Noisy(60);
   const Synthetic syn = MakeSynthetic(rig, so);
-  const SreState truth = SreState::FromRig(rig);
-  const SreState init = SreState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  const RigState init = RigState::FromRig(PerturbedRig(rig));
   SreSolveOptions o = NoisyOptions(init);
   const SreSolution sol = SolveSre(syn.data, init, o);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
@@ -289,8 +289,8 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   so.outlier_fraction = 0.2;
   so.seed = 7;
   const Synthetic syn = MakeSynthetic(rig, so);
-  const SreState truth = SreState::FromRig(rig);
-  const SreState init = SreState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  const RigState init = RigState::FromRig(PerturbedRig(rig));
   SreSolveOptions o = NoisyOptions(init);
   const SreSolution sol = SolveSre(syn.data, init, o);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
@@ -351,7 +351,7 @@ TEST_CASE("Too few triplets in a constellation is an error naming it", "[selfcal
     if (syn.data.triplets[i].constellation == Constellation::kSre2 && ++sre2 > 5) continue;
     d.triplets.push_back(syn.data.triplets[i]);
   }
-  const SreState init = SreState::FromRig(rig);
+  const RigState init = RigState::FromRig(rig);
   const SreSolveOptions o = DefaultOptions(init);
   try {
     SolveSre(d, init, o);
@@ -372,8 +372,8 @@ TEST_CASE("Incremental mode converges epoch by epoch", "[selfcal]") {
   so.per_epoch = 60;
   so.pixel_noise = 0.3;
   const Synthetic syn = MakeSynthetic(rig, so);
-  const SreState truth = SreState::FromRig(rig);
-  const SreState init = SreState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  const RigState init = RigState::FromRig(PerturbedRig(rig));
   SreSolveOptions o = DefaultOptions(init);
   o.pixel_sigma = 0.3;
   std::vector<EpochEstimate> per_epoch;
@@ -393,7 +393,7 @@ TEST_CASE("A right camera delay is recovered with right_dt free, and biases the 
   SyntheticOptions so = Noisy(40);
   so.right_delay_s = 0.010;
   const Synthetic syn = MakeSynthetic(rig, so);
-  const SreState truth = SreState::FromRig(rig);
+  const RigState truth = RigState::FromRig(rig);
 
   SreSolveOptions held = NoisyOptions(truth);
   const SreSolution h = SolveSre(syn.data, truth, held);

@@ -12,8 +12,8 @@
 
 #include "core/camera_model.h"
 #include "core/rigid3.h"
+#include "selfcal/rig_state.h"
 #include "selfcal/sre_solver.h"
-#include "selfcal/sre_state.h"
 
 namespace stereocal::selfcal::test {
 
@@ -45,7 +45,7 @@ inline StereoRig TrueRig() {
   rig.right = CameraModel(LensModel::kOpenCV5, {1241, 1240, 619, 531, -0.39, 0.24, 0, 0, -0.12},
                           1224, 1024);
   // Right camera 1.8 m to the right, toed in by 2 deg, small pitch/roll misalignment.
-  SreState s;
+  RigState s;
   s.lens = LensModel::kOpenCV5;
   s.width = 1224;
   s.height = 1024;
@@ -63,13 +63,13 @@ inline StereoRig TrueRig() {
 
 // The rig as an onshore reference that is slightly off (what the sea rig drifted from).
 inline StereoRig PerturbedRig(const StereoRig& truth) {
-  SreState s = SreState::FromRig(truth);
+  RigState s = RigState::FromRig(truth);
   s.left[0] *= 1.003;
   s.left[1] *= 1.003;
   s.right[0] *= 0.997;
   s.right[1] *= 1.002;
   // Principal points unchanged (as the simulator's rig perturbation): a principal-point
-  // difference is, to first order, indistinguishable from relative yaw/pitch (see sre_state.h).
+  // difference is, to first order, indistinguishable from relative yaw/pitch (see rig_state.h).
   s.left[4] += 0.001;
   s.right[5] -= 0.003;
   s.rotation[kYaw] += 0.05 / kRadToDeg;

@@ -1,7 +1,8 @@
-// The state vector of SRE self-calibration (docs/selfcal.md): both cameras' intrinsics, the right
-// camera's rotation relative to the left one, and the direction of the baseline with its length
-// held at the measured value. Parameters are addressed by name ("left.fx", "yaw", "ty"), never by
-// bare index; parameter blocks and offsets are named below.
+// The rig state both self-calibrations estimate (RigState; SRE all of it, the epipolar method the
+// rotation, the focal ratio and the right principal point: docs/selfcal.md, docs/epipolar.md): both
+// cameras' intrinsics, the right camera's rotation relative to the left one, and the direction of
+// the baseline with its length held at the measured value. Parameters are addressed by name
+// ("left.fx", "yaw", "ty"), never by bare index; parameter blocks and offsets are named below.
 //
 // Rotation: left_from_right rotation R_lr = Ry(yaw) Rx(pitch) Rz(roll) in the left camera frame
 // (x right, y down, z forward): yaw turns the right camera's optical axis about the vertical
@@ -41,7 +42,7 @@ enum BaselineOffset : int { kTy = 0, kTz = 1 };
 // Both 0 and held unless --free names them; no rig parameter, so FromRig/ToRig leave them 0.
 enum TimingOffset : int { kNavDt = 0, kRightDt = 1 };
 
-struct SreState {
+struct RigState {
   LensModel lens = LensModel::kOpenCV5;
   int width = 0, height = 0;
   std::vector<double> left, right;  // NumIntrinsics(lens) each, mrcal order
@@ -51,7 +52,7 @@ struct SreState {
   double baseline_sign = -1;        // s
   double timing[2] = {0, 0};        // nav_dt, right_dt (seconds)
 
-  static SreState FromRig(const StereoRig& rig);
+  static RigState FromRig(const StereoRig& rig);
   StereoRig ToRig() const;
 
   int num_intrinsics() const { return NumIntrinsics(lens); }
@@ -70,8 +71,8 @@ struct ParamRef {
 // All parameters of a state's lens model, in block order.
 std::vector<ParamRef> AllParams(LensModel lens);
 std::optional<ParamRef> FindParam(LensModel lens, const std::string& name);
-double GetParam(const SreState& s, const ParamRef& p);
-void SetParam(SreState* s, const ParamRef& p, double v);
+double GetParam(const RigState& s, const ParamRef& p);
+void SetParam(RigState* s, const ParamRef& p, double v);
 // "left fx", "relative yaw", "baseline y" for reports.
 std::string DisplayName(const std::string& name);
 
@@ -92,7 +93,7 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
 // the lens-sensor assembly and barely move. The right principal point is degenerate with the
 // relative yaw to first order (both shift the disparity), so its prior decides how well yaw is
 // separated. They are added in quadrature to the reference's own 1-sigma.
-double DefaultDriftSigma(const std::string& name, const SreState& reference);
+double DefaultDriftSigma(const std::string& name, const RigState& reference);
 
 // Where a camera was when it took an image: the left camera's pose in the navigation frame
 // (from the own-ship navigation and body_from_cam0). The right camera follows through the rig.

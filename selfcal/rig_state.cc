@@ -1,4 +1,4 @@
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -20,8 +20,8 @@ Eigen::Matrix3d LeftFromRight(const double* rpy) {
 }
 }  // namespace
 
-SreState SreState::FromRig(const StereoRig& rig) {
-  SreState s;
+RigState RigState::FromRig(const StereoRig& rig) {
+  RigState s;
   s.lens = rig.left.lens;
   if (rig.right.lens != rig.left.lens) {
     throw InputError("selfcal: left and right cameras use different lens models (" +
@@ -45,7 +45,7 @@ SreState SreState::FromRig(const StereoRig& rig) {
   return s;
 }
 
-StereoRig SreState::ToRig() const {
+StereoRig RigState::ToRig() const {
   StereoRig rig;
   rig.left = CameraModel(lens, left, width, height);
   rig.right = CameraModel(lens, right, width, height);
@@ -58,7 +58,7 @@ StereoRig SreState::ToRig() const {
   return rig;
 }
 
-int SreState::BlockSize(int block) const {
+int RigState::BlockSize(int block) const {
   switch (block) {
     case kLeftIntrinsics:
     case kRightIntrinsics:
@@ -72,7 +72,7 @@ int SreState::BlockSize(int block) const {
   return 0;
 }
 
-double* SreState::BlockData(int block) {
+double* RigState::BlockData(int block) {
   switch (block) {
     case kLeftIntrinsics:
       return left.data();
@@ -88,8 +88,8 @@ double* SreState::BlockData(int block) {
   return nullptr;
 }
 
-const double* SreState::BlockData(int block) const {
-  return const_cast<SreState*>(this)->BlockData(block);
+const double* RigState::BlockData(int block) const {
+  return const_cast<RigState*>(this)->BlockData(block);
 }
 
 std::vector<ParamRef> AllParams(LensModel lens) {
@@ -117,8 +117,8 @@ std::optional<ParamRef> FindParam(LensModel lens, const std::string& name) {
   return std::nullopt;
 }
 
-double GetParam(const SreState& s, const ParamRef& p) { return s.BlockData(p.block)[p.offset]; }
-void SetParam(SreState* s, const ParamRef& p, double v) { s->BlockData(p.block)[p.offset] = v; }
+double GetParam(const RigState& s, const ParamRef& p) { return s.BlockData(p.block)[p.offset]; }
+void SetParam(RigState* s, const ParamRef& p, double v) { s->BlockData(p.block)[p.offset] = v; }
 
 std::string DisplayName(const std::string& name) {
   if (name == "roll" || name == "pitch" || name == "yaw") return "relative " + name;
@@ -205,7 +205,7 @@ std::pair<std::string, double> SreNameOfReference(const std::string& name) {
   return {name, 1};
 }
 
-double DefaultDriftSigma(const std::string& name, const SreState& ref) {
+double DefaultDriftSigma(const std::string& name, const RigState& ref) {
   const std::string base =
       name.find('.') != std::string::npos ? name.substr(name.find('.') + 1) : name;
   const std::vector<double>& intr = name.rfind("right.", 0) == 0 ? ref.right : ref.left;
