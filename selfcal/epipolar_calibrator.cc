@@ -130,7 +130,7 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
   const std::array<double, kEpipolarStateSize> x0 = EpipolarStateFromRig(initial);
   std::vector<ParameterMove> moves;
   const auto& names = EpipolarParamNames();
-  for (const EpipolarParamReport& r : sol.observability) {
+  for (const CoordinateSupport& r : sol.observability) {
     const int k = static_cast<int>(std::find(names.begin(), names.end(), r.name) - names.begin());
     moves.push_back(
         {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, r.posterior_sigma)});
@@ -181,7 +181,7 @@ CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSo
 
 nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
   nlohmann::json per = nlohmann::json::array();
-  for (const EpipolarParamReport& r : sol.observability)
+  for (const CoordinateSupport& r : sol.observability)
     per.push_back({{"name", r.name},
                    {"prior_sigma", Num(r.prior_sigma)},
                    {"data_sigma", Num(r.data_sigma)},

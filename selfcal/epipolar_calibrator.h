@@ -22,6 +22,7 @@
 #include "selfcal/epipolar_cost.h"
 #include "selfcal/self_calibrator.h"
 #include "selfcal/triplets.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -60,14 +61,6 @@ struct EpipolarSolveOptions {
   void Check() const;  // throws InputError
 };
 
-struct EpipolarParamReport {
-  std::string name;
-  double prior_sigma = 0, data_sigma = 0, posterior_sigma = 0;  // data_sigma: inf if unseen
-  // The held parameters' share (epipolar_consider.h); total 1-sigma = hypot(posterior, consider).
-  double consider_sigma = 0;
-  bool held_by_prior = false;  // data_sigma > prior_sigma
-};
-
 struct EpipolarSolution {
   std::array<double, kEpipolarStateSize> x{};
   std::vector<std::string> free_params;
@@ -79,7 +72,9 @@ struct EpipolarSolution {
   double variance_factor = 1;
   int used = 0, inliers = 0;
   double median_abs_before_px = 0, median_abs_after_px = 0, rms_after_px = 0;  // inliers
-  std::vector<EpipolarParamReport> observability;
+  // Per free parameter (uncertainty.h; systematic_sigma 0: the epipolar method has no floor,
+  // held_by_prior is reported only, nothing is re-solved).
+  std::vector<CoordinateSupport> observability;
   std::string weakest_direction;  // e.g. "right.cx against yaw: data-only 1-sigma 3.2 prior sigmas"
   int iterations = 0;
   std::string termination;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "selfcal/epipolar_calibrator.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -177,8 +178,7 @@ Eigen::MatrixXd HeldSensitivity(const std::vector<StereoMatch>& matches,
     jx.row(r).setZero();
     jh.row(r).setZero();
   }
-  const Eigen::MatrixXd h = jx.transpose() * jx + prior_information;
-  return -h.ldlt().solve(jx.transpose() * jh);
+  return ConsiderSensitivity(jx, jh, prior_information);
 }
 
 }  // namespace stereocal::selfcal

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "selfcal/epipolar_calibrator.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -384,7 +385,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   const int nf = static_cast<int>(o.free_params.size());
   const Eigen::MatrixXd H =
       c.data_information + (prior.enabled ? prior.information : Eigen::MatrixXd::Zero(nf, nf));
-  sol->variance_factor = c.inliers > nf ? c.chi2 / (c.inliers - nf) : 1.0;
+  sol->variance_factor = VarianceFactor(c.chi2, c.inliers, nf);
   Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
   sol->covariance =
       lu.isInvertible()
@@ -395,7 +396,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
       lud.isInvertible() ? Eigen::MatrixXd(lud.inverse()) : Eigen::MatrixXd();
   sol->observability.clear();
   for (int i = 0; i < nf; ++i) {
-    EpipolarParamReport r;
+    CoordinateSupport r;
     r.name = o.free_params[i];
     r.posterior_sigma = std::sqrt(std::max(0.0, sol->covariance(i, i)));
     r.prior_sigma = prior.enabled ? 1 / std::sqrt(prior.information(i, i))
@@ -403,7 +404,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
     r.data_sigma = Cd.size()
                        ? std::sqrt(std::max(0.0, Cd(i, i)) * std::max(1.0, sol->variance_factor))
                        : std::numeric_limits<double>::infinity();
-    r.held_by_prior = r.data_sigma > r.prior_sigma;
+    r.held_by_prior = HeldByPrior(r.prior_sigma, r.data_sigma, r.systematic_sigma);
     sol->sigma[r.name] = r.posterior_sigma;
     sol->observability.push_back(r);
   }
@@ -413,8 +414,8 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   for (int i = 0; i < nf; ++i)
     d(i) =
         prior.enabled ? sol->observability[i].prior_sigma : sol->observability[i].posterior_sigma;
-  const Eigen::MatrixXd S = d.asDiagonal() * c.data_information * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es =
+      ScaledInformationEigen(c.data_information, d);
   if (es.info() == Eigen::Success && nf > 0) {
     const Eigen::VectorXd v = es.eigenvectors().col(0);
     std::vector<std::pair<double, int>> comp;
@@ -529,7 +530,7 @@ EpipolarSolution SolveEpipolarIncremental(
   sol.rms_after_px = last.rms_after;
   sol.covariance = P;
   for (int i = 0; i < nf; ++i) {
-    EpipolarParamReport r;
+    CoordinateSupport r;
     r.name = o.free_params[i];
     r.posterior_sigma = std::sqrt(std::max(0.0, P(i, i)));
     r.prior_sigma =

@@ -472,22 +472,14 @@ std::vector<WeakDirection> Observability(const SolveInformation& info, const Fre
   if (info.data.rows() == 0) return out;
   // The navigation priors touch only the corrections: the rig block stays data-only, and the
   // corrections' block gets their prior information for the Schur complement.
-  const Eigen::MatrixXd Hf = info.data + info.nav_prior;
   const int n = info.num_rig;
-  const int m = static_cast<int>(Hf.rows());
-  Eigen::MatrixXd H = Hf.topLeftCorner(n, n);
-  if (m > n) {
-    const Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
-    const Eigen::MatrixXd Hrc = Hf.topRightCorner(n, m - n);
-    H -= Hrc * Hcc.ldlt().solve(Hrc.transpose());
-  }
+  const Eigen::MatrixXd H = MarginalInformation(info.data + info.nav_prior, n);
   Eigen::VectorXd scale(n);
   for (int i = 0; i < n; ++i) {
     auto it = o.prior.sigma.find(layout.names[i]);
     scale[i] = it != o.prior.sigma.end() ? it->second : DefaultDriftSigma(layout.names[i], s);
   }
-  const Eigen::MatrixXd Hs = scale.asDiagonal() * H * scale.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es = ScaledInformationEigen(H, scale);
   for (int k = 0; k < std::min(n, kNumWeakDirections); ++k) {
     WeakDirection w;
     const double ev = std::max(es.eigenvalues()[k], 1e-30);
@@ -593,7 +585,7 @@ void InlierCounts(const SreData& data, const Selection& after, const SreSolveOpt
 }
 
 // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
-double VarianceFactor(const Selection& after, const SreSolveOptions& o, int num_free) {
+double InlierVarianceFactor(const Selection& after, const SreSolveOptions& o, int num_free) {
   double chi2 = 0;
   int m = 0;
   for (const auto* v : {&after.sre, &after.cop})
@@ -604,7 +596,7 @@ double VarianceFactor(const Selection& after, const SreSolveOptions& o, int num_
         ++m;
       }
     }
-  return m > num_free ? chi2 / (m - num_free) : 1.0;
+  return VarianceFactor(chi2, m, num_free);
 }
 
 // ceres::Covariance of the free rig parameters, scaled by max(1, variance factor), and their
@@ -641,7 +633,7 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   EpipolarQuantiles(data, after, corr, sol);
   InlierCounts(data, after, o, sol);
   sol->free_params = layout.names;
-  sol->variance_factor = VarianceFactor(after, o, static_cast<int>(layout.names.size()));
+  sol->variance_factor = InlierVarianceFactor(after, o, static_cast<int>(layout.names.size()));
   if (!uncertainty) return;
 
   Stopwatch watch;
@@ -752,11 +744,8 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
                                : std::numeric_limits<double>::infinity();
     }
     c.posterior_sigma = std::sqrt(std::max(0.0, g.dot(sol.covariance * g)));
-    const double info = 1.0 / std::max(1e-300, c.posterior_sigma * c.posterior_sigma) -
-                        1.0 / std::max(1e-300, c.prior_sigma * c.prior_sigma);
-    c.data_sigma = info > 0 ? 1.0 / std::sqrt(info) : std::numeric_limits<double>::infinity();
-    c.held_by_prior =
-        c.prior_sigma > 0 && std::hypot(c.data_sigma, c.systematic_sigma) > c.prior_sigma;
+    c.data_sigma = DataSigmaFromPosterior(c.posterior_sigma, c.prior_sigma);
+    c.held_by_prior = HeldByPrior(c.prior_sigma, c.data_sigma, c.systematic_sigma);
     out.push_back(c);
   }
   return out;

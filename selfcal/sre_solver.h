@@ -16,6 +16,7 @@
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
 #include "selfcal/rig_state.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -64,21 +65,6 @@ struct PriorSpec {
   // Structured prior on the four focal lengths (focal_prior.h); used instead of their individual
   // sigmas when enabled and all four are free.
   FocalPrior focal;
-};
-
-// How well the data alone determine one coordinate of the state: a parameter, or a focal
-// coordinate (focal_prior.h). data_sigma from the posterior and the prior sigma,
-// 1/data^2 = 1/posterior^2 - 1/prior^2 (keypoint noise and navigation error, as the solve
-// models them). systematic_sigma: how far a keypoint error of SreSolveOptions::systematic_px RMS
-// on every observation, in the pattern worst for this coordinate, would move the data's answer
-// (the coordinate's own prior left out; other priors and the navigation corrections in). It does
-// not shrink with the number of observations as data_sigma does.
-// held_by_prior when hypot(data_sigma, systematic_sigma) > prior_sigma (the coordinate then
-// stays at the prior, SreSolveOptions::hold_unsupported).
-struct CoordinateSupport {
-  std::string name;
-  double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0, systematic_sigma = 0;
-  bool held_by_prior = false;
 };
 
 struct SreSolveOptions {
