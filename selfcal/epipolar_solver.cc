@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "selfcal/epipolar_calibrator.h"
+#include "selfcal/estimator.h"
 #include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
@@ -180,12 +181,6 @@ constexpr double kMinNamedComponent = 0.3;
 // The filter without a prior: a vanishing initial information, so its covariance exists.
 constexpr double kNoPriorInformation = 1e-12;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 std::vector<int> FreeIndices(const std::vector<std::string>& free) {
   const auto& all = EpipolarParamNames();
   std::vector<int> idx;
@@ -241,7 +236,7 @@ double MedianAbsResidual(const std::vector<StereoMatch>& m, const std::vector<in
   std::vector<double> r = RawResiduals(m, which, initial, f, x);
   for (double& v : r) v = std::abs(v);
   r.erase(std::remove_if(r.begin(), r.end(), [](double v) { return !std::isfinite(v); }), r.end());
-  return Median(r);
+  return UpperMedian(r);
 }
 
 // One robust problem over the matches `use` (those whose left pixel unprojects) with the prior.
@@ -259,11 +254,7 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
   ceres::Problem& P = *cp.problem;
   // The problem owns the loss only once a residual block uses it; until then this does (the
   // too-few-matches error below would otherwise leak it).
-  std::unique_ptr<ceres::LossFunction> loss_owner;
-  if (o.robust.kind == RobustLoss::Kind::kCauchy)
-    loss_owner = std::make_unique<ceres::CauchyLoss>(o.robust.scale);
-  if (o.robust.kind == RobustLoss::Kind::kHuber)
-    loss_owner = std::make_unique<ceres::HuberLoss>(o.robust.scale);
+  std::unique_ptr<ceres::LossFunction> loss_owner(MakeLoss(o.robust));
   ceres::LossFunction* loss = loss_owner.get();
   for (int i : use) {
     ceres::CostFunction* c = MakeEpipolarCost(fixed, initial.left, m[i].ql, m[i].qr, 1 / sigma);
@@ -333,7 +324,7 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
   }
   res->used = static_cast<int>(cp.used.size());
   res->inliers = static_cast<int>(inlier_ids->size());
-  res->median_after = Median(abs_in);
+  res->median_after = UpperMedian(abs_in);
   double ss = 0;
   for (double v : abs_in) ss += v * v;
   res->rms_after = abs_in.empty() ? 0 : std::sqrt(ss / abs_in.size());

@@ -22,40 +22,6 @@ const char* ConstellationName(Constellation c) {
   return c == Constellation::kSre1 ? "sre1" : "sre2";
 }
 
-RobustLoss RobustLoss::Parse(const std::string& spec) {
-  RobustLoss l;
-  if (spec == "none") {
-    l.kind = Kind::kNone;
-    return l;
-  }
-  const auto colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  if (kind == "cauchy")
-    l.kind = Kind::kCauchy;
-  else if (kind == "huber")
-    l.kind = Kind::kHuber;
-  else
-    throw InputError("--robust: '" + spec + "' is not cauchy:S, huber:S or none");
-  if (colon != std::string::npos) {
-    try {
-      size_t used = 0;
-      l.scale = std::stod(spec.substr(colon + 1), &used);
-      if (used != spec.size() - colon - 1) throw std::invalid_argument("trailing");
-    } catch (const std::exception&) {
-      throw InputError("--robust: scale in '" + spec + "' is not a number");
-    }
-  }
-  if (!(l.scale > 0)) throw InputError("--robust: scale must be positive in '" + spec + "'");
-  return l;
-}
-
-std::string RobustLoss::ToString() const {
-  if (kind == Kind::kNone) return "none";
-  std::ostringstream s;
-  s << (kind == Kind::kCauchy ? "cauchy:" : "huber:") << scale;
-  return s.str();
-}
-
 void SreSolveOptions::Check() const {
   if (!(pixel_sigma > 0)) throw InputError("selfcal: pixel sigma must be positive");
   if (!(motion_sigma >= 0)) throw InputError("selfcal: motion sigma must be >= 0");
@@ -97,13 +63,6 @@ constexpr double kEpipolarHighQuantile = 0.99;
 // LM stopping rules besides the relative cost decrease (SolveOnce's function_tolerance).
 constexpr double kParameterTolerance = 1e-8;
 constexpr double kGradientTolerance = 1e-12;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return v[m];
-}
 
 // A data residual with its weight for one solve.
 struct Weighted {
@@ -183,7 +142,7 @@ Selection Select(const SreData& data, const RigState& s, const Corrections& corr
     for (auto* v : {&sel.sre, &sel.cop}) {
       std::vector<double> sig;
       for (const Weighted& w : *v) sig.push_back(w.sigma);
-      const double med = Median(sig);
+      const double med = UpperMedian(sig);
       for (Weighted& w : *v) w.sigma = med;
     }
   }
@@ -215,8 +174,8 @@ ResidualStats Stats(const std::vector<Weighted>& w) {
   }
   st.rms_whitened = std::sqrt(sw / w.size());
   st.rms_raw = std::sqrt(sr / w.size());
-  st.median_abs_whitened = Median(aw);
-  st.median_abs_raw = Median(ar);
+  st.median_abs_whitened = UpperMedian(aw);
+  st.median_abs_raw = UpperMedian(ar);
   return st;
 }
 
@@ -260,12 +219,6 @@ bool FocalStructured(const SreSolveOptions& o) {
 double EpochTime(const SreData& data, int epoch) {
   return epoch < static_cast<int>(data.epoch_time_s.size()) ? data.epoch_time_s[epoch]
                                                             : static_cast<double>(epoch);
-}
-
-ceres::LossFunction* MakeLoss(const RobustLoss& robust) {
-  if (robust.kind == RobustLoss::Kind::kCauchy) return new ceres::CauchyLoss(robust.scale);
-  if (robust.kind == RobustLoss::Kind::kHuber) return new ceres::HuberLoss(robust.scale);
-  return nullptr;
 }
 
 // One SRE residual per selected triplet; marks the epochs whose navigation corrections they use.

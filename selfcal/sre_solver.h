@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "selfcal/estimator.h"
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
 #include "selfcal/rig_state.h"
@@ -47,15 +48,6 @@ struct SreData {
   // Pose and motion of each epoch (for the right camera delay in the coplanarity residual); empty:
   // no motion.
   std::vector<EpochPose> epoch_poses;
-};
-
-struct RobustLoss {
-  enum class Kind { kNone, kCauchy, kHuber };
-  Kind kind = Kind::kCauchy;
-  double scale = 2.0;  // in whitened units (sigmas)
-  // "cauchy:2", "huber:1.5", "none"; throws InputError.
-  static RobustLoss Parse(const std::string& spec);
-  std::string ToString() const;
 };
 
 struct PriorSpec {
