@@ -93,15 +93,36 @@ LeftFrameMotion MotionOf(const SreData& data, int epoch) {
              : LeftFrameMotion{};
 }
 
-// reject > 0: residuals beyond that many sigmas at state s are left out (gross outliers after a
-// first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
-// pixel-scaled coplanarity residual).
-// epipolar_gate_px > 0: triplets whose stereo pair is farther than that from its epipolar plane,
-// or whose temporal pair is farther than temporal_epipolar_gate_px, are left out
-// (TripletEpipolarPx: the scale restraint does not see an off-plane observation).
+// What a selection leaves out besides the range and parallax gates; the defaults leave out
+// nothing (the statistics at the solution).
+struct SelectionGates {
+  int max_epoch = kAllEpochs;  // triplets and stereo matches of later epochs are left out
+  // > 0: residuals beyond that many sigmas at the state are left out (gross outliers after a
+  // first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
+  // pixel-scaled coplanarity residual).
+  double reject_sigmas = 0;
+  // > 0: triplets whose stereo pair is farther than that from its epipolar plane, or whose
+  // temporal pair is farther than temporal_epipolar_gate_px, are left out (TripletEpipolarPx:
+  // the scale restraint does not see an off-plane observation).
+  double epipolar_gate_px = 0;
+};
+
+// The triplets' epipolar gates (SreSolveOptions::epipolar_gate): before the first solve, at the
+// initial rig and the raw navigation, loose and no residual gate (FirstSolveGates); later, with
+// the navigation corrections estimated, as tight as the coplanarity residuals' gate
+// (reject_threshold sigmas of a pixel difference) and gross outliers out (LaterSolveGates).
+SelectionGates FirstSolveGates(const SreSolveOptions& o, int max_epoch = kAllEpochs) {
+  return {max_epoch, 0.0, o.epipolar_gate ? o.initial_epipolar_gate_px : 0.0};
+}
+SelectionGates LaterSolveGates(const SreSolveOptions& o, int max_epoch = kAllEpochs) {
+  return {max_epoch, o.reject_threshold,
+          o.epipolar_gate ? o.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0};
+}
+
 Selection Select(const SreData& data, const RigState& s, const Corrections& corr,
-                 const SreSolveOptions& o, int max_epoch = kAllEpochs, double reject = 0,
-                 double epipolar_gate_px = 0) {
+                 const SreSolveOptions& o, const SelectionGates& gates = {}) {
+  const int max_epoch = gates.max_epoch;
+  const double reject = gates.reject_sigmas, epipolar_gate_px = gates.epipolar_gate_px;
   Selection sel;
   for (size_t i = 0; i < data.triplets.size(); ++i) {
     const Triplet& t = data.triplets[i];
@@ -147,16 +168,6 @@ Selection Select(const SreData& data, const RigState& s, const Corrections& corr
     }
   }
   return sel;
-}
-
-// The triplets' epipolar gates (SreSolveOptions::epipolar_gate): before the first solve, at the
-// initial rig and the raw navigation, loose; later, with the navigation corrections estimated,
-// as tight as the coplanarity residuals' gate (reject_threshold sigmas of a pixel difference).
-double InitialEpipolarGatePx(const SreSolveOptions& o) {
-  return o.epipolar_gate ? o.initial_epipolar_gate_px : 0.0;
-}
-double EpipolarGatePx(const SreSolveOptions& o) {
-  return o.epipolar_gate ? o.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0;
 }
 
 ResidualStats Stats(const std::vector<Weighted>& w) {
@@ -794,13 +805,12 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   Corrections corr = start_corrections != nullptr
                          ? *start_corrections
                          : Corrections(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   Selection sel = first;
   for (int outer = 0; outer < o.outer_iterations; ++outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
-    if (outer > 0)
-      sel = Select(data, sol.state, corr, o, kAllEpochs, o.reject_threshold, EpipolarGatePx(o));
+    if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
     CheckCounts(sel, data);
     Built built;
     RigState s = sol.state;
@@ -842,13 +852,12 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
   std::sort(epochs.begin(), epochs.end());
   epochs.erase(std::unique(epochs.begin(), epochs.end()), epochs.end());
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   for (int k : epochs) {
-    const Selection sel =
-        k == epochs.front()
-            ? Select(data, sol.state, corr, o, k, 0.0, InitialEpipolarGatePx(o))
-            : Select(data, sol.state, corr, o, k, o.reject_threshold, EpipolarGatePx(o));
+    const Selection sel = k == epochs.front()
+                              ? Select(data, sol.state, corr, o, FirstSolveGates(o, k))
+                              : Select(data, sol.state, corr, o, LaterSolveGates(o, k));
     if (sel.sre.empty()) continue;
     Built built;
     RigState s = sol.state;
