@@ -46,9 +46,7 @@ struct EpipolarSolveOptions {
   std::map<std::string, double> prior_sigma;  // every free parameter needs one when enabled
   RobustLoss robust;                          // in whitened units
   double pixel_sigma = 0.5;                   // px, keypoint noise per image and axis
-  double reject_threshold = 5.0;  // |whitened| beyond this after a solve: left out of the next
-  double inlier_threshold = 3.0;  // |whitened| below this at the end: inlier
-  int outer_iterations = 2;
+  RobustStages stages;  // solves with one fixed sigma, their residual gate and inlier threshold
   int max_iterations = 100;
   int num_threads = 2;
   // Incremental mode: random walk of the state per epoch (1-sigma step).

@@ -160,8 +160,9 @@ void EpipolarSolveOptions::Check() const {
       throw InputError("epipolar: free parameter '" + n + "' has no positive prior sigma");
   }
   if (!(pixel_sigma > 0)) throw InputError("--pixel-sigma: must be > 0");
-  if (!(reject_threshold > 0 && inlier_threshold > 0)) throw InputError("epipolar: bad thresholds");
-  if (outer_iterations < 1 || max_iterations < 1)
+  if (!(stages.reject_threshold > 0 && stages.inlier_threshold > 0))
+    throw InputError("epipolar: bad thresholds");
+  if (stages.outer_iterations < 1 || max_iterations < 1)
     throw InputError("epipolar: bad iteration counts");
   if (!(rotation_walk_deg >= 0 && focal_ratio_walk >= 0 && principal_point_walk_px >= 0))
     throw InputError("epipolar: random-walk sigmas must be >= 0");
@@ -314,8 +315,8 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
   for (size_t i = 0; i < cp.used.size(); ++i) {
     const double w = std::abs(r[i]) / sigma;
     if (!std::isfinite(w)) continue;
-    if (w < o.reject_threshold) keep.push_back(cp.used[i]);
-    if (w < o.inlier_threshold) {
+    if (w < o.stages.reject_threshold) keep.push_back(cp.used[i]);
+    if (w < o.stages.inlier_threshold) {
       inlier_ids->push_back(cp.ids[i]);
       res->inlier_matches.push_back(cp.used[i]);
       abs_in.push_back(std::abs(r[i]));
@@ -342,14 +343,14 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
   CoreResult res;
   res.x = x0;
   res.median_before = MedianAbsResidual(m, use, initial, fixed, x0);
-  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
     CoreProblem cp = BuildCoreProblem(m, use, initial, fixed, sigma, prior, free_idx, o, &res.x);
     const ceres::Solver::Summary summary = SolveCoreProblem(cp.problem.get(), o);
     res.iterations += static_cast<int>(summary.iterations.size());
     res.termination = ceres::TerminationTypeToString(summary.termination_type);
     std::vector<ceres::ResidualBlockId> inlier_ids;
     use = TallyResiduals(m, cp, initial, fixed, sigma, o, &res, &inlier_ids);
-    if (outer + 1 == o.outer_iterations) {
+    if (outer + 1 == o.stages.outer_iterations) {
       const Eigen::MatrixXd J =
           DataJacobian(cp.problem.get(), inlier_ids, static_cast<int>(free_idx.size()));
       res.data_information = J.transpose() * J;

@@ -26,6 +26,17 @@ struct RobustLoss {
   std::string ToString() const;
 };
 
+// The staged reweighting of the robust problem: `outer_iterations` robust solves, each from the
+// last one's solution, the residuals beyond `reject_threshold` whitened sigmas there left out of
+// the next; at the end those below `inlier_threshold` are the inliers (counts, variance factor).
+// SRE also refreshes its weights from the estimate between the solves; the epipolar method's
+// weight is one fixed sigma.
+struct RobustStages {
+  int outer_iterations = 2;
+  double inlier_threshold = 3.0;
+  double reject_threshold = 5.0;
+};
+
 // The Ceres loss for `robust`; null for none. The caller (or the problem it is given to) owns it.
 ceres::LossFunction* MakeLoss(const RobustLoss& robust);
 

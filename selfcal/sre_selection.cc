@@ -28,8 +28,8 @@ SelectionGates FirstSolveGates(const SreSolveOptions& o, int max_epoch) {
   return {max_epoch, 0.0, o.epipolar_gate ? o.initial_epipolar_gate_px : 0.0};
 }
 SelectionGates LaterSolveGates(const SreSolveOptions& o, int max_epoch) {
-  return {max_epoch, o.reject_threshold,
-          o.epipolar_gate ? o.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0};
+  return {max_epoch, o.stages.reject_threshold,
+          o.epipolar_gate ? o.stages.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0};
 }
 
 Selection Select(const SreData& data, const RigState& s, const Corrections& corr,

@@ -29,7 +29,7 @@ void SreSolveOptions::Check() const {
   if (!(pixel_sigma > 0)) throw InputError("selfcal: pixel sigma must be positive");
   if (!(motion_sigma >= 0)) throw InputError("selfcal: motion sigma must be >= 0");
   if (!(min_range > 0 && max_range > min_range)) throw InputError("selfcal: bad range gates");
-  if (outer_iterations < 1 || max_iterations < 1)
+  if (stages.outer_iterations < 1 || max_iterations < 1)
     throw InputError("selfcal: iterations must be >= 1");
   if (free_params.empty()) throw InputError("selfcal: no free parameter");
   if (nav_prior != "gauss-markov" && nav_prior != "white")
@@ -197,12 +197,12 @@ void InlierCounts(const SreData& data, const Selection& after, const SreSolveOpt
     sol->inliers[c] = 0;
   }
   for (const Weighted& w : after.sre)
-    if (std::abs(w.raw / w.sigma) < o.inlier_threshold)
+    if (std::abs(w.raw / w.sigma) < o.stages.inlier_threshold)
       ++sol->inliers[static_cast<int>(data.triplets[w.index].constellation)];
   sol->coplanarity_used = static_cast<int>(after.cop.size());
   sol->coplanarity_inliers = 0;
   for (const Weighted& w : after.cop)
-    if (std::abs(w.raw / w.sigma) < o.inlier_threshold) ++sol->coplanarity_inliers;
+    if (std::abs(w.raw / w.sigma) < o.stages.inlier_threshold) ++sol->coplanarity_inliers;
 }
 
 // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
@@ -212,7 +212,7 @@ double InlierVarianceFactor(const Selection& after, const SreSolveOptions& o, in
   for (const auto* v : {&after.sre, &after.cop})
     for (const Weighted& w : *v) {
       const double wh = w.raw / w.sigma;
-      if (std::abs(wh) < o.inlier_threshold) {
+      if (std::abs(wh) < o.stages.inlier_threshold) {
         chi2 += wh * wh;
         ++m;
       }
@@ -449,7 +449,7 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   Selection sel = first;
-  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
     if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
     CheckCounts(sel, data);
@@ -461,7 +461,7 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
     // -2e-4 relative, mostly navigation corrections) and the rig moved by < 0.03 of its sigma
     // (s1-apriltags, SIFT; docs/selfcal.md "Speed"). Every solve but the last only sets the
     // weights and the outlier gate of the next: 1e-4; the last: 1e-5.
-    const double ftol = outer + 1 < o.outer_iterations ? 1e-4 : 1e-5;
+    const double ftol = outer + 1 < o.stages.outer_iterations ? 1e-4 : 1e-5;
     const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
     sol.iterations += static_cast<int>(summary.iterations.size());
     sol.termination = ceres::TerminationTypeToString(summary.termination_type);

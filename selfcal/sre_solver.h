@@ -83,12 +83,9 @@ struct SreSolveOptions {
   double max_range = 2000.0;   // m
   double max_relative_sigma =
       0.2;                   // sigma of the log range ratio above this: near-parallel rays, dropped
-  int outer_iterations = 2;  // solves with refreshed weights
   int max_iterations = 100;  // LM iterations per solve
   int num_threads = 2;
-  double inlier_threshold = 3.0;  // |whitened residual| below this after the solve: inlier
-  double reject_threshold =
-      5.0;  // from the second solve on, residuals beyond this many sigmas are left out
+  RobustStages stages;  // solves with refreshed weights, their residual gate and inlier threshold
   // Triplets whose pairs are off their epipolar planes are left out (sre_cost.h
   // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
   // observation). The stereo pair: more than initial_epipolar_gate_px before the first solve, more
