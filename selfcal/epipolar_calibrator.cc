@@ -49,7 +49,7 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
 // reference's own 1-sigma in quadrature with the documented drift). The focal ratio's relative
 // sigma is both focal lengths' relative sigmas in quadrature.
 void SetPrior(const Calibration& pc, EpipolarSolveOptions* so) {
-  const SreState mean = SreState::FromRig(pc.rig);
+  const RigState mean = RigState::FromRig(pc.rig);
   const CalibrationInfo info = ParseCalibrationInfo(pc.info);
   const PriorSpec p = PriorFromCalibrationInfo(
       info, mean, {"roll", "pitch", "yaw", "left.fy", "right.fy", "right.cx", "right.cy"});
@@ -130,7 +130,7 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
   const std::array<double, kEpipolarStateSize> x0 = EpipolarStateFromRig(initial);
   std::vector<ParameterMove> moves;
   const auto& names = EpipolarParamNames();
-  for (const EpipolarParamReport& r : sol.observability) {
+  for (const CoordinateSupport& r : sol.observability) {
     const int k = static_cast<int>(std::find(names.begin(), names.end(), r.name) - names.begin());
     moves.push_back(
         {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, r.posterior_sigma)});
@@ -147,7 +147,7 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
 // aspect).
 CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSolution& sol,
                                           const HeldUncertainty& held) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   auto held_sigma = [&](const std::string& name) {
     for (size_t i = 0; i < held.names.size(); ++i)
       if (held.names[i] == name)
@@ -181,7 +181,7 @@ CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSo
 
 nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
   nlohmann::json per = nlohmann::json::array();
-  for (const EpipolarParamReport& r : sol.observability)
+  for (const CoordinateSupport& r : sol.observability)
     per.push_back({{"name", r.name},
                    {"prior_sigma", Num(r.prior_sigma)},
                    {"data_sigma", Num(r.data_sigma)},
@@ -289,7 +289,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   res.info.observability = EpipolarObservabilityJson(sol);
   SetVerdict(res.acceptance, opt.init, &res.info);
   res.info.extra = EpipolarResultsJson(sol, matches);
-  res.info.extra["relative_deg"] = RelativeDegJson(SreState::FromRig(solved.rig));
+  res.info.extra["relative_deg"] = RelativeDegJson(RigState::FromRig(solved.rig));
   res.info.timings_s = {{"features", matches.build.features_seconds},
                         {"matching", matches.build.matching_seconds},
                         {"solve", sol.seconds},

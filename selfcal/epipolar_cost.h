@@ -2,7 +2,7 @@
 // match, in pixels. Templated on the scalar so doubles and ceres::Jets share the code.
 //
 // State (one parameter block of kEpipolarStateSize): the right camera's rotation relative to the
-// left one (roll pitch yaw, radians, as in sre_state.h: left_from_right = Ry(yaw) Rx(pitch)
+// left one (roll pitch yaw, radians, as in rig_state.h: left_from_right = Ry(yaw) Rx(pitch)
 // Rz(roll)), the right/left focal ratio right.fy / left.fy (right.fx follows with its initial
 // fx/fy aspect), and the right principal point (px). Everything else (the left camera, the right
 // distortion, the baseline direction and length) is held at the initial calibration: stereo
@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/epipolar_plane.h"
 #include "selfcal/sre_cost.h"
 
 namespace stereocal::selfcal {
@@ -31,7 +32,7 @@ constexpr int kEpipolarStateSize = 6;
 struct EpipolarFixed {
   std::vector<double> left;     // left intrinsics (mrcal order)
   std::vector<double> right;    // initial right intrinsics (distortion and fx/fy are used)
-  double tyz[2] = {0, 0};       // baseline direction (sre_state.h)
+  double tyz[2] = {0, 0};       // baseline direction (rig_state.h)
   double length = 0, sign = 1;  // baseline length (m) and sign of its x component
   double px_per_rad() const { return left[1]; }  // the fixed pixel scale: left fy
 };
@@ -60,9 +61,7 @@ bool EpipolarResidual(const EpipolarFixed& fx, const Eigen::Vector3d& vl, const 
   const Mat3<T> R_lr = LeftFromRightRotation(x);  // x[0..2] = roll pitch yaw
   const T tyz[2] = {T(fx.tyz[0]), T(fx.tyz[1])};
   const Vec3<T> c_r = RightCentreInLeft(tyz, fx.length, fx.sign);
-  const Vec3<T> n = c_r.cross(vl.cast<T>());
-  using std::asin;
-  *r = asin((n / n.norm()).dot(R_lr * vr)) * T(fx.px_per_rad());
+  *r = OffPlaneAngle<T>(c_r, vl.cast<T>(), R_lr * vr) * T(fx.px_per_rad());
   return true;
 }
 

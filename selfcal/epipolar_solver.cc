@@ -16,6 +16,8 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "selfcal/epipolar_calibrator.h"
+#include "selfcal/estimator.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -117,14 +119,14 @@ std::vector<std::string> ParseEpipolarFree(const std::string& spec) {
 }
 
 std::array<double, kEpipolarStateSize> EpipolarStateFromRig(const StereoRig& rig) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   return {s.rotation[kRoll],      s.rotation[kPitch], s.rotation[kYaw],
           s.right[1] / s.left[1], s.right[2],         s.right[3]};
 }
 
 StereoRig RigFromEpipolarState(const StereoRig& initial,
                                const std::array<double, kEpipolarStateSize>& x) {
-  SreState s = SreState::FromRig(initial);
+  RigState s = RigState::FromRig(initial);
   s.rotation[kRoll] = x[kEpiRoll];
   s.rotation[kPitch] = x[kEpiPitch];
   s.rotation[kYaw] = x[kEpiYaw];
@@ -137,7 +139,7 @@ StereoRig RigFromEpipolarState(const StereoRig& initial,
 }
 
 EpipolarFixed EpipolarFixedFromRig(const StereoRig& rig) {
-  const SreState s = SreState::FromRig(rig);
+  const RigState s = RigState::FromRig(rig);
   EpipolarFixed f;
   f.left = s.left;
   f.right = s.right;
@@ -158,8 +160,9 @@ void EpipolarSolveOptions::Check() const {
       throw InputError("epipolar: free parameter '" + n + "' has no positive prior sigma");
   }
   if (!(pixel_sigma > 0)) throw InputError("--pixel-sigma: must be > 0");
-  if (!(reject_threshold > 0 && inlier_threshold > 0)) throw InputError("epipolar: bad thresholds");
-  if (outer_iterations < 1 || max_iterations < 1)
+  if (!(stages.reject_threshold > 0 && stages.inlier_threshold > 0))
+    throw InputError("epipolar: bad thresholds");
+  if (stages.outer_iterations < 1 || max_iterations < 1)
     throw InputError("epipolar: bad iteration counts");
   if (!(rotation_walk_deg >= 0 && focal_ratio_walk >= 0 && principal_point_walk_px >= 0))
     throw InputError("epipolar: random-walk sigmas must be >= 0");
@@ -178,12 +181,6 @@ constexpr double kParameterTolerance = 1e-12;
 constexpr double kMinNamedComponent = 0.3;
 // The filter without a prior: a vanishing initial information, so its covariance exists.
 constexpr double kNoPriorInformation = 1e-12;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 std::vector<int> FreeIndices(const std::vector<std::string>& free) {
   const auto& all = EpipolarParamNames();
@@ -240,7 +237,7 @@ double MedianAbsResidual(const std::vector<StereoMatch>& m, const std::vector<in
   std::vector<double> r = RawResiduals(m, which, initial, f, x);
   for (double& v : r) v = std::abs(v);
   r.erase(std::remove_if(r.begin(), r.end(), [](double v) { return !std::isfinite(v); }), r.end());
-  return Median(r);
+  return UpperMedian(r);
 }
 
 // One robust problem over the matches `use` (those whose left pixel unprojects) with the prior.
@@ -258,11 +255,7 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
   ceres::Problem& P = *cp.problem;
   // The problem owns the loss only once a residual block uses it; until then this does (the
   // too-few-matches error below would otherwise leak it).
-  std::unique_ptr<ceres::LossFunction> loss_owner;
-  if (o.robust.kind == RobustLoss::Kind::kCauchy)
-    loss_owner = std::make_unique<ceres::CauchyLoss>(o.robust.scale);
-  if (o.robust.kind == RobustLoss::Kind::kHuber)
-    loss_owner = std::make_unique<ceres::HuberLoss>(o.robust.scale);
+  std::unique_ptr<ceres::LossFunction> loss_owner(MakeLoss(o.robust));
   ceres::LossFunction* loss = loss_owner.get();
   for (int i : use) {
     ceres::CostFunction* c = MakeEpipolarCost(fixed, initial.left, m[i].ql, m[i].qr, 1 / sigma);
@@ -322,8 +315,8 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
   for (size_t i = 0; i < cp.used.size(); ++i) {
     const double w = std::abs(r[i]) / sigma;
     if (!std::isfinite(w)) continue;
-    if (w < o.reject_threshold) keep.push_back(cp.used[i]);
-    if (w < o.inlier_threshold) {
+    if (w < o.stages.reject_threshold) keep.push_back(cp.used[i]);
+    if (w < o.stages.inlier_threshold) {
       inlier_ids->push_back(cp.ids[i]);
       res->inlier_matches.push_back(cp.used[i]);
       abs_in.push_back(std::abs(r[i]));
@@ -332,7 +325,7 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
   }
   res->used = static_cast<int>(cp.used.size());
   res->inliers = static_cast<int>(inlier_ids->size());
-  res->median_after = Median(abs_in);
+  res->median_after = UpperMedian(abs_in);
   double ss = 0;
   for (double v : abs_in) ss += v * v;
   res->rms_after = abs_in.empty() ? 0 : std::sqrt(ss / abs_in.size());
@@ -350,14 +343,14 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
   CoreResult res;
   res.x = x0;
   res.median_before = MedianAbsResidual(m, use, initial, fixed, x0);
-  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
     CoreProblem cp = BuildCoreProblem(m, use, initial, fixed, sigma, prior, free_idx, o, &res.x);
     const ceres::Solver::Summary summary = SolveCoreProblem(cp.problem.get(), o);
     res.iterations += static_cast<int>(summary.iterations.size());
     res.termination = ceres::TerminationTypeToString(summary.termination_type);
     std::vector<ceres::ResidualBlockId> inlier_ids;
     use = TallyResiduals(m, cp, initial, fixed, sigma, o, &res, &inlier_ids);
-    if (outer + 1 == o.outer_iterations) {
+    if (outer + 1 == o.stages.outer_iterations) {
       const Eigen::MatrixXd J =
           DataJacobian(cp.problem.get(), inlier_ids, static_cast<int>(free_idx.size()));
       res.data_information = J.transpose() * J;
@@ -384,7 +377,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   const int nf = static_cast<int>(o.free_params.size());
   const Eigen::MatrixXd H =
       c.data_information + (prior.enabled ? prior.information : Eigen::MatrixXd::Zero(nf, nf));
-  sol->variance_factor = c.inliers > nf ? c.chi2 / (c.inliers - nf) : 1.0;
+  sol->variance_factor = VarianceFactor(c.chi2, c.inliers, nf);
   Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
   sol->covariance =
       lu.isInvertible()
@@ -395,7 +388,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
       lud.isInvertible() ? Eigen::MatrixXd(lud.inverse()) : Eigen::MatrixXd();
   sol->observability.clear();
   for (int i = 0; i < nf; ++i) {
-    EpipolarParamReport r;
+    CoordinateSupport r;
     r.name = o.free_params[i];
     r.posterior_sigma = std::sqrt(std::max(0.0, sol->covariance(i, i)));
     r.prior_sigma = prior.enabled ? 1 / std::sqrt(prior.information(i, i))
@@ -403,7 +396,7 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
     r.data_sigma = Cd.size()
                        ? std::sqrt(std::max(0.0, Cd(i, i)) * std::max(1.0, sol->variance_factor))
                        : std::numeric_limits<double>::infinity();
-    r.held_by_prior = r.data_sigma > r.prior_sigma;
+    r.held_by_prior = HeldByPrior(r.prior_sigma, r.data_sigma, r.systematic_sigma);
     sol->sigma[r.name] = r.posterior_sigma;
     sol->observability.push_back(r);
   }
@@ -413,8 +406,8 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   for (int i = 0; i < nf; ++i)
     d(i) =
         prior.enabled ? sol->observability[i].prior_sigma : sol->observability[i].posterior_sigma;
-  const Eigen::MatrixXd S = d.asDiagonal() * c.data_information * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es =
+      ScaledInformationEigen(c.data_information, d);
   if (es.info() == Eigen::Success && nf > 0) {
     const Eigen::VectorXd v = es.eigenvectors().col(0);
     std::vector<std::pair<double, int>> comp;
@@ -529,7 +522,7 @@ EpipolarSolution SolveEpipolarIncremental(
   sol.rms_after_px = last.rms_after;
   sol.covariance = P;
   for (int i = 0; i < nf; ++i) {
-    EpipolarParamReport r;
+    CoordinateSupport r;
     r.name = o.free_params[i];
     r.posterior_sigma = std::sqrt(std::max(0.0, P(i, i)));
     r.prior_sigma =

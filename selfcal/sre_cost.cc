@@ -4,9 +4,6 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "selfcal/sre_cost.h"
 
-#include <algorithm>
-#include <limits>
-
 namespace stereocal::selfcal {
 
 namespace {
@@ -27,19 +24,19 @@ ceres::CostFunction* MakeCost(int n, Args&&... args) {
 }
 }  // namespace
 
-ceres::CostFunction* MakeSreCost(const SreState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
+ceres::CostFunction* MakeSreCost(const RigState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
   return MakeCost<SreCost, 6, 6>(s.num_intrinsics(), obs, inv_sigma, s.baseline_length,
                                  s.baseline_sign);
 }
 
-ceres::CostFunction* MakeCoplanarityCost(const SreState& s, const Eigen::Vector2d& ql,
+ceres::CostFunction* MakeCoplanarityCost(const RigState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
                                          double inv_sigma) {
   return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma, s.baseline_length,
                                    s.baseline_sign);
 }
 
-bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
+bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma,
               double motion_sigma, const double* corr_ab, const double* corr_c, double* r,
               double* sigma, double* range) {
   using J = ceres::Jet<double, 9>;
@@ -78,7 +75,7 @@ bool SreSigma(const SreState& s, const ObsGeometry (&obs)[3], double pixel_sigma
   return std::isfinite(*r) && std::isfinite(*sigma) && *sigma > 0;
 }
 
-bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
+bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
                        const double* corr_c, double* ab_px, double* cb_px) {
   using namespace detail;
   const int n = s.num_intrinsics();
@@ -93,17 +90,14 @@ bool TripletEpipolarPx(const SreState& s, const ObsGeometry (&obs)[3], const dou
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);
   auto off_plane_px = [&](int x) {
-    const Vec3<double> m = (C[x] - C[1]).cross(v[1]);
-    const double mn = m.norm();
-    if (!(mn > 0)) return std::numeric_limits<double>::infinity();
-    return std::asin(std::min(1.0, std::abs(v[x].dot(m) / (mn * v[x].norm())))) * f;
+    return std::abs(OffPlaneAngle<double>(C[x] - C[1], v[1], v[x].normalized())) * f;
   };
   *ab_px = off_plane_px(0);
   *cb_px = off_plane_px(2);
   return std::isfinite(*ab_px) && std::isfinite(*cb_px);
 }
 
-bool CoplanaritySigma(const SreState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
+bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                       const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma) {
   using J = ceres::Jet<double, 4>;
   const int n = s.num_intrinsics();

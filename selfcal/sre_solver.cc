@@ -15,52 +15,21 @@
 
 #include "core/timer.h"
 #include "selfcal/sre_cost.h"
+#include "selfcal/sre_internal.h"
 
 namespace stereocal::selfcal {
 
+using namespace sre_internal;  // the solve's building blocks
+
 const char* ConstellationName(Constellation c) {
   return c == Constellation::kSre1 ? "sre1" : "sre2";
-}
-
-RobustLoss RobustLoss::Parse(const std::string& spec) {
-  RobustLoss l;
-  if (spec == "none") {
-    l.kind = Kind::kNone;
-    return l;
-  }
-  const auto colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  if (kind == "cauchy")
-    l.kind = Kind::kCauchy;
-  else if (kind == "huber")
-    l.kind = Kind::kHuber;
-  else
-    throw InputError("--robust: '" + spec + "' is not cauchy:S, huber:S or none");
-  if (colon != std::string::npos) {
-    try {
-      size_t used = 0;
-      l.scale = std::stod(spec.substr(colon + 1), &used);
-      if (used != spec.size() - colon - 1) throw std::invalid_argument("trailing");
-    } catch (const std::exception&) {
-      throw InputError("--robust: scale in '" + spec + "' is not a number");
-    }
-  }
-  if (!(l.scale > 0)) throw InputError("--robust: scale must be positive in '" + spec + "'");
-  return l;
-}
-
-std::string RobustLoss::ToString() const {
-  if (kind == Kind::kNone) return "none";
-  std::ostringstream s;
-  s << (kind == Kind::kCauchy ? "cauchy:" : "huber:") << scale;
-  return s.str();
 }
 
 void SreSolveOptions::Check() const {
   if (!(pixel_sigma > 0)) throw InputError("selfcal: pixel sigma must be positive");
   if (!(motion_sigma >= 0)) throw InputError("selfcal: motion sigma must be >= 0");
   if (!(min_range > 0 && max_range > min_range)) throw InputError("selfcal: bad range gates");
-  if (outer_iterations < 1 || max_iterations < 1)
+  if (stages.outer_iterations < 1 || max_iterations < 1)
     throw InputError("selfcal: iterations must be >= 1");
   if (free_params.empty()) throw InputError("selfcal: no free parameter");
   if (nav_prior != "gauss-markov" && nav_prior != "white")
@@ -76,11 +45,6 @@ void SreSolveOptions::Check() const {
 
 namespace {
 
-// Select()'s max_epoch when every epoch's triplets take part (batch solves).
-constexpr int kAllEpochs = 1 << 30;
-// Fewer usable triplets than this in a constellation that has some: its gates left too little to
-// be worth a solve (refused with the counts, RuntimeFailure).
-constexpr int kMinUsableTriplets = 10;
 // StateSane: a solve that moves a focal length by more than this fraction, a principal point by
 // more than this fraction of the image, or the relative rotation by more than this many radians
 // (28 deg) has left any plausible drift of a stereo rig: it diverged.
@@ -98,307 +62,7 @@ constexpr double kEpipolarHighQuantile = 0.99;
 constexpr double kParameterTolerance = 1e-8;
 constexpr double kGradientTolerance = 1e-12;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return v[m];
-}
-
-// A data residual with its weight for one solve.
-struct Weighted {
-  int index = 0;     // triplet or stereo-match index
-  double sigma = 1;  // raw units
-  double raw = 0;    // residual at the state the weight was computed from
-};
-
-struct Selection {
-  std::vector<Weighted> sre, cop;
-  int used[kNumConstellations] = {0, 0};
-};
-
-// Gates and weights at state s. Triplets outside the domain, behind the cameras, out of the range
-// window or with near-parallel rays (sigma large against the range) are dropped.
-using Corrections = std::vector<std::array<double, 6>>;
-
-int NumEpochs(const SreData& data) {
-  int n = 0;
-  for (const Triplet& t : data.triplets)
-    for (const ObsGeometry& g : t.obs) n = std::max(n, g.epoch + 1);
-  return n;
-}
-
-LeftFrameMotion MotionOf(const SreData& data, int epoch) {
-  return epoch >= 0 && epoch < static_cast<int>(data.epoch_poses.size())
-             ? LeftFrameMotion::Of(data.epoch_poses[epoch])
-             : LeftFrameMotion{};
-}
-
-// reject > 0: residuals beyond that many sigmas at state s are left out (gross outliers after a
-// first robust solve; a Cauchy loss still pulls on them, e.g. on the focal length through the
-// pixel-scaled coplanarity residual).
-// epipolar_gate_px > 0: triplets whose stereo pair is farther than that from its epipolar plane,
-// or whose temporal pair is farther than temporal_epipolar_gate_px, are left out
-// (TripletEpipolarPx: the scale restraint does not see an off-plane observation).
-Selection Select(const SreData& data, const SreState& s, const Corrections& corr,
-                 const SreSolveOptions& o, int max_epoch = kAllEpochs, double reject = 0,
-                 double epipolar_gate_px = 0) {
-  Selection sel;
-  for (size_t i = 0; i < data.triplets.size(); ++i) {
-    const Triplet& t = data.triplets[i];
-    if (t.epoch > max_epoch) continue;
-    double r, sigma, range[2];
-    if (!SreSigma(s, t.obs, o.pixel_sigma, o.motion_sigma, corr[t.obs[1].epoch].data(),
-                  corr[t.obs[2].epoch].data(), &r, &sigma, range))
-      continue;
-    if (!(range[0] > o.min_range && range[0] < o.max_range)) continue;
-    if (!(range[1] > o.min_range && range[1] < o.max_range)) continue;
-    // sigma is that of a log ratio, i.e. a relative range error: large for near-parallel rays.
-    if (sigma > o.max_relative_sigma) continue;
-    if (reject > 0 && std::abs(r) > reject * sigma) continue;
-    if (epipolar_gate_px > 0) {
-      double ab_px, cb_px;
-      if (!TripletEpipolarPx(s, t.obs, corr[t.obs[1].epoch].data(), corr[t.obs[2].epoch].data(),
-                             &ab_px, &cb_px))
-        continue;
-      if (ab_px > epipolar_gate_px || cb_px > o.temporal_epipolar_gate_px) continue;
-    }
-    sel.sre.push_back({static_cast<int>(i), sigma, r});
-    ++sel.used[static_cast<int>(t.constellation)];
-  }
-  if (o.use_coplanarity) {
-    for (size_t i = 0; i < data.stereo_matches.size(); ++i) {
-      const StereoMatch& m = data.stereo_matches[i];
-      if (m.epoch > max_epoch) continue;
-      double r, sigma;
-      if (!CoplanaritySigma(s, m.ql, m.qr, MotionOf(data, m.epoch), o.pixel_sigma, &r, &sigma))
-        continue;
-      if (reject > 0 && std::abs(r) > reject * sigma) continue;
-      sel.cop.push_back({static_cast<int>(i), sigma, r});
-    }
-  }
-  if (!o.whiten) {
-    // Thesis-like: all residuals of a kind weigh the same (the median sigma keeps the scale of
-    // the robust loss and of the priors comparable with the whitened run).
-    for (auto* v : {&sel.sre, &sel.cop}) {
-      std::vector<double> sig;
-      for (const Weighted& w : *v) sig.push_back(w.sigma);
-      const double med = Median(sig);
-      for (Weighted& w : *v) w.sigma = med;
-    }
-  }
-  return sel;
-}
-
-// The triplets' epipolar gates (SreSolveOptions::epipolar_gate): before the first solve, at the
-// initial rig and the raw navigation, loose; later, with the navigation corrections estimated,
-// as tight as the coplanarity residuals' gate (reject_threshold sigmas of a pixel difference).
-double InitialEpipolarGatePx(const SreSolveOptions& o) {
-  return o.epipolar_gate ? o.initial_epipolar_gate_px : 0.0;
-}
-double EpipolarGatePx(const SreSolveOptions& o) {
-  return o.epipolar_gate ? o.reject_threshold * o.pixel_sigma * std::sqrt(2.0) : 0.0;
-}
-
-ResidualStats Stats(const std::vector<Weighted>& w) {
-  ResidualStats st;
-  st.count = static_cast<int>(w.size());
-  if (w.empty()) return st;
-  std::vector<double> aw, ar;
-  double sw = 0, sr = 0;
-  for (const Weighted& x : w) {
-    const double wh = x.raw / x.sigma;
-    sw += wh * wh;
-    sr += x.raw * x.raw;
-    aw.push_back(std::abs(wh));
-    ar.push_back(std::abs(x.raw));
-  }
-  st.rms_whitened = std::sqrt(sw / w.size());
-  st.rms_raw = std::sqrt(sr / w.size());
-  st.median_abs_whitened = Median(aw);
-  st.median_abs_raw = Median(ar);
-  return st;
-}
-
-// Free coordinates of each block, from the parameter names.
-struct FreeLayout {
-  std::vector<int> free_index[kNumBlocks];
-  std::vector<std::string> names;  // tangent-space order: blocks in order, offsets ascending
-};
-
-FreeLayout Layout(const SreState& s, const std::vector<std::string>& free_params) {
-  FreeLayout l;
-  for (const ParamRef& p : AllParams(s.lens)) {
-    if (std::find(free_params.begin(), free_params.end(), p.name) == free_params.end()) continue;
-    l.free_index[p.block].push_back(p.offset);
-    l.names.push_back(p.name);
-  }
-  for (const std::string& n : free_params)
-    if (!FindParam(s.lens, n)) throw InputError("selfcal: unknown parameter '" + n + "'");
-  return l;
-}
-
-struct Built {
-  std::unique_ptr<ceres::Problem> problem;
-  std::vector<ceres::ResidualBlockId> data_ids;
-  std::vector<double*> free_blocks;                   // non-constant rig blocks, in block order
-  std::vector<double*> nav_blocks;                    // estimated navigation corrections
-  std::vector<ceres::ResidualBlockId> nav_prior_ids;  // their prior (white or Gauss-Markov)
-  std::vector<ceres::ResidualBlockId> rig_prior_ids;  // the rig parameters' priors
-};
-
-bool IsFree(const SreSolveOptions& o, const std::string& name) {
-  return std::find(o.free_params.begin(), o.free_params.end(), name) != o.free_params.end();
-}
-
-// The structured focal prior applies when it is set up and all four focal lengths are free.
-bool FocalStructured(const SreSolveOptions& o) {
-  return o.prior.enabled && o.prior.focal.enabled && IsFree(o, "left.fx") && IsFree(o, "left.fy") &&
-         IsFree(o, "right.fx") && IsFree(o, "right.fy");
-}
-
-double EpochTime(const SreData& data, int epoch) {
-  return epoch < static_cast<int>(data.epoch_time_s.size()) ? data.epoch_time_s[epoch]
-                                                            : static_cast<double>(epoch);
-}
-
-ceres::LossFunction* MakeLoss(const RobustLoss& robust) {
-  if (robust.kind == RobustLoss::Kind::kCauchy) return new ceres::CauchyLoss(robust.scale);
-  if (robust.kind == RobustLoss::Kind::kHuber) return new ceres::HuberLoss(robust.scale);
-  return nullptr;
-}
-
-// One SRE residual per selected triplet; marks the epochs whose navigation corrections they use.
-void AddSreResiduals(const SreData& data, const Selection& sel, SreState* s, Corrections* corr,
-                     ceres::LossFunction* loss, ceres::Problem* P, Built* b,
-                     std::vector<bool>* nav_used) {
-  for (const Weighted& w : sel.sre) {
-    const Triplet& t = data.triplets[w.index];
-    double* cab = (*corr)[t.obs[1].epoch].data();
-    double* cc = (*corr)[t.obs[2].epoch].data();
-    (*nav_used)[t.obs[1].epoch] = (*nav_used)[t.obs[2].epoch] = true;
-    b->data_ids.push_back(P->AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss,
-                                              s->BlockData(0), s->BlockData(1), s->BlockData(2),
-                                              s->BlockData(3), s->BlockData(kTiming), cab, cc));
-  }
-}
-
-// The used epochs' navigation corrections: estimated with their prior ("white" per epoch or the
-// Gauss-Markov chain), or held at zero.
-void AddNavPriors(const SreData& data, const std::vector<bool>& nav_used, const SreSolveOptions& o,
-                  Corrections* corr, ceres::Problem* P, Built* b) {
-  const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
-  const bool gm = o.nav_prior == "gauss-markov";
-  int prev = -1;
-  for (size_t e = 0; e < corr->size(); ++e) {
-    if (!nav_used[e]) continue;
-    double* c = (*corr)[e].data();
-    if (!o.estimate_nav) {
-      P->SetParameterBlockConstant(c);
-      continue;
-    }
-    b->nav_blocks.push_back(c);
-    if (!gm) {
-      b->nav_prior_ids.push_back(P->AddResidualBlock(
-          new PriorCost(6, {0, 1, 2, 3, 4, 5}, {0, 0, 0, 0, 0, 0}, {sa, sa, sa, sp, sp, sp}),
-          nullptr, c));
-    } else if (prev < 0) {
-      b->nav_prior_ids.push_back(P->AddResidualBlock(MakeNavStartPrior(o.nav_error), nullptr, c));
-    } else {
-      // Epochs without a used triplet are skipped: the step spans their time (the process is
-      // Markov, so this is the exact marginal of the sampled chain).
-      const double dt = EpochTime(data, static_cast<int>(e)) - EpochTime(data, prev);
-      b->nav_prior_ids.push_back(
-          P->AddResidualBlock(MakeNavStepPrior(o.nav_error, dt), nullptr, (*corr)[prev].data(), c));
-    }
-    prev = static_cast<int>(e);
-  }
-}
-
-void AddCoplanarityResiduals(const SreData& data, const Selection& sel, SreState* s,
-                             ceres::LossFunction* loss, ceres::Problem* P, Built* b) {
-  for (const Weighted& w : sel.cop) {
-    const StereoMatch& m = data.stereo_matches[w.index];
-    b->data_ids.push_back(P->AddResidualBlock(
-        MakeCoplanarityCost(*s, m.ql, m.qr, MotionOf(data, m.epoch), 1.0 / w.sigma), loss,
-        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3), s->BlockData(kTiming)));
-  }
-}
-
-// The parameter at (block, offset) of the lens model's state.
-ParamRef ParamAt(LensModel lens, int block, int offset) {
-  for (const ParamRef& p : AllParams(lens))
-    if (p.block == block && p.offset == offset) return p;
-  throw std::logic_error("selfcal: no parameter at block " + std::to_string(block) + " offset " +
-                         std::to_string(offset));
-}
-
-// Quadratic prior on rig block k's free coordinates (no loss function: a robust loss would let
-// the data overrule the prior); fx, fy are left to the structured focal prior when it applies.
-void AddBlockPrior(SreState* s, int k, const std::vector<int>& free_index, const SreSolveOptions& o,
-                   bool focal_structured, ceres::Problem* P, Built* b) {
-  std::vector<double> mean, sigma;
-  std::vector<int> index;
-  for (int i : free_index) {
-    const ParamRef ref = ParamAt(s->lens, k, i);
-    if (focal_structured && (k == kLeftIntrinsics || k == kRightIntrinsics) && i < 2) continue;
-    auto it = o.prior.sigma.find(ref.name);
-    if (it == o.prior.sigma.end() || !(it->second > 0))
-      throw InputError("selfcal: no prior sigma for free parameter '" + ref.name + "'");
-    index.push_back(i);
-    mean.push_back(GetParam(o.prior.mean, ref));
-    sigma.push_back(it->second);
-  }
-  if (!index.empty())
-    b->rig_prior_ids.push_back(P->AddResidualBlock(
-        new PriorCost(s->BlockSize(k), index, mean, sigma), nullptr, s->BlockData(k)));
-}
-
-// Rig blocks: constant, partly constant (SubsetManifold) or free, with their priors.
-void SetRigBlocks(SreState* s, const FreeLayout& layout, const SreSolveOptions& o,
-                  ceres::Problem* P, Built* b) {
-  const bool focal_structured = FocalStructured(o);
-  for (int k = 0; k < kNumBlocks; ++k) {
-    double* block = s->BlockData(k);
-    const int size = s->BlockSize(k);
-    if (!P->HasParameterBlock(block)) P->AddParameterBlock(block, size);
-    const std::vector<int>& fi = layout.free_index[k];
-    if (fi.empty()) {
-      P->SetParameterBlockConstant(block);
-      continue;
-    }
-    b->free_blocks.push_back(block);
-    if (static_cast<int>(fi.size()) < size) {
-      std::vector<int> constant;
-      for (int i = 0; i < size; ++i)
-        if (std::find(fi.begin(), fi.end(), i) == fi.end()) constant.push_back(i);
-      P->SetManifold(block, new ceres::SubsetManifold(size, constant));
-    }
-    if (o.prior.enabled) AddBlockPrior(s, k, fi, o, focal_structured, P, b);
-  }
-  if (focal_structured)
-    b->rig_prior_ids.push_back(
-        P->AddResidualBlock(MakeFocalPriorCost(o.prior.focal, s->num_intrinsics()), nullptr,
-                            s->BlockData(kLeftIntrinsics), s->BlockData(kRightIntrinsics)));
-}
-
-// The weighted problem at state *s and corrections *corr (both are its parameter blocks).
-Built Build(const SreData& data, SreState* s, Corrections* corr, const Selection& sel,
-            const FreeLayout& layout, const SreSolveOptions& o) {
-  Built b;
-  b.problem = std::make_unique<ceres::Problem>(ceres::Problem::Options());
-  ceres::Problem& P = *b.problem;
-  ceres::LossFunction* loss = MakeLoss(o.robust);
-  std::vector<bool> nav_used(corr->size(), false);
-  AddSreResiduals(data, sel, s, corr, loss, &P, &b, &nav_used);
-  AddNavPriors(data, nav_used, o, corr, &P, &b);
-  AddCoplanarityResiduals(data, sel, s, loss, &P, &b);
-  if (b.data_ids.empty()) delete loss;  // no residual block owns it
-  SetRigBlocks(s, layout, o, &P, &b);
-  return b;
-}
-
-bool StateSane(const SreState& s, const SreState& init) {
+bool StateSane(const RigState& s, const RigState& init) {
   for (int k = 0; k < kNumBlocks; ++k)
     for (int i = 0; i < s.BlockSize(k); ++i)
       if (!std::isfinite(s.BlockData(k)[i])) return false;
@@ -419,75 +83,24 @@ bool StateSane(const SreState& s, const SreState& init) {
   return true;
 }
 
-// Gauss-Newton information at the solution over [free rig parameters (layout order),
-// navigation corrections], from the data rows (robust loss applied), the corrections' prior rows
-// and the rig priors' rows apart (SolveInformation).
-bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
-                         const SreSolveOptions& o, SolveInformation* out) {
-  if (b.data_ids.empty()) return false;
-  ceres::Problem::EvaluateOptions eo;
-  eo.residual_blocks = b.data_ids;
-  eo.residual_blocks.insert(eo.residual_blocks.end(), b.nav_prior_ids.begin(),
-                            b.nav_prior_ids.end());
-  eo.residual_blocks.insert(eo.residual_blocks.end(), b.rig_prior_ids.begin(),
-                            b.rig_prior_ids.end());
-  eo.parameter_blocks = b.free_blocks;
-  eo.parameter_blocks.insert(eo.parameter_blocks.end(), b.nav_blocks.begin(), b.nav_blocks.end());
-  eo.apply_loss_function = true;
-  eo.num_threads = o.num_threads;
-  ceres::CRSMatrix J;
-  if (!P.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return false;
-  const int n = static_cast<int>(layout.names.size());
-  const int m = J.num_cols;
-  if (m != n + 6 * static_cast<int>(b.nav_blocks.size())) return false;
-  auto rows_of = [&](const std::vector<ceres::ResidualBlockId>& ids) {
-    int rows = 0;
-    for (ceres::ResidualBlockId id : ids)
-      rows += P.GetCostFunctionForResidualBlock(id)->num_residuals();
-    return rows;
-  };
-  const int data_rows = rows_of(b.data_ids);
-  const int nav_end = data_rows + rows_of(b.nav_prior_ids);
-  out->data = Eigen::MatrixXd::Zero(m, m);
-  out->nav_prior = Eigen::MatrixXd::Zero(m, m);
-  out->rig_prior = Eigen::MatrixXd::Zero(m, m);
-  out->data_rows = data_rows;
-  out->num_rig = n;
-  for (int r = 0; r < J.num_rows; ++r) {
-    Eigen::MatrixXd& H = r < data_rows ? out->data : r < nav_end ? out->nav_prior : out->rig_prior;
-    for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
-      for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
-        H(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
-  }
-  return true;
-}
-
 // Observability: eigen-analysis of the data-only whitened information matrix J^T J in units of
 // the prior sigmas.
 // Navigation corrections are nuisance parameters: their (data + prior) information is
 // marginalised out by a Schur complement, so the report is about the rig alone.
 std::vector<WeakDirection> Observability(const SolveInformation& info, const FreeLayout& layout,
-                                         const SreState& s, const SreSolveOptions& o) {
+                                         const RigState& s, const SreSolveOptions& o) {
   std::vector<WeakDirection> out;
   if (info.data.rows() == 0) return out;
   // The navigation priors touch only the corrections: the rig block stays data-only, and the
   // corrections' block gets their prior information for the Schur complement.
-  const Eigen::MatrixXd Hf = info.data + info.nav_prior;
   const int n = info.num_rig;
-  const int m = static_cast<int>(Hf.rows());
-  Eigen::MatrixXd H = Hf.topLeftCorner(n, n);
-  if (m > n) {
-    const Eigen::MatrixXd Hcc = Hf.bottomRightCorner(m - n, m - n);
-    const Eigen::MatrixXd Hrc = Hf.topRightCorner(n, m - n);
-    H -= Hrc * Hcc.ldlt().solve(Hrc.transpose());
-  }
+  const Eigen::MatrixXd H = MarginalInformation(info.data + info.nav_prior, n);
   Eigen::VectorXd scale(n);
   for (int i = 0; i < n; ++i) {
     auto it = o.prior.sigma.find(layout.names[i]);
     scale[i] = it != o.prior.sigma.end() ? it->second : DefaultDriftSigma(layout.names[i], s);
   }
-  const Eigen::MatrixXd Hs = scale.asDiagonal() * H * scale.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es = ScaledInformationEigen(H, scale);
   for (int k = 0; k < std::min(n, kNumWeakDirections); ++k) {
     WeakDirection w;
     const double ev = std::max(es.eigenvalues()[k], 1e-30);
@@ -516,7 +129,7 @@ std::vector<WeakDirection> Observability(const SolveInformation& info, const Fre
 }
 
 // One weighted solve (weights fixed within it). Returns the Ceres summary.
-ceres::Solver::Summary SolveOnce(const SreData& data, SreState* s, Corrections* corr,
+ceres::Solver::Summary SolveOnce(const SreData& data, RigState* s, Corrections* corr,
                                  const Selection& sel, const FreeLayout& layout,
                                  const SreSolveOptions& o, Built* built,
                                  double function_tolerance = 1e-7) {
@@ -584,27 +197,27 @@ void InlierCounts(const SreData& data, const Selection& after, const SreSolveOpt
     sol->inliers[c] = 0;
   }
   for (const Weighted& w : after.sre)
-    if (std::abs(w.raw / w.sigma) < o.inlier_threshold)
+    if (std::abs(w.raw / w.sigma) < o.stages.inlier_threshold)
       ++sol->inliers[static_cast<int>(data.triplets[w.index].constellation)];
   sol->coplanarity_used = static_cast<int>(after.cop.size());
   sol->coplanarity_inliers = 0;
   for (const Weighted& w : after.cop)
-    if (std::abs(w.raw / w.sigma) < o.inlier_threshold) ++sol->coplanarity_inliers;
+    if (std::abs(w.raw / w.sigma) < o.stages.inlier_threshold) ++sol->coplanarity_inliers;
 }
 
 // A posteriori variance factor over the inliers (robust fits: outliers would inflate it).
-double VarianceFactor(const Selection& after, const SreSolveOptions& o, int num_free) {
+double InlierVarianceFactor(const Selection& after, const SreSolveOptions& o, int num_free) {
   double chi2 = 0;
   int m = 0;
   for (const auto* v : {&after.sre, &after.cop})
     for (const Weighted& w : *v) {
       const double wh = w.raw / w.sigma;
-      if (std::abs(wh) < o.inlier_threshold) {
+      if (std::abs(wh) < o.stages.inlier_threshold) {
         chi2 += wh * wh;
         ++m;
       }
     }
-  return m > num_free ? chi2 / (m - num_free) : 1.0;
+  return VarianceFactor(chi2, m, num_free);
 }
 
 // ceres::Covariance of the free rig parameters, scaled by max(1, variance factor), and their
@@ -641,11 +254,11 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   EpipolarQuantiles(data, after, corr, sol);
   InlierCounts(data, after, o, sol);
   sol->free_params = layout.names;
-  sol->variance_factor = VarianceFactor(after, o, static_cast<int>(layout.names.size()));
+  sol->variance_factor = InlierVarianceFactor(after, o, static_cast<int>(layout.names.size()));
   if (!uncertainty) return;
 
   Stopwatch watch;
-  SreState s = sol->state;
+  RigState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
   if (EvaluateInformation(*b.problem, b, layout, o, &sol->information))
     sol->weakest = Observability(sol->information, layout, s, o);
@@ -654,22 +267,6 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   if (o.verbose)
     std::cerr << "selfcal: observability " << observability_seconds << " s, covariance "
               << watch.Seconds() << " s\n";
-}
-
-void CheckCounts(const Selection& sel, const SreData& data) {
-  int present[kNumConstellations] = {0, 0};
-  for (const Triplet& t : data.triplets) ++present[static_cast<int>(t.constellation)];
-  for (int c = 0; c < kNumConstellations; ++c) {
-    if (present[c] > 0 && sel.used[c] < kMinUsableTriplets) {
-      std::ostringstream s;
-      s << "selfcal: too few usable triplets in constellation "
-        << ConstellationName(static_cast<Constellation>(c)) << " (" << sel.used[c] << " of "
-        << present[c] << " pass the range and parallax gates; need >= " << kMinUsableTriplets
-        << ")";
-      throw InsufficientData(s.str());
-    }
-  }
-  if (sel.sre.empty()) throw InsufficientData("selfcal: no usable triplet");
 }
 
 }  // namespace
@@ -752,23 +349,20 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
                                : std::numeric_limits<double>::infinity();
     }
     c.posterior_sigma = std::sqrt(std::max(0.0, g.dot(sol.covariance * g)));
-    const double info = 1.0 / std::max(1e-300, c.posterior_sigma * c.posterior_sigma) -
-                        1.0 / std::max(1e-300, c.prior_sigma * c.prior_sigma);
-    c.data_sigma = info > 0 ? 1.0 / std::sqrt(info) : std::numeric_limits<double>::infinity();
-    c.held_by_prior =
-        c.prior_sigma > 0 && std::hypot(c.data_sigma, c.systematic_sigma) > c.prior_sigma;
+    c.data_sigma = DataSigmaFromPosterior(c.posterior_sigma, c.prior_sigma);
+    c.held_by_prior = HeldByPrior(c.prior_sigma, c.data_sigma, c.systematic_sigma);
     out.push_back(c);
   }
   return out;
 }
 
 // start_corrections: the navigation corrections to start from (none: zero).
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
                            bool uncertainty = true, const Corrections* start_corrections = nullptr);
 
 }  // namespace
 
-SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& o) {
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& o) {
   o.Check();
   SreSolution sol = SolveSreUnheld(data, init, o);
   if (!o.prior.enabled) return sol;
@@ -776,7 +370,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
   if (!o.hold_unsupported) return sol;
   // Hold what the data cannot support at the prior and solve again from this solution.
   SreSolveOptions held = o;
-  SreState start = sol.state;
+  RigState start = sol.state;
   std::vector<std::string> names;
   for (const CoordinateSupport& c : sol.support) {
     if (!c.held_by_prior) continue;
@@ -843,7 +437,7 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 
 namespace {
 
-SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
                            bool uncertainty, const Corrections* start_corrections) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
@@ -852,23 +446,22 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
   Corrections corr = start_corrections != nullptr
                          ? *start_corrections
                          : Corrections(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   Selection sel = first;
-  for (int outer = 0; outer < o.outer_iterations; ++outer) {
+  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
-    if (outer > 0)
-      sel = Select(data, sol.state, corr, o, kAllEpochs, o.reject_threshold, EpipolarGatePx(o));
+    if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
     CheckCounts(sel, data);
     Built built;
-    SreState s = sol.state;
+    RigState s = sol.state;
     Corrections c = corr;
     // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
     // tolerance of 1e-7 LM crawled 20 more iterations after the first 3-5 (rho 0.01-0.3, cost
     // -2e-4 relative, mostly navigation corrections) and the rig moved by < 0.03 of its sigma
     // (s1-apriltags, SIFT; docs/selfcal.md "Speed"). Every solve but the last only sets the
     // weights and the outlier gate of the next: 1e-4; the last: 1e-5.
-    const double ftol = outer + 1 < o.outer_iterations ? 1e-4 : 1e-5;
+    const double ftol = outer + 1 < o.stages.outer_iterations ? 1e-4 : 1e-5;
     const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
     sol.iterations += static_cast<int>(summary.iterations.size());
     sol.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -888,7 +481,7 @@ SreSolution SolveSreUnheld(const SreData& data, const SreState& init, const SreS
 
 }  // namespace
 
-SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const SreSolveOptions& o,
+SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const SreSolveOptions& o,
                                 const std::function<void(const EpochEstimate&)>& on_epoch) {
   o.Check();
   const Stopwatch watch;
@@ -900,16 +493,15 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
   std::sort(epochs.begin(), epochs.end());
   epochs.erase(std::unique(epochs.begin(), epochs.end()), epochs.end());
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
-  const Selection first = Select(data, init, corr, o, kAllEpochs, 0, InitialEpipolarGatePx(o));
+  const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   for (int k : epochs) {
-    const Selection sel =
-        k == epochs.front()
-            ? Select(data, sol.state, corr, o, k, 0.0, InitialEpipolarGatePx(o))
-            : Select(data, sol.state, corr, o, k, o.reject_threshold, EpipolarGatePx(o));
+    const Selection sel = k == epochs.front()
+                              ? Select(data, sol.state, corr, o, FirstSolveGates(o, k))
+                              : Select(data, sol.state, corr, o, LaterSolveGates(o, k));
     if (sel.sre.empty()) continue;
     Built built;
-    SreState s = sol.state;
+    RigState s = sol.state;
     Corrections c = corr;
     const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
     sol.iterations += static_cast<int>(summary.iterations.size());
@@ -929,7 +521,7 @@ SreSolution SolveSreIncremental(const SreData& data, const SreState& init, const
   return sol;
 }
 
-std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
+std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
   const int n = s.num_intrinsics();
   for (const Triplet& t : data.triplets) {
@@ -948,7 +540,7 @@ std::vector<double> SreResiduals(const SreData& data, const SreState& s) {
   return out;
 }
 
-std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s) {
+std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
   const int n = s.num_intrinsics();
   for (const StereoMatch& m : data.stereo_matches) {

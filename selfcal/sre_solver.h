@@ -13,9 +13,11 @@
 #include <vector>
 
 #include "core/error.h"
+#include "selfcal/estimator.h"
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal {
 
@@ -48,41 +50,17 @@ struct SreData {
   std::vector<EpochPose> epoch_poses;
 };
 
-struct RobustLoss {
-  enum class Kind { kNone, kCauchy, kHuber };
-  Kind kind = Kind::kCauchy;
-  double scale = 2.0;  // in whitened units (sigmas)
-  // "cauchy:2", "huber:1.5", "none"; throws InputError.
-  static RobustLoss Parse(const std::string& spec);
-  std::string ToString() const;
-};
-
 struct PriorSpec {
   bool enabled = true;
-  SreState mean;
+  RigState mean;
   std::map<std::string, double> sigma;  // per parameter name; every free parameter needs one
   // Structured prior on the four focal lengths (focal_prior.h); used instead of their individual
   // sigmas when enabled and all four are free.
   FocalPrior focal;
 };
 
-// How well the data alone determine one coordinate of the state: a parameter, or a focal
-// coordinate (focal_prior.h). data_sigma from the posterior and the prior sigma,
-// 1/data^2 = 1/posterior^2 - 1/prior^2 (keypoint noise and navigation error, as the solve
-// models them). systematic_sigma: how far a keypoint error of SreSolveOptions::systematic_px RMS
-// on every observation, in the pattern worst for this coordinate, would move the data's answer
-// (the coordinate's own prior left out; other priors and the navigation corrections in). It does
-// not shrink with the number of observations as data_sigma does.
-// held_by_prior when hypot(data_sigma, systematic_sigma) > prior_sigma (the coordinate then
-// stays at the prior, SreSolveOptions::hold_unsupported).
-struct CoordinateSupport {
-  std::string name;
-  double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0, systematic_sigma = 0;
-  bool held_by_prior = false;
-};
-
 struct SreSolveOptions {
-  std::vector<std::string> free_params;  // names (sre_state.h); default: ParseFreeParams("default")
+  std::vector<std::string> free_params;  // names (rig_state.h); default: ParseFreeParams("default")
   PriorSpec prior;
   RobustLoss robust;
   bool whiten = true;  // false: one constant sigma per residual kind (the median), thesis-like
@@ -105,12 +83,9 @@ struct SreSolveOptions {
   double max_range = 2000.0;   // m
   double max_relative_sigma =
       0.2;                   // sigma of the log range ratio above this: near-parallel rays, dropped
-  int outer_iterations = 2;  // solves with refreshed weights
   int max_iterations = 100;  // LM iterations per solve
   int num_threads = 2;
-  double inlier_threshold = 3.0;  // |whitened residual| below this after the solve: inlier
-  double reject_threshold =
-      5.0;  // from the second solve on, residuals beyond this many sigmas are left out
+  RobustStages stages;  // solves with refreshed weights, their residual gate and inlier threshold
   // Triplets whose pairs are off their epipolar planes are left out (sre_cost.h
   // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
   // observation). The stereo pair: more than initial_epipolar_gate_px before the first solve, more
@@ -163,7 +138,7 @@ struct SolveInformation {
 };
 
 struct SreSolution {
-  SreState state;
+  RigState state;
   std::vector<std::string> free_params;
   std::map<std::string, double> sigma;  // 1-sigma of the free parameters
   Eigen::MatrixXd covariance;           // free_params order
@@ -190,15 +165,15 @@ struct SreSolution {
 // save it beside the output, never as a valid result.
 class SolveFailure : public RuntimeFailure {
  public:
-  SolveFailure(const std::string& what, SreState last)
+  SolveFailure(const std::string& what, RigState last)
       : RuntimeFailure(what), last_state(std::move(last)) {}
-  SreState last_state;
+  RigState last_state;
 };
 
 // Batch solve. Throws SolveFailure on divergence, InsufficientData when a constellation in use
 // has too few triplets left after the range and parallax gates (named), InputError on bad
 // options.
-SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOptions& options);
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options);
 
 // Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last
 // with at most options.max_iterations iterations and weights refreshed per epoch. `on_epoch` gets
@@ -206,15 +181,15 @@ SreSolution SolveSre(const SreData& data, const SreState& init, const SreSolveOp
 struct EpochEstimate {
   int epoch = 0;
   int num_triplets = 0;
-  SreState state;
+  RigState state;
 };
-SreSolution SolveSreIncremental(const SreData& data, const SreState& init,
+SreSolution SolveSreIncremental(const SreData& data, const RigState& init,
                                 const SreSolveOptions& options,
                                 const std::function<void(const EpochEstimate&)>& on_epoch);
 
 // Raw residuals of the data at a state (for tests and reports): SRE per triplet, coplanarity per
 // stereo match; NaN where outside the domain.
-std::vector<double> SreResiduals(const SreData& data, const SreState& s);
-std::vector<double> CoplanarityResiduals(const SreData& data, const SreState& s);
+std::vector<double> SreResiduals(const SreData& data, const RigState& s);
+std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s);
 
 }  // namespace stereocal::selfcal

@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "core/calibration_io.h"
-#include "selfcal/sre_state.h"
+#include "selfcal/rig_state.h"
 #include "tests/core/kitti_fixture.h"
 #include "tests/eval/synthetic_session.h"
 #include "tests/nightly/nightly_util.h"
@@ -65,8 +65,8 @@ nlohmann::json MetricsWithout(const nlohmann::json& record, const std::string& d
 }
 
 double YawChangeDeg(const std::string& caldir, const std::string& reference) {
-  const auto ref = selfcal::SreState::FromRig(ReadCalDir(reference).rig);
-  const auto sc = selfcal::SreState::FromRig(ReadCalDir(caldir).rig);
+  const auto ref = selfcal::RigState::FromRig(ReadCalDir(reference).rig);
+  const auto sc = selfcal::RigState::FromRig(ReadCalDir(caldir).rig);
   return (sc.rotation[selfcal::kYaw] - ref.rotation[selfcal::kYaw]) * selfcal::kRadToDeg;
 }
 
@@ -131,12 +131,12 @@ void CheckBothMethods(const Flow& f, const nlohmann::json& rec) {
 
   // The metrics: the rig change of the simulator's truth against the reference must be the
   // scenario's perturbation (right camera +0.05 deg inwards, right focal x1.003), and the
-  // selfcal change must equal what the C++ rig decomposition (SreState) gives for the CALDIRs.
+  // selfcal change must equal what the C++ rig decomposition (RigState) gives for the CALDIRs.
   CHECK(std::abs(std::abs(m["truth_yaw_change_deg"].get<double>()) - 0.05) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_right_pct"].get<double>() - 0.3) < 1e-6);
   CHECK(std::abs(m["truth_focal_change_left_pct"].get<double>()) < 1e-9);
-  const auto ref = selfcal::SreState::FromRig(ReadCalDir(f.reference).rig);
-  const auto sc = selfcal::SreState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
+  const auto ref = selfcal::RigState::FromRig(ReadCalDir(f.reference).rig);
+  const auto sc = selfcal::RigState::FromRig(ReadCalDir(n1 + "/s2-a/selfcal/caldir").rig);
   CHECK(std::abs(m["yaw_change_deg"].get<double>() -
                  YawChangeDeg(n1 + "/s2-a/selfcal/caldir", f.reference)) < 1e-9);
   CHECK(std::abs(m["pitch_change_deg"].get<double>() -
