@@ -184,9 +184,9 @@ void CheckHealth(const Flow& f, const nlohmann::json& rec) {
 
 // Raw recordings beside the session folders of night 1 (docs/nightly.md "Inputs"): a KITTI raw
 // drive with its calib_*.txt one level up (the day's folder, KITTI's own layout), the same drive
-// without oxts/ (its import fails), and, where the venv with rosbags is there, a ROS1 bag folder
-// (bag + mapping.yaml) written by the bag tests' independent writer. Returns whether the bag is
-// in.
+// without oxts/ (its import fails), and, where the venv with rosbags is there, a ROS1 bag of the
+// reference's own rig (s2-a exported by `stereocal export-bag`, its mapping beside it), which goes
+// through every rule like a session folder. Returns whether the bag is in.
 const char* const kKittiDrive = "2011_09_26_drive_0001_sync";
 bool AddRawRecordings(const std::string& day) {
   const std::string drive = kitti_fixture::WriteDrive(day);
@@ -197,16 +197,17 @@ bool AddRawRecordings(const std::string& day) {
     WARN("no ROS bag in the night: " << python << " is missing (tools/setup.sh)");
     return false;
   }
-  const auto r = Run(python + " " + SourcePath("tests/bagio/bag_fixtures.py") + " independent " +
-                     day + "/bag");
+  const auto r = RunCli("export-bag --quiet --session " + day + "/s2-a --out " + day + "/bag.bag");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   return true;
 }
 
 // Each raw recording's record: the drive and the bag imported (their session folders hold what
-// the importers wrote; whatever follows on such tiny images is not the import's), the drive
-// without oxts/ failed in import with the importer's message naming the folder.
+// the importers wrote); the bag of the reference's rig is self-calibrated, evaluated and reported
+// like s2-a; the tiny drive then fails in selfcal on its image size (a drive needs its own
+// reference), the drive without oxts/ failed in import with the importer's message naming the
+// folder.
 void CheckRawRecordings(const Flow& f, bool with_bag) {
   std::vector<std::string> imported = {kKittiDrive};
   if (with_bag) imported.push_back("bag");
@@ -230,6 +231,16 @@ void CheckRawRecordings(const Flow& f, bool with_bag) {
   CHECK(index.find("kitti-no-oxts</b>: session failed in import") != std::string::npos);
   CHECK(index.find("kitti-no-oxts<br><small>(KITTI drive)</small>") != std::string::npos);
   CHECK(ReadJson(f.n1 + "/s2-a/record.json")["input"] == "session");
+  if (with_bag) {
+    const nlohmann::json bag = ReadJson(f.n1 + "/bag/record.json");
+    CHECK(bag["status"] == "ok");
+    CHECK(bag["method"] == "sre");
+    CHECK(bag["steps"]["report"]["status"] == "ok");
+    CHECK(index.find("bag<br><small>(ROS bag)</small>") != std::string::npos);
+  }
+  const nlohmann::json drive = ReadJson(f.n1 + "/" + kKittiDrive + "/record.json");
+  CHECK(drive["failed_step"] == "selfcal");
+  CHECK(drive["error"].get<std::string>().find("images") != std::string::npos);
 }
 
 // Night 2's alerts, history and index.
