@@ -454,7 +454,8 @@ TEST_CASE("LidarScans and LoadLidarDepth: KITTI depth PNG (metres x 256) to metr
   CHECK(depth.at<float>(0, 0) == 0.0f);
 
   REQUIRE(cv::imwrite(dir / "lidar0/data/8bit.png", cv::Mat::zeros(3, 4, CV_8U)));
-  ExpectInputError([&] { Session::LoadLidarDepth(dir / "lidar0/data/8bit.png"); }, {"8bit.png", "16-bit"});
+  ExpectInputError([&] { Session::LoadLidarDepth(dir / "lidar0/data/8bit.png"); },
+                   {"8bit.png", "16-bit"});
   ExpectInputError([&] { Session::LoadLidarDepth(dir / "lidar0/data/none.png"); }, {"none.png"});
   WriteFile(dir / "lidar0/data.csv", "#timestamp [ns],filename\n100,missing.png\n");
   ExpectInputError([&] { Session::Open(dir.path()).LidarScans(); }, {"lidar0/data.csv:2"});
