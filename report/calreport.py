@@ -14,6 +14,7 @@ import numpy as np
 import yaml
 
 import mrcal
+from report_inputs import InputError, read_json
 from rig_geometry import roll_pitch_yaw_deg
 
 SIDES = ("left", "right")
@@ -30,10 +31,6 @@ THRESHOLD_KEYS = {
 }
 THRESHOLDS_FORMAT = "stereocal-calreport-thresholds/1"
 DEFAULT_THRESHOLDS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "calreport_thresholds.yaml")
-
-
-class InputError(Exception):
-    """Bad input (exit 2); the message starts with the file."""
 
 
 def distance_label(d):
@@ -144,18 +141,6 @@ def read_model(path):
         raise InputError(f"{path}: not a readable mrcal cameramodel: {e}") from e
 
 
-def read_json(path):
-    import json
-
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}") from e
-    except ValueError as e:
-        raise InputError(f"{path}: not JSON: {e}") from e
-
-
 def read_caldir(caldir):
     """The models, calibration.json and corners.vnl of a reference CALDIR."""
     if not os.path.isdir(caldir):
@@ -166,7 +151,7 @@ def read_caldir(caldir):
     models = {"left": read_model(os.path.join(caldir, "left.cameramodel"))}
     if os.path.exists(os.path.join(caldir, "right.cameramodel")):
         models["right"] = read_model(os.path.join(caldir, "right.cameramodel"))
-    return models, read_json(os.path.join(caldir, "calibration.json")), read_corners_vnl(
+    return models, read_json(os.path.join(caldir, "calibration.json"), "calibration.json"), read_corners_vnl(
         os.path.join(caldir, "corners.vnl"))
 
 

@@ -27,15 +27,12 @@ import urllib.parse
 import numpy as np
 import yaml
 
+from report_inputs import InputError, read_json
 from health import (HEALTH_RANGES_M, accepted_flag, depth_health, keep_reference_error_m, read_json_or_none,
                     rig_angles_deg, rig_change)
 
 MAD_TO_SIGMA = 1.4826  # MAD of a normal distribution times this is its sigma
 CALS = ["reference", "selfcal", "epipolar", "truth"]
-
-
-class InputError(Exception):
-    pass
 
 
 # ---------------------------------------------------------------- files
@@ -48,16 +45,6 @@ def write_atomic(path, text):
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
-
-
-def read_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        raise InputError(f"{path}: cannot read {what} ({e.strerror})") from e
-    except ValueError as e:
-        raise InputError(f"{path}: {what} is not valid JSON ({e})") from e
 
 
 # ---------------------------------------------------------------- geometry
