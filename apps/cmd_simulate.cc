@@ -1,5 +1,5 @@
 // stereocal simulate --preset NAME | --scenario FILE --out SESSION [--seed N] [--frames N]
-//                    [--force] [--threads N]
+//                    [--force] [--threads N] [--realistic-errors]
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -16,6 +16,7 @@ struct SimulateArgs {
   std::string preset, scenario;
   sim::SimulateOptions options;
   bool quiet = false;
+  bool realistic_errors = false;
 };
 
 std::string ExecutablePath() {
@@ -42,6 +43,9 @@ void AddSimulateCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--threads", args->options.threads, "worker threads (default: all cores)");
   cmd->add_flag("--force", args->options.force, "replace an existing session folder");
   cmd->add_flag("--quiet", args->quiet, "no progress output");
+  cmd->add_flag("--realistic-errors", args->realistic_errors,
+                "add the navigation, timing and image errors measured on a real drive (sea "
+                "scenarios; docs/scenario-format.md \"Real-data errors\")");
   cmd->add_flag(
       "--plan", args->options.plan_only,
       "check the scenario only: poses and target visibility, nothing rendered or written");
@@ -51,7 +55,8 @@ void AddSimulateCommand(CLI::App& root, Runner* run) {
         throw InputError("simulate: give exactly one of --preset NAME or --scenario FILE");
       const std::string path =
           args->scenario.empty() ? sim::FindPreset(args->preset, ExecutablePath()) : args->scenario;
-      const sim::Scenario scenario = sim::LoadScenario(path);
+      sim::Scenario scenario = sim::LoadScenario(path);
+      if (args->realistic_errors) sim::ApplyRealisticErrors(&scenario);
       args->options.progress = !args->quiet;
       const sim::SimulateSummary r = sim::Simulate(scenario, args->options);
       std::cout << "simulate: " << (args->options.plan_only ? "planned " : "wrote ")

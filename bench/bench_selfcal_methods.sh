@@ -6,9 +6,14 @@
 #   bench/bench_selfcal_methods.sh [BUILD_DIR] [WORK_DIR] [--frames N] [--eval-frames N]
 #                                  [--presets "a b"] [--seeds "1 2 3"] [--campaign DIR]
 #                                  [--sre-args "..."] [--epipolar-args "..."] [--sim-frames N]
+#                                  [--sim-args "..."]
 #
 # --sim-frames N: sessions simulated here (sea and onshore) get N stereo pairs instead of the
 # preset's length (a short smoke run; tests/bench runs it so).
+#
+# --sim-args: extra simulate options for the sea sessions simulated here (e.g.
+# "--realistic-errors", docs/scenario-format.md "Real-data errors"); the onshore references get
+# none of them.
 #
 # --sre-args / --epipolar-args: extra selfcal options for one method (e.g. "--detect-scale 1
 # --refine-window 0" for the sweep of docs/selfcal.md "Sub-pixel refinement"); use a WORK_DIR of
@@ -37,6 +42,7 @@ SEEDS="1 2 3"
 SRE_ARGS=""
 EPIPOLAR_ARGS=""
 SIM_FRAMES=0
+SIM_ARGS=""
 pos=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -48,6 +54,7 @@ while [ $# -gt 0 ]; do
     --sre-args) SRE_ARGS="$2"; shift ;;
     --epipolar-args) EPIPOLAR_ARGS="$2"; shift ;;
     --sim-frames) SIM_FRAMES="$2"; shift ;;
+    --sim-args) SIM_ARGS="$2"; shift ;;
     *) if [ $pos -eq 0 ]; then BUILD="$1"; else WORK="$1"; fi; pos=$((pos + 1)) ;;
   esac
   shift
@@ -65,8 +72,9 @@ session_dir() {  # PRESET SEED -> path (simulated into WORK when the campaign la
   while [ -d "$d.tmp" ]; do sleep 30; done  # the campaign is making it: wait, do not duplicate
   if [ ! -f "$d/session.yaml" ]; then
     d="$WORK/sessions/$1-seed$2"
+    # shellcheck disable=SC2046,SC2086  # options, split on purpose
     [ -f "$d/session.yaml" ] || "$CLI" simulate --preset "$1" --seed "$2" --out "$d" --force --quiet \
-      $([ "$SIM_FRAMES" -gt 0 ] && echo "--frames $SIM_FRAMES") >&2
+      $([ "$SIM_FRAMES" -gt 0 ] && echo "--frames $SIM_FRAMES") $([ "$1" != onshore ] && echo "$SIM_ARGS") >&2
   fi
   echo "$d"
 }

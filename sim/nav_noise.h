@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "core/rigid3.h"
 #include "sim/scenario.h"
 
 namespace stereocal::sim {
@@ -28,5 +29,31 @@ class ErrorGenerator {
   Eigen::Vector3d gm_ = Eigen::Vector3d::Zero();
   bool started_ = false;
 };
+
+// The systematic navigation errors of NavSystematics on a sequence of true poses (increasing
+// times). Each random part has its own stream, so that switching one on changes no other draw;
+// with every key 0 the true pose comes back unchanged, bit for bit.
+class NavSystematicError {
+ public:
+  // `first_nav_from_body` at `t0_s`: the start the scales and the drift are counted from.
+  NavSystematicError(const NavSystematics& model, uint64_t step_seed, uint64_t stamp_seed,
+                     const Rigid3& first_nav_from_body, double t0_s);
+  // The reported pose for the true `nav_from_body` at `t_s`.
+  Rigid3 Apply(double t_s, const Rigid3& nav_from_body);
+  // The next stamp's error (seconds), uniform in +-timestamp_jitter_ms.
+  double NextStampJitterS();
+
+ private:
+  NavSystematics model_;
+  Rigid3 first_;
+  double t0_s_;
+  std::mt19937_64 step_rng_, stamp_rng_;
+  double next_step_s_;
+  Eigen::Vector3d step_sum_m_ = Eigen::Vector3d::Zero();
+};
+
+// `count` draws uniform in [-half_width, +half_width] from `seed` (empty when half_width is 0):
+// the per-frame jitters of TimingSpec.
+std::vector<double> UniformJitter(int count, double half_width, uint64_t seed);
 
 }  // namespace stereocal::sim

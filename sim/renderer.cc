@@ -67,7 +67,8 @@ struct Unprojector {
 
 }  // namespace
 
-CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
+CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads,
+                       double vertical_saddle)
     : w_(camera.width), h_(camera.height), ss_(supersample) {
   const size_t n = static_cast<size_t>(w_) * h_;
   const int k = ss_ * ss_;
@@ -80,6 +81,8 @@ CameraRays::CameraRays(const CameraModel& camera, int supersample, int threads)
     double wx = 0, wy = 0;
     bool warm = false;
     auto unit_ray = [&](double u, double v, Eigen::Vector3d* d) {
+      if (vertical_saddle != 0)
+        v -= vertical_saddle * un.fy * ((u - un.cx) / un.fx) * ((v - un.cy) / un.fy);
       double x = wx, yy = wy;
       if (!un.Solve(u, v, &x, &yy, warm) && !(warm && un.Solve(u, v, &x, &yy, false))) {
         warm = false;

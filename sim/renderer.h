@@ -18,7 +18,11 @@ namespace stereocal::sim {
 class CameraRays {
  public:
   // n x n regular subsamples per pixel at offsets ((i + 0.5) / n - 0.5) px from the centre.
-  CameraRays(const CameraModel& camera, int supersample, int threads = 1);
+  // `vertical_saddle` c: pixel (u, v) shows the ray the model gives (u, v - c fy x y), x and y
+  // the pixel's normalised coordinates ((u - cx) / fx, (v - cy) / fy): the image content moves
+  // down by c fy x y (ImageSpec::right_vertical_saddle).
+  CameraRays(const CameraModel& camera, int supersample, int threads = 1,
+             double vertical_saddle = 0);
 
   int width() const { return w_; }
   int height() const { return h_; }

@@ -325,7 +325,8 @@ RigSpec ReadRigReference(const Node& n, const std::string& scenario_path) {
 
 TimingSpec ReadTiming(const Node& t, TimingSpec timing) {
   t.ExpectMap({"start_unix_s", "frame_rate_hz", "frames", "nav_rate_hz", "nav_clock_offset_ms",
-               "right_delay_ms", "right_exposure_delay_ms", "margin_s", "target_rate_hz"});
+               "right_delay_ms", "right_exposure_delay_ms", "margin_s", "target_rate_hz",
+               "frame_jitter_ms", "right_stamp_jitter_ms", "right_exposure_jitter_ms"});
   if (t.Has("start_unix_s")) {
     const long long v = t["start_unix_s"].Int();
     if (v < 0 || v > kMaxStartUnixS) t["start_unix_s"].Fail("out of range [0, 4e9]");
@@ -339,6 +340,12 @@ TimingSpec ReadTiming(const Node& t, TimingSpec timing) {
   t.Get("right_delay_ms", &timing.right_delay_ms, -100, 100);
   t.Get("right_exposure_delay_ms", &timing.right_exposure_delay_ms, -100, 100);
   t.Get("margin_s", &timing.margin_s, 0, 3600);
+  t.Get("frame_jitter_ms", &timing.frame_jitter_ms, 0, 1000);
+  t.Get("right_stamp_jitter_ms", &timing.right_stamp_jitter_ms, 0, 100);
+  t.Get("right_exposure_jitter_ms", &timing.right_exposure_jitter_ms, 0, 100);
+  // Jittered frames must stay in order.
+  if (t.Has("frame_jitter_ms") && !(2e-3 * timing.frame_jitter_ms < 1.0 / timing.frame_rate_hz))
+    t["frame_jitter_ms"].Fail("must be less than half the frame interval");
   return timing;
 }
 
@@ -367,12 +374,14 @@ void ReadOrigin(const Node& o, Scenario* s) {
 }
 
 ImageSpec ReadImage(const Node& im, ImageSpec image) {
-  im.ExpectMap({"supersample", "blur_sigma_px", "read_noise_dn", "exposure", "png_compression"});
+  im.ExpectMap({"supersample", "blur_sigma_px", "read_noise_dn", "exposure", "png_compression",
+                "right_vertical_saddle"});
   im.Get("supersample", &image.supersample, 1, 4);
   im.Get("blur_sigma_px", &image.blur_sigma_px, 0, 10);
   im.Get("read_noise_dn", &image.read_noise_dn, 0, 50);
   im.Get("exposure", &image.exposure, 0, 10, true);
   im.Get("png_compression", &image.png_compression, 0, 9);
+  im.Get("right_vertical_saddle", &image.right_vertical_saddle, -0.1, 0.1);
   return image;
 }
 
@@ -389,10 +398,28 @@ void SetDefaultErrorModels(Scenario* s) {
   s->target_position_error = s->nav_position_error;
 }
 
+void ReadNavSystematics(const Node& e, double nav_rate_hz, NavSystematics* n) {
+  e.Get("position_scale", &n->position_scale, -0.5, 0.5);
+  if (e.Has("position_steps")) {
+    const Node st = e["position_steps"];
+    st.ExpectMap({"rate_hz", "sigma_m"});
+    st.Get("rate_hz", &n->step_rate_hz, 0, 100);
+    st.GetNonNegative("sigma_m", &n->step_sigma_m);
+  }
+  e.Get("heading_drift_deg_per_s", &n->heading_drift_deg_per_s, -10, 10);
+  e.Get("attitude_increment_scale", &n->attitude_increment_scale, -0.5, 0.5);
+  e.Get("timestamp_jitter_ms", &n->timestamp_jitter_ms, 0, 1000);
+  // Jittered nav samples must stay in order (strictly increasing stamps).
+  if (e.Has("timestamp_jitter_ms") && !(2e-3 * n->timestamp_jitter_ms < 1.0 / nav_rate_hz))
+    e["timestamp_jitter_ms"].Fail("must be less than half the nav interval (timing.nav_rate_hz)");
+}
+
 void ReadErrorModels(const Node& root, Scenario* s) {
   if (root.Has("nav_error")) {
     const Node e = root["nav_error"];
-    e.ExpectMap({"position_m", "attitude_deg"});
+    e.ExpectMap({"position_m", "attitude_deg", "position_scale", "position_steps",
+                 "heading_drift_deg_per_s", "attitude_increment_scale", "timestamp_jitter_ms"});
+    ReadNavSystematics(e, s->timing.nav_rate_hz, &s->nav_systematics);
     if (e.Has("position_m"))
       s->nav_position_error = ReadErrorModel(e["position_m"], s->nav_position_error);
     if (e.Has("attitude_deg"))
@@ -534,6 +561,28 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("onshore") || s.kind == "onshore") s.timing.frames = s.onshore.poses;
   if (root.Has("truth")) ReadTruth(root["truth"], &s);
   return s;
+}
+
+void ApplyRealisticErrors(Scenario* s) {
+  if (s->kind == "onshore")
+    throw InputError(s->path +
+                     ": --realistic-errors: an onshore scenario has no navigation and a static "
+                     "rig; it applies to sea scenarios");
+  // Each value is a drive 0005 figure of docs/real-data.md; docs/scenario-format.md "Real-data
+  // errors" gives the table row each one comes from.
+  NavSystematics& n = s->nav_systematics;
+  n.position_scale = -0.013;
+  n.step_rate_hz = 1.0 / 16;
+  n.step_sigma_m = Eigen::Vector3d(1.4, 1.4, 0);
+  n.heading_drift_deg_per_s = 0.023;
+  n.attitude_increment_scale = 0;
+  n.timestamp_jitter_ms = std::min(5.0, 0.49e3 / s->timing.nav_rate_hz);
+  s->timing.nav_clock_offset_ms = -9;
+  s->timing.right_stamp_jitter_ms = 3.8;
+  s->timing.right_exposure_jitter_ms = 0;
+  s->timing.frame_jitter_ms = std::min(5.0, 0.49e3 / s->timing.frame_rate_hz);
+  s->image.right_vertical_saddle = 0.009;
+  s->name += "+realistic-errors";
 }
 
 std::string FindPreset(const std::string& name, const std::string& exe_path) {

@@ -46,6 +46,23 @@ struct ErrorModel {
   Eigen::Vector3d white = Eigen::Vector3d::Zero();
 };
 
+// Navigation errors a Gauss-Markov model does not make, each measured on a real recording
+// (docs/real-data.md; keys in docs/scenario-format.md "nav_error"). All 0 = off.
+struct NavSystematics {
+  // Reported displacement from the track's first sample = (1 + scale) x the true one (a velocity
+  // scale error integrated into the positions).
+  double position_scale = 0;
+  // GNSS position steps (a fix-mode change): a Poisson process of this rate; each step adds a
+  // N(0, step_sigma_m) offset per axis (north, east, down) that stays (a random walk of jumps).
+  double step_rate_hz = 0;
+  Eigen::Vector3d step_sigma_m = Eigen::Vector3d::Zero();
+  double heading_drift_deg_per_s = 0;  // yaw error growing linearly from the first sample
+  // Reported attitude = R0 Exp((1 + scale) Log(R0^T R)): every rotation from the first sample
+  // scaled (a gyro scale factor).
+  double attitude_increment_scale = 0;
+  double timestamp_jitter_ms = 0;  // each nav stamp + uniform(-j, +j) (not in the data)
+};
+
 struct BoxSpec {
   Eigen::Vector3d center_ned_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d size_m = Eigen::Vector3d::Ones();  // along the box's x (yaw direction), y, z
@@ -121,6 +138,10 @@ struct ImageSpec {
   double read_noise_dn = 1.5;  // Gaussian read noise, 8-bit DN
   double exposure = 1.0;       // scales scene brightness before quantisation
   int png_compression = 1;
+  // The right image's content displaced vertically by c f y_n x_n (normalised coordinates of the
+  // true right model): a residual the lens model cannot represent, shaped like the x y saddle of
+  // a real rectification (docs/real-data.md, "The epipolar yaw"). truth/ does not contain it.
+  double right_vertical_saddle = 0;
 };
 
 struct TimingSpec {
@@ -134,6 +155,16 @@ struct TimingSpec {
   // cam1 exposes this much after cam0 (rendered at that time; the timestamps do not show it)
   double right_exposure_delay_ms = 0;
   double margin_s = 5;  // nav/target tracks extend this far beyond the images
+  // Per-frame jitter, each uniform(-j, +j) and drawn from the session seed (TimingDraws):
+  double frame_jitter_ms = 0;           // frame i exposes and is stamped at i / rate + jitter
+  double right_stamp_jitter_ms = 0;     // cam1's stamp only (the exposure is the left one's)
+  double right_exposure_jitter_ms = 0;  // cam1's exposure only (the stamp does not show it)
+};
+
+// The per-frame draws of TimingSpec's jitters (seconds; empty = none). The simulator draws them
+// from the session seed (internal::DrawTimingJitter) before anything uses FrameTime.
+struct TimingDraws {
+  std::vector<double> frame_s, right_stamp_s, right_exposure_s;
 };
 
 struct RigSpec {
@@ -168,6 +199,7 @@ struct Scenario {
   Trajectory ownship;
   ErrorModel nav_position_error;  // metres, N/E/D
   ErrorModel nav_attitude_error;  // degrees, roll/pitch/yaw
+  NavSystematics nav_systematics;
   ErrorModel target_position_error;
   SeaSpec sea;
   SkySpec sky;
@@ -181,12 +213,23 @@ struct Scenario {
 
   // The true rig of this session (base rig + perturbation).
   StereoRig TrueRig() const;
-  double FrameTime(int i) const { return i / timing.frame_rate_hz; }
+  TimingDraws timing_draws;
+  double FrameTime(int i) const {
+    const double jitter = static_cast<size_t>(i) < timing_draws.frame_s.size()
+                              ? timing_draws.frame_s[static_cast<size_t>(i)]
+                              : 0.0;
+    return i / timing.frame_rate_hz + jitter;
+  }
 };
 
 // Reads and validates a scenario file. Unknown keys, wrong types and impossible values throw
 // InputError("FILE:LINE: KEY: what is wrong").
 Scenario LoadScenario(const std::string& path);
+
+// The error magnitudes measured on KITTI drive 0005 (docs/real-data.md; values and sources in
+// docs/scenario-format.md "Real-data errors"), set on a sea scenario: `simulate
+// --realistic-errors`. Throws InputError for an onshore scenario (no navigation, static rig).
+void ApplyRealisticErrors(Scenario* s);
 
 // scenarios/<name>.yaml: $STEREOCAL_SCENARIOS, then <exe>/../../scenarios, <exe>/../scenarios,
 // then the source tree compiled in. Throws InputError listing the places searched.

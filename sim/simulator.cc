@@ -54,6 +54,8 @@ constexpr double kMinElapsedS = 1e-9;
 // one never changes another's numbers.
 constexpr uint64_t kBoardPoseMul = 7919, kBoardPoseAdd = 17;
 constexpr uint64_t kNavStreamMul = 31, kNavPositionStream = 1, kNavAttitudeStream = 2,
+                   kNavStepStream = 3, kNavStampStream = 4, kFrameJitterStream = 5,
+                   kRightStampJitterStream = 6, kRightExposureJitterStream = 7,
                    kTargetStreamBase = 10;
 constexpr uint64_t kReadNoiseStream = 0xca3;
 // Sun glints move every frame by a seed-derived offset (metres) of up to ~kGlintShiftModulo x
@@ -78,6 +80,10 @@ int64_t SessionNs(const Scenario& s, double t_s) {
 }
 int64_t FrameNs(const Scenario& s, int i) { return SessionNs(s, s.FrameTime(i)); }
 int64_t MsToNs(double ms) { return static_cast<int64_t>(std::llround(ms * 1e6)); }
+// Draw i of a per-frame jitter (TimingDraws, seconds); 0 when that jitter is off.
+double JitterS(const std::vector<double>& draws_s, int i) {
+  return draws_s.empty() ? 0.0 : draws_s[static_cast<size_t>(i)];
+}
 
 BoardTarget SessionBoard(const BoardSpec& b) {
   BoardTarget t;
@@ -258,6 +264,10 @@ SessionInfo MakeSessionInfo(const Scenario& s, uint64_t seed) {
     return info;
   }
   info.body_from_cam0 = s.rig.body_from_cam0;
+  // Jittered right stamps pair only within the default tolerance plus the jitter.
+  if (s.timing.right_stamp_jitter_ms > 0)
+    info.pair_tolerance_ms = kDefaultPairToleranceMs + std::abs(s.timing.right_delay_ms) +
+                             s.timing.right_stamp_jitter_ms;
   for (const auto& t : s.targets) {
     TargetBoatSpec b;
     b.name = t.name;
@@ -293,6 +303,17 @@ std::vector<double> SampleTimes(double begin_s, double end_s, double rate_hz) {
   return times;
 }
 
+void DrawTimingJitter(Scenario* s, uint64_t seed) {
+  const TimingSpec& t = s->timing;
+  TimingDraws& d = s->timing_draws;
+  d.frame_s =
+      UniformJitter(t.frames, 1e-3 * t.frame_jitter_ms, NavErrorSeed(seed, kFrameJitterStream));
+  d.right_stamp_s = UniformJitter(t.frames, 1e-3 * t.right_stamp_jitter_ms,
+                                  NavErrorSeed(seed, kRightStampJitterStream));
+  d.right_exposure_s = UniformJitter(t.frames, 1e-3 * t.right_exposure_jitter_ms,
+                                     NavErrorSeed(seed, kRightExposureJitterStream));
+}
+
 std::vector<NavSample> ReportedNav(const Scenario& s, uint64_t seed, const LocalNed& ned,
                                    const std::vector<double>& times) {
   ErrorGenerator pos_err(s.nav_position_error, NavErrorSeed(seed, kNavPositionStream));
@@ -305,13 +326,16 @@ std::vector<NavSample> ReportedNav(const Scenario& s, uint64_t seed, const Local
       (s.nav_position_error.gm_sigma.array().square() + s.nav_position_error.white.array().square())
           .sqrt();
   const int64_t offset_ns = MsToNs(s.timing.nav_clock_offset_ms);
+  const double t0 = times.empty() ? 0.0 : times.front();
+  NavSystematicError systematic(s.nav_systematics, NavErrorSeed(seed, kNavStepStream),
+                                NavErrorSeed(seed, kNavStampStream), s.ownship.NavFromBody(t0), t0);
   std::vector<NavSample> nav;
   for (double t : times) {
-    const Rigid3 nav_from_body = s.ownship.NavFromBody(t);
+    const Rigid3 nav_from_body = systematic.Apply(t, s.ownship.NavFromBody(t));
     const Eigen::Vector3d rpy = nav_from_body.RollPitchYaw();
     const Eigen::Vector3d pe = pos_err.Next(dt), ae = att_err.Next(dt);
     NavSample ns;
-    ns.t_ns = SessionNs(s, t) + offset_ns;
+    ns.t_ns = SessionNs(s, t + systematic.NextStampJitterS()) + offset_ns;
     ned.ToGeodetic(nav_from_body.translation + pe, &ns.lat_deg, &ns.lon_deg, &ns.alt_m);
     ns.roll = rpy[0] + ae[0];
     ns.pitch = rpy[1] + ae[1];
@@ -333,7 +357,8 @@ RenderSetup PrepareRendering(const Scenario& s, const StereoRig& rig, uint64_t s
   }
   // Per-camera rays, once per session.
   setup.rays[0] = std::make_unique<CameraRays>(rig.left, s.image.supersample, threads);
-  setup.rays[1] = std::make_unique<CameraRays>(rig.right, s.image.supersample, threads);
+  setup.rays[1] = std::make_unique<CameraRays>(rig.right, s.image.supersample, threads,
+                                               s.image.right_vertical_saddle);
   setup.left_from_right = rig.right_from_left.Inverse();
   return setup;
 }
@@ -367,8 +392,8 @@ using internal::RenderSetup;
 // Where each frame's images go (recorded in order for data.csv).
 struct FrameFiles {
   std::vector<std::string> left, right;
-  int64_t right_delay_ns = 0;
-  std::string truth;  // SESSION/truth
+  std::vector<int64_t> right_ns;  // cam1's stamps
+  std::string truth;              // SESSION/truth
 };
 
 FrameFiles AddFrames(const Scenario& s, SessionWriter* writer) {
@@ -379,10 +404,14 @@ FrameFiles AddFrames(const Scenario& s, SessionWriter* writer) {
   const int n = s.timing.frames;
   files.left.resize(n);
   files.right.resize(n);
-  files.right_delay_ns = MsToNs(s.timing.right_delay_ms);
+  files.right_ns.resize(n);
+  const int64_t right_delay_ns = MsToNs(s.timing.right_delay_ms);
   for (int i = 0; i < n; ++i) {
     files.left[i] = writer->AddImage(0, FrameNs(s, i));
-    files.right[i] = writer->AddImage(1, FrameNs(s, i) + files.right_delay_ns);
+    files.right_ns[i] =
+        FrameNs(s, i) + right_delay_ns +
+        static_cast<int64_t>(std::llround(JitterS(s.timing_draws.right_stamp_s, i) * 1e9));
+    files.right[i] = writer->AddImage(1, files.right_ns[i]);
   }
   return files;
 }
@@ -393,9 +422,10 @@ void RenderFrame(const Scenario& s, const RenderSetup& setup, const FrameFiles& 
   const uint64_t frame_seed = FrameSeed(seed, i);
   const Rigid3 world_from_cam0 = s.ownship.NavFromBody(s.FrameTime(i)) * s.rig.body_from_cam0;
   // An unsynchronised right camera sees the scene from where the boat is when it exposes.
+  const double right_exposure_s = s.FrameTime(i) + 1e-3 * s.timing.right_exposure_delay_ms +
+                                  JitterS(s.timing_draws.right_exposure_s, i);
   const Rigid3 world_from_cam1 =
-      s.ownship.NavFromBody(s.FrameTime(i) + 1e-3 * s.timing.right_exposure_delay_ms) *
-      s.rig.body_from_cam0 * setup.left_from_right;
+      s.ownship.NavFromBody(right_exposure_s) * s.rig.body_from_cam0 * setup.left_from_right;
   const FrameScene fs = internal::MakeFrameScene(s, setup, i, frame_seed, world_from_cam0);
   const bool depth = s.depth_every > 0 && i % s.depth_every == 0;
   for (int cam = 0; cam < 2; ++cam) {
@@ -406,7 +436,7 @@ void RenderFrame(const Scenario& s, const RenderSetup& setup, const FrameFiles& 
     WritePng(cam == 0 ? files.left[i] : files.right[i], view.width, view.height, pixels,
              s.image.png_compression);
     if (want_depth) {
-      const int64_t ns = FrameNs(s, i) + (cam == 1 ? files.right_delay_ns : 0);
+      const int64_t ns = cam == 1 ? files.right_ns[i] : FrameNs(s, i);
       WritePfm(files.truth + "/depth/cam" + std::to_string(cam) + "/" + std::to_string(ns) + ".pfm",
                view.width, view.height, view.depth);
     }
@@ -670,7 +700,8 @@ int ThreadCount(const SimulateOptions& opt) {
 SimulateSummary Simulate(const Scenario& scenario, const SimulateOptions& opt) {
   opt.Check();
   const Stopwatch setup_watch;
-  const Scenario s = WithFrameLimit(scenario, opt.frames);
+  Scenario s = WithFrameLimit(scenario, opt.frames);
+  internal::DrawTimingJitter(&s, opt.seed);
   const StereoRig rig = s.TrueRig();
   SimulateSummary summary = PlanSummary(s, rig);
   if (opt.plan_only) {

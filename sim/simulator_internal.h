@@ -25,8 +25,13 @@ std::vector<double> TargetRanges(const Scenario& s, const StereoRig& rig);
 // Times begin_s, begin_s + 1 / rate_hz, ... up to end_s (inclusive, up to round-off).
 std::vector<double> SampleTimes(double begin_s, double end_s, double rate_hz);
 
+// Draws the per-frame jitters of s->timing (TimingDraws) from the session seed, one stream each,
+// so that frame i's draws do not depend on --frames.
+void DrawTimingJitter(Scenario* s, uint64_t seed);
+
 // The own ship's reported track (nav0/data.csv): truth plus the scenario's GNSS/INS errors at
-// `times`, clock shifted by nav_clock_offset_ms.
+// `times`, clock shifted by nav_clock_offset_ms, with the systematic errors of
+// s.nav_systematics (NavSystematicError).
 std::vector<NavSample> ReportedNav(const Scenario& s, uint64_t seed, const LocalNed& ned,
                                    const std::vector<double>& times);
 

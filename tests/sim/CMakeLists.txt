@@ -3,7 +3,7 @@
 # Integration (render through the CLI, a few frames each): chessboard/AprilTag detection against
 # truth, calibrateCamera focal length, depth maps vs geometry, invalid files, determinism.
 stereocal_test(sim_unit_tests LABEL unit
-  SOURCES sim_unit_test.cc sim_phase_test.cc
+  SOURCES sim_unit_test.cc sim_phase_test.cc sim_realnav_test.cc
   LIBS stereocal_sim stereocal_core)
 stereocal_test(sim_render_tests LABEL integration
   SOURCES sim_render_test.cc perturb_cli_test.cc

@@ -12,36 +12,13 @@
 #include "sim/scenario_internal.h"
 #include "sim/scene_internal.h"
 #include "sim/simulator_internal.h"
+#include "tests/sim/sim_test_scenes.h"
 #include "tests/test_util.h"
 
 using namespace stereocal;
 using namespace stereocal::sim;
+using stereocal::sim::test_scenes::EmptySea;
 using stereocal::test::InputErrorMessage;
-
-namespace {
-
-// A scenario without files: the inline test rig of sim_unit_test.cc, at sea, nothing around.
-Scenario EmptySea() {
-  const YamlNode rig = ParseYaml(R"(
-width: 320
-height: 256
-lens_model: LENSMODEL_OPENCV5
-left: {intrinsics: [320, 320, 160, 128, -0.3, 0.1, 0, 0, -0.02]}
-right: {intrinsics: [321, 321, 161, 127, -0.3, 0.1, 0, 0, -0.02]}
-baseline_m: 1.0
-body_from_cam0: {t_m: [0, 0, -2], rpy_deg: [90, 0, 90]}
-)",
-                                 "rig.yaml");
-  Scenario s;
-  s.path = "empty-sea.yaml";
-  s.name = "empty-sea";
-  s.rig = internal::ReadRigReference(rig, s.path);
-  s.ownship.waypoints.push_back(Waypoint{0, Eigen::Vector3d::Zero(), 0.0});
-  s.timing.frames = 3;
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("ReadTrajectory: waypoints in order, seaway amplitudes, errors name the waypoint") {
   const YamlNode ok = ParseYaml(

@@ -10,23 +10,14 @@
 #include "sim/scene.h"
 #include "sim/simulator.h"
 #include "sim/texture.h"
+#include "tests/sim/sim_test_scenes.h"
 #include "tests/test_util.h"
 
 using namespace stereocal;
 using namespace stereocal::sim;
+using stereocal::sim::test_scenes::kInlineRig;
 
 namespace {
-
-// A small valid scenario with an inline rig.
-const char* kInlineRig = R"(rig:
-  width: 320
-  height: 256
-  lens_model: LENSMODEL_OPENCV5
-  left: {intrinsics: [320, 320, 160, 128, -0.3, 0.1, 0, 0, -0.02]}
-  right: {intrinsics: [321, 321, 161, 127, -0.3, 0.1, 0, 0, -0.02]}
-  baseline_m: 1.0
-  body_from_cam0: {t_m: [0, 0, -2], rpy_deg: [90, 0, 90]}
-)";
 
 std::string ErrorOf(const std::string& path) {
   try {
