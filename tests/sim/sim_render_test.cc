@@ -392,3 +392,69 @@ targets:
   REQUIRE(sa.HasTags());
   CHECK(sa.LoadTags().size() == 2);
 }
+
+// The stamps of a written session against the key values (docs/scenario-format.md, "Real-data
+// errors"): uniform jitters are bounded by their half-width and have sd = half-width / sqrt(3);
+// the nav stamps against truth/nav_truth.csv (the true times) carry the -9 ms offset.
+TEST_CASE(
+    "simulate --realistic-errors: the written stamps carry the measured offsets and jitters") {
+  test::TempDir dir("sim-real");
+  const std::string scen = dir / "tiny.yaml";
+  std::ofstream(scen) << R"(kind: sea
+rig: {width: 48, height: 32, lens_model: PINHOLE, left: {intrinsics: [40, 40, 24, 16]},
+      right: {intrinsics: [40, 40, 24, 16]}, baseline_m: 1,
+      body_from_cam0: {t_m: [0, 0, -2], rpy_deg: [90, 0, 90]}}
+timing: {frames: 60, frame_rate_hz: 10, nav_rate_hz: 50, margin_s: 1}
+image: {supersample: 1}
+ownship: {waypoints: [{t_s: 0, ned_m: [0, 0, 0]}, {t_s: 10, ned_m: [30, 0, 0]}]}
+)";
+  const std::string base = "simulate --quiet --threads 1 --scenario " + scen;
+  REQUIRE(test::RunCli(base + " --realistic-errors --out " + (dir / "s")).exit_code == 0);
+  const Session s = Session::Open(dir / "s");
+  CHECK(s.info().source.find("tiny+realistic-errors") != std::string::npos);
+  REQUIRE(s.info().pair_tolerance_ms.has_value());
+  CHECK(*s.info().pair_tolerance_ms == Approx(2 + 3.8));
+  const auto pairs = s.Pairs();
+  REQUIRE(pairs.size() == 60);
+  std::vector<double> lr_ms, interval_ms;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    lr_ms.push_back(1e-6 * pairs[i].right_minus_left_ns);
+    if (i > 0) interval_ms.push_back(1e-6 * (pairs[i].t_ns - pairs[i - 1].t_ns));
+  }
+  auto sd = [](const std::vector<double>& v) {
+    double m = 0, m2 = 0;
+    for (double x : v) m += x / v.size();
+    for (double x : v) m2 += (x - m) * (x - m) / v.size();
+    return std::sqrt(m2);
+  };
+  for (double d : lr_ms) CHECK(std::abs(d) <= 3.8 + 1e-6);
+  CHECK(sd(lr_ms) == Approx(3.8 / std::sqrt(3.0)).epsilon(0.3));
+  // Intervals: differences of two frame jitters of +-5 ms around 100 ms.
+  for (double d : interval_ms) CHECK(std::abs(d - 100) <= 10 + 1e-6);
+  CHECK(sd(interval_ms) == Approx(std::sqrt(2.0) * 5 / std::sqrt(3.0)).epsilon(0.3));
+  // Nav stamps minus the true times of the same samples: -9 ms +- 5 ms.
+  const std::vector<NavSample> nav = s.LoadNav().samples();
+  std::ifstream truth(dir / "s/truth/nav_truth.csv");
+  std::string line;
+  std::vector<double> nav_ms;
+  for (size_t k = 0; std::getline(truth, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    REQUIRE(k < nav.size());
+    nav_ms.push_back(1e-6 * (nav[k++].t_ns - std::stoll(line.substr(0, line.find(',')))));
+  }
+  REQUIRE(nav_ms.size() == nav.size());
+  double mean = 0;
+  for (double d : nav_ms) {
+    CHECK(std::abs(d + 9) <= 5 + 1e-6);
+    mean += d / nav_ms.size();
+  }
+  CHECK(mean == Approx(-9).margin(4 * 5 / std::sqrt(3.0 * nav_ms.size())));
+  CHECK(sd(nav_ms) == Approx(5 / std::sqrt(3.0)).epsilon(0.1));
+  // Without the flag the same scenario has none of it; onshore scenarios refuse the flag.
+  REQUIRE(test::RunCli(base + " --out " + (dir / "plain")).exit_code == 0);
+  for (const auto& p : Session::Open(dir / "plain").Pairs()) CHECK(p.right_minus_left_ns == 0);
+  const auto onshore =
+      test::RunCli("simulate --preset onshore --frames 1 --realistic-errors --out " + (dir / "on"));
+  CHECK(onshore.exit_code == 2);
+  CHECK(onshore.output.find("onshore") != std::string::npos);
+}
