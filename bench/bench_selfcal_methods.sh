@@ -11,6 +11,9 @@
 # --sim-frames N: sessions simulated here (sea and onshore) get N stereo pairs instead of the
 # preset's length (a short smoke run; tests/bench runs it so).
 #
+# --eval-frames 0: no stereocal eval (the |dy| and depth-bias columns stay "-"): the error,
+# coverage and acceptance columns come from the calibrations alone, for a loaded machine.
+#
 # --sim-args: extra simulate options for the sea sessions simulated here (e.g.
 # "--realistic-errors", docs/scenario-format.md "Real-data errors"); the onshore references get
 # none of them.
@@ -115,7 +118,7 @@ for seed in $SEEDS; do
     $PY "$here/bench/caldir_errors.py" "$REF" "$S/truth" --json "$R/ref.errors.json" > /dev/null
     cals="--cal reference=$REF"
     for method in sre epipolar; do [ -f "$R/$method.wall_s" ] && cals="$cals --cal $method=$R/$method"; done
-    [ -f "$R/eval/summary.json" ] ||
+    [ -f "$R/eval/summary.json" ] || [ "$EVAL_FRAMES" -eq 0 ] ||
     "$CLI" eval --session "$S" $cals --frames "$EVAL_FRAMES" --out "$R/eval" --force > "$R/eval.log" 2>&1 ||
       echo "== $preset seed $seed: eval exit $? (see $R/eval.log)"
     echo "== $preset seed $seed done ($(date -u +%H:%M:%S))"
