@@ -268,11 +268,7 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
     throw RuntimeFailure("epipolar: too few stereo matches to solve (" +
                          std::to_string(cp.used.size()) +
                          ", need >= " + std::to_string(kMinEpipolarMatches) + ")");
-  std::vector<int> fixed_dims;
-  for (int i = 0; i < kEpipolarStateSize; ++i)
-    if (std::find(free_idx.begin(), free_idx.end(), i) == free_idx.end()) fixed_dims.push_back(i);
-  if (!fixed_dims.empty())
-    P.SetManifold(x->data(), new ceres::SubsetManifold(kEpipolarStateSize, fixed_dims));
+  HoldConstantSubset(&P, x->data(), kEpipolarStateSize, free_idx);
   if (prior.enabled) {
     // ceres::NormalPrior: |A (x - b)|^2 with A^T A the information, in the block's coordinates.
     const int nf = static_cast<int>(free_idx.size());
@@ -285,19 +281,14 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
   return cp;
 }
 
-ceres::Solver::Summary SolveCoreProblem(ceres::Problem* P, const EpipolarSolveOptions& o) {
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = o.num_threads;
-  so.function_tolerance = kFunctionTolerance;
-  so.parameter_tolerance = kParameterTolerance;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, P, &summary);
-  if (!summary.IsSolutionUsable())
-    throw RuntimeFailure("epipolar: solve failed: " + summary.message);
-  return summary;
+// LM settings of the epipolar solves: tight throughout (see kFunctionTolerance).
+StageSettings EpipolarStageSettings(const EpipolarSolveOptions& o) {
+  StageSettings st;
+  st.max_iterations = o.max_iterations;
+  st.num_threads = o.num_threads;
+  st.function_tolerance = st.last_function_tolerance = kFunctionTolerance;
+  st.parameter_tolerance = kParameterTolerance;
+  return st;
 }
 
 // Residuals at the solution: the matches within reject_threshold (the next solve's), and the
@@ -343,11 +334,15 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
   CoreResult res;
   res.x = x0;
   res.median_before = MedianAbsResidual(m, use, initial, fixed, x0);
-  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
-    CoreProblem cp = BuildCoreProblem(m, use, initial, fixed, sigma, prior, free_idx, o, &res.x);
-    const ceres::Solver::Summary summary = SolveCoreProblem(cp.problem.get(), o);
-    res.iterations += static_cast<int>(summary.iterations.size());
-    res.termination = ceres::TerminationTypeToString(summary.termination_type);
+  CoreProblem cp;
+  auto build = [&](int) {
+    cp = BuildCoreProblem(m, use, initial, fixed, sigma, prior, free_idx, o, &res.x);
+    return StageProblem{cp.problem.get(), LinearSolver::kDenseQr};
+  };
+  auto accept = [&](int outer, const StageOutcome& out) {
+    if (!out.usable) throw RuntimeFailure("epipolar: solve failed: " + out.message);
+    res.iterations += out.iterations;
+    res.termination = out.termination;
     std::vector<ceres::ResidualBlockId> inlier_ids;
     use = TallyResiduals(m, cp, initial, fixed, sigma, o, &res, &inlier_ids);
     if (outer + 1 == o.stages.outer_iterations) {
@@ -355,7 +350,8 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
           DataJacobian(cp.problem.get(), inlier_ids, static_cast<int>(free_idx.size()));
       res.data_information = J.transpose() * J;
     }
-  }
+  };
+  RunRobustStages(o.stages, EpipolarStageSettings(o), build, accept);
   return res;
 }
 

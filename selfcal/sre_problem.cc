@@ -135,12 +135,7 @@ void SetRigBlocks(RigState* s, const FreeLayout& layout, const SreSolveOptions& 
       continue;
     }
     b->free_blocks.push_back(block);
-    if (static_cast<int>(fi.size()) < size) {
-      std::vector<int> constant;
-      for (int i = 0; i < size; ++i)
-        if (std::find(fi.begin(), fi.end(), i) == fi.end()) constant.push_back(i);
-      P->SetManifold(block, new ceres::SubsetManifold(size, constant));
-    }
+    HoldConstantSubset(P, block, size, fi);
     if (o.prior.enabled) AddBlockPrior(s, k, fi, o, focal_structured, P, b);
   }
   if (focal_structured)

@@ -128,26 +128,28 @@ std::vector<WeakDirection> Observability(const SolveInformation& info, const Fre
   return out;
 }
 
-// One weighted solve (weights fixed within it). Returns the Ceres summary.
-ceres::Solver::Summary SolveOnce(const SreData& data, RigState* s, Corrections* corr,
-                                 const Selection& sel, const FreeLayout& layout,
-                                 const SreSolveOptions& o, Built* built,
-                                 double function_tolerance = 1e-7) {
+// LM settings of SRE's solves: every solve but the last only sets the weights and the outlier
+// gate of the next one (`function_tolerance`), the last one `last_function_tolerance`.
+StageSettings SreStageSettings(const SreSolveOptions& o, double function_tolerance,
+                               double last_function_tolerance) {
+  StageSettings st;
+  st.max_iterations = o.max_iterations;
+  st.num_threads = o.num_threads;
+  st.function_tolerance = function_tolerance;
+  st.last_function_tolerance = last_function_tolerance;
+  st.parameter_tolerance = kParameterTolerance;
+  st.gradient_tolerance = kGradientTolerance;
+  st.verbose = o.verbose;
+  return st;
+}
+
+// The weighted problem of one solve (weights fixed within it) at *s, *corr.
+StageProblem BuildStage(const SreData& data, RigState* s, Corrections* corr, const Selection& sel,
+                        const FreeLayout& layout, const SreSolveOptions& o, Built* built) {
   *built = Build(data, s, corr, sel, layout, o);
-  ceres::Solver::Options so;
   // Rig blocks are dense (every residual), the nav corrections sparse: sparse Cholesky.
-  so.linear_solver_type =
-      built->nav_blocks.empty() ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = o.num_threads;
-  so.function_tolerance = function_tolerance;
-  so.parameter_tolerance = kParameterTolerance;
-  so.gradient_tolerance = kGradientTolerance;
-  so.minimizer_progress_to_stdout = o.verbose;
-  so.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, built->problem.get(), &summary);
-  return summary;
+  return {built->problem.get(), built->nav_blocks.empty() ? LinearSolver::kDenseNormalCholesky
+                                                          : LinearSolver::kSparseNormalCholesky};
 }
 
 // RMS of the estimated navigation corrections (epochs that have one).
@@ -449,31 +451,35 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   Selection sel = first;
-  for (int outer = 0; outer < o.stages.outer_iterations; ++outer) {
+  Built built;
+  RigState s;
+  Corrections c;
+  // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
+  // tolerance of 1e-7 LM crawled many iterations after the first few while the rig hardly moved
+  // (docs/selfcal.md "Speed"): 1e-4 for the solves that only set the next one's weights, 1e-5
+  // for the last.
+  const StageSettings settings = SreStageSettings(o, 1e-4, 1e-5);
+  auto build = [&](int outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
     if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
     CheckCounts(sel, data);
-    Built built;
-    RigState s = sol.state;
-    Corrections c = corr;
-    // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
-    // tolerance of 1e-7 LM crawled 20 more iterations after the first 3-5 (rho 0.01-0.3, cost
-    // -2e-4 relative, mostly navigation corrections) and the rig moved by < 0.03 of its sigma
-    // (s1-apriltags, SIFT; docs/selfcal.md "Speed"). Every solve but the last only sets the
-    // weights and the outlier gate of the next: 1e-4; the last: 1e-5.
-    const double ftol = outer + 1 < o.stages.outer_iterations ? 1e-4 : 1e-5;
-    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built, ftol);
-    sol.iterations += static_cast<int>(summary.iterations.size());
-    sol.termination = ceres::TerminationTypeToString(summary.termination_type);
-    if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
-      throw SolveFailure("selfcal: the solve diverged (" + sol.termination + ", " +
-                             summary.message + "); last state not saved as a calibration",
+    s = sol.state;
+    c = corr;
+    return BuildStage(data, &s, &c, sel, layout, o, &built);
+  };
+  auto accept = [&](int outer, const StageOutcome& out) {
+    sol.iterations += out.iterations;
+    sol.termination = out.termination;
+    if (!out.usable || !StateSane(s, init)) {
+      throw SolveFailure("selfcal: the solve diverged (" + sol.termination + ", " + out.message +
+                             "); last state not saved as a calibration",
                          s);
     }
     sol.state = s;
     corr = c;
-    if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << summary.FullReport() << "\n";
-  }
+    if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << out.report << "\n";
+  };
+  RunRobustStages(o.stages, settings, build, accept);
   Finish(data, first, layout, o, corr, uncertainty, &sol);
   sol.seconds = watch.Seconds();
   return sol;
@@ -495,6 +501,8 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
   Corrections corr(NumEpochs(data), std::array<double, 6>{0, 0, 0, 0, 0, 0});
   const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
+  // Each epoch's solve starts from the last one's solution: one tolerance for all.
+  const StageSettings settings = SreStageSettings(o, 1e-7, 1e-7);
   for (int k : epochs) {
     const Selection sel = k == epochs.front()
                               ? Select(data, sol.state, corr, o, FirstSolveGates(o, k))
@@ -503,10 +511,11 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
     Built built;
     RigState s = sol.state;
     Corrections c = corr;
-    const ceres::Solver::Summary summary = SolveOnce(data, &s, &c, sel, layout, o, &built);
-    sol.iterations += static_cast<int>(summary.iterations.size());
-    sol.termination = ceres::TerminationTypeToString(summary.termination_type);
-    if (!summary.IsSolutionUsable() || !StateSane(s, init)) {
+    const StageOutcome out =
+        SolveStage(BuildStage(data, &s, &c, sel, layout, o, &built), settings, true);
+    sol.iterations += out.iterations;
+    sol.termination = out.termination;
+    if (!out.usable || !StateSane(s, init)) {
       std::ostringstream m;
       m << "selfcal: the incremental solve diverged at epoch " << k << " (" << sol.termination
         << ")";
