@@ -101,9 +101,12 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
       ->capture_default_str();
   cmd->add_option("--free", o.free,
-                  "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
-                  "left.fx, yaw, ty, ...; the time offsets nav_dt, right_dt (or timing) only when "
-                  "named (sre); -NAME removes")
+                  "free parameters, one vocabulary for both methods: default, all, rotation "
+                  "(roll pitch yaw), baseline (ty tz), extrinsics (rotation + baseline), "
+                  "intrinsics, distortion, left, right, right.principal_point, left.fx, yaw, "
+                  "right.focal_ratio (epipolar), ...; the time offsets nav_dt, right_dt (or "
+                  "timing) only when named (sre); -NAME removes; a coordinate the method cannot "
+                  "estimate is refused (exit 2)")
       ->capture_default_str();
   cmd->add_option(
       "--prior", o.prior,

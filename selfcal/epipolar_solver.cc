@@ -85,37 +85,16 @@ const std::vector<std::string>& EpipolarParamNames() {
 }
 
 std::vector<std::string> ParseEpipolarFree(const std::string& spec) {
-  const std::vector<std::string>& all = EpipolarParamNames();
-  std::set<std::string> on;
-  std::stringstream ss(spec);
-  std::string tok;
-  while (std::getline(ss, tok, ',')) {
-    if (tok.empty()) continue;
-    const bool remove = tok[0] == '-';
-    const std::string name = remove ? tok.substr(1) : tok;
-    std::vector<std::string> what;
-    if (name == "default")
-      what = {"roll", "pitch", "yaw", "right.focal_ratio"};
-    else if (name == "all")
-      what = all;
-    else if (name == "rotation" || name == "extrinsics")
-      what = {"roll", "pitch", "yaw"};
-    else if (name == "right.principal_point")
-      what = {"right.cx", "right.cy"};
-    else if (std::find(all.begin(), all.end(), name) != all.end())
-      what = {name};
-    else
-      throw InputError("--free: '" + name +
-                       "' is not a parameter of --method epipolar, which sees from stereo matches "
-                       "alone only roll pitch yaw right.focal_ratio right.cx right.cy (plus "
-                       "default, all, rotation, right.principal_point)");
-    for (const std::string& w : what) remove ? (void)on.erase(w) : (void)on.insert(w);
-  }
-  std::vector<std::string> out;
-  for (const std::string& n : all)
-    if (on.count(n)) out.push_back(n);
-  if (out.empty()) throw InputError("--free: '" + spec + "' leaves no free parameter");
-  return out;
+  FreeCoordinates c;
+  c.method = "epipolar";
+  c.names = c.all = EpipolarParamNames();
+  c.defaults = {"roll", "pitch", "yaw", "right.focal_ratio"};
+  c.example =
+      "default, all, rotation, right.principal_point, roll, pitch, yaw, right.focal_ratio, "
+      "right.cx, right.cy";
+  // The largest lens model: every camera parameter's name is known, so that one is refused as
+  // not estimable rather than reported unknown.
+  return ParseFree(c, LensModel::kOpenCV8, spec);
 }
 
 std::array<double, kEpipolarStateSize> EpipolarStateFromRig(const StereoRig& rig) {

@@ -131,42 +131,69 @@ std::string DisplayName(const std::string& name) {
   return s;
 }
 
-std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec) {
-  const std::vector<ParamRef> all = AllParams(lens);
-  auto intrinsic_of = [](const std::string& name) { return name.substr(name.find('.') + 1); };
-  auto is_intrinsic = [](const std::string& name) { return name.find('.') != std::string::npos; };
-  auto select = [&](const std::string& tok) {
-    std::vector<std::string> out;
-    for (const ParamRef& p : all) {
-      const bool intr = is_intrinsic(p.name);
-      const std::string base = intr ? intrinsic_of(p.name) : p.name;
-      const bool timing = p.block == kTiming;
-      bool take = false;
-      if (tok == "all")
-        take = !timing;
-      else if (tok == "default")
-        take = (!intr && !timing) || base == "fx" || base == "fy" || base == "cx" || base == "cy" ||
-               base == "k1" || base == "k2" || base == "k3";
-      else if (tok == "intrinsics")
-        take = intr;
-      else if (tok == "extrinsics")
-        take = !intr && !timing;
-      else if (tok == "timing")
-        take = timing;
-      else if (tok == "distortion")
-        take = intr && base[0] == 'k';
-      else if (tok == "left" || tok == "right")
-        take = p.name.rfind(tok + ".", 0) == 0;
-      else if (tok == "rotation")
-        take = p.block == kRotation;
-      else if (tok == "baseline")
-        take = p.block == kBaselineDir;
-      else
-        take = p.name == tok || (intr && base == tok);
-      if (take) out.push_back(p.name);
-    }
-    return out;
-  };
+namespace {
+
+// The rig parameters a --free group names, whatever the method (the method then refuses what it
+// cannot estimate): a group means the same coordinates in both methods.
+std::vector<std::string> FreeGroup(LensModel lens, const std::string& tok) {
+  std::vector<std::string> out;
+  if (tok == "right.principal_point") return {"right.cx", "right.cy"};
+  if (tok == "right.focal_ratio") return {tok};  // right.fy / left.fy (the epipolar method's)
+  for (const ParamRef& p : AllParams(lens)) {
+    const bool intr = p.block == kLeftIntrinsics || p.block == kRightIntrinsics;
+    const std::string base = intr ? p.name.substr(p.name.find('.') + 1) : p.name;
+    bool take = false;
+    if (tok == "intrinsics")
+      take = intr;
+    else if (tok == "extrinsics")
+      take = p.block == kRotation || p.block == kBaselineDir;
+    else if (tok == "timing")
+      take = p.block == kTiming;
+    else if (tok == "distortion")
+      take = intr && base[0] == 'k';
+    else if (tok == "left" || tok == "right")
+      take = p.name.rfind(tok + ".", 0) == 0;
+    else if (tok == "rotation")
+      take = p.block == kRotation;
+    else if (tok == "baseline")
+      take = p.block == kBaselineDir;
+    else
+      take = p.name == tok || (intr && base == tok);
+    if (take) out.push_back(p.name);
+  }
+  return out;
+}
+
+bool Contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// What one --free token names for `method` ("default" and "all" are the method's own sets).
+std::vector<std::string> FreeToken(const FreeCoordinates& method, LensModel lens,
+                                   const std::string& tok, bool remove) {
+  if (tok == "default") return method.defaults;
+  if (tok == "all") return method.all;
+  std::vector<std::string> names =
+      Contains(method.names, tok) ? std::vector<std::string>{tok} : FreeGroup(lens, tok);
+  if (names.empty())
+    throw InputError("--free: unknown parameter or group '" + tok + "' for " + LensModelName(lens) +
+                     " (use e.g. " + method.example + ")");
+  if (remove) return names;  // removing what the method does not estimate changes nothing
+  for (const std::string& n : names) {
+    if (Contains(method.names, n)) continue;
+    std::string which;
+    for (const std::string& m : method.names) which += " " + m;
+    throw InputError("--free: '" + n + "'" + (n == tok ? "" : " (in '" + tok + "')") +
+                     " cannot be estimated by --method " + method.method + ", which estimates" +
+                     which);
+  }
+  return names;
+}
+
+}  // namespace
+
+std::vector<std::string> ParseFree(const FreeCoordinates& method, LensModel lens,
+                                   const std::string& spec) {
   std::vector<std::string> free;
   std::stringstream ss(spec);
   std::string tok;
@@ -176,24 +203,41 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
     if (tok.empty()) continue;
     const bool remove = tok[0] == '-';
     if (remove) tok = tok.substr(1);
-    const std::vector<std::string> names = select(tok);
-    if (names.empty()) {
-      throw InputError("--free: unknown parameter or group '" + tok + "' for " +
-                       LensModelName(lens) +
-                       " (use e.g. default, all, intrinsics, extrinsics, left.fx, yaw, ty, "
-                       "nav_dt, right_dt, timing)");
-    }
-    for (const std::string& n : names) {
+    for (const std::string& n : FreeToken(method, lens, tok, remove)) {
       auto it = std::find(free.begin(), free.end(), n);
       if (remove && it != free.end()) free.erase(it);
       if (!remove && it == free.end()) free.push_back(n);
     }
   }
-  // Keep block order so reports are stable.
+  // In the method's order, so reports are stable.
   std::vector<std::string> ordered;
-  for (const ParamRef& p : all)
-    if (std::find(free.begin(), free.end(), p.name) != free.end()) ordered.push_back(p.name);
+  for (const std::string& n : method.names)
+    if (Contains(free, n)) ordered.push_back(n);
+  if (ordered.empty()) throw InputError("--free: '" + spec + "' leaves no free parameter");
   return ordered;
+}
+
+FreeCoordinates SreFreeCoordinates(LensModel lens) {
+  FreeCoordinates c;
+  c.method = "sre";
+  for (const ParamRef& p : AllParams(lens)) {
+    c.names.push_back(p.name);
+    if (p.block == kTiming) continue;
+    c.all.push_back(p.name);
+    const std::string base = p.name.substr(p.name.find('.') + 1);
+    const bool intr = p.block == kLeftIntrinsics || p.block == kRightIntrinsics;
+    if (!intr || base == "fx" || base == "fy" || base == "cx" || base == "cy" || base == "k1" ||
+        base == "k2" || base == "k3")
+      c.defaults.push_back(p.name);
+  }
+  c.example =
+      "default, all, intrinsics, extrinsics, rotation, baseline, left.fx, yaw, ty, nav_dt, "
+      "right_dt, timing";
+  return c;
+}
+
+std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec) {
+  return ParseFree(SreFreeCoordinates(lens), lens, spec);
 }
 
 std::pair<std::string, double> SreNameOfReference(const std::string& name) {

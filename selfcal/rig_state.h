@@ -76,15 +76,34 @@ void SetParam(RigState* s, const ParamRef& p, double v);
 // "left fx", "relative yaw", "baseline y" for reports.
 std::string DisplayName(const std::string& name);
 
-// The free parameters, from a comma-separated list of tokens (applied left to right):
-//   default      the thesis's set: fx fy cx cy k1 k2 k3 of each camera (those the lens model has),
-//                roll pitch yaw ty tz
-//   all          every rig parameter (incl. p1 p2 and k4..k6; not the time offsets)
+// The one --free vocabulary of both methods: a comma-separated list of tokens, applied left to
+// right; a name or group means the same coordinates in both methods, and a method refuses
+// (InputError naming the coordinate) what it cannot estimate:
+//   default      the method's default set (SRE: the thesis's fx fy cx cy k1 k2 k3 of each camera
+//                the lens model has, roll pitch yaw ty tz; epipolar: roll pitch yaw
+//                right.focal_ratio)
+//   all          every parameter the method estimates (SRE: every rig parameter incl. p1 p2 and
+//                k4..k6, not the time offsets; epipolar: its six)
+//   rotation     roll pitch yaw;  baseline  ty tz (the baseline direction)
+//   extrinsics   rotation + baseline (roll pitch yaw ty tz; the epipolar method refuses ty tz)
 //   timing       nav_dt right_dt (time offsets, only when named: see TimingOffset)
-//   intrinsics, extrinsics, distortion, left, right: groups
-//   left.fx, yaw, ...   one parameter;  fx (no camera) both cameras' fx
+//   intrinsics, distortion, left, right: groups of camera parameters;
+//   right.principal_point  right.cx right.cy
+//   left.fx, yaw, right.focal_ratio, ...   one parameter;  fx (no camera) both cameras' fx
 //   -TOKEN       removes what TOKEN names (e.g. "default,-right.k3")
-// Throws InputError naming an unknown token.
+// Throws InputError naming an unknown token, a refused coordinate or an empty result.
+struct FreeCoordinates {
+  std::string method;                 // as --method spells it
+  std::vector<std::string> names;     // every coordinate it can estimate, in its state order
+  std::vector<std::string> all;       // "all"
+  std::vector<std::string> defaults;  // "default"
+  std::string example;                // named in the errors
+};
+std::vector<std::string> ParseFree(const FreeCoordinates& method, LensModel lens,
+                                   const std::string& spec);
+// The SRE method's coordinates: the lens model's rig parameters and the time offsets.
+FreeCoordinates SreFreeCoordinates(LensModel lens);
+// ParseFree for the SRE method.
 std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec);
 
 // Documented default prior sigmas (docs/selfcal.md): how far a sea rig may plausibly drift from

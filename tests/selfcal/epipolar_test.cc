@@ -205,8 +205,32 @@ TEST_CASE("epipolar: --free names what stereo matches can see", "[epipolar]") {
   CHECK_THROWS_AS(ParseEpipolarFree("left.fx"), InputError);
   CHECK_THROWS_AS(ParseEpipolarFree("ty"), InputError);
   CHECK_THROWS_AS(ParseEpipolarFree("-default"), InputError);
+  CHECK(ParseEpipolarFree("right.principal_point,-right.cy") ==
+        std::vector<std::string>{"right.cx"});
   const StereoRig truth = test::TrueRig();
   CHECK_THROWS_AS(SolveEpipolar({}, truth, Options(truth, true)), RuntimeFailure);
 }
 
 }  // namespace stereocal::selfcal
+
+TEST_CASE("--free: one vocabulary, a name means the same coordinates in both methods",
+          "[epipolar]") {
+  const std::vector<std::string> rotation{"roll", "pitch", "yaw"};
+  CHECK(ParseEpipolarFree("rotation") == rotation);
+  CHECK(ParseFreeParams(LensModel::kOpenCV5, "rotation") == rotation);
+  CHECK(ParseFreeParams(LensModel::kOpenCV5, "extrinsics") ==
+        std::vector<std::string>{"roll", "pitch", "yaw", "ty", "tz"});
+  CHECK(ParseFreeParams(LensModel::kOpenCV5, "right.principal_point") ==
+        std::vector<std::string>{"right.cx", "right.cy"});
+  // What a method cannot estimate is refused by name, also inside a group.
+  CHECK_THROWS_WITH(ParseEpipolarFree("extrinsics"),
+                    Catch::Matchers::Contains("'ty' (in 'extrinsics')") &&
+                        Catch::Matchers::Contains("--method epipolar"));
+  CHECK_THROWS_WITH(ParseEpipolarFree("default,nav_dt"), Catch::Matchers::Contains("'nav_dt'"));
+  CHECK_THROWS_WITH(ParseFreeParams(LensModel::kOpenCV5, "default,right.focal_ratio"),
+                    Catch::Matchers::Contains("'right.focal_ratio'") &&
+                        Catch::Matchers::Contains("--method sre"));
+  // Removing what the method does not estimate changes nothing.
+  CHECK(ParseEpipolarFree("default,-ty") == ParseEpipolarFree("default"));
+  CHECK_THROWS_WITH(ParseEpipolarFree("bogus"), Catch::Matchers::Contains("unknown"));
+}
