@@ -213,6 +213,8 @@ TEST_CASE("epipolar: --free names what stereo matches can see", "[epipolar]") {
 
 }  // namespace stereocal::selfcal
 
+namespace stereocal::selfcal {
+
 TEST_CASE("--free: one vocabulary, a name means the same coordinates in both methods",
           "[epipolar]") {
   const std::vector<std::string> rotation{"roll", "pitch", "yaw"};
@@ -234,3 +236,5 @@ TEST_CASE("--free: one vocabulary, a name means the same coordinates in both met
   CHECK(ParseEpipolarFree("default,-ty") == ParseEpipolarFree("default"));
   CHECK_THROWS_WITH(ParseEpipolarFree("bogus"), Catch::Matchers::Contains("unknown"));
 }
+
+}  // namespace stereocal::selfcal
