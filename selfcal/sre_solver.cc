@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -451,9 +452,16 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   Selection sel = first;
-  Built built;
-  RigState s;
-  Corrections c;
+  // One stage's problem and the state and corrections it solves for, made anew for each stage
+  // and gone once accepted: with the navigation corrections the problem is large, and two of
+  // them need not be alive at once.
+  struct Stage {
+    Stage(const RigState& s0, const Corrections& c0) : s(s0), c(c0) {}
+    Built built;
+    RigState s;
+    Corrections c;
+  };
+  std::optional<Stage> stage;
   // Speed (the Jacobian evaluation is ~0.35 s on s1-apriltags, 2 cores): with a relative cost
   // tolerance of 1e-7 LM crawled many iterations after the first few while the rig hardly moved
   // (docs/selfcal.md "Speed"): 1e-4 for the solves that only set the next one's weights, 1e-5
@@ -463,21 +471,21 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
     // Refreshed weights (fixed within the solve) and gross outliers out.
     if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
     CheckCounts(sel, data);
-    s = sol.state;
-    c = corr;
-    return BuildStage(data, &s, &c, sel, layout, o, &built);
+    stage.emplace(sol.state, corr);
+    return BuildStage(data, &stage->s, &stage->c, sel, layout, o, &stage->built);
   };
   auto accept = [&](int outer, const StageOutcome& out) {
     sol.iterations += out.iterations;
     sol.termination = out.termination;
-    if (!out.usable || !StateSane(s, init)) {
+    if (!out.usable || !StateSane(stage->s, init)) {
       throw SolveFailure("selfcal: the solve diverged (" + sol.termination + ", " + out.message +
                              "); last state not saved as a calibration",
-                         s);
+                         stage->s);
     }
-    sol.state = s;
-    corr = c;
+    sol.state = stage->s;
+    corr = stage->c;
     if (o.verbose) std::cerr << "selfcal: outer " << outer << ": " << out.report << "\n";
+    stage.reset();
   };
   RunRobustStages(o.stages, settings, build, accept);
   Finish(data, first, layout, o, corr, uncertainty, &sol);
