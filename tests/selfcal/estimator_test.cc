@@ -16,7 +16,7 @@ namespace stereocal::selfcal {
 namespace {
 
 struct LineResidual {
-  LineResidual(double x, double y) : x(x), y(y) {}
+  LineResidual(double x_in, double y_in) : x(x_in), y(y_in) {}
   template <typename T>
   bool operator()(const T* line, T* r) const {
     r[0] = line[0] + line[1] * x - y;
