@@ -95,7 +95,9 @@ TEST_CASE("HoldConstantSubset keeps the held coordinates at their start", "[self
     mean += (p[i][1] - 0.5 * p[i][0]) / (p.size() - 1);
   }
   HoldConstantSubset(&problem, line, 2, {0});
-  const StageOutcome out = SolveStage({&problem, LinearSolver::kDenseQr}, StageSettings{}, true);
+  StageSettings tight;  // converged to the last digits: the closed form is checked to 1e-9
+  tight.last_function_tolerance = tight.parameter_tolerance = tight.gradient_tolerance = 1e-15;
+  const StageOutcome out = SolveStage({&problem, LinearSolver::kDenseQr}, tight, true);
   REQUIRE(out.usable);
   CHECK(line[1] == 0.5);
   CHECK(line[0] == Approx(mean).epsilon(1e-9));
