@@ -25,6 +25,7 @@
 #include "core/atomic_file.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/version.h"
 
 namespace stereocal {
@@ -537,10 +538,6 @@ MrcalSolveRecord ReadSolveRecord(const PyValue& root, const std::string& path,
     }
   }
   return solve;
-}
-
-std::string SupportedLensModels() {
-  return "LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5, LENSMODEL_OPENCV8";
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/rectify.h"
 
 namespace stereocal {
@@ -40,7 +41,10 @@ cv::Mat KMat(const CameraModel& c) {
 // OpenCV's distortion vector; 4 zeros for PINHOLE (OpenCV has no empty-D convention that every
 // reader accepts).
 cv::Mat DMat(const CameraModel& c) {
-  const int n = std::max<int>(4, static_cast<int>(c.intrinsics.size()) - 4);
+  const int n_opencv = OpenCVDistortionCount(c.lens);
+  if (n_opencv < 0)
+    throw InputError("opencv.yml: OpenCV has no form of the lens model " + LensModelName(c.lens));
+  const int n = std::max(4, n_opencv);
   cv::Mat d = cv::Mat::zeros(1, n, CV_64F);
   for (size_t i = 4; i < c.intrinsics.size(); ++i)
     d.at<double>(0, static_cast<int>(i - 4)) = c.intrinsics[i];

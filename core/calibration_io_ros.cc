@@ -19,6 +19,7 @@
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/rectify.h"
 #include "core/yaml_reader.h"
 
@@ -40,8 +41,12 @@ void PutMatrix(std::ostringstream& s, const char* key, const Matrix& m) {
 
 std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,
                               const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3, 4>& P) {
+  const int n_opencv = OpenCVDistortionCount(camera.lens);
+  if (n_opencv < 0)
+    throw InputError("ROS camera_info: no distortion_model holds the lens model " +
+                     LensModelName(camera.lens));
   std::vector<double> d = camera.Distortion();
-  const bool rational = camera.lens == LensModel::kOpenCV8;
+  const bool rational = n_opencv > 5;  // plumb_bob holds at most 5 coefficients
   d.resize(rational ? 8 : 5, 0.0);
   std::ostringstream s;
   s << "image_width: " << camera.width << "\n";

@@ -7,6 +7,7 @@
 
 #include "core/calibration_io.h"
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/version.h"
 
 namespace stereocal {
@@ -119,7 +120,7 @@ std::map<std::string, double> TimingsOf(const json& j) {
 json CameraJson(const CameraModel& camera) {
   json names = json::array();
   for (size_t i = 0; i < camera.intrinsics.size(); ++i)
-    names.push_back(IntrinsicName(static_cast<int>(i)));
+    names.push_back(IntrinsicName(camera.lens, static_cast<int>(i)));
   return {{"lensmodel", LensModelName(camera.lens)},
           {"intrinsics", camera.intrinsics},
           {"intrinsic_names", names},

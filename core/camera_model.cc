@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/lens_models.h"
+
 namespace stereocal {
 
 CameraModel::CameraModel(LensModel l, std::vector<double> p, int w, int h)
@@ -21,8 +23,8 @@ void CameraModel::Check() const {
   }
   for (size_t i = 0; i < intrinsics.size(); ++i) {
     if (!std::isfinite(intrinsics[i])) {
-      throw std::invalid_argument(std::string("intrinsic ") + IntrinsicName(static_cast<int>(i)) +
-                                  " is not finite");
+      throw std::invalid_argument(std::string("intrinsic ") +
+                                  IntrinsicName(lens, static_cast<int>(i)) + " is not finite");
     }
   }
   if (!(intrinsics[0] > 0 && intrinsics[1] > 0)) {
@@ -47,6 +49,16 @@ Eigen::Matrix3d CameraModel::K() const {
 namespace {
 constexpr int kJetSize = 3 + kMaxIntrinsics;
 using Jet = ceres::Jet<double, kJetSize>;
+
+template <typename T>
+bool ProjectWith(LensModel lens, const T* params, const T* p_cam, T* q) {
+  return VisitLensModel(lens, [&](auto m) { return decltype(m)::Project(params, p_cam, q); });
+}
+
+template <typename T>
+bool UnprojectWith(LensModel lens, const T* params, const T* q, T* x, T* y) {
+  return VisitLensModel(lens, [&](auto m) { return decltype(m)::Unproject(params, q, x, y); });
+}
 }  // namespace
 
 // Jacobians through forward-mode autodiff (ceres::Jet) of the same templated code that Ceres
@@ -57,14 +69,14 @@ bool CameraModel::Project(const Eigen::Vector3d& p_cam, Eigen::Vector2d* q,
   const int n = static_cast<int>(intrinsics.size());
   if (!dq_dp && !dq_dintrinsics) {
     double out[2];
-    if (!lens::Project(n, intrinsics.data(), p_cam.data(), out)) return false;
+    if (!ProjectWith(lens, intrinsics.data(), p_cam.data(), out)) return false;
     if (q) *q = Eigen::Vector2d(out[0], out[1]);
     return true;
   }
   Jet p[3], params[kMaxIntrinsics], out[2];
   for (int i = 0; i < 3; ++i) p[i] = Jet(p_cam[i], i);
   for (int i = 0; i < n; ++i) params[i] = Jet(intrinsics[i], 3 + i);
-  if (!lens::Project(n, params, p, out)) return false;
+  if (!ProjectWith(lens, params, p, out)) return false;
   if (q) *q = Eigen::Vector2d(out[0].a, out[1].a);
   if (dq_dp) {
     for (int r = 0; r < 2; ++r)
@@ -84,14 +96,14 @@ bool CameraModel::Unproject(const Eigen::Vector2d& q_px, Eigen::Vector3d* v,
   const int n = static_cast<int>(intrinsics.size());
   if (!dv_dq && !dv_dintrinsics) {
     double x, y;
-    if (!lens::UndistortNormalized(n, intrinsics.data(), q_px.data(), &x, &y)) return false;
+    if (!UnprojectWith(lens, intrinsics.data(), q_px.data(), &x, &y)) return false;
     if (v) *v = Eigen::Vector3d(x, y, 1.0);
     return true;
   }
   Jet q[2], params[kMaxIntrinsics], x, y;
   for (int i = 0; i < 2; ++i) q[i] = Jet(q_px[i], i);
   for (int i = 0; i < n; ++i) params[i] = Jet(intrinsics[i], 3 + i);
-  if (!lens::UndistortNormalized(n, params, q, &x, &y)) return false;
+  if (!UnprojectWith(lens, params, q, &x, &y)) return false;
   if (v) *v = Eigen::Vector3d(x.a, y.a, 1.0);
   if (dv_dq) {
     dv_dq->setZero();

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "eval/output_files.h"
 #include "eval/summary.h"
 
@@ -85,7 +86,7 @@ std::vector<ParameterRow> ParameterTable(const Calibration& cal) {
   std::vector<ParameterRow> rows;
   auto cam = [&](const CameraModel& c, const std::string& side, const std::string& alt) {
     for (size_t i = 0; i < c.intrinsics.size(); ++i) {
-      const std::string p = IntrinsicName(static_cast<int>(i));
+      const std::string p = IntrinsicName(c.lens, static_cast<int>(i));
       rows.push_back(
           {side + "." + p, c.intrinsics[i],
            FindSigma(sigmas, {side + "." + p, side + "_" + p, p + "_" + side, alt + "." + p,

@@ -44,20 +44,21 @@ struct EpipolarFixed {
 // scale is the fixed left fy, not a focal length being estimated: a scale that moved with the
 // estimate would let the solver lower the cost by shrinking it.
 //   n = c_r x v_l (left frame), r = asin(n/|n| . R_lr v_r) * fy_left
-// `vl` is the left unit ray (fixed: the left camera is not estimated).
-template <int N, typename T>
+// `vl` is the left unit ray (fixed: the left camera is not estimated). M: the lens model's struct
+// (core/lens_models.h).
+template <typename M, typename T>
 bool EpipolarResidual(const EpipolarFixed& fx, const Eigen::Vector3d& vl, const double* qr,
                       const T* x, T* r) {
   using namespace detail;
-  T ir[N];
-  for (int i = 0; i < N; ++i) ir[i] = T(fx.right[i]);
+  T ir[M::kNumParams];
+  for (int i = 0; i < M::kNumParams; ++i) ir[i] = T(fx.right[i]);
   ir[1] = T(fx.left[1]) * x[kEpiFocalRatio];
   ir[0] = T(fx.right[0] / fx.right[1]) * ir[1];
   ir[2] = x[kEpiRightCx];
   ir[3] = x[kEpiRightCy];
   const T q[2] = {T(qr[0]), T(qr[1])};
   Vec3<T> vr;
-  if (!UnitRay(N, ir, q, &vr)) return false;
+  if (!UnitRay(M::kModel, ir, q, &vr)) return false;
   const Mat3<T> R_lr = LeftFromRightRotation(x);  // x[0..2] = roll pitch yaw
   const T tyz[2] = {T(fx.tyz[0]), T(fx.tyz[1])};
   const Vec3<T> c_r = RightCentreInLeft(tyz, fx.length, fx.sign);
@@ -66,7 +67,7 @@ bool EpipolarResidual(const EpipolarFixed& fx, const Eigen::Vector3d& vl, const 
 }
 
 // Whitened cost: residual / sigma (sigma in pixels, fixed for the solve).
-template <int N>
+template <typename M>
 struct EpipolarCost {
   EpipolarCost(const EpipolarFixed& f, const Eigen::Vector3d& vl_in, const Eigen::Vector2d& qr_in,
                double inv_sigma_in)
@@ -74,7 +75,7 @@ struct EpipolarCost {
   template <typename T>
   bool operator()(const T* x, T* residual) const {
     T r;
-    if (!EpipolarResidual<N>(fixed, vl, qr, x, &r)) return false;
+    if (!EpipolarResidual<M>(fixed, vl, qr, x, &r)) return false;
     residual[0] = r * inv_sigma;
     return true;
   }
@@ -84,8 +85,8 @@ struct EpipolarCost {
   double inv_sigma;
 };
 
-// Autodiff cost for the lens model with `num_intrinsics` (the one dispatch); null when the left
-// pixel cannot be unprojected.
+// Autodiff cost for the cameras' lens model (VisitLensModel on left.lens; the right camera has the
+// same model); null when the left pixel cannot be unprojected.
 ceres::CostFunction* MakeEpipolarCost(const EpipolarFixed& fixed, const CameraModel& left,
                                       const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                                       double inv_sigma);

@@ -23,13 +23,6 @@ namespace stereocal::selfcal {
 
 namespace {
 
-template <int N>
-ceres::CostFunction* MakeCostN(const EpipolarFixed& f, const Eigen::Vector3d& vl,
-                               const Eigen::Vector2d& qr, double inv_sigma) {
-  return new ceres::AutoDiffCostFunction<EpipolarCost<N>, 1, kEpipolarStateSize>(
-      new EpipolarCost<N>(f, vl, qr, inv_sigma));
-}
-
 bool LeftRay(const CameraModel& left, const Eigen::Vector2d& ql, Eigen::Vector3d* vl) {
   Eigen::Vector3d v;
   if (!left.Unproject(ql, &v)) return false;
@@ -44,18 +37,11 @@ ceres::CostFunction* MakeEpipolarCost(const EpipolarFixed& fixed, const CameraMo
                                       double inv_sigma) {
   Eigen::Vector3d vl;
   if (!LeftRay(left, ql, &vl)) return nullptr;
-  switch (fixed.right.size()) {
-    case 4:
-      return MakeCostN<4>(fixed, vl, qr, inv_sigma);
-    case 8:
-      return MakeCostN<8>(fixed, vl, qr, inv_sigma);
-    case 9:
-      return MakeCostN<9>(fixed, vl, qr, inv_sigma);
-    case 12:
-      return MakeCostN<12>(fixed, vl, qr, inv_sigma);
-    default:
-      throw InputError("epipolar: unsupported number of intrinsics");
-  }
+  return VisitLensModel(left.lens, [&](auto model) -> ceres::CostFunction* {
+    using Cost = EpipolarCost<decltype(model)>;
+    return new ceres::AutoDiffCostFunction<Cost, 1, kEpipolarStateSize>(
+        new Cost(fixed, vl, qr, inv_sigma));
+  });
 }
 
 bool EpipolarResidualPx(const EpipolarFixed& fixed, const CameraModel& left,
@@ -64,18 +50,8 @@ bool EpipolarResidualPx(const EpipolarFixed& fixed, const CameraModel& left,
   Eigen::Vector3d vl;
   if (!LeftRay(left, ql, &vl)) return false;
   const double q[2] = {qr.x(), qr.y()};
-  switch (fixed.right.size()) {
-    case 4:
-      return EpipolarResidual<4>(fixed, vl, q, x, r);
-    case 8:
-      return EpipolarResidual<8>(fixed, vl, q, x, r);
-    case 9:
-      return EpipolarResidual<9>(fixed, vl, q, x, r);
-    case 12:
-      return EpipolarResidual<12>(fixed, vl, q, x, r);
-    default:
-      return false;
-  }
+  return VisitLensModel(
+      left.lens, [&](auto model) { return EpipolarResidual<decltype(model)>(fixed, vl, q, x, r); });
 }
 
 const std::vector<std::string>& EpipolarParamNames() {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 
 namespace stereocal::selfcal {
 
@@ -97,7 +98,7 @@ std::vector<ParamRef> AllParams(LensModel lens) {
   const int n = NumIntrinsics(lens);
   for (int cam = 0; cam < 2; ++cam) {
     for (int i = 0; i < n; ++i) {
-      out.push_back({std::string(cam == 0 ? "left." : "right.") + IntrinsicName(i),
+      out.push_back({std::string(cam == 0 ? "left." : "right.") + IntrinsicName(lens, i),
                      cam == 0 ? kLeftIntrinsics : kRightIntrinsics, i});
     }
   }

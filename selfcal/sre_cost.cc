@@ -7,32 +7,26 @@
 namespace stereocal::selfcal {
 
 namespace {
-template <template <int> class F, int... Extra, typename... Args>
-ceres::CostFunction* MakeCost(int n, Args&&... args) {
-  switch (n) {
-    case 4:
-      return new ceres::AutoDiffCostFunction<F<4>, 1, 4, 4, 3, 2, 2, Extra...>(new F<4>(args...));
-    case 8:
-      return new ceres::AutoDiffCostFunction<F<8>, 1, 8, 8, 3, 2, 2, Extra...>(new F<8>(args...));
-    case 9:
-      return new ceres::AutoDiffCostFunction<F<9>, 1, 9, 9, 3, 2, 2, Extra...>(new F<9>(args...));
-    case 12:
-      return new ceres::AutoDiffCostFunction<F<12>, 1, 12, 12, 3, 2, 2, Extra...>(
-          new F<12>(args...));
-  }
-  return nullptr;
+// The autodiff cost of functor F for the state's lens model: its block sizes are the model's
+// parameter count.
+template <template <typename> class F, int... Extra, typename... Args>
+ceres::CostFunction* MakeCost(LensModel lens, Args&&... args) {
+  return VisitLensModel(lens, [&](auto model) -> ceres::CostFunction* {
+    using M = decltype(model);
+    constexpr int n = M::kNumParams;
+    return new ceres::AutoDiffCostFunction<F<M>, 1, n, n, 3, 2, 2, Extra...>(new F<M>(args...));
+  });
 }
 }  // namespace
 
 ceres::CostFunction* MakeSreCost(const RigState& s, const ObsGeometry (&obs)[3], double inv_sigma) {
-  return MakeCost<SreCost, 6, 6>(s.num_intrinsics(), obs, inv_sigma, s.baseline_length,
-                                 s.baseline_sign);
+  return MakeCost<SreCost, 6, 6>(s.lens, obs, inv_sigma, s.baseline_length, s.baseline_sign);
 }
 
 ceres::CostFunction* MakeCoplanarityCost(const RigState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,
                                          double inv_sigma) {
-  return MakeCost<CoplanarityCost>(s.num_intrinsics(), ql, qr, motion, inv_sigma, s.baseline_length,
+  return MakeCost<CoplanarityCost>(s.lens, ql, qr, motion, inv_sigma, s.baseline_length,
                                    s.baseline_sign);
 }
 
@@ -60,8 +54,8 @@ bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma
   }
   const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
   J rj, lab[2];
-  if (!SreResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, obs, q, dc, cab, cc,
-                   timing, &rj, lab))
+  if (!SreResidual(s.lens, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, obs, q, dc, cab,
+                   cc, timing, &rj, lab))
     return false;
   double var = 0;
   for (int i = 0; i < 6; ++i) var += pixel_sigma * pixel_sigma * rj.v[i] * rj.v[i];
@@ -78,14 +72,13 @@ bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma
 bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const double* corr_ab,
                        const double* corr_c, double* ab_px, double* cb_px) {
   using namespace detail;
-  const int n = s.num_intrinsics();
   const Mat3<double> R_lr = LeftFromRightRotation(s.rotation);
   const Vec3<double> c_r = RightCentreInLeft(s.baseline_dir, s.baseline_length, s.baseline_sign);
   Vec3<double> v[3], C[3];
   for (int i = 0; i < 3; ++i) {
     const double q[2] = {obs[i].q.x(), obs[i].q.y()};
-    if (!RayInNav(n, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q, i < 2 ? corr_ab : corr_c,
-                  s.timing, &v[i], &C[i]))
+    if (!RayInNav(s.lens, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q,
+                  i < 2 ? corr_ab : corr_c, s.timing, &v[i], &C[i]))
       return false;
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);
@@ -111,7 +104,7 @@ bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen:
   const J q[4] = {J(ql.x(), 0), J(ql.y(), 1), J(qr.x(), 2), J(qr.y(), 3)};
   const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
   J rj;
-  if (!CoplanarityResidual(n, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, timing,
+  if (!CoplanarityResidual(s.lens, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, timing,
                            motion, &rj))
     return false;
   *r = rj.a;

@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "core/epipolar_plane.h"
-#include "core/lens_model.h"
+#include "core/lens_models.h"
 #include "selfcal/rig_state.h"
 
 namespace stereocal::selfcal {
@@ -44,20 +44,22 @@ Vec3<T> RightCentreInLeft(const T* tyz, double length, double sign) {
   return Vec3<T>(T(sign) * sqrt(x2), tyz[kTy], tyz[kTz]);
 }
 
-// Unit ray of pixel q in its camera frame (undistortion through lens::UndistortNormalized, whose
+// Unit ray of pixel q in its camera frame (undistortion through the model's Unproject, whose
 // one Newton step in T carries the implicit derivative).
 template <typename T>
-bool UnitRayGeneric(int n, const T* intr, const T* q, Vec3<T>* ray) {
+bool UnitRayGeneric(LensModel lens, const T* intr, const T* q, Vec3<T>* ray) {
   T x, y;
-  if (!lens::UndistortNormalized(n, intr, q, &x, &y)) return false;
+  const bool ok =
+      VisitLensModel(lens, [&](auto model) { return decltype(model)::Unproject(intr, q, &x, &y); });
+  if (!ok) return false;
   Vec3<T> v(x, y, T(1));
   *ray = v / v.norm();
   return true;
 }
 
 template <typename T>
-bool UnitRay(int n, const T* intr, const T* q, Vec3<T>* ray) {
-  return UnitRayGeneric(n, intr, q, ray);
+bool UnitRay(LensModel lens, const T* intr, const T* q, Vec3<T>* ray) {
+  return UnitRayGeneric(lens, intr, q, ray);
 }
 
 // Jets sized exactly (speed): a ray depends on one camera's intrinsics and its pixel only, but the
@@ -66,21 +68,22 @@ bool UnitRay(int n, const T* intr, const T* q, Vec3<T>* ray) {
 // (kMaxIntrinsics + 2 derivatives) and the result is chained into the big Jet:
 // d ray = sum_i d ray/d p_i d p_i.
 template <int K>
-bool UnitRay(int n, const ceres::Jet<double, K>* intr, const ceres::Jet<double, K>* q,
+bool UnitRay(LensModel lens, const ceres::Jet<double, K>* intr, const ceres::Jet<double, K>* q,
              Vec3<ceres::Jet<double, K>>* ray) {
   constexpr int kPixelU = kMaxIntrinsics, kPixelV = kMaxIntrinsics + 1;  // small Jet's slots
   constexpr int kSmall = kMaxIntrinsics + 2;
   if constexpr (K <= kSmall) {
-    return UnitRayGeneric(n, intr, q, ray);
+    return UnitRayGeneric(lens, intr, q, ray);
   } else {
     using S = ceres::Jet<double, kSmall>;
-    if (n > kMaxIntrinsics) return UnitRayGeneric(n, intr, q, ray);
+    const int n = NumIntrinsics(lens);
+    if (n > kMaxIntrinsics) return UnitRayGeneric(lens, intr, q, ray);
     S is[kMaxIntrinsics], qs[2];
     for (int i = 0; i < n; ++i) is[i] = S(intr[i].a, i);
     qs[0] = S(q[0].a, kPixelU);
     qs[1] = S(q[1].a, kPixelV);
     Vec3<S> rs;
-    if (!UnitRayGeneric(n, is, qs, &rs)) return false;
+    if (!UnitRayGeneric(lens, is, qs, &rs)) return false;
     for (int j = 0; j < 3; ++j) {
       ceres::Jet<double, K>& out = (*ray)[j];
       out.a = rs[j].a;
@@ -117,11 +120,11 @@ void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l
 //   left:  v = R_nl' ray,            C = C_l'
 //   right: v = R_nl' R_lr ray,       C = C_l' + R_nl' c_r
 template <typename T>
-bool RayInNav(int n, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T>& c_r,
+bool RayInNav(LensModel lens, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T>& c_r,
               const ObsGeometry& o, const T* q, const T* corr, const T* timing, Vec3<T>* v,
               Vec3<T>* C) {
   Vec3<T> ray;
-  if (!UnitRay(n, o.camera == 0 ? il : ir, q, &ray)) return false;
+  if (!UnitRay(lens, o.camera == 0 ? il : ir, q, &ray)) return false;
   Mat3<T> R_nl = o.pose.nav_from_left_rot.cast<T>();
   Vec3<T> C_l = o.pose.left_in_nav.cast<T>();
   if (timing) ShiftInTime(o.pose, o.camera == 0 ? timing[0] : timing[0] + timing[1], &R_nl, &C_l);
@@ -176,17 +179,18 @@ T RangeAlongB(const Vec3<T>& Ca, const Vec3<T>& va, const Vec3<T>& Cb, const Vec
 // corr_ab, corr_c: navigation corrections (6 each, may be null) of the stereo pair's epoch and of
 // the temporal partner's epoch; timing: the time offsets (2, may be null).
 template <typename T>
-bool SreResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
-                 double sign, const ObsGeometry* obs /*a,b,c*/, const T* q /*6*/, const T* dc,
-                 const T* corr_ab, const T* corr_c, const T* timing, T* r, T* range = nullptr) {
+bool SreResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T* tyz,
+                 double length, double sign, const ObsGeometry* obs /*a,b,c*/, const T* q /*6*/,
+                 const T* dc, const T* corr_ab, const T* corr_c, const T* timing, T* r,
+                 T* range = nullptr) {
   using namespace detail;
   using std::log;
   const Mat3<T> R_lr = LeftFromRightRotation(rot);
   const Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
   Vec3<T> v[3], C[3];
   for (int i = 0; i < 3; ++i)
-    if (!RayInNav(n, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, timing, &v[i],
-                  &C[i]))
+    if (!RayInNav(lens, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, timing,
+                  &v[i], &C[i]))
       return false;
   if (dc) C[2] += Vec3<T>(dc[0], dc[1], dc[2]);
   const T lab = RangeAlongB(C[0], v[0], C[1], v[1]);
@@ -219,8 +223,8 @@ struct LeftFrameMotion {
   }
 };
 template <typename T>
-bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T* tyz, double length,
-                         double sign, const T* q /*ql, qr*/, const T* timing,
+bool CoplanarityResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T* tyz,
+                         double length, double sign, const T* q /*ql, qr*/, const T* timing,
                          const LeftFrameMotion& motion, T* r) {
   using namespace detail;
   Mat3<T> R_lr = LeftFromRightRotation(rot);
@@ -232,14 +236,15 @@ bool CoplanarityResidual(int n, const T* il, const T* ir, const T* rot, const T*
     c_r = motion.velocity.cast<T>() * dt + dR * c_r;
   }
   Vec3<T> vl, vr;
-  if (!UnitRay(n, il, q, &vl) || !UnitRay(n, ir, q + 2, &vr)) return false;
+  if (!UnitRay(lens, il, q, &vl) || !UnitRay(lens, ir, q + 2, &vr)) return false;
   *r = OffPlaneTripleProduct<T>(c_r, vl, R_lr * vr) * (T(0.5) * (il[1] + ir[1]) / T(length));
   return true;
 }
 
 // Whitened scale restraint: residual = log(lambda_ab / lambda_cb) / sigma, sigma fixed at
 // construction (first-order, from pixel and motion noise at the estimate of that solve).
-template <int N>
+// M: the lens model's struct (core/lens_models.h).
+template <typename M>
 struct SreCost {
   SreCost(const ObsGeometry (&o)[3], double inv_sigma_in, double length_in, double sign_in)
       : obs{o[0], o[1], o[2]}, inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
@@ -252,8 +257,8 @@ struct SreCost {
       q[2 * i + 1] = T(obs[i].q.y());
     }
     T r;
-    if (!SreResidual(N, il, ir, rot, tyz, length, sign, obs, q, static_cast<const T*>(nullptr),
-                     corr_ab, corr_c, timing, &r))
+    if (!SreResidual(M::kModel, il, ir, rot, tyz, length, sign, obs, q,
+                     static_cast<const T*>(nullptr), corr_ab, corr_c, timing, &r))
       return false;
     residual[0] = r * inv_sigma;
     return true;
@@ -263,7 +268,7 @@ struct SreCost {
 };
 
 // Whitened coplanarity: residual = c_r . (v_l x R_lr v_r) f / B / sigma.
-template <int N>
+template <typename M>
 struct CoplanarityCost {
   CoplanarityCost(const Eigen::Vector2d& ql_in, const Eigen::Vector2d& qr_in,
                   const LeftFrameMotion& motion_in, double inv_sigma_in, double length_in,
@@ -279,7 +284,7 @@ struct CoplanarityCost {
                   T* residual) const {
     const T q[4] = {T(ql.x()), T(ql.y()), T(qr.x()), T(qr.y())};
     T r;
-    if (!CoplanarityResidual(N, il, ir, rot, tyz, length, sign, q, timing, motion, &r))
+    if (!CoplanarityResidual(M::kModel, il, ir, rot, tyz, length, sign, q, timing, motion, &r))
       return false;
     residual[0] = r * inv_sigma;
     return true;
@@ -336,7 +341,7 @@ bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const dou
 bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen::Vector2d& qr,
                       const LeftFrameMotion& motion, double pixel_sigma, double* r, double* sigma);
 
-// Cost functions for a lens model (dispatch on the number of intrinsics, the one switch).
+// Cost functions for the state's lens model (VisitLensModel, core/lens_models.h).
 // SRE parameter blocks: left, right intrinsics, rotation, baseline direction, time offsets (2),
 // nav correction of the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first
 // five.

@@ -523,7 +523,6 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
 
 std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
-  const int n = s.num_intrinsics();
   for (const Triplet& t : data.triplets) {
     double q[6];
     for (int i = 0; i < 3; ++i) {
@@ -532,7 +531,7 @@ std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
     }
     double r;
     const double* none = nullptr;
-    if (!SreResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+    if (!SreResidual(s.lens, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
                      s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, s.timing, &r))
       r = std::nan("");
     out.push_back(r);
@@ -542,11 +541,10 @@ std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
 
 std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s) {
   std::vector<double> out;
-  const int n = s.num_intrinsics();
   for (const StereoMatch& m : data.stereo_matches) {
     const double q[4] = {m.ql.x(), m.ql.y(), m.qr.x(), m.qr.y()};
     double r;
-    if (!CoplanarityResidual(n, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+    if (!CoplanarityResidual(s.lens, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
                              s.baseline_length, s.baseline_sign, q, s.timing,
                              MotionOf(data, m.epoch), &r))
       r = std::nan("");

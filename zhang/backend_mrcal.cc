@@ -13,6 +13,7 @@
 
 #include "core/calibration_io.h"
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/timer.h"
 #include "zhang/problem.h"
 
@@ -26,18 +27,13 @@ extern "C" {
 namespace stereocal::zhang {
 namespace {
 
+// The registry names every model by mrcal's name, so mrcal's own lookup gives its type.
 mrcal_lensmodel_type_t MrcalType(LensModel lens) {
-  switch (lens) {
-    case LensModel::kPinhole:
-      return MRCAL_LENSMODEL_PINHOLE;
-    case LensModel::kOpenCV4:
-      return MRCAL_LENSMODEL_OPENCV4;
-    case LensModel::kOpenCV5:
-      return MRCAL_LENSMODEL_OPENCV5;
-    case LensModel::kOpenCV8:
-      return MRCAL_LENSMODEL_OPENCV8;
-  }
-  return MRCAL_LENSMODEL_INVALID;
+  const mrcal_lensmodel_type_t type = VisitLensModel(
+      lens, [](auto model) { return mrcal_lensmodel_type_from_name(decltype(model)::kName); });
+  if (!mrcal_lensmodel_type_is_valid(type))
+    throw InputError("mrcal backend: mrcal does not know the lens model " + LensModelName(lens));
+  return type;
 }
 
 mrcal_pose_t ToPose(const Rigid3& T) {
@@ -165,7 +161,8 @@ struct MrcalStage {
 mrcal_problem_selections_t Selections(const MrcalStage& stage, const BackendOptions& options) {
   mrcal_problem_selections_t sel;
   sel.do_optimize_intrinsics_core = stage.core;
-  sel.do_optimize_intrinsics_distortions = stage.distortion && options.lens != LensModel::kPinhole;
+  // mrcal's first four intrinsics are the core (fx fy cx cy); the rest is the distortion.
+  sel.do_optimize_intrinsics_distortions = stage.distortion && NumIntrinsics(options.lens) > 4;
   // True also for one camera (no extrinsics: nothing to free), as mrcal-calibrate-cameras sets
   // it; mrcal.projection_uncertainty() refuses a problem with it false.
   sel.do_optimize_extrinsics = true;

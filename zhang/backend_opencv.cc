@@ -4,33 +4,39 @@
 // board warp. Frame poses for the reported state come from calibrateCamera (mono) or from
 // solvePnP with the final left intrinsics (stereo, since stereoCalibrate does not return them).
 #include <Eigen/Core>
+#include <algorithm>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/timer.h"
 #include "zhang/problem.h"
 
 namespace stereocal::zhang {
 namespace {
 
-int LensFlags(LensModel lens) {
-  switch (lens) {
-    case LensModel::kPinhole:
-      return cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
-    case LensModel::kOpenCV4:
-      return cv::CALIB_FIX_K3;
-    case LensModel::kOpenCV5:
-      return 0;
-    case LensModel::kOpenCV8:
-      return cv::CALIB_RATIONAL_MODEL;
-  }
-  return 0;
+// OpenCV names its lens models by the length of distCoeffs (the registry's kOpenCVDistortion);
+// these are the calibrateCamera flags that fit exactly that many.
+int FlagsForDistortionCount(int n) {
+  if (n == 0)
+    return cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
+  if (n == 4) return cv::CALIB_FIX_K3;
+  if (n == 8) return cv::CALIB_RATIONAL_MODEL;
+  return 0;  // 5: k1 k2 p1 p2 k3, calibrateCamera's default
 }
 
-int NumDist(LensModel lens) { return NumIntrinsics(lens) - 4; }
+int NumDist(LensModel lens) {
+  const int n = VisitLensModel(lens, [](auto model) { return decltype(model)::kOpenCVDistortion; });
+  if (n < 0)
+    throw InputError("opencv backend: OpenCV has no form of the lens model " + LensModelName(lens) +
+                     " (use --backend mrcal)");
+  return n;
+}
+
+int LensFlags(LensModel lens) { return FlagsForDistortionCount(NumDist(lens)); }
 
 cv::Mat KMat(const CameraModel& c) {
   return (cv::Mat_<double>(3, 3) << c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1);
@@ -38,7 +44,7 @@ cv::Mat KMat(const CameraModel& c) {
 
 cv::Mat DistMat(const CameraModel& c, LensModel lens) {
   // OpenCV wants 5 coefficients even when k3 is held at 0, 8 for the rational model.
-  const int n = lens == LensModel::kOpenCV8 ? 8 : 5;
+  const int n = std::max(5, NumDist(lens));
   cv::Mat d = cv::Mat::zeros(n, 1, CV_64F);
   const std::vector<double> dist = c.Distortion();
   for (int i = 0; i < n && i < static_cast<int>(dist.size()); ++i) d.at<double>(i) = dist[i];

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "zhang/reference_calibrator.h"
 
 namespace stereocal::zhang {
@@ -256,7 +257,8 @@ StateCovariance ComputeCovariance(const Problem& problem, const Solution& sol) {
   const int n = layout.num_intrinsics;
   for (int c = 0; c < layout.num_cameras; ++c) {
     for (int i = 0; i < n; ++i) {
-      out.names.push_back((c == 0 ? "left." : "right.") + std::string(IntrinsicName(i)));
+      out.names.push_back((c == 0 ? "left." : "right.") +
+                          std::string(IntrinsicName(sol.camera[c].lens, i)));
       out.values[c * n + i] = sol.camera[c].intrinsics[i];
     }
   }

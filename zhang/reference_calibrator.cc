@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/session.h"
 #include "core/timer.h"
 #include "core/version.h"
@@ -236,7 +237,7 @@ CameraSeed ZhangCameraSeed(const Problem& problem, int c, LensModel lens) {
   p[1] = z->K(1, 1);
   p[2] = z->K(0, 2);
   p[3] = z->K(1, 2);
-  if (lens != LensModel::kPinhole) {
+  if (OpenCVDistortionCount(lens) >= 4) {  // OpenCV's polynomial: k1 k2 are parameters 4, 5
     const bool sane = std::abs(z->k1) < kMaxSeedK1 && std::abs(z->k2) < kMaxSeedK2;
     p[4] = sane ? z->k1 : 0.0;
     p[5] = sane ? z->k2 : 0.0;
@@ -379,7 +380,7 @@ nlohmann::json CameraJson(const CameraModel& c) {
   j["lens_model"] = LensModelName(c.lens);
   j["image_size"] = {c.width, c.height};
   for (size_t i = 0; i < c.intrinsics.size(); ++i)
-    j[IntrinsicName(static_cast<int>(i))] = c.intrinsics[i];
+    j[IntrinsicName(c.lens, static_cast<int>(i))] = c.intrinsics[i];
   return j;
 }
 
