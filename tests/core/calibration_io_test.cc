@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "tests/core/lens_sample.h"
 #include "tests/test_util.h"
 
 // After Eigen.
@@ -31,28 +32,8 @@ using stereocal::test::WriteFile;
 
 namespace {
 
-const LensModel kModels[] = {LensModel::kPinhole, LensModel::kOpenCV4, LensModel::kOpenCV5,
-                             LensModel::kOpenCV8};
-
-CameraModel RandomCamera(LensModel lens, std::mt19937& rng, int width = 1224, int height = 1024) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // Values with all 17 digits in use, so a writer that loses digits fails.
-  std::vector<double> p = {1238 + 50 * u(rng), 1238 + 50 * u(rng), width / 2.0 + 20 * u(rng),
-                           height / 2.0 + 20 * u(rng)};
-  if (lens != LensModel::kPinhole) {
-    p.push_back(-0.40 + 0.05 * u(rng));
-    p.push_back(0.22 + 0.03 * u(rng));
-    p.push_back(0.001 * u(rng));
-    p.push_back(0.001 * u(rng));
-  }
-  if (lens == LensModel::kOpenCV5 || lens == LensModel::kOpenCV8) p.push_back(-0.1 + 0.04 * u(rng));
-  if (lens == LensModel::kOpenCV8) {
-    p.push_back(0.05 * u(rng));
-    p.push_back(0.02 * u(rng));
-    p.push_back(0.01 * u(rng));
-  }
-  return CameraModel(lens, p, width, height);
-}
+const std::vector<LensModel> kModels = test::RegisteredModels();
+using test::RandomCamera;
 
 Rigid3 RandomRightFromLeft(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -82,7 +63,8 @@ void RequireSameCamera(const CameraModel& a, const CameraModel& b, double rel = 
   REQUIRE(a.height == b.height);
   REQUIRE(a.intrinsics.size() == b.intrinsics.size());
   for (size_t i = 0; i < a.intrinsics.size(); ++i) {
-    RequireRelClose(a.intrinsics[i], b.intrinsics[i], rel, IntrinsicName(static_cast<int>(i)));
+    RequireRelClose(a.intrinsics[i], b.intrinsics[i], rel,
+                    IntrinsicName(a.lens, static_cast<int>(i)));
   }
 }
 
@@ -94,7 +76,7 @@ void RequireSameProjection(const CameraModel& a, const CameraModel& b, double re
   pa.resize(n, 0.0);
   pb.resize(n, 0.0);
   for (size_t i = 0; i < n; ++i)
-    RequireRelClose(pa[i], pb[i], rel, IntrinsicName(static_cast<int>(i)));
+    RequireRelClose(pa[i], pb[i], rel, "intrinsic " + std::to_string(i));
   REQUIRE(a.width == b.width);
   REQUIRE(a.height == b.height);
 }
@@ -204,7 +186,7 @@ TEST_CASE("libmrcal reads our cameramodel and projects identically", "[unit][io]
     CHECK(m->imagersize[0] == static_cast<unsigned>(cam.width));
     CHECK(m->imagersize[1] == static_cast<unsigned>(cam.height));
     for (int i = 0; i < NumIntrinsics(lens); ++i) {
-      RequireRelClose(m->intrinsics[i], cam.intrinsics[i], 1e-12, IntrinsicName(i));
+      RequireRelClose(m->intrinsics[i], cam.intrinsics[i], 1e-12, IntrinsicName(lens, i));
     }
     double rt[6];
     cam_from_ref.ToRt(rt);
