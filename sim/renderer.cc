@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "core/parallel.h"
 
 namespace stereocal::sim {
@@ -30,17 +31,22 @@ constexpr double kFullScaleDn = 255.0;
 // neighbouring sample's solution, which converges in 2-3 steps instead of ~10 from the distorted
 // point; that matters for the millions of rays per camera. Accepts only a converged root on the
 // monotonic side of the distortion map (positive Jacobian determinant), like core's Unproject.
+// It is written for the OpenCV polynomial family (the registry's kOpenCVDistortion coefficients).
 struct Unprojector {
   const CameraModel& cam;
   int n_dist;
   double fx, fy, cx, cy;
   explicit Unprojector(const CameraModel& c)
       : cam(c),
-        n_dist(lens::NumDistortion(static_cast<int>(c.intrinsics.size()))),
+        n_dist(OpenCVDistortionCount(c.lens)),
         fx(c.fx()),
         fy(c.fy()),
         cx(c.cx()),
-        cy(c.cy()) {}
+        cy(c.cy()) {
+    if (n_dist < 0)
+      throw InputError("simulate: the renderer has no unprojection for the lens model " +
+                       LensModelName(c.lens) + " (it renders OpenCV's polynomial models)");
+  }
   bool Solve(double u, double v, double* x, double* y, bool warm) const {
     const double mx = (u - cx) / fx, my = (v - cy) / fy;
     double px = warm ? *x : mx, py = warm ? *y : my;
