@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "apps/pair_tolerance.h"
+#include "core/error.h"
 #include "selfcal/epipolar_calibrator.h"
 #include "selfcal/self_calibrator.h"
 
@@ -13,12 +14,28 @@ namespace stereocal::apps {
 
 namespace {
 
+enum class Method { kSre, kEpipolar };
+
 struct SelfcalArgs {
   selfcal::SelfCalibrationOptions options;
   selfcal::EpipolarRunOptions epipolar;
-  std::string method = "sre";
+  Method method = Method::kSre;
   bool json = false, no_ransac = false, no_whitening = false;
+  // The options only one method honours (their groups in the help).
+  CLI::Option_group* sre_only = nullptr;
+  CLI::Option_group* epipolar_only = nullptr;
 };
+
+// An option of the other method is refused by name, before anything is read: it would otherwise
+// be silently ignored.
+void CheckMethodOptions(const SelfcalArgs& a) {
+  const bool sre = a.method == Method::kSre;
+  const CLI::Option_group* other = sre ? a.epipolar_only : a.sre_only;
+  for (const CLI::Option* opt : other->get_options())
+    if (opt->count() > 0)
+      throw InputError(opt->get_name() + ": an option of --method " + (sre ? "epipolar" : "sre") +
+                       " only; --method " + (sre ? "sre" : "epipolar") + " cannot honour it");
+}
 
 int PrintEpipolar(const selfcal::EpipolarCalibrationResult& r, const std::string& out, bool json) {
   if (json) {
@@ -64,19 +81,28 @@ int RunSelfcal(SelfcalArgs args) {
   selfcal::SelfCalibrationOptions& opt = args.options;
   opt.matching.ransac = !args.no_ransac;
   opt.whiten = !args.no_whitening;
-  if (args.method == "epipolar")
+  CheckMethodOptions(args);
+  if (args.method == Method::kEpipolar)
     return PrintEpipolar(selfcal::RunEpipolarCalibration(opt, args.epipolar), opt.out, args.json);
   return PrintSre(selfcal::RunSelfCalibration(opt), opt.out, args.json);
 }
 
 void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
-  cmd->add_option("--method", a->method,
-                  "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
-                  "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
+  cmd->add_option_function<std::string>(
+         "--method",
+         [a](const std::string& m) {
+           a->method = m == "epipolar" ? Method::kEpipolar : Method::kSre;
+         },
+         "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
+         "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
       ->check(CLI::IsMember({"sre", "epipolar"}))
-      ->capture_default_str();
-  cmd->add_option("--max-pairs", a->epipolar.max_pairs,
-                  "epipolar, batch: at most N stereo pairs, evenly spaced (0: all)")
+      ->default_str("sre");
+  a->sre_only = cmd->add_option_group("SRE only", "options --method epipolar refuses (exit 2)");
+  a->epipolar_only =
+      cmd->add_option_group("epipolar only", "options --method sre refuses (exit 2)");
+  a->epipolar_only
+      ->add_option("--max-pairs", a->epipolar.max_pairs,
+                   "batch: at most N stereo pairs, evenly spaced (0: all)")
       ->capture_default_str();
   selfcal::SelfCalibrationOptions& o = a->options;
   cmd->add_option("--session", o.session, "session folder (images, nav0, session.yaml)")
@@ -98,15 +124,12 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
       ->capture_default_str();
   cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
       ->capture_default_str();
-  cmd->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
+  a->sre_only->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
       ->capture_default_str();
   cmd->add_option("--free", o.free,
-                  "free parameters, one vocabulary for both methods: default, all, rotation "
-                  "(roll pitch yaw), baseline (ty tz), extrinsics (rotation + baseline), "
-                  "intrinsics, distortion, left, right, right.principal_point, left.fx, yaw, "
-                  "right.focal_ratio (epipolar), ...; the time offsets nav_dt, right_dt (or "
-                  "timing) only when named (sre); -NAME removes; a coordinate the method cannot "
-                  "estimate is refused (exit 2)")
+                  "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
+                  "left.fx, yaw, ty, ...; the time offsets nav_dt, right_dt (or timing) only when "
+                  "named (sre); -NAME removes")
       ->capture_default_str();
   cmd->add_option(
       "--prior", o.prior,
@@ -115,10 +138,11 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
       ->capture_default_str();
   cmd->add_flag("--no-ransac", a->no_ransac,
                 "skip the fundamental-matrix RANSAC and the epipolar check");
-  cmd->add_flag("--no-whitening", a->no_whitening,
-                "equal weights for all residuals of a kind (thesis-like)");
-  cmd->add_option("--temporal-gap", o.temporal_gap,
-                  "epochs between temporal partners, or auto (>= 5 m motion)")
+  a->sre_only->add_flag("--no-whitening", a->no_whitening,
+                        "equal weights for all residuals of a kind (thesis-like)");
+  a->sre_only
+      ->add_option("--temporal-gap", o.temporal_gap,
+                   "epochs between temporal partners, or auto (>= 5 m motion)")
       ->capture_default_str();
   cmd->add_option("--frames", o.frames, "use only the first N stereo pairs (0: all)");
   AddPairToleranceOption(cmd, &o.pair_tolerance_ms);
@@ -128,34 +152,38 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
   cmd->add_option("--pixel-sigma", o.solve.pixel_sigma, "keypoint noise, px")
       ->capture_default_str();
-  cmd->add_option("--per-cell", o.matching.per_cell, "bucketing: triplets per 64 px cell")
+  a->sre_only->add_option("--per-cell", o.matching.per_cell, "bucketing: triplets per 64 px cell")
       ->capture_default_str();
   cmd->add_option("--inject-outliers", o.inject_outliers,
                   "robustness test: replace this fraction of the triplets and stereo matches by "
                   "random pixels after matching (e.g. 0.2)");
   cmd->add_option("--inject-seed", o.inject_seed, "random seed of --inject-outliers")
       ->capture_default_str();
-  cmd->add_option("--nav-prior", o.solve.nav_prior,
-                  "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
-                  "white (independent per epoch)")
+  a->sre_only
+      ->add_option("--nav-prior", o.solve.nav_prior,
+                   "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
+                   "white (independent per epoch)")
       ->capture_default_str();
-  cmd->add_option("--nav-error", o.nav_error,
-                  "navigation error model beyond nav0's std columns, repeatable: "
-                  "position_sigma_m=S[,S,S], position_tau_s=T, attitude_sigma_deg=S[,S,S], "
-                  "attitude_tau_s=T (defaults 0.4,0.3,0.8 m / 60 s, 0.02,0.02,0.05 deg / 100 s)");
-  cmd->add_option("--focal-prior", o.focal_prior,
-                  "focal lengths' prior: structured (common scale, right/left ratio, pixel "
-                  "aspects) | independent")
+  a->sre_only->add_option(
+      "--nav-error", o.nav_error,
+      "navigation error model beyond nav0's std columns, repeatable: "
+      "position_sigma_m=S[,S,S], position_tau_s=T, attitude_sigma_deg=S[,S,S], "
+      "attitude_tau_s=T (defaults 0.4,0.3,0.8 m / 60 s, 0.02,0.02,0.05 deg / 100 s)");
+  a->sre_only
+      ->add_option("--focal-prior", o.focal_prior,
+                   "focal lengths' prior: structured (common scale, right/left ratio, pixel "
+                   "aspects) | independent")
       ->capture_default_str();
   cmd->add_flag("!--no-acceptance", o.acceptance,
                 "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
                 "false)");
-  cmd->add_option("--systematic-px", o.solve.systematic_px,
-                  "systematic keypoint error the hold-by-prior decision allows for, px RMS "
-                  "(0: statistics only)")
+  a->sre_only
+      ->add_option("--systematic-px", o.solve.systematic_px,
+                   "systematic keypoint error the hold-by-prior decision allows for, px RMS "
+                   "(0: statistics only)")
       ->capture_default_str();
-  cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
-                "do not hold what the data cannot support at the prior");
+  a->sre_only->add_flag("!--no-hold", o.solve.hold_unsupported,
+                        "do not hold what the data cannot support at the prior");
 }
 
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {

@@ -137,6 +137,12 @@ void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
       acceptance.accepted ? "this calibration" : "the initial calibration (" + init + ")";
 }
 
+AcceptanceResult AcceptanceSwitchedOff() {
+  AcceptanceResult a;
+  a.reasons.push_back("acceptance test switched off (--no-acceptance)");
+  return a;
+}
+
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init) {
   if (acceptance.accepted) {
     std::cerr << "selfcal: accepted (held-out coplanarity median " << acceptance.initial_median_px

@@ -62,6 +62,8 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
 // 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
 // or the initial one, `init`) of `info`.
 void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, CalibrationInfo* info);
+// The verdict of a run with --no-acceptance: not accepted, the reason that the test is off.
+AcceptanceResult AcceptanceSwitchedOff();
 // The verdict on stderr: accepted with the held-out figures, or not with the reasons.
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
 

@@ -90,7 +90,7 @@ EpipolarMatches MatchPairs(const SelfCalibrationOptions& opt, const StereoRig& r
         OutlierInjector(opt.inject_outliers, opt.inject_seed, rig.left.width, rig.left.height)
             .Inject(&m.build.matches);
   for (const StereoMatch& s : m.build.matches) {
-    if (IsHeldOut(s.epoch))
+    if (opt.acceptance && IsHeldOut(s.epoch))
       m.held_out.push_back({s.epoch, s.ql, s.qr});
     else
       m.solve.push_back(s);
@@ -123,9 +123,10 @@ EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolv
 }
 
 // The do-no-harm test on the held-out pairs, every free parameter's move against the 1-sigma the
-// data support.
-AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMatch>& held_out,
-                        const StereoRig& initial) {
+// data support (none with --no-acceptance: then every pair was solved on).
+AcceptanceResult Accept(const SelfCalibrationOptions& opt, const EpipolarSolve& solved,
+                        const std::vector<HeldOutMatch>& held_out, const StereoRig& initial) {
+  if (!opt.acceptance) return AcceptanceSwitchedOff();
   const EpipolarSolution& sol = solved.solution;
   const std::array<double, kEpipolarStateSize> x0 = EpipolarStateFromRig(initial);
   std::vector<ParameterMove> moves;
@@ -281,7 +282,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   const EpipolarSolution& sol = solved.solution;
 
   EpipolarCalibrationResult res;
-  res.acceptance = Accept(solved, matches.held_out, in.init.rig);
+  res.acceptance = Accept(opt, solved, matches.held_out, in.init.rig);
   res.info = SelfcalInfoHeader("epipolar", kEpipolarMethodDetail, in.init.rig.left.lens, opt);
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),
                                          static_cast<int>(pairs.size()), matches.injected);

@@ -103,7 +103,8 @@ EpipolarSolution SolveEpipolarIncremental(
 
 // The whole command: session (no navigation needed) + initial CALDIR -> CALDIR. Takes the
 // selfcal options (session, init, out, prior, mode, free, robust, frames, pixel sigma, matching,
-// inject_outliers, force, verbose); the SRE-only ones are ignored. Errors as RunSelfCalibration.
+// inject_outliers, acceptance, force, verbose); the CLI refuses the SRE-only ones (apps/
+// cmd_selfcal.cc). Errors as RunSelfCalibration.
 struct EpipolarCalibrationResult {
   CalibrationInfo info;  // calibration.json as written (without the CALDIR writer's keys)
   EpipolarSolution solution;

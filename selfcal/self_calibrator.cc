@@ -430,7 +430,7 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
   }
   const SreSolution& sol = solved.solution;
   if (!opt.acceptance) {
-    v.acceptance.reasons.push_back("acceptance test switched off (--no-acceptance)");
+    v.acceptance = AcceptanceSwitchedOff();
     return v;
   }
   const std::vector<HeldOutMatch> matches = MatchHeldOut(

@@ -70,6 +70,17 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   // The output exists: no overwrite without --force.
   CHECK(RunCli(base + " --out " + tmp / "epi").exit_code == 2);
 
+  // --no-acceptance: every pair solved on, the test off and named as the reason.
+  r = RunCli(base + " --no-acceptance --out " + tmp / "noacc");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json na = ReadJson(tmp / "noacc/calibration.json");
+  CHECK(na["accepted"] == false);
+  CHECK(na["acceptance"].dump().find("--no-acceptance") != std::string::npos);
+  CHECK(na["matches"]["held_out"] == 0);
+  CHECK(na["matches"]["solve"] == na["matches"]["stereo"]);
+  CheckCalibrationSchema(tmp / "noacc");
+
   // Incremental: one filtered estimate per solve epoch (pairs 4 and 9 are held out).
   r = RunCli(base + " --mode incremental --out " + tmp / "inc");
   INFO(r.output);
@@ -110,4 +121,25 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
     const double closer = c["distance_to_truth"][c["closer"].get<std::string>()];
     for (const auto& [name, d] : c["distance_to_truth"].items()) CHECK(closer <= d.get<double>());
   }
+}
+
+TEST_CASE("selfcal: an option of the other method exits 2 naming it, before any input is read",
+          "[selfcal][epipolar]") {
+  TempDir tmp("epipolar-options");
+  const std::string base =
+      "selfcal --session " + tmp / "none" + " --init " + tmp / "none" + " --out " + tmp / "x";
+  for (const std::string sre_only :
+       {"--constellations sre1", "--temporal-gap 4", "--no-whitening", "--per-cell 2",
+        "--nav-prior white", "--nav-error position_tau_s=10", "--focal-prior independent",
+        "--systematic-px 0", "--no-hold"}) {
+    const auto r = RunCli(base + " --method epipolar " + sre_only);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    const std::string name = sre_only.substr(0, sre_only.find(' '));
+    CHECK(r.output.find(name + ": an option of --method sre only") != std::string::npos);
+  }
+  const auto r = RunCli(base + " --max-pairs 10");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("--max-pairs: an option of --method epipolar only") != std::string::npos);
+  CHECK_FALSE(fs::exists(tmp / "x"));
 }

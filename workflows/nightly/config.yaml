@@ -43,7 +43,9 @@ method: auto
 # Stereo pairs used by selfcal (the first N; 0: all). Short test sessions use all of theirs.
 selfcal_frames: 0
 
-# Extra `stereocal selfcal` options, e.g. ["--features", "akaze"].
+# Extra `stereocal selfcal` options, e.g. ["--features", "akaze"]. With method `both` they go to
+# both methods, so only options both honour (selfcal refuses, exit 2, an option of the other
+# method: docs/selfcal.md "Options per method").
 selfcal_args: []
 
 # Stereo pairs evaluated per calibration (evenly spaced; 0: all). SGBM and the ground truth
