@@ -7,3 +7,9 @@ set_tests_properties(bench_selfcal_methods_smoke PROPERTIES LABELS integration T
 add_test(NAME bench_kitti_helpers
   COMMAND ${STEREOCAL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/kitti_helpers_test.py)
 set_tests_properties(bench_kitti_helpers PROPERTIES LABELS unit TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# bench/kitti_table.py (the table of bench/bench_kitti.sh) on hand-made run files: the KITTI
+# fixture of the import-kitti tests is too small for selfcal to run (label bench).
+add_test(NAME bench_kitti_table
+  COMMAND ${STEREOCAL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/kitti_table_test.py)
+set_tests_properties(bench_kitti_table PROPERTIES LABELS bench TIMEOUT 60 SKIP_RETURN_CODE 77)
