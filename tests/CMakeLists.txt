@@ -1,6 +1,6 @@
 # Catch2 tests, one executable per module and label. Labels (ctest -L): unit (seconds),
 # integration (CLI and multi-module runs), data (real public data in tests/data), regression,
-# browser.
+# browser; bench (tests/bench: the bench scripts' helpers, Python).
 add_library(stereocal_test_main OBJECT test_main.cc)
 target_link_libraries(stereocal_test_main PUBLIC Catch2::Catch2)
 
