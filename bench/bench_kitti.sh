@@ -61,9 +61,13 @@ echo "cores: $(nproc), load: $(cut -d' ' -f1-3 /proc/loadavg), drive: $DRIVE, pa
 
 # The unchanged session and the drive's calibration (the initial CALDIR of every run).
 if [ ! -f "$WORK/cal/calibration.json" ]; then
+  rc=0
   "$CLI" import-kitti --drive "$DRIVE" --out "$WORK/session" --calib-out "$WORK/cal" --pair "$PAIR" \
-    ${FRAMES:+--frames "$FRAMES"} --force > "$WORK/import.log" 2>&1 ||
-    { echo "bench_kitti: import-kitti failed (exit $?), see $WORK/import.log" >&2; exit 1; }
+    ${FRAMES:+--frames "$FRAMES"} --force > "$WORK/import.log" 2>&1 || rc=$?
+  if [ "$rc" != 0 ]; then  # import-kitti's exit code: 2 for a bad drive, 1 for a failure
+    echo "bench_kitti: import-kitti failed (exit $rc): $(tail -n 1 "$WORK/import.log")" >&2
+    exit "$rc"
+  fi
 fi
 
 selected() {  # NAME -> true when --runs is empty or names it; the unchanged run always (the
