@@ -41,6 +41,7 @@ METHODS = ("init", "sre", "epipolar")
 # Targets of a calibration that is accepted (docs/real-data.md "Targets").
 LIDAR_YAW_DEG = 0.01        # |yaw - LiDAR yaw|
 LIDAR_SCALE_PCT = 0.5       # |f B scale error|, or no further from LiDAR than the initial one
+                            # on the unchanged session
 UNCHANGED_ROLL_PITCH_DEG = 0.04
 RECOVERY_YAW_DEG = 0.01
 RECOVERY_ROLL_PITCH_DEG = 0.02
@@ -193,13 +194,17 @@ def target_misses(row, unchanged, init_scale):
     return misses
 
 
-def run_rows(work, name, init, unchanged_cals):
-    """The rows of one run (init, sre, epipolar), and its calibrations by method."""
+def run_rows(work, name, init, reference):
+    """The rows of one run (init, sre, epipolar), its calibrations by method and the initial
+    calibration's LiDAR scale error. reference: the unchanged run's calibrations ("cals") and
+    that scale error ("init_scale"), which the scale target compares with: on a perturbed
+    session the initial calibration is wrong by the change itself."""
     run_dir = os.path.join(work, "runs", name)
     change = read_json(os.path.join(run_dir, "change.json"), "change")
     summary_path = os.path.join(run_dir, "eval", "summary.json")
     summary = read_json(summary_path, "eval summary") if os.path.exists(summary_path) else {}
-    init_scale = lidar_fit(summary, "init")[1]
+    own_init_scale = lidar_fit(summary, "init")[1]
+    init_scale = own_init_scale if name == "unchanged" else reference["init_scale"]
     rows, cals = [], {}
     for method in METHODS:
         row = {"run": name, "method": method, "change": change}
@@ -208,12 +213,12 @@ def run_rows(work, name, init, unchanged_cals):
             ref = None
         else:
             cal, row["accepted"], row["wall_s"] = method_status(run_dir, method)
-            ref = init if name == "unchanged" else unchanged_cals.get(method)
+            ref = init if name == "unchanged" else reference["cals"].get(method)
         if cal is not None:
             row_figures(row, cal, ref, change, lidar_fit(summary, method), init_scale)
             cals[method] = cal
         rows.append(row)
-    return rows, cals
+    return rows, cals, own_init_scale
 
 
 def run_names(work):
@@ -228,11 +233,11 @@ def run_names(work):
 
 def table_rows(work):
     init = calibration(os.path.join(work, "cal", "calibration.json"))
-    rows, unchanged_cals = [], {}
+    rows, reference = [], {}
     for name in run_names(work):
-        r, cals = run_rows(work, name, init, unchanged_cals)
+        r, cals, init_scale = run_rows(work, name, init, reference)
         if name == "unchanged":
-            unchanged_cals = cals
+            reference = {"cals": cals, "init_scale": init_scale}
         rows.extend(r)
     return rows
 

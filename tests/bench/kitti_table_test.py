@@ -49,16 +49,16 @@ def left_from_right(rpy_deg):
     return Rotation.from_euler("YXZ", [yaw, pitch, roll], degrees=True)
 
 
-def calibration(rotation, ratio, sigma_deg=None, accepted=True, reasons=(), epipolar=False):
+def calibration(rotation, ratio, sigma_deg=None, accepted=True, reasons=(), epipolar=False, fx_sigma=0.7):
     """A calibration.json with left_from_right = rotation (a SciPy Rotation)."""
     rt = list(rotation.inv().as_rotvec()) + [-0.54, 0.0, 0.0]
     names = ["left.fx", "right.fx", "roll", "pitch", "yaw"] + (["right.focal_ratio"] if epipolar else [])
-    sig = [0.7, 0.7] + [math.radians(s) for s in (sigma_deg or (0.01, 0.01, 0.01))] + \
+    sig = [fx_sigma, fx_sigma] + [math.radians(s) for s in (sigma_deg or (0.01, 0.01, 0.01))] + \
         ([0.0002] if epipolar else [])
     free = names[2:] if epipolar else names
     cov = np.diag(np.square(sig))
     if not epipolar:
-        cov[0, 1] = cov[1, 0] = 0.5 * 0.7 * 0.7  # correlated focal lengths
+        cov[0, 1] = cov[1, 0] = 0.5 * fx_sigma**2  # correlated focal lengths
     return {"right_from_left": {"rt": rt}, "left": {"intrinsics": [FX, FX, 600, 170]},
             "right": {"intrinsics": [FX * ratio, FX * ratio, 600, 170]}, "accepted": accepted,
             "acceptance": {"reasons": list(reasons)}, "observability": {"held_by_prior": []},
@@ -95,13 +95,15 @@ def make_work(work):
                "epipolar": (0, calibration(left_from_right((0, 0, -0.5)), 1.0004, accepted=False,
                                            reasons=["yaw moved 4.1 sigma"], epipolar=True))},
               {"init": (0.005, -0.3), "sre": (0.004, -1.6), "epipolar": (-0.5, -0.3)})
-    # yaw 0.25 and focal x1.003: SRE finds the yaw 0.003 deg short and the ratio 0.02 % long;
-    # epipolar fails.
+    # yaw 0.25 and focal x1.003: SRE finds the yaw 0.003 deg short and the ratio 0.02 % long, its
+    # f B 0.8 % off the LiDAR (1 % focal sigma): beyond 0.5 % and further than the drive's
+    # calibration on the unchanged session (-0.3 %), though nearer than the initial calibration
+    # on this perturbed session (-7 %), which is not the reference; epipolar fails.
     # The found rig: the unchanged run's, turned by the known change, then by the error.
     found_rig = sre_rig * left_from_right((0, 0, 0.25)) * left_from_right((0, 0, -0.003))
-    found = calibration(found_rig, 1.0005 * 1.003 * 1.0002, (0.01, 0.01, 0.002))
+    found = calibration(found_rig, 1.0005 * 1.003 * 1.0002, (0.01, 0.01, 0.002), fx_sigma=7.0)
     write_run(work, "combined", ([0, 0, 0.25], 1.003), {"sre": (0, found), "epipolar": (1, None)},
-              {"init": (-0.245, -0.3), "sre": (0.001, -0.1)})
+              {"init": (-0.245, -7.0), "sre": (0.001, -0.8)})
 
 
 def run(*args):
@@ -133,10 +135,11 @@ def test_table(work):
     check("recovery roll/pitch", abs(sre_c["roll_err_deg"]) < 1e-6 and abs(sre_c["pitch_err_deg"]) < 1e-6)
     check("recovery focal ratio", abs(sre_c["focal_ratio_err_pct"] - 0.02) < 1e-6,
           f"{sre_c['focal_ratio_err_pct']}")
-    # yaw 0.003 deg over 0.002 deg; the ratio's sigma: var = 2 s^2 (1 - 0.5) / FX^2 -> 0.1 %,
-    # 0.02 / 0.1; LiDAR scale 0.1 / 0.1, yaw 0.001 / 0.002.
+    # yaw 0.003 deg over 0.002 deg; the ratio's sigma: var = 2 s^2 (1 - 0.5) / FX^2 -> 1 %,
+    # 0.02 / 1; LiDAR scale 0.8 / 1, yaw 0.001 / 0.002.
     check("recovery coverage", abs(sre_c["coverage"] - 1.5) < 1e-6, f"{sre_c['coverage']} {sre_c['coverage_of']}")
-    check("recovery targets", sre_c["target_misses"] == [], str(sre_c["target_misses"]))
+    check("recovery targets: scale against the unchanged session's init",
+          sre_c["target_misses"] == ["LiDAR scale -0.80 %"], str(sre_c["target_misses"]))
     check("not accepted with reason", rows[("unchanged", "epipolar")]["accepted"] == "no: yaw moved 4.1 sigma")
     check("failed run named", rows[("combined", "epipolar")]["accepted"].startswith("failed (exit 1): selfcal: error"))
     check("init row LiDAR", rows[("combined", "init")]["lidar_yaw_err_deg"] == -0.245)
