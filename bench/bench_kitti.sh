@@ -75,11 +75,11 @@ selected() {  # NAME -> true when --runs is empty or names it; the unchanged run
   [ "$1" = unchanged ] || [ -z "$RUNS" ] || [[ " $RUNS " == *" $1 "* ]]
 }
 
-run_one() {  # NAME ROTATION FOCAL
+run_one() {  # NAME ROTATION FOCAL ORDER (the run's place in RUN_SET: the table's row order)
   local name="$1" rot="$2" focal="$3" R="$WORK/runs/$1" S="$WORK/session"
   mkdir -p "$R"
-  printf '{"name": "%s", "right_rotation_deg": [%s], "right_focal_scale": %s}\n' \
-    "$name" "$rot" "$focal" > "$R/change.json"
+  printf '{"name": "%s", "right_rotation_deg": [%s], "right_focal_scale": %s, "order": %s}\n' \
+    "$name" "$rot" "$focal" "$4" > "$R/change.json"
   if [ "$name" != unchanged ]; then
     S="$R/session"
     [ -f "$S/session.yaml" ] ||
@@ -108,8 +108,10 @@ run_one() {  # NAME ROTATION FOCAL
   echo "== $name done ($(date -u +%H:%M:%S))" >&2
 }
 
+order=0
 for spec in $RUN_SET; do
   IFS=: read -r name rot focal <<< "$spec"
-  selected "$name" && run_one "$name" "$rot" "$focal"
+  if selected "$name"; then run_one "$name" "$rot" "$focal" "$order"; fi
+  order=$((order + 1))
 done
 "$PY" "$here/bench/kitti_table.py" "$WORK" ${JSON:+--json "$JSON"} | tee "$WORK/table.md"

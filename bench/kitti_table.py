@@ -221,14 +221,20 @@ def run_rows(work, name, init, reference):
     return rows, cals, own_init_scale
 
 
+def run_order(runs_dir, name):
+    """(place in bench_kitti.sh's set, change.json time): the table's row order."""
+    path = os.path.join(runs_dir, name, "change.json")
+    return read_json(path, "change").get("order", math.inf), os.path.getmtime(path)
+
+
 def run_names(work):
-    """The runs in the order the bench made them: unchanged first, then by change.json time."""
+    """The runs in bench_kitti.sh's order (unchanged first), else in the order they were made."""
     runs_dir = os.path.join(work, "runs")
     if not os.path.isdir(os.path.join(runs_dir, "unchanged")):
         raise InputError(f"{runs_dir}/unchanged: missing (the unchanged run is every recovery's reference)")
     others = [n for n in os.listdir(runs_dir) if n != "unchanged"
               and os.path.exists(os.path.join(runs_dir, n, "change.json"))]
-    return ["unchanged"] + sorted(others, key=lambda n: os.path.getmtime(os.path.join(runs_dir, n, "change.json")))
+    return ["unchanged"] + sorted(others, key=lambda n: run_order(runs_dir, n))
 
 
 def table_rows(work):
