@@ -72,10 +72,10 @@ def summary(fits):
     return {"calibrations": cals}
 
 
-def write_run(work, name, change, methods, fits):
+def write_run(work, name, change, methods, fits, order):
     d = os.path.join(work, "runs", name)
     write(os.path.join(d, "change.json"), {"name": name, "right_rotation_deg": change[0],
-                                           "right_focal_scale": change[1]})
+                                           "right_focal_scale": change[1], "order": order})
     for method, (code, cal) in methods.items():
         write(os.path.join(d, f"{method}.exit"), f"{code}\n")
         write(os.path.join(d, f"{method}.wall_s"), "12.5\n")
@@ -94,7 +94,7 @@ def make_work(work):
               {"sre": (0, calibration(sre_rig, 1.0005, (0.01, 0.01, 0.002))),
                "epipolar": (0, calibration(left_from_right((0, 0, -0.5)), 1.0004, accepted=False,
                                            reasons=["yaw moved 4.1 sigma"], epipolar=True))},
-              {"init": (0.005, -0.3), "sre": (0.004, -1.6), "epipolar": (-0.5, -0.3)})
+              {"init": (0.005, -0.3), "sre": (0.004, -1.6), "epipolar": (-0.5, -0.3)}, 0)
     # yaw 0.25 and focal x1.003: SRE finds the yaw 0.003 deg short and the ratio 0.02 % long, its
     # f B 0.8 % off the LiDAR (1 % focal sigma): beyond 0.5 % and further than the drive's
     # calibration on the unchanged session (-0.3 %), though nearer than the initial calibration
@@ -103,7 +103,9 @@ def make_work(work):
     found_rig = sre_rig * left_from_right((0, 0, 0.25)) * left_from_right((0, 0, -0.003))
     found = calibration(found_rig, 1.0005 * 1.003 * 1.0002, (0.01, 0.01, 0.002), fx_sigma=7.0)
     write_run(work, "combined", ([0, 0, 0.25], 1.003), {"sre": (0, found), "epipolar": (1, None)},
-              {"init": (-0.245, -7.0), "sre": (0.001, -0.8)})
+              {"init": (-0.245, -7.0), "sre": (0.001, -0.8)}, 7)
+    # Made after "combined" but first in the bench's set: the rows follow the set; not run yet.
+    write_run(work, "yaw0.05", ([0, 0, 0.05], 1), {}, {}, 1)
 
 
 def run(*args):
@@ -117,7 +119,7 @@ def test_table(work):
     check("exit 0", code == 0, err)
     lines = [x for x in out.splitlines() if x.startswith("| ") and not x.startswith("| run")]
     keys = [tuple(c.strip() for c in x.split("|")[1:4:2]) for x in lines]
-    expected = [(r, m) for r in ("unchanged", "combined") for m in ("init", "sre", "epipolar")]
+    expected = [(r, m) for r in ("unchanged", "yaw0.05", "combined") for m in ("init", "sre", "epipolar")]
     check("markdown rows", keys == expected, str(keys))
     doc = json.load(open(out_json))
     jsonschema.validate(doc, json.load(open(SCHEMA)))
@@ -143,6 +145,7 @@ def test_table(work):
     check("not accepted with reason", rows[("unchanged", "epipolar")]["accepted"] == "no: yaw moved 4.1 sigma")
     check("failed run named", rows[("combined", "epipolar")]["accepted"].startswith("failed (exit 1): selfcal: error"))
     check("init row LiDAR", rows[("combined", "init")]["lidar_yaw_err_deg"] == -0.245)
+    check("a run not made yet", rows[("yaw0.05", "sre")]["accepted"] == "not run")
 
 
 def test_bad_input(work):
