@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "apps/pair_tolerance.h"
 #include "selfcal/epipolar_calibrator.h"
+#include "selfcal/observability.h"
 #include "selfcal/self_calibrator.h"
 
 namespace stereocal::apps {
@@ -55,8 +56,9 @@ int PrintSre(const selfcal::SelfCalibrationResult& r, const std::string& out, bo
   for (const char* c : {"sre1", "sre2"})
     if (t.contains(c)) std::cout << "  " << c << " triplets: " << t[c].dump() << "\n";
   std::cout << "  timings [s]: " << nlohmann::json(r.info.timings_s).dump() << "\n";
-  for (const auto& w : r.info.observability.at("weakest"))
-    std::cout << "  weak: " << w["summary"].get<std::string>() << "\n";
+  for (const selfcal::ObservedDirection& w :
+       selfcal::ParseObservability(r.info.observability).weakest)
+    std::cout << "  weak: " << w.summary << "\n";
   return 0;
 }
 

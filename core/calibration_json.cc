@@ -2,11 +2,11 @@
 #include "core/calibration_json.h"
 
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
 #include "core/calibration_io.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/version.h"
 
 namespace stereocal {
@@ -15,47 +15,11 @@ namespace {
 
 using nlohmann::json;
 
-[[noreturn]] void Bad(const std::string& key, const std::string& what) {
-  throw InputError("'" + key + "' " + what);
-}
-
-std::string StringOf(const json& j, const std::string& key) {
-  if (!j.is_string()) Bad(key, "must be a string");
-  return j.get<std::string>();
-}
-
-// A number; null reads as NaN (nlohmann::json writes non-finite doubles as null).
-double NumberOf(const json& j, const std::string& key) {
-  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!j.is_number()) Bad(key, "must be a number");
-  return j.get<double>();
-}
-
-std::vector<double> NumbersOf(const json& j, const std::string& key) {
-  if (!j.is_array()) Bad(key, "must be an array of numbers");
-  std::vector<double> out;
-  for (size_t i = 0; i < j.size(); ++i)
-    out.push_back(NumberOf(j[i], key + "[" + std::to_string(i) + "]"));
-  return out;
-}
-
-std::vector<std::string> StringsOf(const json& j, const std::string& key) {
-  if (!j.is_array()) Bad(key, "must be an array of strings");
-  std::vector<std::string> out;
-  for (size_t i = 0; i < j.size(); ++i)
-    out.push_back(StringOf(j[i], key + "[" + std::to_string(i) + "]"));
-  return out;
-}
-
-const json& ObjectOf(const json& j, const std::string& key) {
-  if (!j.is_object()) Bad(key, "must be an object");
-  return j;
-}
-
 void CheckSameLength(const CalibrationState& s) {
   auto check = [&](size_t n, const char* key) {
     if (n != s.names.size())
-      Bad(std::string("state.") + key,
+      BadJsonField(
+          std::string("state.") + key,
           "has " + std::to_string(n) + " entries, 'state.names' " + std::to_string(s.names.size()));
   };
   check(s.values.size(), "values");
@@ -63,30 +27,30 @@ void CheckSameLength(const CalibrationState& s) {
 }
 
 CalibrationState ParseState(const json& j) {
-  ObjectOf(j, "state");
+  JsonObject(j, "state");
   CalibrationState s;
   for (const auto& [key, value] : j.items()) {
     const std::string path = "state." + key;
     if (key == "names") {
-      s.names = StringsOf(value, path);
+      s.names = JsonStrings(value, path);
     } else if (key == "values") {
-      s.values = NumbersOf(value, path);
+      s.values = JsonNumbers(value, path);
     } else if (key == "sigma") {
-      s.sigma = NumbersOf(value, path);
+      s.sigma = JsonNumbers(value, path);
     } else if (key == "free") {
-      s.free = StringsOf(value, path);
+      s.free = JsonStrings(value, path);
     } else if (key == "covariance") {
-      if (!value.is_array()) Bad(path, "must be an array of rows");
+      if (!value.is_array()) BadJsonField(path, "must be an array of rows");
       for (size_t r = 0; r < value.size(); ++r)
-        s.covariance.push_back(NumbersOf(value[r], path + "[" + std::to_string(r) + "]"));
+        s.covariance.push_back(JsonNumbers(value[r], path + "[" + std::to_string(r) + "]"));
     } else if (key == "covariance_names") {
-      s.covariance_names = StringsOf(value, path);
+      s.covariance_names = JsonStrings(value, path);
     } else if (key == "covariance_note") {
-      s.covariance_note = StringOf(value, path);
+      s.covariance_note = JsonString(value, path);
     } else if (key == "variance_factor") {
-      s.variance_factor = NumberOf(value, path);
+      s.variance_factor = JsonNumber(value, path);
     } else if (key == "baseline_m") {
-      s.baseline_m = NumberOf(value, path);
+      s.baseline_m = JsonNumber(value, path);
     } else {
       s.extra[key] = value;
     }
@@ -110,9 +74,9 @@ json StateJson(const CalibrationState& s) {
 }
 
 std::map<std::string, double> TimingsOf(const json& j) {
-  ObjectOf(j, "timings_s");
+  JsonObject(j, "timings_s");
   std::map<std::string, double> out;
-  for (const auto& [key, value] : j.items()) out[key] = NumberOf(value, "timings_s." + key);
+  for (const auto& [key, value] : j.items()) out[key] = JsonNumber(value, "timings_s." + key);
   return out;
 }
 
@@ -151,30 +115,30 @@ CalibrationInfo ParseCalibrationInfo(const json& j) {
   if (!j.is_object()) throw InputError("must hold a JSON object");
   for (const auto& [key, value] : j.items()) {
     if (key == "format") {
-      info.format = StringOf(value, key);
+      info.format = JsonString(value, key);
     } else if (key == "method") {
-      info.method = StringOf(value, key);
+      info.method = JsonString(value, key);
     } else if (key == "method_detail") {
-      info.method_detail = StringOf(value, key);
+      info.method_detail = JsonString(value, key);
     } else if (key == "software_version") {
-      info.software_version = StringOf(value, key);
+      info.software_version = JsonString(value, key);
     } else if (key == "software_git") {
-      info.software_git = StringOf(value, key);
+      info.software_git = JsonString(value, key);
     } else if (key == "lens_model") {
-      info.lens_model = StringOf(value, key);
+      info.lens_model = JsonString(value, key);
     } else if (key == "inputs") {
-      info.inputs = ObjectOf(value, key);
+      info.inputs = JsonObject(value, key);
     } else if (key == "options") {
-      info.options = ObjectOf(value, key);
+      info.options = JsonObject(value, key);
     } else if (key == "state") {
       info.state = ParseState(value);
     } else if (key == "accepted") {
-      if (!value.is_boolean()) Bad(key, "must be true or false");
+      if (!value.is_boolean()) BadJsonField(key, "must be true or false");
       info.accepted = value.get<bool>();
     } else if (key == "acceptance") {
-      info.acceptance = ObjectOf(value, key);
+      info.acceptance = JsonObject(value, key);
     } else if (key == "observability") {
-      info.observability = ObjectOf(value, key);
+      info.observability = JsonObject(value, key);
     } else if (key == "timings_s") {
       info.timings_s = TimingsOf(value);
     } else {

@@ -13,6 +13,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
+#include "selfcal/observability.h"
 
 namespace stereocal::selfcal {
 
@@ -31,8 +32,6 @@ constexpr const char* kEpipolarCovarianceNote =
     "Rx(pitch) Rz(roll)); right.focal_ratio = right.fy / left.fy (right.fx keeps its "
     "fx/fy); everything else is held at the initial calibration, and state.sigma gives it the "
     "initial calibration's 1-sigma with the drift at sea (epipolar_consider.h; 0 without a prior)";
-
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // --- phase 1: options and the prior -----------------------------------------------------------
 
@@ -179,24 +178,20 @@ CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSo
   return st;
 }
 
-nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
-  nlohmann::json per = nlohmann::json::array();
-  for (const CoordinateSupport& r : sol.observability)
-    per.push_back({{"name", r.name},
-                   {"prior_sigma", Num(r.prior_sigma)},
-                   {"data_sigma", Num(r.data_sigma)},
-                   {"posterior_sigma", Num(r.posterior_sigma)},
-                   {"consider_sigma", Num(r.consider_sigma)},
-                   {"held_by_prior", r.held_by_prior}});
-  return {{"parameters", per},
-          {"weakest", sol.weakest_direction},
-          {"not_observable",
-           {"common focal scale (left and right focal lengths together)", "baseline length",
-            "baseline direction against the rotation (held at the initial calibration)"}},
-          {"note",
-           "coplanarity of stereo matches sees the relative rotation, the right/left focal ratio "
-           "and the right principal point (the latter nearly degenerate with yaw and pitch); "
-           "data_sigma: from the data alone; held_by_prior: data_sigma > prior_sigma"}};
+Observability EpipolarObservability(const EpipolarSolution& sol) {
+  Observability o;
+  o.support = sol.observability;
+  // The solver names the weakest direction in words only.
+  if (!sol.weakest_direction.empty()) o.weakest.push_back({"", sol.weakest_direction, {}, {}});
+  o.not_observable = {"common focal scale (left and right focal lengths together)",
+                      "baseline length",
+                      "baseline direction against the rotation (held at the initial calibration)"};
+  o.note =
+      "coplanarity of stereo matches sees the relative rotation, the right/left focal ratio and "
+      "the right principal point (the latter nearly degenerate with yaw and pitch); data_sigma: "
+      "from the data alone; consider_sigma: the held parameters' share; held_by_prior: "
+      "data_sigma > prior_sigma (reported only, nothing is re-solved)";
+  return o;
 }
 
 nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,
@@ -286,7 +281,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),
                                          static_cast<int>(pairs.size()), matches.injected);
   res.info.state = EpipolarCalibrationState(solved.rig, sol, so.held);
-  res.info.observability = EpipolarObservabilityJson(sol);
+  res.info.observability = ToJson(EpipolarObservability(sol));
   SetVerdict(res.acceptance, opt.init, &res.info);
   res.info.extra = EpipolarResultsJson(sol, matches);
   res.info.extra["relative_deg"] = RelativeDegJson(RigState::FromRig(solved.rig));

@@ -18,6 +18,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
+#include "selfcal/observability.h"
 
 namespace stereocal::selfcal {
 
@@ -520,56 +521,32 @@ nlohmann::json TripletsJson(const TripletBuild& tb, const bool (&use)[kNumConste
   return j;
 }
 
-nlohmann::json WeakDirectionsJson(const std::vector<WeakDirection>& weakest) {
-  nlohmann::json weak = nlohmann::json::array();
+std::vector<ObservedDirection> ObservedDirections(const std::vector<WeakDirection>& weakest) {
+  std::vector<ObservedDirection> out;
   for (const WeakDirection& w : weakest) {
-    nlohmann::json comp = nlohmann::json::object();
-    for (const auto& [n, v] : w.components) comp[n] = v;
     std::ostringstream words;
     words << w.words << ": data-only 1-sigma along it = " << std::setprecision(3)
           << w.data_sigma_in_prior_sigmas << " prior sigmas"
           << (w.data_sigma_in_prior_sigmas > 1 ? " (not seen by the data; the prior decides)" : "");
-    weak.push_back({{"direction", w.words},
-                    {"summary", words.str()},
-                    {"data_sigma_in_prior_sigmas", w.data_sigma_in_prior_sigmas},
-                    {"components", comp}});
+    out.push_back({w.words, words.str(), w.data_sigma_in_prior_sigmas, w.components});
   }
-  return weak;
+  return out;
 }
 
-std::vector<std::string> HeldByPrior(const SreSolution& sol) {
-  std::vector<std::string> held;
-  for (const CoordinateSupport& c : sol.support)
-    if (c.held_by_prior) held.push_back(c.name);
-  return held;
-}
-
-nlohmann::json SreObservabilityJson(const SreSolution& sol) {
-  nlohmann::json support = nlohmann::json::array();
-  for (const CoordinateSupport& c : sol.support) {
-    support.push_back(
-        {{"name", c.name},
-         {"prior_sigma", c.prior_sigma},
-         {"posterior_sigma", c.posterior_sigma},
-         {"data_sigma",
-          std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma) : nlohmann::json(nullptr)},
-         {"systematic_sigma", std::isfinite(c.systematic_sigma) ? nlohmann::json(c.systematic_sigma)
-                                                                : nlohmann::json(nullptr)},
-         {"held_by_prior", c.held_by_prior}});
-  }
-  return {
-      {"support", support},
-      {"held_by_prior", HeldByPrior(sol)},
-      {"support_note",
-       "per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: logs): "
-       "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
-       "systematic_sigma: the move a keypoint error of options.systematic_px common to all "
-       "observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) exceeds "
-       "the prior sigma: the value stays at the prior and its sigma is the prior's"},
-      {"weakest", WeakDirectionsJson(sol.weakest)},
-      {"note",
-       "eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
-       "sigma, weakest first"}};
+Observability SreObservability(const SreSolution& sol) {
+  Observability o;
+  o.support = sol.support;
+  o.weakest = ObservedDirections(sol.weakest);
+  o.not_observable = {"baseline length (held at the initial calibration)"};
+  o.note =
+      "support: per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: "
+      "logs): data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add "
+      "nothing); systematic_sigma: the move a keypoint error of options.systematic_px common to "
+      "all observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) "
+      "exceeds the prior sigma: the value stays at the prior and its sigma is the prior's. "
+      "weakest: eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
+      "sigma, weakest first";
+  return o;
 }
 
 CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions& so,
@@ -579,7 +556,7 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
   CalibrationInfo info = SelfcalInfoHeader("sre", kSreMethodDetail, state0.lens, opt);
   info.options = SreOptionsJson(opt, so, epochs, t);
   info.state = SreCalibrationState(state0, sol);
-  info.observability = SreObservabilityJson(sol);
+  info.observability = ToJson(SreObservability(sol));
   SetVerdict(verdict.acceptance, opt.init, &info);
   info.acceptance["held_out_pairs"] = epochs.split.held_out.size();
   info.extra["relative_deg"] = RelativeDegJson(sol.state);
@@ -610,7 +587,7 @@ std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, LensModel 
 }
 
 void ReportHeldByPrior(const SreSolution& sol) {
-  const std::vector<std::string> held = HeldByPrior(sol);
+  const std::vector<std::string> held = Observability{sol.support, {}, {}, {}}.HeldByPrior();
   if (held.empty()) return;
   std::cerr << "selfcal: held at the prior (the data cannot support them):";
   for (const std::string& h : held) std::cerr << " " << h;

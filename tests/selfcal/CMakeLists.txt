@@ -1,6 +1,6 @@
 stereocal_test(selfcal_unit_tests LABEL unit
   SOURCES sre_test.cc nav_error_test.cc focal_prior_test.cc acceptance_wiring_test.cc
-    triplets_test.cc uncertainty_test.cc
+    triplets_test.cc uncertainty_test.cc observability_test.cc
   LIBS stereocal_selfcal stereocal_sim stereocal_core Ceres::ceres ${OpenCV_LIBS})
 target_compile_options(selfcal_unit_tests PRIVATE -Wno-maybe-uninitialized)
 # triplets_test.cc reaches the triplet builder's phases (selfcal/triplets_internal.h, OpenCV types).
