@@ -20,7 +20,7 @@ for feat in sift orb; do
 import json, sys
 j = json.load(open(sys.argv[1])); t = j["timings_s"]; n = j["triplets"]
 print("selfcal s1-apriltags %-5s pairs %d  features+matching %.1f s (features %.1f, matching %.1f)  solve %.1f s  "
-      "triplets sre1 %d sre2 %d" % (sys.argv[2], j["options"]["frames"], t["features"] + t["matching"], t["features"],
+      "triplets sre1 %d sre2 %d" % (sys.argv[2], j["options"]["pairs_used"], t["features"] + t["matching"], t["features"],
                                     t["matching"], t["solve"], n["sre1"]["used"], n["sre2"]["used"]))
 PY
 done

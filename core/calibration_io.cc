@@ -696,16 +696,14 @@ void ReplaceCalDirFiles(const fs::path& tmp, const fs::path& dir,
     fs::remove_all(tmp, ec2);
   };
   fs::create_directories(dir / "ros", ec);
-  for (const char* name : kCalDirFiles) {
+  for (const char* name : kCalDirFiles)
+    if (!files.count(name)) fs::remove(dir / name, ec);
+  for (const auto& [name, text] : files) {
     const fs::path target = dir / name;
-    if (files.count(name)) {
-      fs::rename(tmp / name, target, ec);
-      if (ec) {
-        cleanup();
-        throw FileError(target.string(), "cannot replace: " + ec.message());
-      }
-    } else {
-      fs::remove(target, ec);
+    fs::rename(tmp / name, target, ec);
+    if (ec) {
+      cleanup();
+      throw FileError(target.string(), "cannot replace: " + ec.message());
     }
   }
   cleanup();
@@ -713,7 +711,8 @@ void ReplaceCalDirFiles(const fs::path& tmp, const fs::path& dir,
 
 }  // namespace
 
-void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) {
+void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force,
+                 const std::map<std::string, std::string>& extra_files) {
   const fs::path dir = NormalizedPath(dir_in);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
@@ -723,7 +722,8 @@ void WriteCalDir(const std::string& dir_in, const Calibration& cal, bool force) 
   if (existing && !force) {
     throw OverwriteRefused(dir_in, ExistingOutput::kNonEmptyFolder);
   }
-  const std::map<std::string, std::string> files = CalDirTexts(dir_in, cal);
+  std::map<std::string, std::string> files = CalDirTexts(dir_in, cal);
+  files.insert(extra_files.begin(), extra_files.end());
   const fs::path tmp = WriteTempCalDir(dir_in, dir, files);
   if (existing) {
     ReplaceCalDirFiles(tmp, dir, files);

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -125,8 +126,10 @@ Calibration ReadKalibrCamchain(const std::string& path);
 Calibration ReadCalDir(const std::string& dir);
 // Writes every file of a CALDIR. Refuses (InputError) when `dir` exists and is non-empty, unless
 // `force`. Writes into a temporary sibling and renames, so a failure never leaves a CALDIR that
-// looks valid.
-void WriteCalDir(const std::string& dir, const Calibration& cal, bool force);
+// looks valid. `extra_files` (name -> text, e.g. selfcal's epochs.csv) go into the same
+// temporary folder, so they are in place when the CALDIR appears.
+void WriteCalDir(const std::string& dir, const Calibration& cal, bool force,
+                 const std::map<std::string, std::string>& extra_files = {});
 
 enum class CalFormat { kCalDir, kMrcal, kOpenCv, kRos, kKalibr };
 // Detects the format of PATH: a directory with left.cameramodel is a CALDIR (kCalDir), one with

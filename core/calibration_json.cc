@@ -109,8 +109,23 @@ std::optional<double> CalibrationState::SigmaOf(const std::string& name) const {
   return std::nullopt;
 }
 
+std::optional<double> CalibrationState::SigmaOfReferenceName(const std::string& name) const {
+  const std::optional<double> own = SigmaOf(name);
+  return own ? own : SigmaOf(SelfcalNameOfReference(name).first);
+}
+
+std::pair<std::string, double> SelfcalNameOfReference(const std::string& name) {
+  if (name == "right_from_left.rx") return {"pitch", -1};
+  if (name == "right_from_left.ry") return {"yaw", -1};
+  if (name == "right_from_left.rz") return {"roll", -1};
+  if (name == "right_from_left.ty") return {"ty", -1};
+  if (name == "right_from_left.tz") return {"tz", -1};
+  return {name, 1};
+}
+
 CalibrationInfo ParseCalibrationInfo(const json& j) {
   CalibrationInfo info;
+  SoftwareInfo legacy;
   if (j.is_null()) return info;
   if (!j.is_object()) throw InputError("must hold a JSON object");
   for (const auto& [key, value] : j.items()) {
@@ -120,10 +135,12 @@ CalibrationInfo ParseCalibrationInfo(const json& j) {
       info.method = JsonString(value, key);
     } else if (key == "method_detail") {
       info.method_detail = JsonString(value, key);
-    } else if (key == "software_version") {
-      info.software_version = JsonString(value, key);
+    } else if (key == "software") {
+      info.software = ParseSoftware(value, key);
+    } else if (key == "software_version") {  // before the software block
+      legacy.version = JsonString(value, key);
     } else if (key == "software_git") {
-      info.software_git = JsonString(value, key);
+      legacy.git = JsonString(value, key);
     } else if (key == "lens_model") {
       info.lens_model = JsonString(value, key);
     } else if (key == "inputs") {
@@ -145,6 +162,7 @@ CalibrationInfo ParseCalibrationInfo(const json& j) {
       info.extra[key] = value;
     }
   }
+  if (info.software.empty()) info.software = legacy;
   return info;
 }
 
@@ -154,8 +172,6 @@ json ToJson(const CalibrationInfo& info) {
   const std::pair<const char*, const std::string*> strings[] = {
       {"method", &info.method},
       {"method_detail", &info.method_detail},
-      {"software_version", &info.software_version},
-      {"software_git", &info.software_git},
       {"lens_model", &info.lens_model}};
   for (const auto& [key, value] : strings)
     if (!value->empty()) j[key] = *value;
@@ -165,6 +181,7 @@ json ToJson(const CalibrationInfo& info) {
                                                          {"observability", &info.observability}};
   for (const auto& [key, value] : objects)
     if (!value->is_null()) j[key] = *value;
+  if (!info.software.empty()) j["software"] = ToJson(info.software);
   if (info.state) j["state"] = StateJson(*info.state);
   if (info.accepted) j["accepted"] = *info.accepted;
   if (!info.timings_s.empty()) j["timings_s"] = info.timings_s;
@@ -179,7 +196,7 @@ json CalibrationFileJson(const Calibration& cal) {
     throw std::invalid_argument(std::string("Calibration::info: ") + e.what());
   }
   j["format"] = kCalibrationFormat;
-  j["software"] = {{"name", "stereocal"}, {"version", SoftwareVersion()}, {"git", SoftwareGit()}};
+  if (!j.contains("software")) j["software"] = ToJson(CurrentSoftware());
   j["has_right"] = cal.has_right;
   j["left"] = CameraJson(cal.rig.left);
   if (cal.has_right) {

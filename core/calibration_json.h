@@ -5,8 +5,8 @@
 //
 //   Calibrators fill a CalibrationInfo and store ToJson() in Calibration::info.
 //   WriteCalDir writes CalibrationFileJson(cal): the info passed through ParseCalibrationInfo and
-//   ToJson, plus the keys the CALDIR writer owns (format, software, has_right, left, right,
-//   right_from_left), set from the rig.
+//   ToJson, plus the keys the CALDIR writer owns (format, has_right, left, right,
+//   right_from_left), set from the rig, and 'software' when the info has none.
 //   ReadCalDir checks the file with ParseCalibrationInfo, so Calibration::info holds well-typed
 //   shared keys; readers take the typed view with ParseCalibrationInfo(cal.info).
 #pragma once
@@ -15,7 +15,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "core/version.h"
 
 namespace stereocal {
 
@@ -40,17 +43,29 @@ struct CalibrationState {
 
   // 1-sigma of parameter `name` when the state has it and it is finite.
   std::optional<double> SigmaOf(const std::string& name) const;
+  // The same for a reference-calibration name: `name` itself, else the self-calibration's
+  // parameter that stands for it (SelfcalNameOfReference), so "right_from_left.ry" finds "yaw".
+  std::optional<double> SigmaOfReferenceName(const std::string& name) const;
 };
+
+// The self-calibration parameter (selfcal/rig_state.h) a reference calibration's state name
+// stands for, and the sign between them, to first order: the rotation vector of right_from_left
+// is minus the (pitch, yaw, roll) of left_from_right about (x, y, z), its translation's y, z minus
+// the right camera centre's (ty, tz). Intrinsics keep their names ("left.fx"); others map to
+// themselves with sign +1.
+std::pair<std::string, double> SelfcalNameOfReference(const std::string& reference_name);
 
 struct CalibrationInfo {
   std::string format = kCalibrationFormat;
   // Empty strings and null JSON values are not written.
   std::string method;         // "sre", "epipolar", "reference: board detection, ..."
   std::string method_detail;  // selfcal: the method in words
-  std::string software_version, software_git;  // of the calibrator (core/version.h)
-  std::string lens_model;                      // mrcal name, e.g. "LENSMODEL_OPENCV5"
-  nlohmann::json inputs;                       // selfcal: {session, init, prior}
-  nlohmann::json options;                      // selfcal: the options as run
+  // The calibrator's build (core/version.h); written as the 'software' block. Files written
+  // before the block have 'software_version' and 'software_git', read into it.
+  SoftwareInfo software;
+  std::string lens_model;  // mrcal name, e.g. "LENSMODEL_OPENCV5"
+  nlohmann::json inputs;   // selfcal: {session, init, prior}
+  nlohmann::json options;  // selfcal: the options as run
   std::optional<CalibrationState> state;
   std::optional<bool> accepted;  // selfcal: the do-no-harm verdict (selfcal/acceptance.h)
   nlohmann::json acceptance;     // selfcal: the verdict's figures and reasons

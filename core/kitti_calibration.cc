@@ -218,8 +218,7 @@ Calibration CalDirCalibration(const CalibrationFiles& cal, Pair pair) {
   info.method_detail =
       "the rectified pinhole cameras of P_rect (no distortion, same orientation); "
       "right_from_left from the 4th columns of P_rect";
-  info.software_version = SoftwareVersion();
-  info.software_git = SoftwareGit();
+  info.software = CurrentSoftware();
   info.lens_model = LensModelName(LensModel::kPinhole);
   info.state = PriorState(out.rig);
   info.extra["source_calibration"] = {{"dir", cal.dir},

@@ -1,11 +1,11 @@
 #include "eval/compare.h"
 
-#include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <map>
+#include <optional>
 #include <sstream>
 
+#include "core/calibration_json.h"
 #include "core/error.h"
 #include "eval/output_files.h"
 #include "eval/summary.h"
@@ -27,95 +27,42 @@ void PrepareOutputDir(const std::string& dir, bool force) {
 
 namespace {
 
-std::string Normalise(const std::string& s) {
-  std::string r;
-  for (char c : s)
-    if (std::isalnum(static_cast<unsigned char>(c)))
-      r += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return r;
-}
-
-// calibration.json layouts differ between backends; accepts {"state": {"names", "values",
-// "sigma"|"one_sigma"|"stddev"}} or the same keys at the top level, or {"parameters": [{"name",
-// "value", "sigma"}]}. Returns normalised name -> sigma.
-std::map<std::string, double> SigmaByName(const nlohmann::json& info) {
-  std::map<std::string, double> out;
-  auto from = [&](const nlohmann::json& j) {
-    if (!j.is_object()) return;
-    if (j.contains("names") && j["names"].is_array()) {
-      for (const char* key :
-           {"sigma", "one_sigma", "sigmas", "stddev", "std", "1-sigma", "sigma_1"}) {
-        if (j.contains(key) && j[key].is_array() && j[key].size() == j["names"].size()) {
-          for (size_t i = 0; i < j["names"].size(); ++i)
-            if (j["names"][i].is_string() && j[key][i].is_number())
-              out[Normalise(j["names"][i].get<std::string>())] = j[key][i].get<double>();
-          return;
-        }
-      }
-    }
-    if (j.contains("parameters") && j["parameters"].is_array()) {
-      for (const auto& p : j["parameters"]) {
-        if (!p.is_object() || !p.contains("name") || !p["name"].is_string()) continue;
-        for (const char* key : {"sigma", "one_sigma", "stddev"})
-          if (p.contains(key) && p[key].is_number())
-            out[Normalise(p["name"].get<std::string>())] = p[key].get<double>();
-      }
-    }
-  };
-  from(info);
-  if (info.is_object())
-    for (const char* key : {"state", "result", "estimate"})
-      if (info.contains(key)) from(info[key]);
-  return out;
-}
-
-double FindSigma(const std::map<std::string, double>& sigmas,
-                 const std::vector<std::string>& aliases) {
-  for (const auto& a : aliases) {
-    auto it = sigmas.find(Normalise(a));
-    if (it != sigmas.end()) return it->second;
-  }
-  return -1;
-}
+// -1: the calibration gives no finite 1-sigma for the parameter.
+double SigmaOrUnknown(const std::optional<double>& sigma) { return sigma ? *sigma : -1; }
 
 }  // namespace
 
+// The 1-sigma come from the typed state of calibration.json (core/calibration_json.h): the
+// reference calibration's names, or the self-calibration's parameter standing for each
+// (SelfcalNameOfReference: roll, pitch, yaw, ty, tz). Calibrations read from other formats have
+// none; their converters (core/calibration_io*.cc) read no sigmas.
 std::vector<ParameterRow> ParameterTable(const Calibration& cal) {
-  const auto sigmas = SigmaByName(cal.info);
+  const std::optional<CalibrationState> state = ParseCalibrationInfo(cal.info).state;
+  auto sigma = [&](const std::string& name) {
+    return state ? SigmaOrUnknown(state->SigmaOfReferenceName(name)) : -1.0;
+  };
   std::vector<ParameterRow> rows;
-  auto cam = [&](const CameraModel& c, const std::string& side, const std::string& alt) {
+  auto cam = [&](const CameraModel& c, const std::string& side) {
     for (size_t i = 0; i < c.intrinsics.size(); ++i) {
-      const std::string p = IntrinsicName(static_cast<int>(i));
-      rows.push_back(
-          {side + "." + p, c.intrinsics[i],
-           FindSigma(sigmas, {side + "." + p, side + "_" + p, p + "_" + side, alt + "." + p,
-                              alt + "_" + p, p + "_" + alt, p + (side == "left" ? "0" : "1"),
-                              p + (side == "left" ? "l" : "r")})});
+      const std::string name = side + "." + IntrinsicName(static_cast<int>(i));
+      rows.push_back({name, c.intrinsics[i], sigma(name)});
     }
   };
-  cam(cal.rig.left, "left", "cam0");
-  if (cal.has_right) {
-    cam(cal.rig.right, "right", "cam1");
-    double rt[6];
-    cal.rig.right_from_left.ToRt(rt);
-    const char* rn[3] = {"rx", "ry", "rz"};
-    const char* tn[3] = {"tx", "ty", "tz"};
-    for (int i = 0; i < 3; ++i) {
-      // sigma in calibration.json is taken to be in radians for rotations (converted).
-      double s = FindSigma(
-          sigmas, {std::string("extr.") + rn[i], std::string("r_") + rn[i][1], rn[i],
-                   std::string("right_from_left.") + rn[i], std::string("rt") + std::to_string(i)});
-      rows.push_back({std::string("extr.") + rn[i] + "_deg", rt[i] * 180.0 / M_PI,
-                      s >= 0 ? s * 180.0 / M_PI : -1});
-    }
-    for (int i = 0; i < 3; ++i) {
-      rows.push_back(
-          {std::string("extr.") + tn[i] + "_m", rt[3 + i],
-           FindSigma(sigmas, {std::string("extr.") + tn[i], tn[i], std::string("t_") + tn[i][1],
-                              std::string("right_from_left.") + tn[i],
-                              std::string("rt") + std::to_string(3 + i)})});
-    }
+  cam(cal.rig.left, "left");
+  if (!cal.has_right) return rows;
+  cam(cal.rig.right, "right");
+  double rt[6];
+  cal.rig.right_from_left.ToRt(rt);
+  const char* rn[3] = {"rx", "ry", "rz"};
+  const char* tn[3] = {"tx", "ty", "tz"};
+  for (int i = 0; i < 3; ++i) {
+    const double s = sigma(std::string("right_from_left.") + rn[i]);  // radians
+    rows.push_back({std::string("extr.") + rn[i] + "_deg", rt[i] * 180.0 / M_PI,
+                    s >= 0 ? s * 180.0 / M_PI : -1});
   }
+  for (int i = 0; i < 3; ++i)
+    rows.push_back({std::string("extr.") + tn[i] + "_m", rt[3 + i],
+                    sigma(std::string("right_from_left.") + tn[i])});
   return rows;
 }
 

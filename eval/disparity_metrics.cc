@@ -14,14 +14,31 @@ constexpr double kBadThresholdsPx[5] = {0.5, 1, 2, 3, 4};
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
-std::vector<std::pair<std::string, double>> DisparityMetrics::Named() const {
-  return {{"bad0_5_pct", bad0_5_pct}, {"bad1_pct", bad1_pct},   {"bad2_pct", bad2_pct},
-          {"bad4_pct", bad4_pct},     {"avgerr_px", avgerr_px}, {"rms_px", rms_px},
-          {"a50_px", a50_px},         {"a90_px", a90_px},       {"a95_px", a95_px},
-          {"a99_px", a99_px},         {"d1_pct", d1_pct},       {"density_pct", density_pct}};
+const std::vector<DisparityMetricField>& DisparityMetricFields() {
+  using M = DisparityMetrics;
+  static const std::vector<DisparityMetricField> fields = {
+      {"bad0_5_pct", &M::bad0_5_pct, false}, {"bad1_pct", &M::bad1_pct, false},
+      {"bad2_pct", &M::bad2_pct, false},     {"bad3_pct", &M::bad3_pct, false},
+      {"bad4_pct", &M::bad4_pct, false},     {"avgerr_px", &M::avgerr_px, false},
+      {"rms_px", &M::rms_px, false},         {"a50_px", &M::a50_px, false},
+      {"a90_px", &M::a90_px, false},         {"a95_px", &M::a95_px, false},
+      {"a99_px", &M::a99_px, false},         {"d1_pct", &M::d1_pct, false},
+      {"density_pct", &M::density_pct, true}};
+  return fields;
 }
 
-bool HigherIsBetter(const std::string& key) { return key == "density_pct"; }
+std::vector<std::pair<std::string, double>> DisparityMetrics::Named() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (const DisparityMetricField& f : DisparityMetricFields())
+    out.emplace_back(f.key, this->*f.field);
+  return out;
+}
+
+bool HigherIsBetter(const std::string& key) {
+  for (const DisparityMetricField& f : DisparityMetricFields())
+    if (key == f.key) return f.higher_is_better;
+  return false;
+}
 
 void DisparityErrorAccumulator::Add(const cv::Mat& disparity, const cv::Mat& gt,
                                     const cv::Mat& mask) {

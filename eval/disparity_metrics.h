@@ -17,10 +17,21 @@ struct DisparityMetrics {
   long long valid_pixels = 0;  // of those, with an estimate
   double bad0_5_pct = 0, bad1_pct = 0, bad2_pct = 0, bad3_pct = 0, bad4_pct = 0, d1_pct = 0;
   double avgerr_px = 0, rms_px = 0, a50_px = 0, a90_px = 0, a95_px = 0, a99_px = 0, density_pct = 0;
-  // The gated metrics under their JSON keys, in the documented order (bad3_pct is only in eval's
-  // summary, for its older key set).
+  // The gated metrics under their JSON keys (DisparityMetricFields order).
   std::vector<std::pair<std::string, double>> Named() const;
 };
+
+// One metric: its JSON key in summary.json, regress's baseline and report; its field; whether a
+// larger value is better (density) or worse (every error). The one list of the metrics: adding
+// one is a field above, its computation in DisparityErrorAccumulator::Finish, a row here, its key
+// in docs/schemas/summary.schema.json ($defs/disparity_metric_keys) and, to show it, a column in
+// report/make_report.py (docs/architecture.md "Which file to open").
+struct DisparityMetricField {
+  const char* key;
+  double DisparityMetrics::*field;
+  bool higher_is_better;
+};
+const std::vector<DisparityMetricField>& DisparityMetricFields();
 
 // True when a larger value of the metric `key` is better (density); every other metric is an error.
 bool HigherIsBetter(const std::string& key);

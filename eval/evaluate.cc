@@ -513,8 +513,7 @@ Summary SummaryHeader(const EvalOptions& o, const EvalInputs& in, const FrameSel
   s.session = session.filename().string().empty() ? session.parent_path().filename().string()
                                                   : session.filename().string();
   s.session_dir = fs::absolute(o.session).string();
-  s.software_version = SoftwareVersion();
-  s.software_git = SoftwareGit();
+  s.software = CurrentSoftware();
   s.image_width = in.width;
   s.image_height = in.height;
   s.frames_total = static_cast<long long>(frames.total);

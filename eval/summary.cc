@@ -117,17 +117,12 @@ Json ToJson(const DisparitySummary& d) {
   const DisparityMetrics& a = d.all;
   Json masks = Json::object();
   for (const auto& [name, m] : d.masks) masks[name] = DisparityMetricsJson(m, true);
-  return {{"bad1_pct", Num(a.bad1_pct)},
-          {"bad2_pct", Num(a.bad2_pct)},
-          {"bad3_pct", Num(a.bad3_pct)},
-          {"avgerr_px", Num(a.avgerr_px)},
-          {"rms_px", Num(a.rms_px)},
-          {"density_pct", Num(a.density_pct)},
-          {"d1_pct", Num(a.d1_pct)},
-          {"frames", d.frames},
-          {"gt_pixels", a.gt_pixels},
-          {"variant", d.variant},
-          {"masks", masks}};
+  // The `all` figures under the masks' key set (DisparityMetricFields), then the run's own keys.
+  Json j = DisparityMetricsJson(a, true);
+  j["frames"] = d.frames;
+  j["variant"] = d.variant;
+  j["masks"] = masks;
+  return j;
 }
 
 Json ToJson(const LidarRatioFit& f) {
@@ -262,13 +257,8 @@ RectificationSummary RectificationFrom(const Reader& r) {
 
 DisparityMetrics MetricsFrom(const Reader& r, bool with_counts) {
   DisparityMetrics m;
-  // The keys DisparityMetricsJson writes (DisparityMetrics::Named()).
-  const std::pair<const char*, double*> fields[] = {
-      {"bad0_5_pct", &m.bad0_5_pct}, {"bad1_pct", &m.bad1_pct},   {"bad2_pct", &m.bad2_pct},
-      {"bad4_pct", &m.bad4_pct},     {"avgerr_px", &m.avgerr_px}, {"rms_px", &m.rms_px},
-      {"a50_px", &m.a50_px},         {"a90_px", &m.a90_px},       {"a95_px", &m.a95_px},
-      {"a99_px", &m.a99_px},         {"d1_pct", &m.d1_pct},       {"density_pct", &m.density_pct}};
-  for (const auto& [key, field] : fields) *field = r.Number(key);
+  // The keys DisparityMetricsJson writes.
+  for (const DisparityMetricField& f : DisparityMetricFields()) m.*f.field = r.Number(f.key);
   if (with_counts) {
     m.gt_pixels = r.Int("gt_pixels");
     m.valid_pixels = r.Int("valid_pixels");
@@ -278,14 +268,7 @@ DisparityMetrics MetricsFrom(const Reader& r, bool with_counts) {
 
 DisparitySummary DisparityFrom(const Reader& r) {
   DisparitySummary d;
-  d.all.bad1_pct = r.Number("bad1_pct");
-  d.all.bad2_pct = r.Number("bad2_pct");
-  d.all.bad3_pct = r.Number("bad3_pct");
-  d.all.avgerr_px = r.Number("avgerr_px");
-  d.all.rms_px = r.Number("rms_px");
-  d.all.density_pct = r.Number("density_pct");
-  d.all.d1_pct = r.Number("d1_pct");
-  d.all.gt_pixels = r.Int("gt_pixels");
+  d.all = MetricsFrom(r, true);
   d.frames = static_cast<int>(r.Int("frames"));
   d.variant = r.String("variant");
   const Reader masks = r.Object("masks");
@@ -392,10 +375,10 @@ nlohmann::json ToJson(const ProjectionDiffSummary& p) {
 
 nlohmann::json ToJson(const Summary& s) {
   Json j;
-  j["schema"] = kSummarySchemaId;
+  j["format"] = kSummarySchemaId;
   j["session"] = s.session;
   j["session_dir"] = s.session_dir;
-  j["software"] = {{"version", s.software_version}, {"git", s.software_git}};
+  j["software"] = ToJson(s.software);
   j["image_size"] = {s.image_width, s.image_height};
   j["frames_total"] = s.frames_total;
   j["frames_selected"] = s.frames_selected;
@@ -428,15 +411,18 @@ nlohmann::json ToJson(const Summary& s) {
 
 Summary SummaryFromJson(const nlohmann::json& j, const std::string& where) {
   const Reader r(j, where);
-  if (r.String("schema") != kSummarySchemaId)
-    r.Fail(std::string("not a ") + kSummarySchemaId + " file (schema '" + r.String("schema") +
+  // 'schema': files written before the one schema-id key of the suite's JSON files.
+  const char* id_key = r.Has("format") ? "format" : "schema";
+  if (r.String(id_key) != kSummarySchemaId)
+    r.Fail(std::string("not a ") + kSummarySchemaId + " file (" + id_key + " '" + r.String(id_key) +
            "')");
   Summary s;
   s.session = r.String("session");
   s.session_dir = r.String("session_dir");
   const Reader sw = r.Object("software");
-  s.software_version = sw.String("version");
-  s.software_git = sw.String("git");
+  if (sw.Has("name")) s.software.name = sw.String("name");  // absent before the one block
+  s.software.version = sw.String("version");
+  s.software.git = sw.String("git");
   const Json& size = r.Array("image_size");
   if (size.size() != 2 || !size[0].is_number_integer() || !size[1].is_number_integer())
     r.Fail("image_size: expected [width, height]");

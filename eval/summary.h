@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/version.h"
 #include "eval/depth_gnss.h"
 #include "eval/depth_lidar.h"
 #include "eval/disparity_metrics.h"
@@ -131,7 +132,7 @@ struct CloserToTruth {
 
 struct Summary {
   std::string session, session_dir;
-  std::string software_version, software_git;
+  SoftwareInfo software;  // the build that ran the evaluation
   int image_width = 0, image_height = 0;
   long long frames_total = 0, frames_selected = 0, frames_missing = 0;
   SummaryThresholds thresholds;

@@ -524,6 +524,53 @@ def section_depth_lidar(names, summary):
             "<th>diagnosis</th></tr>" + "".join(rows) + "</table>")
 
 
+EPOCHS_PREFIX = ["epoch", "pair", "t_ns", "observations"]  # docs/formats.md "epochs.csv"
+ANGLES = ("roll", "pitch", "yaw")
+
+
+def epochs_series(header, rows):
+    """epochs.csv columns: time since the first epoch (s), observations, {parameter: (values,
+    sigmas or None)} of the parameters that move (the held ones are constant)."""
+    t = (numeric(rows, 2) - numeric(rows, 2)[0]) * 1e-9
+    series = {}
+    for k, name in enumerate(header):
+        if k < len(EPOCHS_PREFIX) or name.startswith("sigma."):
+            continue
+        y = numeric(rows, k)
+        sig = numeric(rows, header.index("sigma." + name)) if "sigma." + name in header else None
+        if np.isfinite(y).any() and np.nanmax(y) > np.nanmin(y):
+            series[name] = (y, sig)
+    return t, numeric(rows, 3), series
+
+
+def convergence_figure(n, t, observations, series):
+    """One panel per moving parameter, in its own unit (angles in degrees), with its 1-sigma band
+    when the file has it; the last panel the observations per epoch."""
+    names = list(series)[:11]
+    cols = 3
+    nrows = (len(names) + 1 + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(11, 2.2 * nrows), squeeze=False)
+    flat = axes.ravel()
+    for ax, name in zip(flat, names):
+        y, sig = series[name]
+        scale, unit = (180 / np.pi, " (deg)") if name in ANGLES else (1, "")
+        ax.plot(t, y * scale, color="tab:blue", linewidth=1)
+        if sig is not None:
+            ax.fill_between(t, (y - sig) * scale, (y + sig) * scale, color="tab:blue", alpha=0.2,
+                            label="1-sigma")
+        ax.set_title(name + unit, fontsize=8)
+        ax.tick_params(labelsize=7)
+    flat[len(names)].plot(t, observations, color="tab:grey", linewidth=1)
+    flat[len(names)].set_title("observations per epoch (SRE: triplets so far)", fontsize=8)
+    for ax in flat[len(names) + 1:]:
+        ax.axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("time since the first epoch (s)", fontsize=7)
+    fig.suptitle(f"{n}: self-calibration per epoch (incremental mode)", fontsize=10)
+    fig.tight_layout()
+    return fig_to_img(fig, f"convergence {n}")
+
+
 def section_convergence(eval_dir, names):
     cells = []
     for n in names:
@@ -531,23 +578,17 @@ def section_convergence(eval_dir, names):
         if not os.path.exists(path):
             continue
         header, rows = read_csv(path)
-        if len(header) < 2 or not rows:
+        if header[:len(EPOCHS_PREFIX)] != EPOCHS_PREFIX:
+            cells.append(f"<p>{html.escape(n)}: epochs.csv has an older layout ({html.escape(','.join(header[:3]))}"
+                         ", ...), not plotted; docs/formats.md gives the current one.</p>")
             continue
-        x = numeric(rows, 0)
-        fig, ax = plt.subplots(figsize=(10, 4))
-        for k in range(1, min(len(header), 12)):
-            y = numeric(rows, k)
-            if np.isfinite(y).any():
-                y0 = y[np.isfinite(y)][-1]
-                ax.plot(x, y - y0, label=f"{header[k]} (final {y0:.5g})")
-        ax.set_xlabel(header[0])
-        ax.set_ylabel("value - final value (parameter units)")
-        ax.set_title(f"{n}: self-calibration per epoch (incremental mode)", fontsize=10)
-        ax.legend(fontsize=7, ncol=2)
-        cells.append(fig_to_img(fig, f"convergence {n}"))
+        if rows:
+            cells.append(convergence_figure(n, *epochs_series(header, rows)))
     if not cells:
         return "<h2>Self-calibration convergence</h2><p>No epochs.csv (batch mode or no self-calibration).</p>"
-    return "<h2>Self-calibration convergence</h2>" + "".join(cells)
+    return ("<h2>Self-calibration convergence</h2><p>The incremental mode's estimate after each "
+            "epoch (CALDIR epochs.csv), one panel per parameter that moved, in its own unit; the "
+            "band is the 1-sigma where the method tracks it per epoch (epipolar).</p>" + "".join(cells))
 
 
 def section_timings(summary, names):

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -107,8 +107,7 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
   CalibrationInfo info;
   info.method = method;
   info.method_detail = method_detail;
-  info.software_version = SoftwareVersion();
-  info.software_git = SoftwareGit();
+  info.software = CurrentSoftware();
   info.lens_model = LensModelName(lens);
   info.inputs = {{"session", opt.session}, {"init", opt.init}, {"prior", PriorDir(opt)}};
   return info;
@@ -150,26 +149,32 @@ void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init) 
   std::cerr << "\n";
 }
 
+std::string EpochsCsv(const std::vector<std::string>& names,
+                      const std::vector<std::string>& sigma_names,
+                      const std::vector<EpochRow>& rows) {
+  std::ostringstream f;
+  f << "#epoch,pair,t_ns,observations";
+  for (const std::string& n : names) f << "," << n;
+  for (const std::string& n : sigma_names) f << ",sigma." << n;
+  f << "\n" << std::setprecision(12);
+  for (const EpochRow& r : rows) {
+    f << r.epoch << "," << r.pair << "," << r.t_ns << "," << r.observations;
+    for (double v : r.values) f << "," << v;
+    for (double v : r.sigma) f << "," << v;
+    f << "\n";
+  }
+  return f.str();
+}
+
 void WriteSelfcalCalDir(const SelfCalibrationOptions& opt, const StereoRig& rig,
-                        const CalibrationInfo& info) {
+                        const CalibrationInfo& info, const std::string& epochs_csv) {
   Calibration out;
   out.rig = rig;
   out.has_right = true;
   out.info = ToJson(info);
-  WriteCalDir(opt.out, out, opt.force);
-}
-
-void WriteEpochsCsv(const std::string& out, const std::string& text) {
-  const std::string path = out + "/epochs.csv";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << text;
-    if (!f.flush()) throw FileError(tmp, "cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "cannot rename " + tmp + ": " + ec.message());
+  std::map<std::string, std::string> extra;
+  if (!epochs_csv.empty()) extra["epochs.csv"] = epochs_csv;
+  WriteCalDir(opt.out, out, opt.force, extra);
 }
 
 }  // namespace stereocal::selfcal

@@ -65,10 +65,24 @@ void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, Cal
 // The verdict on stderr: accepted with the held-out figures, or not with the reasons.
 void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
 
-// Writes options.out (WriteCalDir) with `info` as calibration.json.
+// One row of OUT/epochs.csv, the incremental mode's estimate after each epoch (docs/formats.md):
+// the fixed prefix epoch, pair, t_ns, observations, then the state's parameters by name, then
+// the 1-sigma of the free ones (sigma.NAME) when the method tracks them per epoch.
+struct EpochRow {
+  int epoch = 0;          // running index of the estimate
+  int pair = 0;           // the stereo pair's index among the session's pairs (RunInputs::pairs)
+  int64_t t_ns = 0;       // its left time stamp
+  long observations = 0;  // SRE: triplets used so far; epipolar: the epoch's stereo matches
+  std::vector<double> values;  // `names` order
+  std::vector<double> sigma;   // `sigma_names` order (empty when sigma_names is)
+};
+std::string EpochsCsv(const std::vector<std::string>& names,
+                      const std::vector<std::string>& sigma_names,
+                      const std::vector<EpochRow>& rows);
+
+// Writes options.out (WriteCalDir) with `info` as calibration.json and, when not empty,
+// `epochs_csv` as epochs.csv in the same temporary folder, so both appear together.
 void WriteSelfcalCalDir(const SelfCalibrationOptions& options, const StereoRig& rig,
-                        const CalibrationInfo& info);
-// Writes OUT/epochs.csv through a temporary sibling and a rename.
-void WriteEpochsCsv(const std::string& out, const std::string& text);
+                        const CalibrationInfo& info, const std::string& epochs_csv = "");
 
 }  // namespace stereocal::selfcal

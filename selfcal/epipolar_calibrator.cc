@@ -3,9 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
 #include <iostream>
-#include <sstream>
 
 #include "core/calibration_io.h"
 #include "core/error.h"
@@ -233,21 +231,19 @@ nlohmann::json EpipolarResultsJson(const EpipolarSolution& sol, const EpipolarMa
           {"solver", {{"iterations", sol.iterations}, {"termination", sol.termination}}}};
 }
 
-std::string EpochsCsv(const std::vector<EpipolarEpoch>& epochs,
-                      const std::vector<StereoPairFiles>& pairs,
-                      const std::vector<std::string>& free) {
-  std::ostringstream f;
-  f << "#epoch,t_ns,num_matches";
-  for (const std::string& n : EpipolarParamNames()) f << "," << n;
-  for (const std::string& n : free) f << ",sigma." << n;
-  f << "\n" << std::setprecision(12);
-  for (const EpipolarEpoch& e : epochs) {
-    f << e.epoch << "," << pairs[e.epoch].t_ns << "," << e.matches;
-    for (double v : e.x) f << "," << v;
-    for (const std::string& n : free) f << "," << e.sigma.at(n);
-    f << "\n";
+// epochs.csv: EpipolarEpoch::epoch is the stereo pair's index in `pairs`.
+std::string EpipolarEpochsCsv(const std::vector<EpipolarEpoch>& epochs,
+                              const std::vector<StereoPairFiles>& pairs,
+                              const std::vector<std::string>& free) {
+  std::vector<EpochRow> rows;
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    const EpipolarEpoch& e = epochs[k];
+    EpochRow r{static_cast<int>(k), e.epoch, pairs[e.epoch].t_ns, e.matches, {}, {}};
+    r.values.assign(e.x.begin(), e.x.end());
+    for (const std::string& n : free) r.sigma.push_back(e.sigma.at(n));
+    rows.push_back(r);
   }
-  return f.str();
+  return EpochsCsv(EpipolarParamNames(), free, rows);
 }
 
 }  // namespace
@@ -289,9 +285,10 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
                         {"matching", matches.build.matching_seconds},
                         {"solve", sol.seconds},
                         {"total", total.Seconds()}};
-  WriteSelfcalCalDir(opt, solved.rig, res.info);
-  if (opt.mode == "incremental")
-    WriteEpochsCsv(opt.out, EpochsCsv(solved.estimates, pairs, sol.free_params));
+  WriteSelfcalCalDir(opt, solved.rig, res.info,
+                     opt.mode == "incremental"
+                         ? EpipolarEpochsCsv(solved.estimates, pairs, sol.free_params)
+                         : std::string());
   ReportVerdict(res.acceptance, opt.init);
   res.solution = sol;
   return res;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <utility>
 
+#include "core/calibration_json.h"
 #include "selfcal/epipolar_calibrator.h"
 #include "selfcal/uncertainty.h"
 
@@ -32,7 +33,7 @@ constexpr double kRatioStep = 1e-7;
 std::optional<std::pair<int, double>> Locate(const std::vector<std::string>& list,
                                              const std::string& name) {
   for (size_t k = 0; k < list.size(); ++k) {
-    const auto [sre_name, sign] = SreNameOfReference(list[k]);
+    const auto [sre_name, sign] = SelfcalNameOfReference(list[k]);
     if (sre_name == name) return std::make_pair(static_cast<int>(k), sign);
   }
   return std::nullopt;

@@ -196,15 +196,6 @@ std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec
   return ordered;
 }
 
-std::pair<std::string, double> SreNameOfReference(const std::string& name) {
-  if (name == "right_from_left.rx") return {"pitch", -1};
-  if (name == "right_from_left.ry") return {"yaw", -1};
-  if (name == "right_from_left.rz") return {"roll", -1};
-  if (name == "right_from_left.ty") return {"ty", -1};
-  if (name == "right_from_left.tz") return {"tz", -1};
-  return {name, 1};
-}
-
 double DefaultDriftSigma(const std::string& name, const RigState& ref) {
   const std::string base =
       name.find('.') != std::string::npos ? name.substr(name.find('.') + 1) : name;

@@ -114,12 +114,6 @@ struct ObsGeometry {
   Eigen::Vector2d q = Eigen::Vector2d::Zero();  // pixel
 };
 
-// The selfcal parameter a reference calibration's state name stands for, and the sign between
-// them, to first order: the rotation vector of right_from_left is minus the (pitch, yaw, roll) of
-// left_from_right about (x, y, z), its translation's y, z minus the right camera centre's (ty,
-// tz). Intrinsics keep their names ("left.fx"); others map to themselves with sign +1.
-std::pair<std::string, double> SreNameOfReference(const std::string& reference_name);
-
 // rad <-> deg helpers for reports.
 constexpr double kRadToDeg = 57.29577951308232;
 

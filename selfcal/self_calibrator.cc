@@ -60,7 +60,7 @@ PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const RigState& 
   std::map<std::string, double> ref_sigma;
   if (info.state) {
     for (size_t i = 0; i < info.state->names.size(); ++i)
-      ref_sigma[SreNameOfReference(info.state->names[i]).first] = info.state->sigma[i];
+      ref_sigma[SelfcalNameOfReference(info.state->names[i]).first] = info.state->sigma[i];
   }
   auto ref_of = [&](const std::string& n) {
     auto it = ref_sigma.find(n);
@@ -444,6 +444,9 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
 
 nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveOptions& so,
                               const SreEpochs& epochs, const SreTriplets& t) {
+  // frames: the stereo pairs taken from the session, as in the epipolar method; pairs_used: those
+  // solved on (the others are held out for the acceptance test).
+  const int frames = static_cast<int>(epochs.split.solve.size() + epochs.split.held_out.size());
   nlohmann::json j = {{"mode", opt.mode},
                       {"features", opt.matching.features},
                       {"detect_scale", opt.matching.detect_scale},
@@ -454,7 +457,8 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
                       {"ransac", opt.matching.ransac},
                       {"whiten", opt.whiten},
                       {"temporal_gap", epochs.gap},
-                      {"frames", static_cast<int>(epochs.solve.size())},
+                      {"frames", frames},
+                      {"pairs_used", static_cast<int>(epochs.solve.size())},
                       {"pixel_sigma_px", so.pixel_sigma},
                       {"motion_sigma_m", so.motion_sigma},
                       {"nav_prior", so.nav_prior},
@@ -573,17 +577,23 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
 
 // --- phase 8: the CALDIR ------------------------------------------------------------------------
 
-std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, LensModel lens) {
-  std::ostringstream f;
-  f << "#epoch,num_triplets";
-  for (const ParamRef& p : AllParams(lens)) f << "," << p.name;
-  f << "\n" << std::setprecision(12);
+// epochs.csv: estimate k is after the k-th solve epoch (SreEpochs::solve), stereo pair
+// split.solve[k] of the session.
+std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, const SreEpochs& epochs,
+                         const std::vector<StereoPairFiles>& pairs, LensModel lens) {
+  std::vector<std::string> names;
+  for (const ParamRef& p : AllParams(lens)) names.push_back(p.name);
+  std::vector<EpochRow> rows;
   for (const EpochEstimate& e : estimates) {
-    f << e.epoch << "," << e.num_triplets;
-    for (const ParamRef& p : AllParams(lens)) f << "," << GetParam(e.state, p);
-    f << "\n";
+    EpochRow r;
+    r.epoch = e.epoch;
+    r.pair = epochs.split.solve[e.epoch];
+    r.t_ns = pairs[r.pair].t_ns;
+    r.observations = e.num_triplets;
+    for (const ParamRef& p : AllParams(lens)) r.values.push_back(GetParam(e.state, p));
+    rows.push_back(r);
   }
-  return f.str();
+  return EpochsCsv(names, {}, rows);
 }
 
 void ReportHeldByPrior(const SreSolution& sol) {
@@ -639,10 +649,12 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   res.info = SreInfo(opt, so, epochs, triplets, use, state0, solved.solution, verdict);
   res.info.timings_s["total"] = total.Seconds();
   // Unsolved: the CALDIR holds the initial calibration itself, not a round trip through the state.
-  WriteSelfcalCalDir(
-      opt, solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig, res.info);
-  if (opt.mode == "incremental")
-    WriteEpochsCsv(opt.out, SreEpochsCsv(solved.estimates, state0.lens));
+  const std::string epochs_csv =
+      opt.mode == "incremental" ? SreEpochsCsv(solved.estimates, epochs, in.run.pairs, state0.lens)
+                                : std::string();
+  WriteSelfcalCalDir(opt,
+                     solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig,
+                     res.info, epochs_csv);
   ReportVerdict(verdict.acceptance, opt.init);
   ReportHeldByPrior(solved.solution);
   res.solution = std::move(solved.solution);

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/calibration_json.h"
 #include "core/error.h"
 #include "core/session.h"
 #include "core/timer.h"
@@ -374,15 +375,6 @@ void CheckSolution(const Problem& problem, const Solution& sol, const ResidualSu
 
 // ---- assemble the result ----
 
-nlohmann::json CameraJson(const CameraModel& c) {
-  nlohmann::json j;
-  j["lens_model"] = LensModelName(c.lens);
-  j["image_size"] = {c.width, c.height};
-  for (size_t i = 0; i < c.intrinsics.size(); ++i)
-    j[IntrinsicName(static_cast<int>(i))] = c.intrinsics[i];
-  return j;
-}
-
 std::string DetectorDescription(const BoardSpec& board, const DetectionOptions& detection) {
   if (board.type != BoardSpec::Type::kChessboard) return "libapriltag";
   const std::string detector = detection.detector == Detector::kSectorBased
@@ -393,21 +385,18 @@ std::string DetectorDescription(const BoardSpec& board, const DetectionOptions& 
   return detector + (saddle ? " + saddle model fit" : "");
 }
 
-nlohmann::json StateJson(const StateCovariance& cov) {
-  nlohmann::json state;
-  state["names"] = cov.names;
-  state["values"] = std::vector<double>(cov.values.data(), cov.values.data() + cov.values.size());
-  std::vector<double> sigma;
+CalibrationState ReferenceState(const StateCovariance& cov) {
+  CalibrationState state;
+  state.names = cov.names;
+  state.values.assign(cov.values.data(), cov.values.data() + cov.values.size());
   // Element-wise: row() of a column-major matrix is strided.
-  std::vector<std::vector<double>> covariance(cov.covariance.rows(),
-                                              std::vector<double>(cov.covariance.cols()));
   for (int r = 0; r < cov.covariance.rows(); ++r) {
-    sigma.push_back(std::sqrt(std::max(0.0, cov.covariance(r, r))));
-    for (int c = 0; c < cov.covariance.cols(); ++c) covariance[r][c] = cov.covariance(r, c);
+    state.sigma.push_back(std::sqrt(std::max(0.0, cov.covariance(r, r))));
+    state.covariance.emplace_back();
+    for (int c = 0; c < cov.covariance.cols(); ++c)
+      state.covariance.back().push_back(cov.covariance(r, c));
   }
-  state["sigma"] = sigma;
-  state["covariance"] = covariance;
-  state["covariance_note"] =
+  state.covariance_note =
       "s^2 (J^T J)^-1 over intrinsics, right_from_left (rt: Rodrigues rx ry rz, translation "
       "tx ty tz, metres) and the frame poses and the board warp when it was solved "
       "(marginalised); "
@@ -430,37 +419,28 @@ nlohmann::json ResidualsJson(const ResidualSummary& residuals, const Solution& s
           {"outliers", residuals.outliers}};
 }
 
-// calibration.json without timings_s.
-nlohmann::json CalibrationInfo(const SelectedDetections& selected, const ZhangSeed& zhang,
-                               const Solution& sol, const ResidualSummary& residuals,
-                               const StateCovariance& cov, const std::string& source,
-                               const ReferenceCalibrationOptions& options) {
-  const int ncam = selected.problem.num_cameras;
-  const BoardSpec& board = selected.problem.board;
-  nlohmann::json j;
-  j["format"] = "stereocal-calibration/1";
-  j["method"] = "reference: board detection, Zhang closed form (Zhang 2000), " +
-                BackendName(options.backend) + " refinement";
+// calibration.json without timings_s; the CALDIR writer adds the cameras and right_from_left
+// from the rig (core/calibration_json.h).
+CalibrationInfo ReferenceInfo(const SelectedDetections& selected, const ZhangSeed& zhang,
+                              const Solution& sol, const ResidualSummary& residuals,
+                              const StateCovariance& cov, const std::string& source,
+                              const ReferenceCalibrationOptions& options) {
+  CalibrationInfo info;
+  info.method = "reference";
+  info.method_detail = "board detection, Zhang closed form (Zhang 2000), " +
+                       BackendName(options.backend) + " refinement";
+  info.software = CurrentSoftware();
+  info.lens_model = LensModelName(options.lens);
+  info.inputs = {{"session", source}};
+  info.state = ReferenceState(cov);
+  nlohmann::json& j = info.extra;
   j["backend"] = BackendName(options.backend);
-  j["lens_model"] = LensModelName(options.lens);
   j["radial_only"] = options.radial_only;
-  j["cameras"] = ncam;
-  j["board"] = board.ToString();
-  j["detector"] = DetectorDescription(board, options.detection);
-  j["session"] = source;
-  j["software_version"] = SoftwareVersion();
-  j["software_git"] = SoftwareGit();
-  j["left"] = CameraJson(sol.camera[0]);
-  if (ncam == 2) {
-    double rt[6];
-    sol.right_from_left.ToRt(rt);
-    j["right"] = CameraJson(sol.camera[1]);
-    j["right_from_left"] = {{"rt", std::vector<double>(rt, rt + 6)},
-                            {"baseline_m", sol.right_from_left.translation.norm()}};
-  }
+  j["cameras"] = selected.problem.num_cameras;
+  j["board"] = selected.problem.board.ToString();
+  j["detector"] = DetectorDescription(selected.problem.board, options.detection);
   j["zhang_seed"] = zhang.zhang;
   j["board_warp_m"] = {sol.board_warp[0], sol.board_warp[1]};
-  j["state"] = StateJson(cov);
   j["residuals"] = ResidualsJson(residuals, sol, cov);
   j["per_view"] = residuals.per_view;
   j["backend_info"] = sol.backend_info;
@@ -470,7 +450,7 @@ nlohmann::json CalibrationInfo(const SelectedDetections& selected, const ZhangSe
                  {"used", used},
                  {"rejected", selected.without_board},
                  {"frames", selected.problem.frame_t_ns.size()}};
-  return j;
+  return info;
 }
 
 // The mrcal backend's solve and the valid-intrinsics region derived from it, recorded in both
@@ -500,7 +480,7 @@ ReferenceCalibration AssembleResult(SelectedDetections selected, const ZhangSeed
   cal.rig.right_from_left = stereo ? sol.right_from_left : Rigid3();
   cal.has_right = stereo;
   AddMrcalSolveRecords(selected.problem, sol, &cal);
-  cal.info = CalibrationInfo(selected, zhang, sol, residuals, cov, source, options);
+  cal.info = ToJson(ReferenceInfo(selected, zhang, sol, residuals, cov, source, options));
   result.detections = std::move(selected.detections);
   result.problem = std::move(selected.problem);
   result.solution = sol;

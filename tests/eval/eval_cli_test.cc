@@ -169,7 +169,7 @@ TEST_CASE("eval on a synthetic session: truth rectifies, a perturbed calibration
   RequireValidSummary(tmp / "eval/summary.json");
   std::ifstream f(tmp / "eval/summary.json");
   const nlohmann::json s = nlohmann::json::parse(f);
-  CHECK(s["schema"] == "stereocal-summary/1");
+  CHECK(s["format"] == "stereocal-summary/1");
   // Every output is renamed into place: no temporary file is left.
   for (const auto& e : fs::directory_iterator(tmp / "eval"))
     CHECK(e.path().filename().string().find(".tmp") == std::string::npos);

@@ -4,9 +4,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "core/calibration_json.h"
 #include "core/error.h"
+#include "eval/compare.h"
 #include "eval/depth_gnss.h"
 #include "eval/disparity.h"
 #include "eval/evaluate.h"
@@ -299,4 +302,33 @@ TEST_CASE("summary: which self-calibration is closer to truth, figure by figure"
   CHECK(CompareWithTruth(s).empty());
   s.calibrations.erase("truth");
   CHECK(CompareWithTruth(s).empty());
+}
+
+// The Parameters table's 1-sigma come from the typed state of calibration.json: a
+// self-calibration's roll, pitch, yaw stand for right_from_left's rz, rx, ry (to first order,
+// core/calibration_json.h SelfcalNameOfReference) and are shown in degrees.
+TEST_CASE("parameter table: every 1-sigma of a self-calibration, the rotation's included",
+          "[eval][compare]") {
+  Calibration cal;
+  cal.rig.left = CameraModel(LensModel::kPinhole, {500, 500, 320, 240}, 640, 480);
+  cal.rig.right = cal.rig.left;
+  cal.rig.right_from_left.translation = Eigen::Vector3d(-0.5, 0, 0);
+  CalibrationState st;
+  st.names = {"left.fx", "right.cx", "roll", "pitch", "yaw", "ty"};
+  st.values = {500, 320, 0, 0, 0, 0};
+  st.sigma = {0.5, 0.25, 1e-4, 2e-4, 3e-4, 0.01};
+  CalibrationInfo info;
+  info.method = "sre";
+  info.state = st;
+  cal.info = ToJson(info);
+  std::map<std::string, double> sigma;
+  for (const ParameterRow& r : ParameterTable(cal)) sigma[r.name] = r.sigma;
+  CHECK(sigma.at("left.fx") == 0.5);
+  CHECK(sigma.at("right.cx") == 0.25);
+  CHECK(sigma.at("left.cx") == -1);  // not in the state: unknown
+  CHECK(sigma.at("extr.rx_deg") == Approx(2e-4 * 180 / M_PI).epsilon(1e-12));
+  CHECK(sigma.at("extr.ry_deg") == Approx(3e-4 * 180 / M_PI).epsilon(1e-12));
+  CHECK(sigma.at("extr.rz_deg") == Approx(1e-4 * 180 / M_PI).epsilon(1e-12));
+  CHECK(sigma.at("extr.ty_m") == 0.01);
+  CHECK(sigma.at("extr.tx_m") == -1);  // the baseline length is held, not estimated
 }

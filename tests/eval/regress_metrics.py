@@ -37,7 +37,8 @@ def metrics(d, g):
         return 100.0 * count / n if n else NAN
 
     out = {}
-    for key, t in (("bad0_5_pct", 0.5), ("bad1_pct", 1.0), ("bad2_pct", 2.0), ("bad4_pct", 4.0)):
+    for key, t in (("bad0_5_pct", 0.5), ("bad1_pct", 1.0), ("bad2_pct", 2.0), ("bad3_pct", 3.0),
+                   ("bad4_pct", 4.0)):
         out[key] = pct(int((e > t).sum()) + missing)
     out["d1_pct"] = pct(int(((e > 3) & (e > 0.05 * np.abs(g[has]))).sum()) + missing)
     out["density_pct"] = pct(int(has.sum()))

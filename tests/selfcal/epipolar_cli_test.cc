@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
@@ -78,9 +79,18 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   std::string line;
   int rows = 0;
   std::getline(csv, line);
-  CHECK(line.rfind("#epoch,t_ns,num_matches,roll,pitch,yaw,right.focal_ratio", 0) == 0);
-  while (std::getline(csv, line)) ++rows;
+  // docs/formats.md "epochs.csv": the fixed prefix, then the parameters, then their 1-sigma.
+  CHECK(line.rfind("#epoch,pair,t_ns,observations,roll,pitch,yaw,right.focal_ratio", 0) == 0);
+  CHECK(line.find(",sigma.roll") != std::string::npos);
+  std::vector<int> pairs;
+  while (std::getline(csv, line)) {
+    const size_t a = line.find(','), b = line.find(',', a + 1);
+    CHECK(std::stoi(line.substr(0, a)) == rows);
+    pairs.push_back(std::stoi(line.substr(a + 1, b - a - 1)));
+    ++rows;
+  }
   CHECK(rows == 8);
+  CHECK(pairs == std::vector<int>{0, 1, 2, 3, 5, 6, 7, 8});  // every 5th pair is held out
   CheckCalibrationSchema(tmp / "inc");
 
   // Both methods on the same session, in one eval.
