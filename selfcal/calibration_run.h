@@ -69,10 +69,10 @@ void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
 // the fixed prefix epoch, pair, t_ns, observations, then the state's parameters by name, then
 // the 1-sigma of the free ones (sigma.NAME) when the method tracks them per epoch.
 struct EpochRow {
-  int epoch = 0;          // running index of the estimate
-  int pair = 0;           // the stereo pair's index among the session's pairs (RunInputs::pairs)
-  int64_t t_ns = 0;       // its left time stamp
-  long observations = 0;  // SRE: triplets used so far; epipolar: the epoch's stereo matches
+  int epoch = 0;     // the epoch's index among the solve's stereo pairs (held-out ones left out)
+  int pair = 0;      // the stereo pair's index among the session's pairs (RunInputs::pairs)
+  int64_t t_ns = 0;  // its left time stamp
+  long observations = 0;       // SRE: triplets used so far; epipolar: the epoch's stereo matches
   std::vector<double> values;  // `names` order
   std::vector<double> sigma;   // `sigma_names` order (empty when sigma_names is)
 };

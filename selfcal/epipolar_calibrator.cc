@@ -231,7 +231,8 @@ nlohmann::json EpipolarResultsJson(const EpipolarSolution& sol, const EpipolarMa
           {"solver", {{"iterations", sol.iterations}, {"termination", sol.termination}}}};
 }
 
-// epochs.csv: EpipolarEpoch::epoch is the stereo pair's index in `pairs`.
+// epochs.csv: EpipolarEpoch::epoch is the stereo pair's index in `pairs`; the filter updates on
+// every solve pair in order, so the k-th estimate is solve epoch k.
 std::string EpipolarEpochsCsv(const std::vector<EpipolarEpoch>& epochs,
                               const std::vector<StereoPairFiles>& pairs,
                               const std::vector<std::string>& free) {
