@@ -113,7 +113,7 @@ TEST_CASE(
   }
   for (const char* name : {"tsukuba", "venus"}) {
     CHECK(CaseOf(r.json, name)["metrics"].size() == 1);  // all only: the data has no occlusion mask
-    CHECK(CaseOf(r.json, name)["metrics"]["all"].size() == 12);
+    CHECK(CaseOf(r.json, name)["metrics"]["all"].size() == 13);
   }
   // Sea and sky dominate `all`. The ground truth is the true correspondence in the rectification
   // under test, so the onshore reference (off the sea rig by 0.05 deg relative yaw and 0.3 % focal)
@@ -134,7 +134,7 @@ TEST_CASE(
   const nlohmann::json pj = nlohmann::json::parse(py.output, nullptr, false);
   REQUIRE(pj.is_object());
   CHECK(pj["checked"].get<int>() >=
-        2 * 12 + 3 * 3 * 12);  // every metric of every mask of every case
+        2 * 13 + 3 * 3 * 13);  // every metric of every mask of every case
 
   const std::string html = ReadText(tmp / "out/index.html");
   CHECK(html.find("data:image/png;base64,") != std::string::npos);
