@@ -18,6 +18,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
+#include "selfcal/observability.h"
 
 namespace stereocal::selfcal {
 
@@ -59,7 +60,7 @@ PriorSpec PriorFromCalibrationInfo(const CalibrationInfo& info, const RigState& 
   std::map<std::string, double> ref_sigma;
   if (info.state) {
     for (size_t i = 0; i < info.state->names.size(); ++i)
-      ref_sigma[SreNameOfReference(info.state->names[i]).first] = info.state->sigma[i];
+      ref_sigma[SelfcalNameOfReference(info.state->names[i]).first] = info.state->sigma[i];
   }
   auto ref_of = [&](const std::string& n) {
     auto it = ref_sigma.find(n);
@@ -443,6 +444,9 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
 
 nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveOptions& so,
                               const SreEpochs& epochs, const SreTriplets& t) {
+  // frames: the stereo pairs taken from the session, as in the epipolar method; pairs_used: those
+  // solved on (the others are held out for the acceptance test).
+  const int frames = static_cast<int>(epochs.split.solve.size() + epochs.split.held_out.size());
   nlohmann::json j = {{"mode", opt.mode},
                       {"features", opt.matching.features},
                       {"detect_scale", opt.matching.detect_scale},
@@ -453,7 +457,8 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
                       {"ransac", opt.matching.ransac},
                       {"whiten", opt.whiten},
                       {"temporal_gap", epochs.gap},
-                      {"frames", static_cast<int>(epochs.solve.size())},
+                      {"frames", frames},
+                      {"pairs_used", static_cast<int>(epochs.solve.size())},
                       {"pixel_sigma_px", so.pixel_sigma},
                       {"motion_sigma_m", so.motion_sigma},
                       {"nav_prior", so.nav_prior},
@@ -520,56 +525,32 @@ nlohmann::json TripletsJson(const TripletBuild& tb, const bool (&use)[kNumConste
   return j;
 }
 
-nlohmann::json WeakDirectionsJson(const std::vector<WeakDirection>& weakest) {
-  nlohmann::json weak = nlohmann::json::array();
+std::vector<ObservedDirection> ObservedDirections(const std::vector<WeakDirection>& weakest) {
+  std::vector<ObservedDirection> out;
   for (const WeakDirection& w : weakest) {
-    nlohmann::json comp = nlohmann::json::object();
-    for (const auto& [n, v] : w.components) comp[n] = v;
     std::ostringstream words;
     words << w.words << ": data-only 1-sigma along it = " << std::setprecision(3)
           << w.data_sigma_in_prior_sigmas << " prior sigmas"
           << (w.data_sigma_in_prior_sigmas > 1 ? " (not seen by the data; the prior decides)" : "");
-    weak.push_back({{"direction", w.words},
-                    {"summary", words.str()},
-                    {"data_sigma_in_prior_sigmas", w.data_sigma_in_prior_sigmas},
-                    {"components", comp}});
+    out.push_back({w.words, words.str(), w.data_sigma_in_prior_sigmas, w.components});
   }
-  return weak;
+  return out;
 }
 
-std::vector<std::string> HeldByPrior(const SreSolution& sol) {
-  std::vector<std::string> held;
-  for (const CoordinateSupport& c : sol.support)
-    if (c.held_by_prior) held.push_back(c.name);
-  return held;
-}
-
-nlohmann::json SreObservabilityJson(const SreSolution& sol) {
-  nlohmann::json support = nlohmann::json::array();
-  for (const CoordinateSupport& c : sol.support) {
-    support.push_back(
-        {{"name", c.name},
-         {"prior_sigma", c.prior_sigma},
-         {"posterior_sigma", c.posterior_sigma},
-         {"data_sigma",
-          std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma) : nlohmann::json(nullptr)},
-         {"systematic_sigma", std::isfinite(c.systematic_sigma) ? nlohmann::json(c.systematic_sigma)
-                                                                : nlohmann::json(nullptr)},
-         {"held_by_prior", c.held_by_prior}});
-  }
-  return {
-      {"support", support},
-      {"held_by_prior", HeldByPrior(sol)},
-      {"support_note",
-       "per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: logs): "
-       "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
-       "systematic_sigma: the move a keypoint error of options.systematic_px common to all "
-       "observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) exceeds "
-       "the prior sigma: the value stays at the prior and its sigma is the prior's"},
-      {"weakest", WeakDirectionsJson(sol.weakest)},
-      {"note",
-       "eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
-       "sigma, weakest first"}};
+Observability SreObservability(const SreSolution& sol) {
+  Observability o;
+  o.support = sol.support;
+  o.weakest = ObservedDirections(sol.weakest);
+  o.not_observable = {"baseline length (held at the initial calibration)"};
+  o.note =
+      "support: per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: "
+      "logs): data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add "
+      "nothing); systematic_sigma: the move a keypoint error of options.systematic_px common to "
+      "all observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) "
+      "exceeds the prior sigma: the value stays at the prior and its sigma is the prior's. "
+      "weakest: eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
+      "sigma, weakest first";
+  return o;
 }
 
 CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions& so,
@@ -579,7 +560,7 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
   CalibrationInfo info = SelfcalInfoHeader("sre", kSreMethodDetail, state0.lens, opt);
   info.options = SreOptionsJson(opt, so, epochs, t);
   info.state = SreCalibrationState(state0, sol);
-  info.observability = SreObservabilityJson(sol);
+  info.observability = ToJson(SreObservability(sol));
   SetVerdict(verdict.acceptance, opt.init, &info);
   info.acceptance["held_out_pairs"] = epochs.split.held_out.size();
   info.extra["relative_deg"] = RelativeDegJson(sol.state);
@@ -596,21 +577,27 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
 
 // --- phase 8: the CALDIR ------------------------------------------------------------------------
 
-std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, LensModel lens) {
-  std::ostringstream f;
-  f << "#epoch,num_triplets";
-  for (const ParamRef& p : AllParams(lens)) f << "," << p.name;
-  f << "\n" << std::setprecision(12);
+// epochs.csv: estimate k is after the k-th solve epoch (SreEpochs::solve), stereo pair
+// split.solve[k] of the session.
+std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, const SreEpochs& epochs,
+                         const std::vector<StereoPairFiles>& pairs, LensModel lens) {
+  std::vector<std::string> names;
+  for (const ParamRef& p : AllParams(lens)) names.push_back(p.name);
+  std::vector<EpochRow> rows;
   for (const EpochEstimate& e : estimates) {
-    f << e.epoch << "," << e.num_triplets;
-    for (const ParamRef& p : AllParams(lens)) f << "," << GetParam(e.state, p);
-    f << "\n";
+    EpochRow r;
+    r.epoch = e.epoch;
+    r.pair = epochs.split.solve[e.epoch];
+    r.t_ns = pairs[r.pair].t_ns;
+    r.observations = e.num_triplets;
+    for (const ParamRef& p : AllParams(lens)) r.values.push_back(GetParam(e.state, p));
+    rows.push_back(r);
   }
-  return f.str();
+  return EpochsCsv(names, {}, rows);
 }
 
 void ReportHeldByPrior(const SreSolution& sol) {
-  const std::vector<std::string> held = HeldByPrior(sol);
+  const std::vector<std::string> held = Observability{sol.support, {}, {}, {}}.HeldByPrior();
   if (held.empty()) return;
   std::cerr << "selfcal: held at the prior (the data cannot support them):";
   for (const std::string& h : held) std::cerr << " " << h;
@@ -662,10 +649,12 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   res.info = SreInfo(opt, so, epochs, triplets, use, state0, solved.solution, verdict);
   res.info.timings_s["total"] = total.Seconds();
   // Unsolved: the CALDIR holds the initial calibration itself, not a round trip through the state.
-  WriteSelfcalCalDir(
-      opt, solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig, res.info);
-  if (opt.mode == "incremental")
-    WriteEpochsCsv(opt.out, SreEpochsCsv(solved.estimates, state0.lens));
+  const std::string epochs_csv =
+      opt.mode == "incremental" ? SreEpochsCsv(solved.estimates, epochs, in.run.pairs, state0.lens)
+                                : std::string();
+  WriteSelfcalCalDir(opt,
+                     solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig,
+                     res.info, epochs_csv);
   ReportVerdict(verdict.acceptance, opt.init);
   ReportHeldByPrior(solved.solution);
   res.solution = std::move(solved.solution);
