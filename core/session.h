@@ -199,11 +199,6 @@ class SessionWriter {
 // Lists sorted by timestamp read from camN/data.csv ("#timestamp [ns],filename").
 std::vector<ImageFrame> ReadFrameList(const std::string& csv_path, const std::string& data_dir);
 
-// PFM (float32, one channel) read/write for truth depth maps; row 0 is the top image row in
-// memory (PFM stores bottom-up; converted here).
-void WritePfm(const std::string& path, int width, int height, const std::vector<float>& data);
-std::vector<float> ReadPfm(const std::string& path, int* width, int* height);
-
 // Checks the values of `info` (image size > 0, cameras named and distinct, target and boat sizes
 // positive, format known). Throws InputError "where: key: problem".
 void CheckSessionInfo(const SessionInfo& info, const std::string& where);

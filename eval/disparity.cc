@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/parallel.h"
+#include "core/pfm.h"
 #include "core/error.h"
 #include "core/session.h"
 

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/pfm.h"
 #include "core/session.h"
 #include "core/yaml_reader.h"
 #include "eval/regress.h"

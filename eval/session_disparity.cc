@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/pfm.h"
 
 namespace stereocal::eval {
 

@@ -15,6 +15,7 @@
 #include "core/calibration_io.h"
 #include "core/error.h"
 #include "core/navigation.h"
+#include "core/pfm.h"
 #include "core/parallel.h"
 #include "core/session.h"
 #include "core/timer.h"

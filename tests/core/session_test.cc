@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/pfm.h"
 #include "tests/test_util.h"
 
 using namespace stereocal;

@@ -14,6 +14,7 @@
 #include <tuple>
 
 #include "core/calibration_io.h"
+#include "core/pfm.h"
 #include "core/rectify.h"
 #include "core/session.h"
 #include "eval/evaluate.h"

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/pfm.h"
 #include "core/session.h"
 #include "eval/disparity.h"
 #include "tests/test_util.h"

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/calibration_io.h"
+#include "core/pfm.h"
 #include "core/session.h"
 
 namespace stereocal::test {

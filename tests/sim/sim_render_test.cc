@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "core/calibration_io.h"
+#include "core/pfm.h"
 #include "core/session.h"
 #include "tests/test_util.h"
 
