@@ -4,8 +4,10 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "core/calibration_io.h"
+#include "core/yaml_reader.h"
 
 namespace stereocal::io_internal {
 
@@ -37,6 +39,16 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& pat
 std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
                                  const std::string& note, const MrcalSolveRecord& solve = {});
 std::string OpenCvYamlText(const Calibration& cal);
+// The YAML calibration files (ROS camera_info, Kalibr camchain), defined in
+// calibration_io_ros.cc: the file through YamlNode ("malformed YAML at line N"), a required child
+// (a missing one named with the parent's line), a sequence of numbers, and a camera from K and
+// its distortion coefficients (skew and a non-camera K refused, the lens model by count).
+YamlNode LoadYaml(const std::string& path);
+YamlNode Require(const YamlNode& parent, const char* key);
+std::vector<double> NumberSeq(const YamlNode& n);
+CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& distortion, int width,
+                        int height, const std::string& path, const std::string& key);
+
 // ROS camera_info of one camera with rectification R (3x3) and projection P (3x4).
 std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,
                               const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3, 4>& P);

@@ -1,16 +1,14 @@
-// ROS camera_info YAML (camera_calibration_parsers' layout) and Kalibr camchain YAML, through
-// core's strict YAML reader (cv::FileStorage cannot read either: no %YAML:1.0 header): unknown keys
-// are errors, and messages name the file, the line and the key.
+// ROS camera_info YAML (camera_calibration_parsers' layout), through core's strict YAML reader
+// (cv::FileStorage cannot read it: no %YAML:1.0 header): unknown keys are errors, and messages
+// name the file, the line and the key. The YAML helpers here are shared with the Kalibr reader
+// (calibration_io_kalibr.cc).
 //
 // ROS: distortion_model plumb_bob = k1 k2 p1 p2 k3 (always 5), rational_polynomial = k1 k2 p1 p2
 // k3 k4 k5 k6 (8). PINHOLE and OPENCV4 are written as plumb_bob with the missing terms zero and
 // read back as OPENCV5 (the same projection). R, P: the rectification of a stereo pair
 // (cv::stereoRectify, as ROS' stereo calibrator writes them); a single camera gets R = I, P =
 // [K|0].
-//
-// Kalibr: cam0 / cam1 with camera_model pinhole, intrinsics [fu fv pu pv], distortion_model
-// radtan (k1 k2 r1 r2 = OpenCV's k1 k2 p1 p2) or none, resolution [w h], and on cam1 T_cn_cnm1,
-// the 4x4 transform from cam0 to cam1 coordinates (right_from_left).
+
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
@@ -25,7 +23,11 @@
 namespace stereocal {
 
 using io_internal::FormatDouble;
+using io_internal::CameraFromK;
 
+using io_internal::LoadYaml;
+using io_internal::NumberSeq;
+using io_internal::Require;
 namespace io_internal {
 
 namespace {
@@ -88,18 +90,12 @@ void WriteRosCameraInfo(const std::string& left_path, const std::string& right_p
   if (cal.has_right) io_internal::WriteTextFileAtomic(right_path, right, force);
 }
 
-namespace {
-
-// camera_calibration_parsers' keys (what cameracalibrator.py writes).
-const std::initializer_list<const char*> kRosKeys = {
-    "image_width",          "image_height",     "camera_name",
-    "camera_matrix",        "distortion_model", "distortion_coefficients",
-    "rectification_matrix", "projection_matrix"};
+namespace io_internal {
 
 // The file through core's YamlNode (messages "FILE[:LINE]: KEY: problem"); "malformed" names a
 // syntax error, as for every calibration format.
 YamlNode LoadYaml(const std::string& path) {
-  const std::string text = io_internal::ReadTextFile(path);
+  const std::string text = ReadTextFile(path);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -118,39 +114,10 @@ YamlNode Require(const YamlNode& parent, const char* key) {
   return parent[key];
 }
 
-int PositiveInt(const YamlNode& n) {
-  const long long v = n.Int();
-  if (v <= 0 || v > std::numeric_limits<int>::max())
-    n.Fail("must be a positive integer, is " + std::to_string(v));
-  return static_cast<int>(v);
-}
-
 std::vector<double> NumberSeq(const YamlNode& n) {
   std::vector<double> out;
   for (size_t i = 0; i < n.SeqSize(); ++i) out.push_back(n.At(i).Double());
   return out;
-}
-
-// A {rows, cols, data} matrix of the given shape; rows and cols, when given, must say the same.
-Eigen::MatrixXd RosMatrix(const YamlNode& root, const char* key, int rows, int cols) {
-  const YamlNode m = Require(root, key);
-  m.ExpectMap({"rows", "cols", "data"});
-  const std::vector<double> data = NumberSeq(Require(m, "data"));
-  if (static_cast<int>(data.size()) != rows * cols) {
-    m["data"].Fail("must have " + std::to_string(rows * cols) + " numbers, has " +
-                   std::to_string(data.size()));
-  }
-  if (m.Has("rows") && m["rows"].Int() != rows) m["rows"].Fail("must be " + std::to_string(rows));
-  if (m.Has("cols") && m["cols"].Int() != cols) m["cols"].Fail("must be " + std::to_string(cols));
-  Eigen::MatrixXd out(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) out(r, c) = data[r * cols + c];
-  return out;
-}
-
-Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& path,
-                                const std::string& what) {
-  return io_internal::NearestRotation(R, path, what);
 }
 
 CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& distortion, int width,
@@ -170,11 +137,45 @@ CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& dis
   c.intrinsics.insert(c.intrinsics.end(), distortion.begin(), distortion.end());
   c.width = width;
   c.height = height;
-  io_internal::CheckCamera(c, path, "the");
+  CheckCamera(c, path, "the");
   return c;
 }
 
 struct RosInfo {
+}  // namespace io_internal
+
+namespace {
+
+// camera_calibration_parsers' keys (what cameracalibrator.py writes).
+const std::initializer_list<const char*> kRosKeys = {
+    "image_width",          "image_height",     "camera_name",
+    "camera_matrix",        "distortion_model", "distortion_coefficients",
+    "rectification_matrix", "projection_matrix"};
+
+int PositiveInt(const YamlNode& n) {
+  const long long v = n.Int();
+  if (v <= 0 || v > std::numeric_limits<int>::max())
+    n.Fail("must be a positive integer, is " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
+// A {rows, cols, data} matrix of the given shape; rows and cols, when given, must say the same.
+Eigen::MatrixXd RosMatrix(const YamlNode& root, const char* key, int rows, int cols) {
+  const YamlNode m = Require(root, key);
+  m.ExpectMap({"rows", "cols", "data"});
+  const std::vector<double> data = NumberSeq(Require(m, "data"));
+  if (static_cast<int>(data.size()) != rows * cols) {
+    m["data"].Fail("must have " + std::to_string(rows * cols) + " numbers, has " +
+                   std::to_string(data.size()));
+  }
+  if (m.Has("rows") && m["rows"].Int() != rows) m["rows"].Fail("must be " + std::to_string(rows));
+  if (m.Has("cols") && m["cols"].Int() != cols) m["cols"].Fail("must be " + std::to_string(cols));
+  Eigen::MatrixXd out(rows, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) out(r, c) = data[r * cols + c];
+  return out;
+}
+
   CameraModel camera;
   Eigen::Matrix3d R;
   Eigen::Matrix<double, 3, 4> P;
@@ -237,8 +238,10 @@ Calibration ReadRosStereoPair(const std::string& left_path, const std::string& r
   // x_rect_left = R1 x_left; x_rect_right = R2 x_right; the rectified right frame is the
   // rectified left one translated by t = K'^-1 P2[:,3] (P2 = K' [I | t]). So
   // x_right = R2^T (R1 x_left + t).
-  const Eigen::Matrix3d R1 = CheckedRotation(left.R, left_path, "rectification_matrix");
-  const Eigen::Matrix3d R2 = CheckedRotation(right.R, right_path, "rectification_matrix");
+  const Eigen::Matrix3d R1 =
+      io_internal::NearestRotation(left.R, left_path, "rectification_matrix");
+  const Eigen::Matrix3d R2 =
+      io_internal::NearestRotation(right.R, right_path, "rectification_matrix");
   const Eigen::Matrix3d K2 = right.P.leftCols<3>();
   if (std::abs(K2.determinant()) < 1e-12) {
     throw FileError(right_path, "'projection_matrix' has a singular left 3x3 block");
@@ -255,86 +258,6 @@ Calibration ReadRosStereoPair(const std::string& left_path, const std::string& r
                     "'projection_matrix' has no baseline (P[0,3] = 0): not the right "
                     "camera of a rectified stereo pair");
   }
-  return cal;
-}
-
-// --- Kalibr ------------------------------------------------------------------------------------
-
-namespace {
-
-// Kalibr's camchain keys of one camera (camchain-imucam files add the IMU ones).
-const std::initializer_list<const char*> kKalibrCameraKeys = {
-    "camera_model", "intrinsics", "distortion_model", "distortion_coeffs", "resolution", "rostopic",
-    "cam_overlaps", "T_cn_cnm1",  "T_cam_imu",        "timeshift_cam_imu", "line_delay"};
-
-CameraModel ReadKalibrCamera(const YamlNode& cam) {
-  cam.ExpectMap(kKalibrCameraKeys);
-  const YamlNode model_node = Require(cam, "camera_model");
-  const std::string model = model_node.String();
-  if (model != "pinhole")
-    model_node.Fail("unsupported camera_model '" + model + "' (stereocal reads pinhole)");
-  const std::vector<double> k = NumberSeq(Require(cam, "intrinsics"));
-  if (k.size() != 4) cam["intrinsics"].Fail("must be [fu, fv, pu, pv]");
-  const YamlNode dmodel_node = Require(cam, "distortion_model");
-  const std::string dmodel = dmodel_node.String();
-  std::vector<double> d;
-  if (dmodel == "radtan") {
-    d = NumberSeq(Require(cam, "distortion_coeffs"));
-    if (d.size() != 4)
-      cam["distortion_coeffs"].Fail("(radtan) must have 4 values [k1, k2, r1, r2]");
-  } else if (dmodel != "none") {
-    dmodel_node.Fail("unsupported distortion_model '" + dmodel +
-                     "' (stereocal reads radtan and none; equidistant/fov are other lens "
-                     "families)");
-  }
-  const std::vector<double> res = NumberSeq(Require(cam, "resolution"));
-  if (res.size() != 2 || res[0] < 1 || res[1] < 1 || res[0] != std::floor(res[0]) ||
-      res[1] != std::floor(res[1])) {
-    cam["resolution"].Fail("must be [width, height] positive integers");
-  }
-  Eigen::MatrixXd K = Eigen::Matrix3d::Identity();
-  K(0, 0) = k[0];
-  K(1, 1) = k[1];
-  K(0, 2) = k[2];
-  K(1, 2) = k[3];
-  return CameraFromK(K, d, static_cast<int>(res[0]), static_cast<int>(res[1]), cam.file(),
-                     cam.Sub("intrinsics"));
-}
-
-// cam1's T_cn_cnm1: right_from_left as a 4x4 transform.
-Rigid3 ReadKalibrTransform(const YamlNode& cam1) {
-  const YamlNode T = Require(cam1, "T_cn_cnm1");
-  if (T.SeqSize() != 4) T.Fail("must be a 4x4 matrix");
-  Eigen::Matrix4d m;
-  for (size_t r = 0; r < 4; ++r) {
-    const std::vector<double> row = NumberSeq(T.At(r));
-    if (row.size() != 4) T.At(r).Fail("must be a row of 4 numbers (a 4x4 matrix)");
-    for (int c = 0; c < 4; ++c) m(static_cast<int>(r), c) = row[c];
-  }
-  if (m(3, 3) != 1.0 || m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0)
-    T.Fail("last row must be [0, 0, 0, 1]");
-  const Eigen::Matrix3d R = CheckedRotation(m.topLeftCorner<3, 3>(), T.file(), "cam1.T_cn_cnm1");
-  return Rigid3(R, Eigen::Vector3d(m.topRightCorner<3, 1>()));
-}
-
-}  // namespace
-
-Calibration ReadKalibrCamchain(const std::string& path) {
-  const YamlNode root = LoadYaml(path);
-  // camN keys only; cameras after cam1 are not part of the stereo pair and are ignored.
-  for (const auto& kv : root.raw()) {
-    const std::string key = kv.first.Scalar();
-    const bool camera = key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
-                        key.find_first_not_of("0123456789", 3) == std::string::npos;
-    if (!camera) YamlNode(kv.second, path, key).Fail("unknown key (allowed here: cam0, cam1, ...)");
-  }
-  Calibration cal;
-  cal.rig.left = ReadKalibrCamera(Require(root, "cam0"));
-  cal.has_right = root.Has("cam1");
-  if (!cal.has_right) return cal;
-  const YamlNode cam1 = root["cam1"];
-  cal.rig.right = ReadKalibrCamera(cam1);
-  cal.rig.right_from_left = ReadKalibrTransform(cam1);
   return cal;
 }
 
