@@ -1,6 +1,6 @@
 # Calibration files (core/calibration_io*.cc) and `stereocal convert` (apps/cmd_convert.cc).
 stereocal_test(core_io_tests LABEL unit
-  SOURCES calibration_io_test.cc opencv_interop_test.cc
+  SOURCES calibration_io_test.cc opencv_interop_test.cc python_literal_test.cc
   LIBS stereocal_core mrcal::mrcal yaml-cpp ${OpenCV_LIBS})
 target_include_directories(core_io_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
