@@ -60,4 +60,15 @@ void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   });
 }
 
+void CheckOverwrite(const std::string& path, bool force) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !force) throw OverwriteRefused(path);
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, expected a file name");
+}
+
+void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force) {
+  CheckOverwrite(path, force);
+  WriteFileAtomic(path, text);
+}
+
 }  // namespace stereocal

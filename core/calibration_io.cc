@@ -52,21 +52,6 @@ std::string ReadTextFile(const std::string& path) {
   return s.str();
 }
 
-void CheckOverwrite(const std::string& path, bool force) {
-  std::error_code ec;
-  if (fs::exists(path, ec) && !force) {
-    throw OverwriteRefused(path);
-  }
-  if (fs::is_directory(path, ec)) {
-    throw FileError(path, "is a directory, expected a file name");
-  }
-}
-
-void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force) {
-  CheckOverwrite(path, force);
-  WriteFileAtomic(path, text);
-}
-
 void CheckCamera(const CameraModel& camera, const std::string& path, const std::string& which) {
   try {
     camera.Check();
@@ -282,8 +267,8 @@ MrcalCameraModel ReadMrcalCameraModel(const std::string& path) {
 void WriteMrcalCameraModel(const std::string& path, const CameraModel& camera,
                            const Rigid3& cam_from_ref, bool force, const MrcalSolveRecord& solve) {
   io_internal::CheckCamera(camera, path, "the");
-  io_internal::WriteTextFileAtomic(
-      path, io_internal::MrcalCameraModelText(camera, cam_from_ref, "", solve), force);
+  WriteTextFileAtomic(path, io_internal::MrcalCameraModelText(camera, cam_from_ref, "", solve),
+                      force);
 }
 
 // --- CALDIR ----------------------------------------------------------------------------------

@@ -8,6 +8,7 @@
 //   ros             NAME.yaml: one camera (stereo needs --camera); a folder: left.yaml, right.yaml
 #include <filesystem>
 
+#include "core/atomic_file.h"
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
@@ -101,8 +102,8 @@ std::vector<std::string> ConvertCalibration(const ConvertOptions& o) {
     } else {
       const std::string left = (fs::path(o.out) / "left.cameramodel").string();
       const std::string right = (fs::path(o.out) / "right.cameramodel").string();
-      io_internal::CheckOverwrite(left, o.force);
-      if (cal.has_right) io_internal::CheckOverwrite(right, o.force);
+      CheckOverwrite(left, o.force);
+      if (cal.has_right) CheckOverwrite(right, o.force);
       WriteMrcalCameraModel(left, cal.rig.left, Rigid3(), o.force, cal.mrcal_solve[0]);
       written.push_back(left);
       if (cal.has_right) {

@@ -17,13 +17,6 @@ std::string FormatDouble(double v);
 // Whole file as text; InputError "path: cannot open" / "is a directory" / "does not exist".
 std::string ReadTextFile(const std::string& path);
 
-// Throws OverwriteRefused(path) (core/error.h) when `path` exists and !force.
-void CheckOverwrite(const std::string& path, bool force);
-
-// Writes `text` to a temporary sibling of `path`, then renames it over `path`, so a reader never
-// sees a half-written file. Refuses an existing `path` unless `force`.
-void WriteTextFileAtomic(const std::string& path, const std::string& text, bool force);
-
 // CameraModel::Check() with the std::invalid_argument turned into InputError("path: what").
 void CheckCamera(const CameraModel& camera, const std::string& path, const std::string& which);
 
@@ -39,6 +32,13 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& R, const std::string& pat
 std::string MrcalCameraModelText(const CameraModel& camera, const Rigid3& cam_from_ref,
                                  const std::string& note, const MrcalSolveRecord& solve = {});
 std::string OpenCvYamlText(const Calibration& cal);
+// ROS camera_info of one camera with rectification R (3x3) and projection P (3x4).
+std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,
+                              const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3, 4>& P);
+// Left and right camera_info texts (stereo: R1/P1, R2/P2 of the rectification; mono: R = I,
+// P = [K | 0]).
+void RosCameraInfoTexts(const Calibration& cal, std::string* left, std::string* right);
+
 // The YAML calibration files (ROS camera_info, Kalibr camchain), defined in
 // calibration_io_ros.cc: the file through YamlNode ("malformed YAML at line N"), a required child
 // (a missing one named with the parent's line), a sequence of numbers, and a camera from K and
@@ -48,12 +48,5 @@ YamlNode Require(const YamlNode& parent, const char* key);
 std::vector<double> NumberSeq(const YamlNode& n);
 CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& distortion, int width,
                         int height, const std::string& path, const std::string& key);
-
-// ROS camera_info of one camera with rectification R (3x3) and projection P (3x4).
-std::string RosCameraInfoText(const CameraModel& camera, const std::string& camera_name,
-                              const Eigen::Matrix3d& R, const Eigen::Matrix<double, 3, 4>& P);
-// Left and right camera_info texts (stereo: R1/P1, R2/P2 of the rectification; mono: R = I,
-// P = [K | 0]).
-void RosCameraInfoTexts(const Calibration& cal, std::string* left, std::string* right);
 
 }  // namespace stereocal::io_internal

@@ -22,6 +22,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <optional>
 
+#include "core/atomic_file.h"
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
@@ -109,7 +110,7 @@ void WriteOpenCvYaml(const std::string& path, const Calibration& cal, bool force
   } catch (const InputError& e) {
     throw FileError(path, e.what());
   }
-  io_internal::WriteTextFileAtomic(path, text, force);
+  WriteTextFileAtomic(path, text, force);
 }
 
 namespace {

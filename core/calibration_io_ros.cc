@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/calibration_io.h"
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
@@ -22,12 +23,12 @@
 
 namespace stereocal {
 
-using io_internal::FormatDouble;
 using io_internal::CameraFromK;
-
+using io_internal::FormatDouble;
 using io_internal::LoadYaml;
 using io_internal::NumberSeq;
 using io_internal::Require;
+
 namespace io_internal {
 
 namespace {
@@ -81,13 +82,13 @@ void WriteRosCameraInfo(const std::string& left_path, const std::string& right_p
     if (right_path.empty())
       throw InputError(left_path +
                        ": a stereo calibration needs a path for the right camera_info too");
-    io_internal::CheckOverwrite(right_path, force);
+    CheckOverwrite(right_path, force);
   }
-  io_internal::CheckOverwrite(left_path, force);
+  CheckOverwrite(left_path, force);
   std::string left, right;
   io_internal::RosCameraInfoTexts(cal, &left, &right);
-  io_internal::WriteTextFileAtomic(left_path, left, force);
-  if (cal.has_right) io_internal::WriteTextFileAtomic(right_path, right, force);
+  WriteTextFileAtomic(left_path, left, force);
+  if (cal.has_right) WriteTextFileAtomic(right_path, right, force);
 }
 
 namespace io_internal {
@@ -141,7 +142,6 @@ CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& dis
   return c;
 }
 
-struct RosInfo {
 }  // namespace io_internal
 
 namespace {
@@ -176,6 +176,7 @@ Eigen::MatrixXd RosMatrix(const YamlNode& root, const char* key, int rows, int c
   return out;
 }
 
+struct RosInfo {
   CameraModel camera;
   Eigen::Matrix3d R;
   Eigen::Matrix<double, 3, 4> P;

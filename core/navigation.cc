@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace stereocal {
@@ -213,18 +214,17 @@ std::vector<Sample> ReadTrackCsv(const std::string& csv_path,
 // The header line and one line per sample; every double is written so that it reads back
 // bit-exactly (FormatDouble: lat/lon to ~1e-15 deg, far below 1 mm).
 template <typename Sample, size_t N>
-void WriteTrackCsv(FILE* f, const std::vector<Sample>& samples,
-                   const TrackColumn<Sample> (&columns)[N]) {
-  std::fprintf(f, "#%s", kTimeColumn);
-  for (const TrackColumn<Sample>& c : columns) std::fprintf(f, ",%s", c.name);
-  std::fprintf(f, "\n");
+std::string TrackCsvText(const std::vector<Sample>& samples,
+                         const TrackColumn<Sample> (&columns)[N]) {
+  std::string text = std::string("#") + kTimeColumn;
+  for (const TrackColumn<Sample>& c : columns) text += std::string(",") + c.name;
+  text += "\n";
   for (const Sample& s : samples) {
-    std::fprintf(f, "%lld", static_cast<long long>(s.t_ns));
-    for (const TrackColumn<Sample>& c : columns) {
-      std::fprintf(f, ",%s", FormatDouble(s.*c.value).c_str());
-    }
-    std::fprintf(f, "\n");
+    text += std::to_string(static_cast<long long>(s.t_ns));
+    for (const TrackColumn<Sample>& c : columns) text += "," + FormatDouble(s.*c.value);
+    text += "\n";
   }
+  return text;
 }
 
 // Where a sample came from: "file:line" when loaded, "file: sample i" when built in memory.
@@ -293,26 +293,6 @@ void CheckTargetSamples(const std::vector<TargetSample>& samples, const std::str
 }
 
 // Opens `path` for writing after the overwrite check; creates parent folders.
-FILE* OpenForWrite(const std::string& path, bool force) {
-  std::error_code ec;
-  if (fs::exists(path, ec) && !force) {
-    throw OverwriteRefused(path);
-  }
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) {
-    fs::create_directories(parent, ec);
-    if (ec) throw FileError(parent.string(), "cannot create folder: " + ec.message());
-  }
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw FileError(path, "cannot open for writing");
-  return f;
-}
-
-void CloseAfterWrite(FILE* f, const std::string& path) {
-  const bool failed = std::ferror(f) != 0;
-  if (std::fclose(f) != 0 || failed) throw FileError(path, "write error");
-}
-
 // i with t_i <= t <= t_{i+1}; `times` has at least 2 entries and t is inside.
 template <typename Sample>
 size_t BracketOf(const std::vector<Sample>& samples, int64_t t_ns) {
@@ -345,9 +325,7 @@ NavTrack NavTrack::Load(const std::string& csv_path) {
 void NavTrack::Save(const std::string& csv_path, const std::vector<NavSample>& samples,
                     bool force) {
   CheckNavSamples(samples, csv_path + " (being written)", {});
-  FILE* f = OpenForWrite(csv_path, force);
-  WriteTrackCsv(f, samples, kNavColumns);
-  CloseAfterWrite(f, csv_path);
+  WriteTextFileAtomic(csv_path, TrackCsvText(samples, kNavColumns), force);
 }
 
 NavTrack::NavTrack(std::vector<NavSample> samples, const std::string& source)
@@ -398,9 +376,7 @@ TargetTrack TargetTrack::Load(const std::string& csv_path) {
 void TargetTrack::Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
                        bool force) {
   CheckTargetSamples(samples, csv_path + " (being written)", {});
-  FILE* f = OpenForWrite(csv_path, force);
-  WriteTrackCsv(f, samples, kTargetColumns);
-  CloseAfterWrite(f, csv_path);
+  WriteTextFileAtomic(csv_path, TrackCsvText(samples, kTargetColumns), force);
 }
 
 TargetTrack::TargetTrack(std::vector<TargetSample> samples, const std::string& source)

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/yaml_reader.h"
 
@@ -210,18 +211,6 @@ std::string Vec3Text(const Eigen::Vector3d& v) {
   return "[" + FormatDouble(v.x()) + ", " + FormatDouble(v.y()) + ", " + FormatDouble(v.z()) + "]";
 }
 
-void WriteTextFile(const std::string& path, const std::string& text, bool force) {
-  std::error_code ec;
-  if (fs::exists(path, ec) && !force) throw OverwriteRefused(path);
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) fs::create_directories(parent, ec);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(path, "cannot open for writing");
-  out << text;
-  out.close();
-  if (!out) throw FileError(path, "write error");
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -359,7 +348,7 @@ void WriteSessionInfo(const std::string& yaml_path, const SessionInfo& info, boo
     }
     o << "}\n";
   }
-  WriteTextFile(yaml_path, o.str(), force);
+  WriteTextFileAtomic(yaml_path, o.str(), force);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -601,7 +590,7 @@ void SessionWriter::WriteTags(const std::vector<TagBoard>& tags) {
       o << "," << FormatDouble(c[0]) << "," << FormatDouble(c[1]) << "," << FormatDouble(c[2]);
     o << "\n";
   }
-  WriteTextFile(dir_ + "/tags.csv", o.str(), true);
+  WriteTextFileAtomic(dir_ + "/tags.csv", o.str(), true);
 }
 
 std::string SessionWriter::TruthDir() {
@@ -631,7 +620,7 @@ void SessionWriter::Finish() {
         throw RuntimeFailure(image + ": image was added but not written");
       o << frames[i].t_ns << "," << frames[i].path << "\n";
     }
-    WriteTextFile(csv, o.str(), true);
+    WriteTextFileAtomic(csv, o.str(), true);
   }
   FinishLidar();
   WriteSessionInfo(dir_ + "/session.yaml", info_, true);
@@ -728,7 +717,7 @@ void SessionWriter::FinishLidar() {
       throw RuntimeFailure(folder + "/data/" + lidar_frames_[i].path + ": added but not written");
     csv << lidar_frames_[i].t_ns << "," << lidar_frames_[i].path << "\n";
   }
-  WriteTextFile(folder + "/data.csv", csv.str(), true);
+  WriteTextFileAtomic(folder + "/data.csv", csv.str(), true);
   std::ostringstream y;
   y << "# stereocal lidar depth maps (docs/session-format.md): 16-bit PNG, depth along the "
        "camera's z [m] * 256,\n# 0 = no point, the camera's image size.\n";
@@ -738,7 +727,7 @@ void SessionWriter::FinishLidar() {
   if (!lidar_info_.extrinsic.empty()) y << "extrinsic: " << Quoted(lidar_info_.extrinsic) << "\n";
   if (!lidar_info_.timestamps.empty())
     y << "timestamps: " << Quoted(lidar_info_.timestamps) << "\n";
-  WriteTextFile(folder + "/lidar.yaml", y.str(), true);
+  WriteTextFileAtomic(folder + "/lidar.yaml", y.str(), true);
 }
 
 }  // namespace stereocal

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -160,16 +161,7 @@ void WriteSelfcalCalDir(const SelfCalibrationOptions& opt, const StereoRig& rig,
 }
 
 void WriteEpochsCsv(const std::string& out, const std::string& text) {
-  const std::string path = out + "/epochs.csv";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << text;
-    if (!f.flush()) throw FileError(tmp, "cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "cannot rename " + tmp + ": " + ec.message());
+  WriteFileAtomic(out + "/epochs.csv", text);
 }
 
 }  // namespace stereocal::selfcal
