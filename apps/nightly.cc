@@ -10,12 +10,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
-#include <thread>
 
 #include "apps/run_process.h"
 #include "core/atomic_file.h"
 #include "core/calibration_io.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/yaml_reader.h"
 
 namespace stereocal::apps {
@@ -300,8 +300,7 @@ std::vector<std::string> SnakemakeArgv(const NightlyOptions& o, const NightlyInp
   std::vector<std::string> argv = {
       in.snakemake,   "--snakefile", in.snakefile,   "--directory",        out,
       "--configfile", cfg_path,      "--keep-going", "--rerun-incomplete", "--printshellcmds"};
-  const int jobs =
-      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = ThreadCount(o.jobs);
   if (in.profile.empty()) {
     argv.insert(argv.end(), {"--cores", std::to_string(jobs)});
   } else {

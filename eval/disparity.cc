@@ -3,13 +3,12 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/error.h"
 #include "core/parallel.h"
 #include "core/pfm.h"
-#include "core/error.h"
 #include "core/session.h"
 
 namespace stereocal::eval {
@@ -75,35 +74,33 @@ void GroundTruthDisparity(const RectificationMaps& maps, const StereoRig& test,
   const double cx2 = maps.rect.P2(0, 2), cy2 = maps.rect.P2(1, 2);
   const Eigen::Matrix3d R_true = truth.right_from_left.RotationMatrix();
   const Eigen::Vector3d t_true = truth.right_from_left.translation;
-  cv::parallel_for_(cv::Range(0, maps.size.height), [&](const cv::Range& range) {
-    for (int v = range.start; v < range.end; ++v) {
-      float* dp = disparity->ptr<float>(v);
-      float* dyp = dy->ptr<float>(v);
-      for (int u = 0; u < maps.size.width; ++u) {
-        const Eigen::Vector2d q(maps.map1x.at<float>(v, u), maps.map1y.at<float>(v, u));
-        const int qi = static_cast<int>(std::lround(q.x())),
-                  qj = static_cast<int>(std::lround(q.y()));
-        if (qi < 0 || qj < 0 || qi >= truth_depth.cols || qj >= truth_depth.rows) continue;
-        const double z = truth_depth.at<float>(qj, qi);
-        if (!std::isfinite(z) || z <= 0) continue;
-        Eigen::Vector3d ray;
-        if (!truth.left.Unproject(q, &ray)) continue;
-        const Eigen::Vector3d p_left = z * ray;
-        if (points)
-          points->at<cv::Vec3f>(v, u) =
-              cv::Vec3f(static_cast<float>(p_left.x()), static_cast<float>(p_left.y()),
-                        static_cast<float>(p_left.z()));
-        const Eigen::Vector3d p_right = R_true * p_left + t_true;
-        Eigen::Vector2d qr;
-        if (!truth.right.Project(p_right, &qr)) continue;
-        Eigen::Vector3d ray_r;
-        if (!test.right.Unproject(qr, &ray_r)) continue;
-        const Eigen::Vector3d rr = R2 * ray_r;
-        if (rr.z() <= 0) continue;
-        const double ur = f * rr.x() / rr.z() + cx2, vr = fy * rr.y() / rr.z() + cy2;
-        dp[u] = static_cast<float>(u - ur);
-        dyp[u] = static_cast<float>(v - vr);
-      }
+  ParallelFor(maps.size.height, ThreadCount(0), [&](int v) {
+    float* dp = disparity->ptr<float>(v);
+    float* dyp = dy->ptr<float>(v);
+    for (int u = 0; u < maps.size.width; ++u) {
+      const Eigen::Vector2d q(maps.map1x.at<float>(v, u), maps.map1y.at<float>(v, u));
+      const int qi = static_cast<int>(std::lround(q.x())),
+                qj = static_cast<int>(std::lround(q.y()));
+      if (qi < 0 || qj < 0 || qi >= truth_depth.cols || qj >= truth_depth.rows) continue;
+      const double z = truth_depth.at<float>(qj, qi);
+      if (!std::isfinite(z) || z <= 0) continue;
+      Eigen::Vector3d ray;
+      if (!truth.left.Unproject(q, &ray)) continue;
+      const Eigen::Vector3d p_left = z * ray;
+      if (points)
+        points->at<cv::Vec3f>(v, u) =
+            cv::Vec3f(static_cast<float>(p_left.x()), static_cast<float>(p_left.y()),
+                      static_cast<float>(p_left.z()));
+      const Eigen::Vector3d p_right = R_true * p_left + t_true;
+      Eigen::Vector2d qr;
+      if (!truth.right.Project(p_right, &qr)) continue;
+      Eigen::Vector3d ray_r;
+      if (!test.right.Unproject(qr, &ray_r)) continue;
+      const Eigen::Vector3d rr = R2 * ray_r;
+      if (rr.z() <= 0) continue;
+      const double ur = f * rr.x() / rr.z() + cx2, vr = fy * rr.y() / rr.z() + cy2;
+      dp[u] = static_cast<float>(u - ur);
+      dyp[u] = static_cast<float>(v - vr);
     }
   });
 }

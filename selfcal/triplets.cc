@@ -19,6 +19,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "selfcal/triplets_internal.h"
 
@@ -386,20 +387,14 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
   const Stopwatch watch;
   const int n = static_cast<int>(epochs.size());
   std::vector<Features> feats(2 * n);
-  std::mutex err_mutex;
-  std::string err;
-  cv::setNumThreads(o.num_threads);
-  cv::parallel_for_(cv::Range(0, 2 * n), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) {
-      try {
-        const int e = i / 2, cam = i % 2;
-        feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
-                          cam == 0 ? rig.left : rig.right, o);
-        feats[i].index = BuildIndex(feats[i].desc, o);
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(err_mutex);
-        if (err.empty()) err = ex.what();
-      }
+  ParallelForOpenCv(2 * n, o.num_threads, [&](int i) {
+    try {
+      const int e = i / 2, cam = i % 2;
+      feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
+                        cam == 0 ? rig.left : rig.right, o);
+      feats[i].index = BuildIndex(feats[i].desc, o);
+    } catch (const std::exception& ex) {
+      throw InputError(ex.what());
     }
   });
   if (!err.empty()) throw InputError(err);
@@ -436,10 +431,9 @@ std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const Ma
                                     const Eigen::Matrix3d* F_rig) {
   const int n = static_cast<int>(feats.size() / 2);
   std::vector<RefinedRight> right(n);
-  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
-    for (int k = r.start; k < r.end; ++k)
-      right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
-                              VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
+  ParallelForOpenCv(n, o.num_threads, [&](int k) {
+    right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
+                            VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
   });
   std::vector<StereoMatch> out;
   for (int k = 0; k < n; ++k) {
@@ -468,17 +462,15 @@ TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
   TripletPairs p{std::vector<PairMap>(n), std::vector<RefinedRight>(n), std::vector<PairMap>(n),
                  std::vector<PairMap>(n)};
   // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
-  cv::parallel_for_(cv::Range(0, 3 * n), [&](const cv::Range& r) {
-    for (int job = r.start; job < r.end; ++job) {
-      const int k = job % n, kind = job / n;
-      if (kind == 0) {
-        p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
-        p.right[k] = RefineStereo(L(k), R(k), p.stereo[k], o);
-      } else if (k >= gap && kind == 1 && constellations[0])
-        p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
-      else if (k >= gap && kind == 2 && constellations[1])
-        p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
-    }
+  ParallelForOpenCv(3 * n, o.num_threads, [&](int job) {
+    const int k = job % n, kind = job / n;
+    if (kind == 0) {
+      p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
+      p.right[k] = RefineStereo(L(k), R(k), p.stereo[k], o);
+    } else if (k >= gap && kind == 1 && constellations[0])
+      p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
+    else if (k >= gap && kind == 2 && constellations[1])
+      p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
   });
   return p;
 }
@@ -618,12 +610,10 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
   // the work), then added in epoch order, so the triplet order does not follow thread timing.
   const int jobs = (n - gap) * kNumConstellations;
   std::vector<EpochTriplets> built(jobs);
-  cv::parallel_for_(cv::Range(0, jobs), [&](const cv::Range& r) {
-    for (int job = r.start; job < r.end; ++job) {
-      const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
-      if (constellations[c])
-        built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);
-    }
+  ParallelForOpenCv(jobs, o.num_threads, [&](int job) {
+    const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
+    if (constellations[c])
+      built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);
   });
   StereoIndex index;
   for (int job = 0; job < jobs; ++job) {

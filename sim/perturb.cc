@@ -11,7 +11,6 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/calibration_io.h"
@@ -137,10 +136,8 @@ void WriteWarpedCamera(const PerturbOptions& o, const Session& session, const cv
   const std::string cam = o.out + "/" + session.info().cameras[1];
   fs::create_directories(cam + "/data");
   const WarpJob job{session.frames(1), h, size, cam + "/data"};
-  const int threads = o.threads > 0
-                          ? o.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  ParallelFor(static_cast<int>(job.frames.size()), threads, [&](int i) { WarpImage(job, i); });
+  ParallelFor(static_cast<int>(job.frames.size()), ThreadCount(o.threads),
+              [&](int i) { WarpImage(job, i); });
   std::ostringstream csv;
   csv << "#timestamp [ns],filename\n";
   for (const ImageFrame& f : job.frames) csv << f.t_ns << "," << WarpedName(f) << "\n";

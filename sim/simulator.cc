@@ -10,13 +10,12 @@
 #include <mutex>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "core/calibration_io.h"
 #include "core/error.h"
 #include "core/navigation.h"
-#include "core/pfm.h"
 #include "core/parallel.h"
+#include "core/pfm.h"
 #include "core/session.h"
 #include "core/timer.h"
 #include "core/version.h"
@@ -661,11 +660,6 @@ Scenario WithFrameLimit(const Scenario& scenario, int frames) {
   return s;
 }
 
-int ThreadCount(const SimulateOptions& opt) {
-  return opt.threads > 0 ? opt.threads
-                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 }  // namespace
 
 SimulateSummary Simulate(const Scenario& scenario, const SimulateOptions& opt) {
@@ -680,7 +674,7 @@ SimulateSummary Simulate(const Scenario& scenario, const SimulateOptions& opt) {
   }
   SessionWriter writer(opt.out, internal::MakeSessionInfo(s, opt.seed), opt.force);
   const FrameFiles files = AddFrames(s, &writer);
-  const int threads = ThreadCount(opt);
+  const int threads = ThreadCount(opt.threads);
   const RenderSetup setup = internal::PrepareRendering(s, rig, opt.seed, threads);
   summary.setup_seconds = setup_watch.Seconds();
 

@@ -16,7 +16,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -209,21 +208,6 @@ class AprilTagDetectorPool {
   std::vector<std::unique_ptr<AprilTagDetector>> free_;
 };
 
-// OpenCV's own thread count for a scope (1 when `one_thread`), restored also when a detector
-// throws.
-class OpenCvThreadsGuard {
- public:
-  explicit OpenCvThreadsGuard(bool one_thread) : saved_(cv::getNumThreads()) {
-    if (one_thread) cv::setNumThreads(1);
-  }
-  ~OpenCvThreadsGuard() { cv::setNumThreads(saved_); }
-  OpenCvThreadsGuard(const OpenCvThreadsGuard&) = delete;
-  OpenCvThreadsGuard& operator=(const OpenCvThreadsGuard&) = delete;
-
- private:
-  int saved_;
-};
-
 void DetectAprilTags(const cv::Mat& gray, const BoardSpec& board, const DetectionOptions& options,
                      AprilTagDetector* tags, ImageDetection* det) {
   int num_tags = 0;
@@ -283,14 +267,12 @@ std::vector<ImageDetection> DetectBoards(const std::vector<ImageInput>& images,
   board.Check();
   std::vector<ImageDetection> out(images.size());
   std::vector<std::string> errors(images.size());
-  const int num_threads = std::max(
-      1, std::min<int>(options.threads > 0 ? options.threads
-                                           : static_cast<int>(std::thread::hardware_concurrency()),
-                       static_cast<int>(images.size())));
+  const int num_threads =
+      std::max(1, std::min<int>(ThreadCount(options.threads), static_cast<int>(images.size())));
   AprilTagDetectorPool tag_detectors(board);
   {
     // OpenCV's own parallel loops inside the detector would compete with ours.
-    const OpenCvThreadsGuard cv_threads(/*one_thread=*/num_threads > 1);
+    const OpenCvSerialScope cv_threads(/*serial=*/num_threads > 1);
     ParallelFor(static_cast<int>(images.size()), num_threads, [&](int i) {
       out[i] = DetectImage(images[i], board, options, &tag_detectors, &errors[i]);
     });
