@@ -128,9 +128,7 @@ void PrepareOut(const std::string& out, const std::vector<std::string>& inputs, 
   if (fs::exists(out)) {
     if (!fs::is_directory(out)) throw FileError(out, "exists and is not a folder");
     if (!fs::exists(marker) && !force && HoldsOtherFiles(out, inputs))
-      throw FileError(
-          out,
-          "exists, is not empty and is not a nightly output folder (no nightly.json); use --force");
+      throw OverwriteRefused(out, ExistingOutput::kNonEmptyFolder);
   }
   std::error_code ec;
   fs::create_directories(out, ec);

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 void CheckOutputFree(const std::string& out, bool force) {
   if (fs::exists(out) && !fs::is_empty(out) && !force)
-    throw FileError(out, "exists and is not empty (use --force to overwrite)");
+    throw OverwriteRefused(out, ExistingOutput::kNonEmptyFolder);
 }
 
 std::string PriorDir(const SelfCalibrationOptions& opt) {

@@ -439,7 +439,7 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
       {"output cannot be created", cmd(tmp / "sessions", tmp / "ref", tmp / "file/out"),
        (tmp / "file/out") + ": cannot create"},
       {"output holds the user's files", cmd(tmp / "sessions", tmp / "ref", tmp / "userdir"),
-       (tmp / "userdir") + ": exists, is not empty"},
+       (tmp / "userdir") + ": exists and is not empty"},
       {"thresholds invalid",
        cmd(tmp / "sessions", tmp / "ref", tmp / "o5",
            "--thresholds " + (tmp / "bad-thresholds.yaml")),
