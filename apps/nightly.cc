@@ -25,8 +25,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // Settings the command derives from its own options; --config may not set them.
-const char* const kOwnKeys[] = {"sessions_dir", "sessions", "reference", "night",
-                                "stereocal",    "python",   "thresholds"};
+const char* const kOwnKeys[] = {"sessions_dir", "sessions", "reference",  "night",
+                                "stereocal",    "python",   "report_dir", "thresholds"};
 
 std::string TodayUtc() {
   const std::time_t now = std::time(nullptr);

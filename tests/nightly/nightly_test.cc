@@ -452,6 +452,9 @@ TEST_CASE("nightly: bad inputs exit 2 naming the path", "[nightly][integration]"
        "nosuch: not a Snakemake profile"},
       {"method unknown", cmd(tmp / "sessions", tmp / "ref", tmp / "o9", "--config method=fancy"),
        "--config method=fancy: expected auto, sre, epipolar or both"},
+      {"report_dir set through --config",
+       cmd(tmp / "sessions", tmp / "ref", tmp / "o10", "--config report_dir=/elsewhere"),
+       "--config 'report_dir=/elsewhere': report_dir is set by nightly's own options"},
       {"workflow venv missing",
        Run("STEREOCAL_SNAKEMAKE=" + (tmp / "no-venv/snakemake") + " " + STEREOCAL_CLI +
            " nightly --sessions " + (tmp / "sessions") + " --reference " + (tmp / "ref") +
