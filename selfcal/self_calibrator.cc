@@ -209,10 +209,10 @@ int TemporalGap(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch
 }
 
 // The left camera's velocity and angular velocity (navigation frame) at t_ns: central
-// differences of the navigation over +-0.5 s (one-sided at the ends of the track; a shorter
-// window differentiates the GNSS position jitter: +-50 ms gave 0.14-0.18 m/s of velocity error at
-// 1.4 m/s on s2-facade, +-0.5 s 0.05-0.08 m/s, while 6.5 s wave periods lose 4 %). For the time
-// offsets (rig_state.h TimingOffset), which need the motion to first order only.
+// differences of the navigation over +-0.5 s (one-sided at the ends of the track). A shorter
+// window differentiates the GNSS position jitter, a longer one flattens the wave motion
+// (docs/selfcal.md "Time offsets"). For the time offsets (rig_state.h TimingOffset), which need
+// the motion to first order only.
 void SetMotion(const NavTrack& nav, const Rigid3& body_from_cam0, int64_t t_ns, EpochPose* pose) {
   constexpr int64_t kHalfStepNs = 500'000'000;
   const int64_t a = nav.Covers(t_ns - kHalfStepNs) ? t_ns - kHalfStepNs : t_ns;

@@ -144,12 +144,11 @@ std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
   std::vector<uchar> status;
   std::vector<float> err;
   // OpenCV's pyramidal LK at one level: the detector's match is within a pixel or two, so no
-  // pyramid is needed. Not eval's RefineMatch (bicubic, double precision, unbiased to < 0.01 px):
-  // this refines every verified stereo match of every pair and every triplet, and that one's
-  // bicubic double-precision sampling of a 21 px window is far slower per point, which the 45 s
-  // budget of 147 pairs does not have room for; OpenCV's fixed-point interpolation leaves about
-  // 0.01 px of texture-dependent error (the unit test's exact shift: mean 0.007, max 0.022 px),
-  // small beside the keypoints' own (coplanarity median 0.046 px before, 0.019 after).
+  // pyramid is needed. Not eval's RefineMatch (bicubic, double precision): this refines every
+  // verified stereo match of every pair and every triplet, and that one's bicubic
+  // double-precision sampling of a 21 px window is far slower per point than the selfcal time
+  // budget allows; OpenCV's fixed-point interpolation leaves a texture-dependent error small
+  // beside the keypoints' own (docs/selfcal.md "Sub-pixel refinement and the detection scale").
   // 30 iterations or a step below 0.005 px, whichever comes first.
   cv::calcOpticalFlowPyrLK(from, to, a, b, status, err,
                            cv::Size(o.refine_window_px, o.refine_window_px), 0,
@@ -317,9 +316,8 @@ std::mutex& FlannSeedMutex() {
 
 // FLANN index over one image's descriptors. SIFT: kd-trees (exact brute force over 3000 x 3000 x
 // 128 floats per pair would dominate the time budget); binary descriptors: multi-probe LSH (6
-// tables, 20-bit keys, probe level 1): brute-force Hamming over 3000 x 3000 ORB descriptors took
-// 80 ms per direction and pair, 68 s of matching on s1-apriltags (126 pairs), against the 15 s
-// budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 % fewer triplets.
+// tables, 20-bit keys, probe level 1): brute-force Hamming was several times the ORB time budget,
+// and shorter keys are slower (docs/selfcal.md "Matching and solve").
 //
 // Built once per image and searched by every pair the image is in (three per epoch): building
 // was half of the matching time when every pair built its own two. FLANN's kd-trees and LSH
@@ -397,7 +395,6 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
       throw InputError(ex.what());
     }
   });
-  if (!err.empty()) throw InputError(err);
   for (const Features& f : feats) *total += static_cast<long>(f.q.size());
   *seconds = watch.Seconds();
   return feats;

@@ -39,9 +39,9 @@ struct MatchingOptions {
 };
 
 // The methods' default detection scales (campaign of docs/selfcal.md "Sub-pixel refinement"):
-// SRE's solve is limited by the navigation, not by the keypoints, and 0.75 keeps 147 pairs
-// inside 45 s; the epipolar method's yaw rests on the keypoints' sub-pixel geometry alone and
-// is fast anyway.
+// SRE's solve is limited by the navigation, not by the keypoints, and 0.75 keeps a full session
+// inside the time budget; the epipolar method's yaw rests on the keypoints' sub-pixel geometry
+// alone and is fast anyway.
 constexpr double kSreDetectScale = 0.75;
 constexpr double kEpipolarDetectScale = 1.0;
 

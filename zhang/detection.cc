@@ -96,16 +96,15 @@ bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const Detecti
   if (found && static_cast<int>(corners->size()) != board.NumPoints()) found = false;
   if (found) {
     // Both detectors' corners are refined by cornerSubPix. For the classic detector this is
-    // OpenCV's own recipe; for SB it removes a bias: on the simulated onshore session SB's
-    // corners were off the true projections by 0.135 px RMS (mean +0.04 px in x and y; with
-    // CALIB_CB_ACCURACY 0.085 px), SB + cornerSubPix by 0.075 px with no mean, like the classic
-    // detector (0.078 px), while SB still finds boards the classic detector misses.
+    // OpenCV's own recipe; for SB it removes a bias (SB's own corners have a mean offset from the
+    // true projections, docs/reference-calibration.md), while SB still finds boards the classic
+    // detector misses.
     const int half = SubPixHalfWindow(*corners, board, opt.subpix_half_window);
     cv::cornerSubPix(gray, *corners, cv::Size(half, half), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
                                       opt.subpix_iterations, opt.subpix_eps));
-    // Then the model fit (saddle_refine.h: 0.02 px instead of 0.07 px RMS on the simulated
-    // onshore session), in the same window, on the grid order the detectors report.
+    // Then the model fit (saddle_refine.h: cornerSubPix's error follows the board's pose), in
+    // the same window, on the grid order the detectors report.
     if (EffectiveRefinement(opt.detector, opt.refinement) == Refinement::kSaddle)
       RefineCornersSaddle(gray, board.rows, board.cols, half, corners);
     CanonicalChessboardOrder(corners);
@@ -160,8 +159,8 @@ class AprilTagDetector {
       zarray_get(detections, i, &det);
       if (det->hamming > kMaxTagBitErrors) continue;
       std::array<cv::Point2d, 4> p;
-      // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5; the
-      // simulator's tests measure a (0.506, 0.500) px mean offset against truth). The session
+      // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5, as the
+      // simulator's tests measure against truth: docs/simulator-notes.md). The session
       // convention, OpenCV's and mrcal's put pixel centres at integers: shift by half a pixel.
       for (int k = 0; k < 4; ++k)
         p[k] =

@@ -2,9 +2,9 @@
 //
 // Chessboards: OpenCV findChessboardCornersSB (default) or the classic findChessboardCorners,
 // both refined by cornerSubPix (winSize (5,5), i.e. a 11x11 pixel window, 30 iterations / eps 0.1:
-// the settings of OpenCV's own calibration test. Measured on tests/data/opencv_stereo_chess: with
-// winSize (5,5) the published RMS 0.196 / fx 532.8 is reproduced; winSize (2,2), a literal 5x5
-// window, gives RMS 0.347 / fx 532.0). AprilTag grids:
+// the settings of OpenCV's own calibration test, whose published figures they reproduce on
+// tests/data/opencv_stereo_chess and a literal 5x5 window does not: docs/reference-calibration.md).
+// AprilTag grids:
 // libapriltag. Images are processed in parallel (one detector per worker).
 //
 // corners.vnl is the corners cache `mrcal-calibrate-cameras --corners-cache` reads:

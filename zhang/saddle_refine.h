@@ -9,10 +9,9 @@
 // a tilted board, where the product of two erfs is only an approximation of the blurred pattern.
 //
 // Why not cv::cornerSubPix alone: it puts the corner where the image gradients in the window are
-// orthogonal to (p - c); on the simulated onshore session its corners are 0.07 px RMS from the true
-// projections, about 20 times the limit set by the image noise, and the error is correlated within
-// an image (it follows the board's pose), which biases the stereo rotation. The model fit is
-// 0.02 px RMS on the same images (docs/reference-calibration.md, "Corner refinement").
+// orthogonal to (p - c); its error is many times the limit set by the image noise and correlated
+// within an image (it follows the board's pose), which biases the stereo rotation. The figures,
+// for both, are in docs/reference-calibration.md, "Corner refinement".
 #pragma once
 
 #include <opencv2/core.hpp>
