@@ -11,10 +11,9 @@ import math
 import os
 
 import numpy as np
-import yaml
 
 import mrcal
-from report_inputs import InputError, read_json
+from report_inputs import InputError, read_json, read_yaml
 from rig_geometry import roll_pitch_yaw_deg
 
 SIDES = ("left", "right")
@@ -79,13 +78,7 @@ def typed(path, key, value, kind):
 def load_thresholds(path):
     """The verdict's thresholds (report/calreport_thresholds.yaml documents each key); every key
     is required, unknown keys are refused."""
-    try:
-        with open(path) as f:
-            doc = yaml.safe_load(f)
-    except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise InputError(f"{path}: not YAML: {e}") from e
+    doc = read_yaml(path, "thresholds")
     if not isinstance(doc, dict):
         raise InputError(f"{path}: expected a map of thresholds")
     for k in doc:

@@ -13,11 +13,9 @@ Exit codes: 0 ok, 2 input invalid (the message names the file and key), 1 other 
 Every write is temp + rename, so an interrupted run leaves the previous file whole.
 """
 import argparse
-import base64
 import fnmatch
 import hashlib
 import html
-import io
 import json
 import math
 import os
@@ -27,24 +25,13 @@ import urllib.parse
 import numpy as np
 import yaml
 
-from report_inputs import InputError, read_json
+from html_util import fig_to_img, write_atomic  # first: selects matplotlib's Agg backend
+from report_inputs import InputError, read_json, read_yaml
 from health import (HEALTH_RANGES_M, accepted_flag, depth_health, keep_reference_error_m, read_json_or_none,
                     rig_angles_deg, rig_change)
 
 MAD_TO_SIGMA = 1.4826  # MAD of a normal distribution times this is its sigma
 CALS = ["reference", "selfcal", "epipolar", "truth"]
-
-
-# ---------------------------------------------------------------- files
-
-
-def write_atomic(path, text):
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 # ---------------------------------------------------------------- geometry
@@ -190,13 +177,7 @@ DEFAULT_TREND = {"nights": 7, "min_nights": 3, "robust_z": 4.0, "metrics": [], "
 
 
 def load_thresholds(path):
-    try:
-        with open(path) as f:
-            t = yaml.safe_load(f)
-    except OSError as e:
-        raise InputError(f"{path}: cannot read thresholds ({e.strerror})") from e
-    except yaml.YAMLError as e:
-        raise InputError(f"{path}: not valid YAML ({e})") from e
+    t = read_yaml(path, "thresholds")
     if not isinstance(t, dict) or t.get("format") != "stereocal-nightly-thresholds/1":
         raise InputError(f"{path}: 'format' must be stereocal-nightly-thresholds/1")
     limits = t.get("limits") or {}
@@ -377,19 +358,7 @@ def href(path, base):
     return esc(urllib.parse.quote(rel))
 
 
-def fig_img(fig, alt):
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
-    plt.close(fig)
-    return f'<img alt="{esc(alt)}" src="data:image/png;base64,{base64.b64encode(buf.getvalue()).decode()}"/>'
-
-
 def trend_plots(history, metrics, th):
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     nights = sorted({r["night"] for r in history})
@@ -417,7 +386,7 @@ def trend_plots(history, metrics, th):
         ax.set_title(m, fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
-        out.append(fig_img(fig, f"trend of {m}"))
+        out.append(fig_to_img(fig, f"trend of {m}", dpi=80))
     return out
 
 
