@@ -19,6 +19,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "selfcal/triplets_internal.h"
 
@@ -143,12 +144,11 @@ std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
   std::vector<uchar> status;
   std::vector<float> err;
   // OpenCV's pyramidal LK at one level: the detector's match is within a pixel or two, so no
-  // pyramid is needed. Not eval's RefineMatch (bicubic, double precision, unbiased to < 0.01 px):
-  // this refines every verified stereo match of every pair and every triplet, and that one's
-  // bicubic double-precision sampling of a 21 px window is far slower per point, which the 45 s
-  // budget of 147 pairs does not have room for; OpenCV's fixed-point interpolation leaves about
-  // 0.01 px of texture-dependent error (the unit test's exact shift: mean 0.007, max 0.022 px),
-  // small beside the keypoints' own (coplanarity median 0.046 px before, 0.019 after).
+  // pyramid is needed. Not eval's RefineMatch (bicubic, double precision): this refines every
+  // verified stereo match of every pair and every triplet, and that one's bicubic
+  // double-precision sampling of a 21 px window is far slower per point than the selfcal time
+  // budget allows; OpenCV's fixed-point interpolation leaves a texture-dependent error small
+  // beside the keypoints' own (docs/selfcal.md "Sub-pixel refinement and the detection scale").
   // 30 iterations or a step below 0.005 px, whichever comes first.
   cv::calcOpticalFlowPyrLK(from, to, a, b, status, err,
                            cv::Size(o.refine_window_px, o.refine_window_px), 0,
@@ -316,9 +316,8 @@ std::mutex& FlannSeedMutex() {
 
 // FLANN index over one image's descriptors. SIFT: kd-trees (exact brute force over 3000 x 3000 x
 // 128 floats per pair would dominate the time budget); binary descriptors: multi-probe LSH (6
-// tables, 20-bit keys, probe level 1): brute-force Hamming over 3000 x 3000 ORB descriptors took
-// 80 ms per direction and pair, 68 s of matching on s1-apriltags (126 pairs), against the 15 s
-// budget; 12-bit keys 19 s, 20-bit 5.8 s with 5 % fewer triplets.
+// tables, 20-bit keys, probe level 1): brute-force Hamming was several times the ORB time budget,
+// and shorter keys are slower (docs/selfcal.md "Matching and solve").
 //
 // Built once per image and searched by every pair the image is in (three per epoch): building
 // was half of the matching time when every pair built its own two. FLANN's kd-trees and LSH
@@ -386,23 +385,16 @@ std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const St
   const Stopwatch watch;
   const int n = static_cast<int>(epochs.size());
   std::vector<Features> feats(2 * n);
-  std::mutex err_mutex;
-  std::string err;
-  cv::setNumThreads(o.num_threads);
-  cv::parallel_for_(cv::Range(0, 2 * n), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) {
-      try {
-        const int e = i / 2, cam = i % 2;
-        feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
-                          cam == 0 ? rig.left : rig.right, o);
-        feats[i].index = BuildIndex(feats[i].desc, o);
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(err_mutex);
-        if (err.empty()) err = ex.what();
-      }
+  ParallelForOpenCv(2 * n, o.num_threads, [&](int i) {
+    try {
+      const int e = i / 2, cam = i % 2;
+      feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
+                        cam == 0 ? rig.left : rig.right, o);
+      feats[i].index = BuildIndex(feats[i].desc, o);
+    } catch (const std::exception& ex) {
+      throw InputError(ex.what());
     }
   });
-  if (!err.empty()) throw InputError(err);
   for (const Features& f : feats) *total += static_cast<long>(f.q.size());
   *seconds = watch.Seconds();
   return feats;
@@ -436,10 +428,9 @@ std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const Ma
                                     const Eigen::Matrix3d* F_rig) {
   const int n = static_cast<int>(feats.size() / 2);
   std::vector<RefinedRight> right(n);
-  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
-    for (int k = r.start; k < r.end; ++k)
-      right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
-                              VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
+  ParallelForOpenCv(n, o.num_threads, [&](int k) {
+    right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
+                            VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
   });
   std::vector<StereoMatch> out;
   for (int k = 0; k < n; ++k) {
@@ -468,17 +459,15 @@ TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
   TripletPairs p{std::vector<PairMap>(n), std::vector<RefinedRight>(n), std::vector<PairMap>(n),
                  std::vector<PairMap>(n)};
   // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
-  cv::parallel_for_(cv::Range(0, 3 * n), [&](const cv::Range& r) {
-    for (int job = r.start; job < r.end; ++job) {
-      const int k = job % n, kind = job / n;
-      if (kind == 0) {
-        p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
-        p.right[k] = RefineStereo(L(k), R(k), p.stereo[k], o);
-      } else if (k >= gap && kind == 1 && constellations[0])
-        p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
-      else if (k >= gap && kind == 2 && constellations[1])
-        p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
-    }
+  ParallelForOpenCv(3 * n, o.num_threads, [&](int job) {
+    const int k = job % n, kind = job / n;
+    if (kind == 0) {
+      p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
+      p.right[k] = RefineStereo(L(k), R(k), p.stereo[k], o);
+    } else if (k >= gap && kind == 1 && constellations[0])
+      p.temporal_l[k] = VerifiedPair(L(k), L(k - gap), o, nullptr);
+    else if (k >= gap && kind == 2 && constellations[1])
+      p.temporal_r[k] = VerifiedPair(R(k - gap), R(k), o, nullptr);
   });
   return p;
 }
@@ -618,12 +607,10 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
   // the work), then added in epoch order, so the triplet order does not follow thread timing.
   const int jobs = (n - gap) * kNumConstellations;
   std::vector<EpochTriplets> built(jobs);
-  cv::parallel_for_(cv::Range(0, jobs), [&](const cv::Range& r) {
-    for (int job = r.start; job < r.end; ++job) {
-      const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
-      if (constellations[c])
-        built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);
-    }
+  ParallelForOpenCv(jobs, o.num_threads, [&](int job) {
+    const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
+    if (constellations[c])
+      built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);
   });
   StereoIndex index;
   for (int job = 0; job < jobs; ++job) {

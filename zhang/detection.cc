@@ -16,7 +16,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -97,16 +96,15 @@ bool DetectChessboard(const cv::Mat& gray, const BoardSpec& board, const Detecti
   if (found && static_cast<int>(corners->size()) != board.NumPoints()) found = false;
   if (found) {
     // Both detectors' corners are refined by cornerSubPix. For the classic detector this is
-    // OpenCV's own recipe; for SB it removes a bias: on the simulated onshore session SB's
-    // corners were off the true projections by 0.135 px RMS (mean +0.04 px in x and y; with
-    // CALIB_CB_ACCURACY 0.085 px), SB + cornerSubPix by 0.075 px with no mean, like the classic
-    // detector (0.078 px), while SB still finds boards the classic detector misses.
+    // OpenCV's own recipe; for SB it removes a bias (SB's own corners have a mean offset from the
+    // true projections, docs/reference-calibration.md), while SB still finds boards the classic
+    // detector misses.
     const int half = SubPixHalfWindow(*corners, board, opt.subpix_half_window);
     cv::cornerSubPix(gray, *corners, cv::Size(half, half), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
                                       opt.subpix_iterations, opt.subpix_eps));
-    // Then the model fit (saddle_refine.h: 0.02 px instead of 0.07 px RMS on the simulated
-    // onshore session), in the same window, on the grid order the detectors report.
+    // Then the model fit (saddle_refine.h: cornerSubPix's error follows the board's pose), in
+    // the same window, on the grid order the detectors report.
     if (EffectiveRefinement(opt.detector, opt.refinement) == Refinement::kSaddle)
       RefineCornersSaddle(gray, board.rows, board.cols, half, corners);
     CanonicalChessboardOrder(corners);
@@ -161,8 +159,8 @@ class AprilTagDetector {
       zarray_get(detections, i, &det);
       if (det->hamming > kMaxTagBitErrors) continue;
       std::array<cv::Point2d, 4> p;
-      // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5; the
-      // simulator's tests measure a (0.506, 0.500) px mean offset against truth). The session
+      // libapriltag 3.3 reports corners in pixel-corner coordinates (pixel centres at +0.5, as the
+      // simulator's tests measure against truth: docs/simulator-notes.md). The session
       // convention, OpenCV's and mrcal's put pixel centres at integers: shift by half a pixel.
       for (int k = 0; k < 4; ++k)
         p[k] =
@@ -207,21 +205,6 @@ class AprilTagDetectorPool {
   std::string family_;
   std::mutex mutex_;
   std::vector<std::unique_ptr<AprilTagDetector>> free_;
-};
-
-// OpenCV's own thread count for a scope (1 when `one_thread`), restored also when a detector
-// throws.
-class OpenCvThreadsGuard {
- public:
-  explicit OpenCvThreadsGuard(bool one_thread) : saved_(cv::getNumThreads()) {
-    if (one_thread) cv::setNumThreads(1);
-  }
-  ~OpenCvThreadsGuard() { cv::setNumThreads(saved_); }
-  OpenCvThreadsGuard(const OpenCvThreadsGuard&) = delete;
-  OpenCvThreadsGuard& operator=(const OpenCvThreadsGuard&) = delete;
-
- private:
-  int saved_;
 };
 
 void DetectAprilTags(const cv::Mat& gray, const BoardSpec& board, const DetectionOptions& options,
@@ -283,14 +266,12 @@ std::vector<ImageDetection> DetectBoards(const std::vector<ImageInput>& images,
   board.Check();
   std::vector<ImageDetection> out(images.size());
   std::vector<std::string> errors(images.size());
-  const int num_threads = std::max(
-      1, std::min<int>(options.threads > 0 ? options.threads
-                                           : static_cast<int>(std::thread::hardware_concurrency()),
-                       static_cast<int>(images.size())));
+  const int num_threads =
+      std::max(1, std::min<int>(ThreadCount(options.threads), static_cast<int>(images.size())));
   AprilTagDetectorPool tag_detectors(board);
   {
     // OpenCV's own parallel loops inside the detector would compete with ours.
-    const OpenCvThreadsGuard cv_threads(/*one_thread=*/num_threads > 1);
+    const OpenCvSerialScope cv_threads(/*serial=*/num_threads > 1);
     ParallelFor(static_cast<int>(images.size()), num_threads, [&](int i) {
       out[i] = DetectImage(images[i], board, options, &tag_detectors, &errors[i]);
     });
