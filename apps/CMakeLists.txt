@@ -4,7 +4,7 @@ add_executable(stereocal main.cc
   cmd_bag.cc cmd_calibrate.cc cmd_compare.cc cmd_convert.cc cmd_demo.cc cmd_eval.cc cmd_inspect.cc
   cmd_kitti.cc
   cmd_nightly.cc cmd_perturb.cc cmd_regress.cc cmd_report.cc cmd_selfcal.cc cmd_simulate.cc
-  calibration_report.cc demo.cc nightly.cc run_process.cc)
+  calibration_report.cc demo.cc depth_checks.cc nightly.cc run_process.cc)
 target_include_directories(stereocal PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereocal PRIVATE
   stereocal_core stereocal_sim stereocal_zhang stereocal_selfcal stereocal_eval

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/depth_checks.h"
 #include "apps/pair_tolerance.h"
 #include "selfcal/epipolar_calibrator.h"
 #include "selfcal/self_calibrator.h"
@@ -17,6 +18,7 @@ struct SelfcalArgs {
   selfcal::SelfCalibrationOptions options;
   selfcal::EpipolarRunOptions epipolar;
   std::string method = "sre";
+  LidarCheckOptions lidar_check;
   bool json = false, no_ransac = false, no_whitening = false;
 };
 
@@ -64,6 +66,11 @@ int RunSelfcal(SelfcalArgs args) {
   selfcal::SelfCalibrationOptions& opt = args.options;
   opt.matching.ransac = !args.no_ransac;
   opt.whiten = !args.no_whitening;
+  // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
+  // would in the run.
+  opt.Check();
+  opt.independent_checks =
+      SessionDepthChecks(Session::Open(opt.session, opt.pair_tolerance_ms), args.lidar_check);
   if (args.method == "epipolar")
     return PrintEpipolar(selfcal::RunEpipolarCalibration(opt, args.epipolar), opt.out, args.json);
   return PrintSre(selfcal::RunSelfCalibration(opt), opt.out, args.json);
@@ -155,6 +162,18 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                 "do not hold what the data cannot support at the prior");
 }
 
+void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--nav-scale-sigma-pct", o.nav_scale_sigma_pct,
+                  "1-sigma of the navigation's own distance scale, %, in the held-out navigation "
+                  "check of the depth scale (docs/selfcal.md \"Independent checks\")")
+      ->capture_default_str();
+  cmd->add_option("--lidar-check-frames", a->lidar_check.max_frames,
+                  "sessions with lidar0/: frames of the LiDAR depth check of the depth scale and "
+                  "yaw (0: no LiDAR check)")
+      ->capture_default_str();
+}
+
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
   cmd->add_option("--threads", o.matching.num_threads, "threads")->capture_default_str();
@@ -173,6 +192,7 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
   AddMethodAndFiles(cmd, args.get());
   AddModelOptions(cmd, args.get());
   AddSolveOptions(cmd, args.get());
+  AddCheckOptions(cmd, args.get());
   AddRunFlags(cmd, args.get());
   cmd->callback([run, args] { *run = [args] { return RunSelfcal(*args); }; });
 }

@@ -41,6 +41,25 @@ std::string Diagnosis(const LidarRatioFit& f, double f_px, double baseline_m) {
   return "mostly a ratio that changes with range: " + yaw + "; the constant part is " + scale;
 }
 
+// The 1-sigmas of the fit (depth_lidar.h) from the normal matrix of (s, s delta).
+void SetFitSigmas(const Eigen::Matrix2d& normal, const std::vector<const LidarRatioBin*>& used,
+                  const Eigen::Vector2d& p, double f_px, double baseline_m, LidarRatioFit* fit) {
+  double chi2 = 0;
+  for (const LidarRatioBin* b : used) {
+    const double x = b->mean_yaw_gain * b->median_range_m / (f_px * baseline_m);
+    const double w =
+        static_cast<double>(b->count) / std::pow(std::max(b->spread_ratio, kMinSpread), 2);
+    chi2 += w * std::pow(b->median_ratio - p[0] - p[1] * x, 2);
+  }
+  const double dof = static_cast<double>(used.size()) - 2.0;
+  const double variance_factor = dof > 0 ? std::max(1.0, chi2 / dof) : 1.0;
+  const Eigen::Matrix2d cov = normal.inverse() * (M_PI / 2.0) * variance_factor;
+  // delta = p1 / p0: its gradient in (p0, p1).
+  const Eigen::Vector2d d_delta(-p[1] / (p[0] * p[0]), 1.0 / p[0]);
+  fit->depth_scale_sigma_pct = 100.0 * std::sqrt(cov(0, 0));
+  fit->yaw_sigma_deg = std::sqrt(d_delta.dot(cov * d_delta)) / f_px * kDegPerRad;
+}
+
 }  // namespace
 
 void LidarDepthOptions::Check() const {
@@ -173,6 +192,7 @@ LidarRatioFit FitLidarRatio(const std::vector<LidarRatioBin>& bins, double f_px,
     sum_sq += std::pow(b->median_ratio - model, 2);
   }
   fit.rms_residual = std::sqrt(sum_sq / fit.bins);
+  SetFitSigmas(normal, used, p, f_px, baseline_m, &fit);
   fit.diagnosis = Diagnosis(fit, f_px, baseline_m);
   return fit;
 }

@@ -62,6 +62,10 @@ struct LidarRatioFit {
   // whose yaw is short of the truth gives larger disparities, delta > 0).
   double yaw_error_deg = 0;
   double rms_residual = 0;  // of the bin medians about the fit
+  // 1-sigma of depth_scale_error_pct and yaw_error_deg: the weighted fit's covariance times pi/2
+  // (a median's variance over a mean's) and the variance factor chi^2 / (bins - 2) when above 1
+  // (bins scattering more than their counts say: points of one frame are not independent).
+  double depth_scale_sigma_pct = 0, yaw_sigma_deg = 0;
   std::string diagnosis;
 };
 

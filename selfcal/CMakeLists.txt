@@ -2,7 +2,7 @@
 # (OpenCV), SRE + coplanarity residuals, Ceres solve, priors, covariance, observability.
 add_library(stereocal_selfcal STATIC
   acceptance.cc calibration_run.cc epipolar_calibrator.cc epipolar_consider.cc epipolar_solver.cc
-  estimator.cc focal_prior.cc nav_error.cc
+  estimator.cc focal_prior.cc independent_check.cc nav_error.cc nav_scale_check.cc
   rig_state.cc self_calibrator.cc sre_cost.cc sre_problem.cc sre_selection.cc sre_solver.cc triplets.cc
   uncertainty.cc)
 target_include_directories(stereocal_selfcal PUBLIC ${PROJECT_SOURCE_DIR})

@@ -27,16 +27,8 @@ double Rms(const std::vector<double>& v) {
   return v.empty() ? 0 : std::sqrt(s / v.size());
 }
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+}  // namespace
 
-// Mean of d and its cluster-robust standard error (one cluster per frame), with the small-sample
-// factor G / (G - 1):  SE^2 = G/(G-1) sum_g (sum_{i in g} (d_i - mean))^2 / N^2.
 void ClusteredMean(const std::vector<double>& d, const std::vector<int>& cluster, double* mean,
                    double* se) {
   double sum = 0;
@@ -50,7 +42,13 @@ void ClusteredMean(const std::vector<double>& d, const std::vector<int>& cluster
   *se = groups > 1 ? std::sqrt(groups / (groups - 1) * ss) / d.size() : 0;
 }
 
-}  // namespace
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
 
 bool IsHeldOut(int pair_index, int every) { return pair_index % every == every - 1; }
 
@@ -98,8 +96,7 @@ namespace {
 
 // Rule 1 on the residuals of both calibrations; fills the held-out figures of `a`.
 void CheckImprovement(const std::vector<HeldOutMatch>& matches, const std::vector<double>& r0,
-                      const std::vector<double>& r1, const AcceptanceOptions& o,
-                      AcceptanceResult* a) {
+                      const std::vector<double>& r1, const AcceptanceOptions& o, Acceptance* a) {
   std::vector<double> abs0, abs1, d;
   std::vector<int> frame;
   for (size_t i = 0; i < matches.size(); ++i) {
@@ -143,16 +140,16 @@ void CheckImprovement(const std::vector<HeldOutMatch>& matches, const std::vecto
 
 }  // namespace
 
-AcceptanceResult TestAcceptance(const std::vector<HeldOutMatch>& matches, const StereoRig& initial,
-                                const StereoRig& updated, const std::vector<ParameterMove>& moves,
-                                const AcceptanceOptions& options) {
+Acceptance TestAcceptance(const std::vector<HeldOutMatch>& matches, const StereoRig& initial,
+                          const StereoRig& updated, const std::vector<ParameterMove>& moves,
+                          const AcceptanceOptions& options) {
   options.Check();
   for (const ParameterMove& m : moves)
     if (!(m.sigma >= 0) || !std::isfinite(m.move))
       throw InputError("acceptance: parameter '" + m.name + "' has move " + std::to_string(m.move) +
                        " and sigma " + std::to_string(m.sigma) +
                        " (need a finite move and sigma >= 0)");
-  AcceptanceResult a;
+  Acceptance a;
   a.max_move_sigmas = options.max_move_sigmas;
   const double px_per_rad = 0.5 * (initial.left.fy() + initial.right.fy());
   CheckImprovement(matches, HeldOutResidualsPx(matches, initial, px_per_rad),
@@ -176,34 +173,66 @@ AcceptanceResult TestAcceptance(const std::vector<HeldOutMatch>& matches, const 
   return a;
 }
 
-nlohmann::json AcceptanceResult::ToJson() const {
+void Acceptance::AddChecks(std::vector<CheckResult> rows) {
+  for (CheckResult& c : rows) {
+    if (c.Contradicts()) reasons.push_back(c.reason);
+    checks.push_back(std::move(c));
+  }
+  untested.clear();
+  notes.clear();
+  for (const char* quantity : {"depth_scale", "yaw"}) {
+    const bool decided = std::any_of(checks.begin(), checks.end(), [&](const CheckResult& c) {
+      return c.quantity == quantity && c.Decisive();
+    });
+    if (decided) continue;
+    untested.push_back(quantity);
+    notes.push_back(std::string("no independent check decided the ") + quantity +
+                    (checks.empty() ? " (the session has no independent reference)"
+                                    : " (every check that measured it was too uncertain)") +
+                    ": the acceptance did not test it");
+  }
+  accepted = reasons.empty();
+}
+
+void Acceptance::Recommend(const std::string& init) {
+  recommendation = accepted ? "this calibration" : "the initial calibration (" + init + ")";
+}
+
+nlohmann::json Acceptance::ToJson() const {
   // JSON has no infinity: an unbounded sigma or ratio is written as null.
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  nlohmann::json params = nlohmann::json::array();
+  nlohmann::json params = nlohmann::json::array(), rows = nlohmann::json::array();
   for (const ParameterMoveCheck& c : moves)
     params.push_back({{"name", c.name},
                       {"move", c.move},
                       {"sigma", num(c.sigma)},
                       {"ratio", num(c.ratio)},
                       {"ok", c.ok}});
-  return {{"accepted", accepted},
-          {"reasons", reasons},
-          {"held_out",
-           {{"matches", matches},
-            {"frames", frames},
-            {"initial_rms_px", initial_rms_px},
-            {"new_rms_px", new_rms_px},
-            {"initial_median_px", initial_median_px},
-            {"new_median_px", new_median_px},
-            {"relative_drop", relative_drop},
-            {"mean_drop_px", mean_drop_px},
-            {"se_px", se_px},
-            {"z", z}}},
-          {"rule",
-           {{"min_z", required_z},
-            {"min_relative_drop", required_relative_drop},
-            {"max_move_sigmas", max_move_sigmas}}},
-          {"parameters", params}};
+  for (const CheckResult& c : checks) rows.push_back(c.ToJson());
+  nlohmann::json j = {{"accepted", accepted},
+                      {"reasons", reasons},
+                      {"held_out",
+                       {{"matches", matches},
+                        {"frames", frames},
+                        {"initial_rms_px", initial_rms_px},
+                        {"new_rms_px", new_rms_px},
+                        {"initial_median_px", initial_median_px},
+                        {"new_median_px", new_median_px},
+                        {"relative_drop", relative_drop},
+                        {"mean_drop_px", mean_drop_px},
+                        {"se_px", se_px},
+                        {"z", z}}},
+                      {"rule",
+                       {{"min_z", required_z},
+                        {"min_relative_drop", required_relative_drop},
+                        {"max_move_sigmas", max_move_sigmas}}},
+                      {"parameters", params},
+                      {"checks", rows},
+                      {"untested", untested},
+                      {"notes", notes},
+                      {"recommendation", recommendation}};
+  if (held_out_pairs >= 0) j["held_out_pairs"] = held_out_pairs;
+  return j;
 }
 
 }  // namespace stereocal::selfcal

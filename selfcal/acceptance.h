@@ -7,8 +7,9 @@
 // Usage:
 //   FrameSplit split = SplitFrames(num_pairs);          // every 5th stereo pair held out
 //   ... solve on split.solve, match split.held_out (matched, RANSAC-verified) ...
-//   AcceptanceResult a = TestAcceptance(held_out_matches, initial_rig, new_rig, moves);
-//   info["accepted"] = a.accepted;  info["acceptance"] = a.ToJson();
+//   Acceptance a = TestAcceptance(held_out_matches, initial_rig, new_rig, moves);
+//   a.AddChecks(RunIndependentChecks(checks, initial_rig, new_rig));  // independent_check.h
+//   a.Recommend(init_dir);  info["accepted"] = a.accepted;  info["acceptance"] = a.ToJson();
 //
 // The residual: for each held-out match, the angle of the right camera's ray off the epipolar
 // plane spanned by the baseline and the left camera's ray, times the initial calibration's mean
@@ -44,6 +45,7 @@
 #include <vector>
 
 #include "core/camera_model.h"
+#include "selfcal/independent_check.h"
 
 namespace stereocal::selfcal {
 
@@ -72,6 +74,14 @@ struct ParameterMove {
   double sigma = 0;
 };
 
+// Mean of d and its cluster-robust standard error (one cluster per frame), with the small-sample
+// factor G / (G - 1):  SE^2 = G/(G-1) sum_g (sum_{i in g} (d_i - mean))^2 / N^2 (0 for one
+// cluster). d must not be empty.
+void ClusteredMean(const std::vector<double>& d, const std::vector<int>& cluster, double* mean,
+                   double* se);
+// v with `digits` decimals (the reasons' figures).
+std::string Fixed(double v, int digits);
+
 // sqrt(max(prior^2 - posterior^2, 0)); +infinity when prior is infinite or not positive (no
 // prior).
 double DataSupportedMoveSigma(double prior_sigma, double posterior_sigma);
@@ -92,7 +102,10 @@ struct ParameterMoveCheck {
   bool ok = true;
 };
 
-struct AcceptanceResult {
+// The verdict of the do-no-harm test: the held-out rules above, the independent checks of depth
+// scale and yaw (independent_check.h) and what the run recommends. `accepted` is true only when
+// every rule holds and no check contradicts the change.
+struct Acceptance {
   bool accepted = false;
   std::vector<std::string> reasons;  // why not accepted (empty when accepted)
   int matches = 0, frames = 0;       // held-out matches with a residual under both calibrations
@@ -104,8 +117,20 @@ struct AcceptanceResult {
   double required_relative_drop = 0, required_z = 0;  // the margins used
   double max_move_sigmas = 0;
   std::vector<ParameterMoveCheck> moves;
+  int held_out_pairs = -1;  // stereo pairs held back from the solve (-1: not counted)
+  std::vector<CheckResult> checks;
+  // What no check decided ("depth_scale", "yaw") and the sentences saying so.
+  std::vector<std::string> untested, notes;
+  std::string recommendation;  // "this calibration" or "the initial calibration (INIT)"
+
+  // Appends the checks; a contradiction becomes a reason, a quantity no check decided an entry
+  // of `untested` and a note. Updates `accepted`.
+  void AddChecks(std::vector<CheckResult> rows);
+  // Sets `recommendation` from `accepted`; `init` is the initial CALDIR.
+  void Recommend(const std::string& init);
   // {"accepted", "reasons", "held_out": {...figures}, "parameters": [{name, move, sigma, ratio,
-  //  ok}], "rule": {...margins}}
+  //  ok}], "rule": {...margins}, "checks": [...], "untested", "notes", "recommendation",
+  //  "held_out_pairs" (when counted)}
   nlohmann::json ToJson() const;
 };
 
@@ -116,8 +141,8 @@ std::vector<double> HeldOutResidualsPx(const std::vector<HeldOutMatch>& matches,
 
 // The test. Throws InputError for bad options or a move with a negative/NaN sigma; never throws
 // for too little data (that is "not accepted" with the reason).
-AcceptanceResult TestAcceptance(const std::vector<HeldOutMatch>& matches, const StereoRig& initial,
-                                const StereoRig& updated, const std::vector<ParameterMove>& moves,
-                                const AcceptanceOptions& options = {});
+Acceptance TestAcceptance(const std::vector<HeldOutMatch>& matches, const StereoRig& initial,
+                          const StereoRig& updated, const std::vector<ParameterMove>& moves,
+                          const AcceptanceOptions& options = {});
 
 }  // namespace stereocal::selfcal

@@ -129,25 +129,25 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-void SetVerdict(const AcceptanceResult& acceptance, const std::string& init,
-                CalibrationInfo* info) {
+void SetVerdict(const Acceptance& acceptance, CalibrationInfo* info) {
   info->accepted = acceptance.accepted;
   info->acceptance = acceptance.ToJson();
-  info->acceptance["recommendation"] =
-      acceptance.accepted ? "this calibration" : "the initial calibration (" + init + ")";
 }
 
-void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init) {
+void ReportVerdict(const Acceptance& acceptance, const std::string& init) {
   if (acceptance.accepted) {
     std::cerr << "selfcal: accepted (held-out coplanarity median " << acceptance.initial_median_px
               << " -> " << acceptance.new_median_px << " px over " << acceptance.matches
               << " matches, z " << acceptance.z << ")\n";
-    return;
+  } else {
+    std::cerr << "selfcal: not accepted; the initial calibration " << init
+              << " stays the recommendation:";
+    for (const std::string& r : acceptance.reasons) std::cerr << "\n  - " << r;
+    std::cerr << "\n";
   }
-  std::cerr << "selfcal: not accepted; the initial calibration " << init
-            << " stays the recommendation:";
-  for (const std::string& r : acceptance.reasons) std::cerr << "\n  - " << r;
-  std::cerr << "\n";
+  for (const CheckResult& c : acceptance.checks)
+    if (!c.Contradicts()) std::cerr << "selfcal: check: " << c.reason << "\n";
+  for (const std::string& n : acceptance.notes) std::cerr << "selfcal: " << n << "\n";
 }
 
 void WriteSelfcalCalDir(const SelfCalibrationOptions& opt, const StereoRig& rig,

@@ -59,11 +59,11 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
 nlohmann::json RelativeDegJson(const RigState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
-// 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
-// or the initial one, `init`) of `info`.
-void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, CalibrationInfo* info);
-// The verdict on stderr: accepted with the held-out figures, or not with the reasons.
-void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
+// 'accepted' and 'acceptance' (Acceptance::ToJson; call Acceptance::Recommend first) of `info`.
+void SetVerdict(const Acceptance& acceptance, CalibrationInfo* info);
+// The verdict on stderr: accepted with the held-out figures, or not with the reasons; the
+// independent checks that did not contradict and what no check decided.
+void ReportVerdict(const Acceptance& acceptance, const std::string& init);
 
 // Writes options.out (WriteCalDir) with `info` as calibration.json.
 void WriteSelfcalCalDir(const SelfCalibrationOptions& options, const StereoRig& rig,

@@ -13,6 +13,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
+#include "selfcal/nav_scale_check.h"
 
 namespace stereocal::selfcal {
 
@@ -124,8 +125,8 @@ EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolv
 
 // The do-no-harm test on the held-out pairs, every free parameter's move against the 1-sigma the
 // data support.
-AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMatch>& held_out,
-                        const StereoRig& initial) {
+Acceptance Accept(const EpipolarSolve& solved, const std::vector<HeldOutMatch>& held_out,
+                  const StereoRig& initial) {
   const EpipolarSolution& sol = solved.solution;
   const std::array<double, kEpipolarStateSize> x0 = EpipolarStateFromRig(initial);
   std::vector<ParameterMove> moves;
@@ -136,6 +137,16 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
         {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, r.posterior_sigma)});
   }
   return TestAcceptance(held_out, initial, solved.rig, moves);
+}
+
+// The injected checks and, when the session has navigation, the held-out scale restraints against
+// it (nav_scale_check.h): the solve uses no navigation, the acceptance may.
+void AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in,
+                          const StereoRig& updated, Acceptance* a) {
+  IndependentChecks checks = opt.independent_checks;
+  if (auto nav = NavScaleCheckForSession(in.session, in.pairs, in.init.rig, opt))
+    checks.push_back(nav);
+  a->AddChecks(RunIndependentChecks(checks, in.init.rig, updated, opt.check_tolerances));
 }
 
 // --- phase 4: calibration.json ------------------------------------------------------------------
@@ -282,17 +293,22 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
 
   EpipolarCalibrationResult res;
   res.acceptance = Accept(solved, matches.held_out, in.init.rig);
+  const Stopwatch checks_watch;
+  AddIndependentChecks(opt, in, solved.rig, &res.acceptance);
+  const double checks_seconds = checks_watch.Seconds();
+  res.acceptance.Recommend(opt.init);
   res.info = SelfcalInfoHeader("epipolar", kEpipolarMethodDetail, in.init.rig.left.lens, opt);
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),
                                          static_cast<int>(pairs.size()), matches.injected);
   res.info.state = EpipolarCalibrationState(solved.rig, sol, so.held);
   res.info.observability = EpipolarObservabilityJson(sol);
-  SetVerdict(res.acceptance, opt.init, &res.info);
+  SetVerdict(res.acceptance, &res.info);
   res.info.extra = EpipolarResultsJson(sol, matches);
   res.info.extra["relative_deg"] = RelativeDegJson(RigState::FromRig(solved.rig));
   res.info.timings_s = {{"features", matches.build.features_seconds},
                         {"matching", matches.build.matching_seconds},
                         {"solve", sol.seconds},
+                        {"independent_checks", checks_seconds},
                         {"total", total.Seconds()}};
   WriteSelfcalCalDir(opt, solved.rig, res.info);
   if (opt.mode == "incremental")

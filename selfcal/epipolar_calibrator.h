@@ -107,7 +107,7 @@ EpipolarSolution SolveEpipolarIncremental(
 struct EpipolarCalibrationResult {
   CalibrationInfo info;  // calibration.json as written (without the CALDIR writer's keys)
   EpipolarSolution solution;
-  AcceptanceResult acceptance;
+  Acceptance acceptance;
 };
 // max_pairs (batch mode only): use at most this many stereo pairs, evenly spaced over the session
 // (0: all). Features dominate the time and the rotation is overdetermined by a few thousand

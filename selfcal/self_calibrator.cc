@@ -18,6 +18,7 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
+#include "selfcal/nav_scale_check.h"
 
 namespace stereocal::selfcal {
 
@@ -47,6 +48,9 @@ void SelfCalibrationOptions::Check() const {
     throw InputError("--systematic-px: must be a finite number >= 0");
   NavErrorModel check;
   for (const std::string& kv : nav_error) check.Apply(kv);  // bad values fail before any work
+  if (!(nav_scale_sigma_pct > 0 && std::isfinite(nav_scale_sigma_pct)))
+    throw InputError("--nav-scale-sigma-pct: must be a finite number > 0");
+  check_tolerances.Check();
   matching.Check();
 }
 
@@ -188,12 +192,12 @@ SreInputs LoadSreInputs(const SelfCalibrationOptions& opt) {
 
 struct SreEpochs {
   FrameSplit split;  // stereo pair indices: solve, held out for the acceptance test
-  std::vector<StereoEpoch> solve, held_out;
-  int gap = 1;  // epochs between temporal partners
+  std::vector<StereoEpoch> all, solve, held_out;  // all: every pair, in order
+  int gap = 1;                                    // epochs between temporal partners
 };
 
-// Fixed, or the smallest with a median motion >= min_motion_m (docs/selfcal.md: the per-epoch
-// nav error is a large fraction of a 1.5 m step).
+}  // namespace
+
 int TemporalGap(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch>& epochs) {
   if (opt.temporal_gap != "auto") return std::stoi(opt.temporal_gap);
   const int n = static_cast<int>(epochs.size());
@@ -207,6 +211,8 @@ int TemporalGap(const SelfCalibrationOptions& opt, const std::vector<StereoEpoch
   }
   return gap;
 }
+
+namespace {
 
 // The left camera's velocity and angular velocity (navigation frame) at t_ns: central
 // differences of the navigation over +-0.5 s (one-sided at the ends of the track; a shorter
@@ -225,6 +231,28 @@ void SetMotion(const NavTrack& nav, const Rigid3& body_from_cam0, int64_t t_ns, 
   pose->angular_velocity = turn.axis() * (turn.angle() / dt);
 }
 
+}  // namespace
+
+std::vector<StereoEpoch> NavEpochs(const NavTrack& nav, const Rigid3& body_from_cam0,
+                                   const std::vector<StereoPairFiles>& pairs) {
+  std::vector<StereoEpoch> epochs;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Rigid3 nav_from_left = nav.NavFromBody(pairs[i].t_ns) * body_from_cam0;
+    if (i == 0) origin = nav_from_left.translation;
+    StereoEpoch epoch;
+    epoch.left_path = pairs[i].left_path;
+    epoch.right_path = pairs[i].right_path;
+    epoch.pose.nav_from_left_rot = nav_from_left.RotationMatrix();
+    epoch.pose.left_in_nav = nav_from_left.translation - origin;  // small numbers
+    SetMotion(nav, body_from_cam0, pairs[i].t_ns, &epoch.pose);
+    epochs.push_back(epoch);
+  }
+  return epochs;
+}
+
+namespace {
+
 // Every stereo pair with the left camera's pose from the navigation; every 5th pair is held back
 // from the solve for the acceptance test (acceptance.h) unless it is switched off.
 SreEpochs MakeEpochs(const SelfCalibrationOptions& opt, const SreInputs& in) {
@@ -235,18 +263,9 @@ SreEpochs MakeEpochs(const SelfCalibrationOptions& opt, const SreInputs& in) {
   } else {
     for (int i = 0; i < static_cast<int>(pairs.size()); ++i) e.split.solve.push_back(i);
   }
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < pairs.size(); ++i) {
-    const Rigid3 nav_from_left = in.nav.NavFromBody(pairs[i].t_ns) * in.body_from_cam0;
-    if (i == 0) origin = nav_from_left.translation;
-    StereoEpoch epoch;
-    epoch.left_path = pairs[i].left_path;
-    epoch.right_path = pairs[i].right_path;
-    epoch.pose.nav_from_left_rot = nav_from_left.RotationMatrix();
-    epoch.pose.left_in_nav = nav_from_left.translation - origin;  // small numbers
-    SetMotion(in.nav, in.body_from_cam0, pairs[i].t_ns, &epoch.pose);
-    (opt.acceptance && IsHeldOut(static_cast<int>(i)) ? e.held_out : e.solve).push_back(epoch);
-  }
+  e.all = NavEpochs(in.nav, in.body_from_cam0, pairs);
+  for (size_t i = 0; i < e.all.size(); ++i)
+    (opt.acceptance && IsHeldOut(static_cast<int>(i)) ? e.held_out : e.solve).push_back(e.all[i]);
   if (e.solve.size() < 2) throw FileError(opt.session, "needs at least 2 stereo pairs to solve on");
   e.gap = TemporalGap(opt, e.solve);
   return e;
@@ -404,18 +423,19 @@ SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const Rig
 
 // The verdict when the solver found too little data (InsufficientData): not accepted, the
 // solver's message (without its "selfcal: " prefix) as the reason.
-AcceptanceResult NotSupported(const std::string& solver_message) {
+Acceptance NotSupported(const std::string& solver_message) {
   std::string why = solver_message;
   const std::string prefix = "selfcal: ";
   if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
-  AcceptanceResult a;
+  Acceptance a;
   a.reasons.push_back("the data cannot support a self-calibration: " + why);
   return a;
 }
 
 struct SreVerdict {
-  AcceptanceResult acceptance;
+  Acceptance acceptance;
   double held_out_seconds = 0;  // matching the held-out pairs
+  double checks_seconds = 0;    // the independent checks (independent_check.h)
 };
 
 // The do-no-harm test (acceptance.h) on the held-out frames: their stereo matches under the
@@ -426,16 +446,25 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
   SreVerdict v;
   if (!solved.insufficient.empty()) {
     v.acceptance = NotSupported(solved.insufficient);
+    v.acceptance.AddChecks({});  // nothing was checked: say so
     return v;
   }
   const SreSolution& sol = solved.solution;
   if (!opt.acceptance) {
     v.acceptance.reasons.push_back("acceptance test switched off (--no-acceptance)");
+    v.acceptance.AddChecks({});
     return v;
   }
   const std::vector<HeldOutMatch> matches = MatchHeldOut(
       epochs.held_out, epochs.split.held_out, initial, opt.matching, &v.held_out_seconds);
   v.acceptance = TestAcceptance(matches, initial, sol.state.ToRig(), AcceptanceMoves(sol, state0));
+  v.acceptance.held_out_pairs = static_cast<int>(epochs.split.held_out.size());
+  const Stopwatch watch;
+  IndependentChecks checks = opt.independent_checks;
+  checks.push_back(BuildNavScaleCheck(epochs.all, TemporalGap(opt, epochs.all), initial, opt));
+  v.acceptance.AddChecks(
+      RunIndependentChecks(checks, initial, sol.state.ToRig(), opt.check_tolerances));
+  v.checks_seconds = watch.Seconds();
   return v;
 }
 
@@ -580,8 +609,7 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
   info.options = SreOptionsJson(opt, so, epochs, t);
   info.state = SreCalibrationState(state0, sol);
   info.observability = SreObservabilityJson(sol);
-  SetVerdict(verdict.acceptance, opt.init, &info);
-  info.acceptance["held_out_pairs"] = epochs.split.held_out.size();
+  SetVerdict(verdict.acceptance, &info);
   info.extra["relative_deg"] = RelativeDegJson(sol.state);
   info.extra["residuals"] = SreResidualsJson(sol);
   info.extra["triplets"] = TripletsJson(t.build, use, sol);
@@ -590,7 +618,8 @@ CalibrationInfo SreInfo(const SelfCalibrationOptions& opt, const SreSolveOptions
   info.timings_s = {{"features", t.build.features_seconds},
                     {"matching", t.build.matching_seconds},
                     {"solve", sol.seconds},
-                    {"held_out_matching", verdict.held_out_seconds}};
+                    {"held_out_matching", verdict.held_out_seconds},
+                    {"independent_checks", verdict.checks_seconds}};
   return info;
 }
 
@@ -656,7 +685,8 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   const SreSolveOptions so = MakeSolveOptions(opt, in, state0);
   SreTriplets triplets = BuildSreData(opt, in.run, epochs, use);
   SreSolve solved = Solve(opt, triplets.build.data, state0, so);
-  const SreVerdict verdict = Accept(opt, epochs, in.run.init.rig, state0, solved);
+  SreVerdict verdict = Accept(opt, epochs, in.run.init.rig, state0, solved);
+  verdict.acceptance.Recommend(opt.init);
 
   SelfCalibrationResult res;
   res.info = SreInfo(opt, so, epochs, triplets, use, state0, solved.solution, verdict);

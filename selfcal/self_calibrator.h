@@ -9,6 +9,9 @@
 #include <string>
 
 #include "core/calibration_json.h"
+#include "core/navigation.h"
+#include "core/session.h"
+#include "selfcal/independent_check.h"
 #include "selfcal/triplets.h"
 
 namespace stereocal::selfcal {
@@ -42,6 +45,14 @@ struct SelfCalibrationOptions {
   // --nav-error KEY=VALUES overrides of the navigation error model (NavErrorModel::Apply), in
   // order, after what nav0 states.
   std::vector<std::string> nav_error;
+  // 1-sigma of the navigation's own distance scale, % (the held-out scale restraints' check,
+  // nav_scale_check.h): KITTI's OXTS speed from positions and its recorded velocity differ by 2.4 %
+  // (docs/real-data.md), so a nav track does not fix f * B to better than about 1 % by default.
+  double nav_scale_sigma_pct = 1.0;
+  // Checks of depth scale and yaw beyond the navigation (LiDAR, target GNSS), made by apps/
+  // (independent_check.h); the held-out navigation check is added by the run itself.
+  IndependentChecks independent_checks;
+  CheckTolerances check_tolerances;
   MatchingOptions matching;
   SreSolveOptions solve;  // free_params and prior are filled from the fields above
   void Check() const;     // throws InputError
@@ -64,6 +75,14 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 // (DataSupportedMoveSigma of its prior and posterior sigma); without a prior, every free
 // parameter with an unlimited sigma.
 std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigState& initial);
+
+// Every stereo pair with the left camera's pose and motion from the navigation (poses relative to
+// the first pair's centre); every pair must lie inside the navigation's time span.
+std::vector<StereoEpoch> NavEpochs(const NavTrack& nav, const Rigid3& body_from_cam0,
+                                   const std::vector<StereoPairFiles>& pairs);
+// --temporal-gap, or the smallest gap whose median left-camera motion is >= min_motion_m
+// (docs/selfcal.md: the per-epoch nav error is a large fraction of a 1.5 m step).
+int TemporalGap(const SelfCalibrationOptions& options, const std::vector<StereoEpoch>& epochs);
 
 // Prior sigmas for the free parameters: the prior CALDIR's calibration.json 'state' (names/sigma,
 // as stereocal calibrate and selfcal write; ParseCalibrationInfo) added in quadrature to

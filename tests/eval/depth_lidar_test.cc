@@ -150,56 +150,16 @@ TEST_CASE("lidar pixels map into the rectified frame as OpenCV's undistortPoints
   }
 }
 
-namespace {
-
-// truth/depth/cam0 of a session sampled on a sparse grid as lidar0/ (KITTI's depth PNG).
-void AddLidarFromTruth(const std::string& dir, int step) {
-  const Session session = Session::Open(dir);
-  std::filesystem::create_directories(dir + "/lidar0/data");
-  std::ofstream csv(dir + "/lidar0/data.csv");
-  csv << "#timestamp [ns],filename\n";
-  int frame = 0;
-  for (const ImageFrame& f : session.frames(0)) {
-    int w = 0, h = 0;
-    const std::vector<float> z =
-        ReadPfm(session.TruthDir() + "/depth/cam0/" + std::to_string(f.t_ns) + ".pfm", &w, &h);
-    cv::Mat png = cv::Mat::zeros(h, w, CV_16U);
-    // A grid shifted from frame to frame, as scans do.
-    for (int v = frame++ % step; v < h; v += step)
-      for (int u = v % step; u < w; u += step)
-        png.at<uint16_t>(v, u) = static_cast<uint16_t>(std::lround(z[v * w + u] * 256.0));
-    const std::string name = std::to_string(f.t_ns) + ".png";
-    REQUIRE(cv::imwrite(dir + "/lidar0/data/" + name, png));
-    csv << f.t_ns << "," << name << "\n";
-  }
-}
-
-// The rig as calibrated with its right camera's relative yaw short by `yaw_deg` and its baseline
-// times `baseline_scale`.
-Calibration Miscalibrated(const StereoRig& truth, double yaw_deg, double baseline_scale) {
-  Calibration c;
-  c.rig = truth;
-  const Eigen::Matrix3d turn =
-      Eigen::AngleAxisd(yaw_deg * kRadPerDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  // left_from_right' = left_from_right Ry(-yaw): right_from_left' = Ry(yaw) right_from_left.
-  c.rig.right_from_left =
-      Rigid3(Eigen::Matrix3d(turn * truth.right_from_left.RotationMatrix()),
-             Eigen::Vector3d(turn * truth.right_from_left.translation * baseline_scale));
-  return c;
-}
-
-}  // namespace
-
 TEST_CASE("eval with lidar0: the truth calibration fits s = 1, a yaw or baseline error shows",
           "[unit][eval][lidar]") {
   test::TempDir dir("lidar-eval");
   const std::string session = dir / "session";
   // Six frames: the plane 4.0 to 7.5 m away, a range wide enough to tell s from delta.
   test::WriteSyntheticSession(session, {6, false, 320, 240, std::nullopt});
-  AddLidarFromTruth(session, 4);
+  test::AddLidarFromTruth(session, 4);
   const StereoRig truth = test::SyntheticTruthRig();
-  WriteCalDir(dir / "yaw", Miscalibrated(truth, 0.5, 1.0), false);
-  WriteCalDir(dir / "baseline", Miscalibrated(truth, 0.0, 1.02), false);
+  WriteCalDir(dir / "yaw", test::Miscalibrated(truth, 0.5, 1.0), false);
+  WriteCalDir(dir / "baseline", test::Miscalibrated(truth, 0.0, 1.02), false);
   EvalOptions o;
   o.session = session;
   o.out = dir / "eval";

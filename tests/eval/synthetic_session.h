@@ -1,14 +1,19 @@
 // A tiny simulated session for eval tests (until/independently of sim/): a textured slanted plane
-// rendered through the true lens models by cv::remap, truth/ with the true models and depth maps.
+// rendered through the true lens models by cv::remap, truth/ with the true models and depth maps;
+// truth depth sampled sparsely as lidar0/ and rigs with a known yaw or baseline error (also used
+// by the selfcal tests of the LiDAR depth check).
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "core/calibration_io.h"
@@ -126,6 +131,43 @@ inline Calibration PerturbedCalibration(const StereoRig& truth) {
   c.rig.right_from_left =
       Rigid3(dR * truth.right_from_left.RotationMatrix(), truth.right_from_left.translation);
   c.info = {{"method", "test-perturbed"}};
+  return c;
+}
+
+// truth/depth/cam0 of a session sampled on a sparse grid as lidar0/ (KITTI's depth PNG).
+inline void AddLidarFromTruth(const std::string& dir, int step) {
+  const Session session = Session::Open(dir);
+  std::filesystem::create_directories(dir + "/lidar0/data");
+  std::ofstream csv(dir + "/lidar0/data.csv");
+  csv << "#timestamp [ns],filename\n";
+  int frame = 0;
+  for (const ImageFrame& f : session.frames(0)) {
+    int w = 0, h = 0;
+    const std::vector<float> z =
+        ReadPfm(session.TruthDir() + "/depth/cam0/" + std::to_string(f.t_ns) + ".pfm", &w, &h);
+    cv::Mat png = cv::Mat::zeros(h, w, CV_16U);
+    // A grid shifted from frame to frame, as scans do.
+    for (int v = frame++ % step; v < h; v += step)
+      for (int u = v % step; u < w; u += step)
+        png.at<uint16_t>(v, u) = static_cast<uint16_t>(std::lround(z[v * w + u] * 256.0));
+    const std::string name = std::to_string(f.t_ns) + ".png";
+    if (!cv::imwrite(dir + "/lidar0/data/" + name, png))
+      throw std::runtime_error("cannot write " + dir + "/lidar0/data/" + name);
+    csv << f.t_ns << "," << name << "\n";
+  }
+}
+
+// The rig as calibrated with its right camera's relative yaw short by `yaw_deg` and its baseline
+// times `baseline_scale`.
+inline Calibration Miscalibrated(const StereoRig& truth, double yaw_deg, double baseline_scale) {
+  Calibration c;
+  c.rig = truth;
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  // left_from_right' = left_from_right Ry(-yaw): right_from_left' = Ry(yaw) right_from_left.
+  c.rig.right_from_left =
+      Rigid3(Eigen::Matrix3d(turn * truth.right_from_left.RotationMatrix()),
+             Eigen::Vector3d(turn * truth.right_from_left.translation * baseline_scale));
   return c;
 }
 

@@ -13,10 +13,11 @@ stereocal_test(selfcal_integration_tests LABEL integration
   LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# Do-no-harm acceptance test (method-independent); OpenCV's rectification is the reference.
+# Do-no-harm acceptance test (method-independent); OpenCV's rectification is the reference. The
+# independent checks: the LiDAR one is made by apps/ on top of eval (apps/depth_checks.cc).
 stereocal_test(selfcal_acceptance_tests LABEL unit
-  SOURCES acceptance_test.cc
-  LIBS stereocal_selfcal stereocal_core ${OpenCV_LIBS})
+  SOURCES acceptance_test.cc independent_check_test.cc ${PROJECT_SOURCE_DIR}/apps/depth_checks.cc
+  LIBS stereocal_selfcal stereocal_eval stereocal_core ${OpenCV_LIBS})
 target_include_directories(selfcal_acceptance_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Epipolar (navigation-free) self-calibration: Jacobian, synthetic recovery, filter.

@@ -23,7 +23,7 @@ StereoRig WithPitch(const StereoRig& rig, double pitch_deg) {
   return s.ToRig();
 }
 
-bool HasReason(const AcceptanceResult& a, const std::string& word) {
+bool HasReason(const Acceptance& a, const std::string& word) {
   for (const std::string& r : a.reasons)
     if (r.find(word) != std::string::npos) return true;
   return false;
@@ -136,7 +136,7 @@ TEST_CASE("acceptance: figures equal a hand computation with the frame-clustered
   const double se = std::sqrt(6.0 / 5.0 * ss) / d.size();
   AcceptanceOptions o;
   o.min_matches = 100;
-  const AcceptanceResult res = TestAcceptance(m, rig, updated, {}, o);
+  const Acceptance res = TestAcceptance(m, rig, updated, {}, o);
   CHECK(res.matches == 120);
   CHECK(res.frames == 6);
   CHECK(res.mean_drop_px == Approx(mean).epsilon(1e-9));
@@ -152,7 +152,7 @@ TEST_CASE("acceptance: a real correction is accepted", "[acceptance]") {
   const StereoRig truth = test::TrueRig();
   const StereoRig initial = WithPitch(truth, 0.05);  // ~1 px of vertical disparity
   const auto m = MakeMatches(truth, 10, 60, 0.2, 11);
-  const AcceptanceResult a =
+  const Acceptance a =
       TestAcceptance(m, initial, truth, {{"pitch", -0.05 / kRadToDeg, 0.1 / kRadToDeg}});
   INFO(a.ToJson().dump(1));
   CHECK(a.accepted);
@@ -169,12 +169,12 @@ TEST_CASE("acceptance: nothing to improve keeps the initial calibration", "[acce
   const auto m = MakeMatches(truth, 10, 60, 0.2, 12);
   // The new calibration is the truth moved by what a solve on other frames' noise would do.
   const StereoRig updated = WithPitch(truth, 0.002);
-  const AcceptanceResult a =
+  const Acceptance a =
       TestAcceptance(m, truth, updated, {{"pitch", 0.002 / kRadToDeg, 0.1 / kRadToDeg}});
   CHECK_FALSE(a.accepted);
   CHECK(HasReason(a, "no significant improvement"));
   // Identical calibrations: no improvement at all.
-  const AcceptanceResult same = TestAcceptance(m, truth, truth, {});
+  const Acceptance same = TestAcceptance(m, truth, truth, {});
   CHECK_FALSE(same.accepted);
   CHECK(same.relative_drop == 0.0);
 }
@@ -185,7 +185,7 @@ TEST_CASE("acceptance: an improvement too small to matter is not accepted", "[ac
   const auto m = MakeMatches(truth, 20, 200, 0.0, 13);
   const StereoRig initial = WithPitch(truth, 0.0100);
   const StereoRig updated = WithPitch(truth, 0.0099);
-  const AcceptanceResult a = TestAcceptance(m, initial, updated, {});
+  const Acceptance a = TestAcceptance(m, initial, updated, {});
   CHECK(a.z > 3.09);
   CHECK(a.relative_drop < 0.02);
   CHECK_FALSE(a.accepted);
@@ -195,7 +195,7 @@ TEST_CASE("acceptance: a move beyond what the data support is refused", "[accept
   const StereoRig truth = test::TrueRig();
   const StereoRig initial = WithPitch(truth, 0.05);
   const auto m = MakeMatches(truth, 10, 60, 0.2, 14);
-  const AcceptanceResult a = TestAcceptance(m, initial, truth,
+  const Acceptance a = TestAcceptance(m, initial, truth,
                                             {{"pitch", -0.05 / kRadToDeg, 0.1 / kRadToDeg},
                                              {"right.fx", 3.0, 0.5},
                                              {"left.fy", 0.1, 0.0}});
@@ -214,7 +214,7 @@ TEST_CASE("acceptance: a move beyond what the data support is refused", "[accept
 TEST_CASE("acceptance: too few held-out matches and bad moves", "[acceptance]") {
   const StereoRig truth = test::TrueRig();
   const auto m = MakeMatches(truth, 1, 30, 0.2, 15);
-  const AcceptanceResult a = TestAcceptance(m, WithPitch(truth, 0.05), truth, {});
+  const Acceptance a = TestAcceptance(m, WithPitch(truth, 0.05), truth, {});
   CHECK_FALSE(a.accepted);
   CHECK(HasReason(a, "too few held-out matches"));
   CHECK(TestAcceptance({}, truth, truth, {}).reasons.size() == 1);

@@ -14,7 +14,7 @@ using namespace stereocal::selfcal::test;
 
 namespace {
 
-AcceptanceResult Run(double nav_scale) {
+Acceptance Run(double nav_scale) {
   const StereoRig rig = TrueRig();
   // The perturbed reference, with the true pixel aspects (fy / fx does not drift; the structured
   // focal prior holds it tightly).
@@ -57,10 +57,10 @@ AcceptanceResult Run(double nav_scale) {
 
 TEST_CASE("A 2 percent navigation scale error does not move the common focal scale",
           "[selfcal][acceptance]") {
-  const AcceptanceResult good = Run(1.0);
+  const Acceptance good = Run(1.0);
   INFO(good.ToJson().dump());
   CHECK(good.accepted);
-  auto move = [](const AcceptanceResult& a, const std::string& name, double* sigma) {
+  auto move = [](const Acceptance& a, const std::string& name, double* sigma) {
     for (const ParameterMoveCheck& m : a.moves)
       if (m.name == name) {
         *sigma = m.sigma;
@@ -69,7 +69,7 @@ TEST_CASE("A 2 percent navigation scale error does not move the common focal sca
     *sigma = 0;
     return std::nan("");
   };
-  const AcceptanceResult bad = Run(1.02);
+  const Acceptance bad = Run(1.02);
   INFO(bad.ToJson().dump());
   // Both start from the same perturbed reference, so the scale moves in both (towards the
   // truth); what the 2 % error adds is the difference. Measured: the Gauss-Markov navigation
