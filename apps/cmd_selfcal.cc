@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "apps/commands.h"
 #include "apps/depth_checks.h"
@@ -19,6 +20,7 @@ struct SelfcalArgs {
   selfcal::EpipolarRunOptions epipolar;
   std::string method = "sre";
   LidarCheckOptions lidar_check;
+  std::vector<double> lidar_range_m;  // --lidar-check-range-m: empty or MIN MAX
   bool json = false, no_ransac = false, no_whitening = false;
 };
 
@@ -69,6 +71,10 @@ int RunSelfcal(SelfcalArgs args) {
   // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
   // would in the run.
   opt.Check();
+  if (!args.lidar_range_m.empty()) {
+    args.lidar_check.lidar.fit_min_m = args.lidar_range_m[0];
+    args.lidar_check.lidar.fit_max_m = args.lidar_range_m[1];
+  }
   opt.independent_checks =
       SessionDepthChecks(Session::Open(opt.session, opt.pair_tolerance_ms), args.lidar_check);
   if (args.method == "epipolar")
@@ -172,6 +178,11 @@ void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "sessions with lidar0/: frames of the LiDAR depth check of the depth scale and "
                   "yaw (0: no LiDAR check)")
       ->capture_default_str();
+  cmd->add_option("--lidar-check-range-m", a->lidar_range_m,
+                  "range of the LiDAR depth check's fit, metres MIN MAX (default 10 40: nearer "
+                  "points carry the LiDAR-camera parallax)")
+      ->expected(2)
+      ->check(CLI::PositiveNumber);
 }
 
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {

@@ -132,6 +132,47 @@ def reference_verdict(summary):
             f"{html.escape(path)}).</p>")
 
 
+def checked_error(e, unit):
+    """One calibration's error as an independent check measured it (or why not)."""
+    if not e or not e.get("measured"):
+        return html.escape((e or {}).get("note") or "not measured")
+    digits = 2 if unit == "%" else 4
+    return f"{e['error']:+.{digits}f} &plusmn; {e['sigma']:.{digits}f} {html.escape(unit)}"
+
+
+def selfcal_checks_table(cals, names):
+    """calibration.json acceptance.checks (selfcal/independent_check.h): what an independent
+    reference (LiDAR, the navigation on held-out pairs) says of the initial and the new
+    calibration, and the quantities no check decided."""
+    rows, untested = [], []
+    for n in names:
+        a = cals[n].get("acceptance") or {}
+        if not is_selfcal(cals[n]):
+            continue
+        for c in a.get("checks") or []:
+            cls = {"contradicts": "fail", "agrees": "pass"}.get(c["verdict"], "")
+            rows.append("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:g} {}</td>"
+                        "<td class='{}'>{}</td><td style='text-align:left'>{}</td></tr>".format(
+                            html.escape(n), html.escape(c["name"]), html.escape(c["quantity"]),
+                            checked_error(c.get("initial"), c["unit"]), checked_error(c.get("new"), c["unit"]),
+                            c["tolerance"], html.escape(c["unit"]), cls, html.escape(c["verdict"]),
+                            html.escape(c["measures"])))
+        if a.get("untested"):
+            untested.append(f"{html.escape(n)}: the acceptance did not test "
+                            f"{html.escape(' or '.join(a['untested']))} (no decisive independent check)")
+    if not rows and not untested:
+        return ""
+    note = "".join(f"<p class='fail'>{u}</p>" for u in untested)
+    table = ("<table><tr><th>calibration</th><th>check</th><th>quantity</th><th>initial error</th>"
+             "<th>new error</th><th>tolerance</th><th>verdict</th><th>what it measures</th></tr>"
+             f"{''.join(rows)}</table>") if rows else ""
+    return ("<h3>Independent checks of depth scale and yaw</h3><p>Errors against a reference the "
+            "solve did not optimise (depth scale: 100 (Z_check / Z_stereo - 1) %; yaw: calibration "
+            "minus check; baseline scale: navigation against the baseline). A change a check "
+            "contradicts is not accepted; a check whose 1-sigma exceeds the tolerance cannot decide."
+            f"</p>{table}{note}")
+
+
 def section_selfcal(summary, names):
     cals = summary["calibrations"]
     rows = []
@@ -151,6 +192,7 @@ def section_selfcal(summary, names):
                         fmt(h.get("z"), "", 1), html.escape(reasons)))
     if not rows:
         return ""
+    checks = selfcal_checks_table(cals, names)
     comp = "".join("<tr><td>{}</td><td>{}</td><td>{}</td></tr>".format(
         html.escape(f), html.escape(best), ", ".join(f"{html.escape(n)} {v:.4f}" for n, v in vals.items()))
         for f, best, vals in ((c["figure"], c["closer"], c["distance_to_truth"])
@@ -160,7 +202,7 @@ def section_selfcal(summary, names):
             "may move beyond what the data support; otherwise the initial calibration stays the "
             "recommendation.</p><table><tr><th>calibration</th><th>method</th><th>verdict</th>"
             "<th>held-out median |r|, initial</th><th>new</th><th>paired z</th><th>reasons</th></tr>"
-            "{}</table>".format("".join(rows)) +
+            "{}</table>".format("".join(rows)) + checks +
             ("<h3>Which self-calibration is closer to truth</h3><table><tr><th>figure</th>"
              "<th>closer</th><th>distance to truth</th></tr>{}</table>".format(comp) if comp else ""))
 

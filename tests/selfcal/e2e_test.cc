@@ -1,5 +1,6 @@
 // End to end: a short simulated s2-facade session through `stereocal selfcal`, compared with the
-// simulator's truth (independent of selfcal: truth/*.cameramodel).
+// simulator's truth (independent of selfcal: truth/*.cameramodel); the independent LiDAR check
+// with the truth depth as LiDAR.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "core/calibration_io.h"
 #include "selfcal/rig_state.h"
+#include "tests/eval/synthetic_session.h"
 #include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
 
@@ -122,4 +124,73 @@ TEST_CASE(
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == "yaw" || names[i] == "left.fx") CHECK(sigma[i].get<double>() > 0);
   CheckCalibrationSchema(tmp / "out");
+}
+
+namespace {
+
+// The truth's CALDIR with the right camera's focal lengths times `right` and all four times
+// `common` (the prior's values; its calibration.json stays the truth's, so the sigmas do too).
+void WriteFocalScaled(const std::string& truth_dir, const std::string& out, double right,
+                      double common) {
+  Calibration c = ReadCalDir(truth_dir);
+  for (int i = 0; i < 2; ++i) {
+    c.rig.right.intrinsics[i] *= right * common;
+    c.rig.left.intrinsics[i] *= common;
+  }
+  WriteCalDir(out, c, false);
+}
+
+const nlohmann::json* FindCheck(const nlohmann::json& acceptance, const std::string& name,
+                                const std::string& quantity) {
+  for (const nlohmann::json& c : acceptance["checks"])
+    if (c["name"] == name && c["quantity"] == quantity) return &c;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("selfcal's independent LiDAR check: a fixed focal is accepted, a solve forced wrong is not",
+          "[selfcal][e2e]") {
+  TempDir tmp("selfcal-checks");
+  stereocal::test::SimulateSession(tmp / "s", "s2-facade", 12);
+  // The simulator's truth depth, sampled sparsely, is the session's LiDAR (independent of selfcal).
+  stereocal::test::AddLidarFromTruth(tmp / "s", 8);
+  // The facades stand 40-80 m away: the LiDAR fit over 35-80 m.
+  const std::string base = "selfcal --session " + tmp / "s" +
+                           " --temporal-gap 4 --lidar-check-range-m 35 80 --lidar-check-frames 8";
+  // (a) The right camera's focal lengths 0.4 % long in the initial calibration: fixed, accepted,
+  // and the LiDAR check agrees on the depth scale.
+  WriteFocalScaled(tmp / "s/truth", tmp / "init", 1.004, 1.0);
+  const auto a = RunCli(base + " --init " + tmp / "init" + " --out " + tmp / "a");
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  const Calibration fixed = ReadCalDir(tmp / "a");
+  const nlohmann::json& acc_a = fixed.info["acceptance"];
+  INFO(acc_a.dump(1));
+  const nlohmann::json* scale_a = FindCheck(acc_a, "lidar_depth", "depth_scale");
+  REQUIRE(scale_a);
+  CHECK((*scale_a)["verdict"] != "contradicts");
+  CHECK(fixed.info["accepted"] == true);
+  CheckCalibrationSchema(tmp / "a");
+  // (b) The same start, but a prior whose four focal lengths are 2 % short: where the data do
+  // not decide the common scale the solve goes to the prior, so depth gets 2 % longer. The LiDAR
+  // check contradicts it and the run is not accepted, whatever the held-out coplanarity says.
+  WriteFocalScaled(tmp / "s/truth", tmp / "prior", 1.0, 0.98);
+  const auto b = RunCli(base + " --init " + tmp / "init" + " --prior " + tmp / "prior" +
+                        " --out " + tmp / "b");
+  INFO(b.output);
+  REQUIRE(b.exit_code == 0);
+  const Calibration wrong = ReadCalDir(tmp / "b");
+  const nlohmann::json& acc_b = wrong.info["acceptance"];
+  INFO(acc_b.dump(1));
+  const nlohmann::json* scale_b = FindCheck(acc_b, "lidar_depth", "depth_scale");
+  REQUIRE(scale_b);
+  CHECK((*scale_b)["verdict"] == "contradicts");
+  CHECK(wrong.info["accepted"] == false);
+  bool reason = false;
+  for (const auto& r : acc_b["reasons"])
+    reason = reason || r.get<std::string>().find("lidar_depth contradicts") != std::string::npos;
+  CHECK(reason);
+  CHECK(b.output.find("lidar_depth contradicts") != std::string::npos);
+  CheckCalibrationSchema(tmp / "b");
 }
