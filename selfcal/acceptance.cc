@@ -187,7 +187,7 @@ void Acceptance::AddChecks(std::vector<CheckResult> rows) {
     if (decided) continue;
     untested.push_back(quantity);
     notes.push_back(std::string("no independent check decided the ") + quantity +
-                    (checks.empty() ? " (the session has no independent reference)"
+                    (checks.empty() ? " (no independent check ran)"
                                     : " (every check that measured it was too uncertain)") +
                     ": the acceptance did not test it");
   }

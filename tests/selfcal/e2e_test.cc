@@ -149,18 +149,20 @@ const nlohmann::json* FindCheck(const nlohmann::json& acceptance, const std::str
 
 }  // namespace
 
-TEST_CASE("selfcal's independent LiDAR check: a fixed focal is accepted, a solve forced wrong is not",
-          "[selfcal][e2e]") {
+TEST_CASE(
+    "selfcal's independent LiDAR check: a fixed focal is accepted, a solve forced wrong is not",
+    "[selfcal][e2e]") {
   TempDir tmp("selfcal-checks");
   stereocal::test::SimulateSession(tmp / "s", "s2-facade", 12);
   // The simulator's truth depth, sampled sparsely, is the session's LiDAR (independent of selfcal).
-  stereocal::test::AddLidarFromTruth(tmp / "s", 8);
-  // The facades stand 40-80 m away: the LiDAR fit over 35-80 m.
+  stereocal::test::AddLidarFromTruth(tmp / "s", 4);
+  // The target boat is 20 m away, the quay 38 m, the facades 40-80 m: the LiDAR fit over 15-80 m.
   const std::string base = "selfcal --session " + tmp / "s" +
-                           " --temporal-gap 4 --lidar-check-range-m 35 80 --lidar-check-frames 8";
-  // (a) The right camera's focal lengths 0.4 % long in the initial calibration: fixed, accepted,
-  // and the LiDAR check agrees on the depth scale.
-  WriteFocalScaled(tmp / "s/truth", tmp / "init", 1.004, 1.0);
+                           " --temporal-gap 4 --lidar-check-range-m 15 80 --lidar-check-frames 12";
+  // (a) The right camera's focal lengths 0.1 % long in the initial calibration (0.5 px of vertical
+  // disparity at the image's edges; more would leave SGBM too few points to measure the initial
+  // calibration): fixed, accepted, and the LiDAR check does not contradict it.
+  WriteFocalScaled(tmp / "s/truth", tmp / "init", 1.001, 1.0);
   const auto a = RunCli(base + " --init " + tmp / "init" + " --out " + tmp / "a");
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
@@ -173,11 +175,11 @@ TEST_CASE("selfcal's independent LiDAR check: a fixed focal is accepted, a solve
   CHECK(fixed.info["accepted"] == true);
   CheckCalibrationSchema(tmp / "a");
   // (b) The same start, but a prior whose four focal lengths are 2 % short: where the data do
-  // not decide the common scale the solve goes to the prior, so depth gets 2 % longer. The LiDAR
-  // check contradicts it and the run is not accepted, whatever the held-out coplanarity says.
+  // not decide the common scale the solve goes to the prior, so depth gets 2 % shorter. The LiDAR
+  // check contradicts it and the run is not accepted (the move limit refuses it too).
   WriteFocalScaled(tmp / "s/truth", tmp / "prior", 1.0, 0.98);
-  const auto b = RunCli(base + " --init " + tmp / "init" + " --prior " + tmp / "prior" +
-                        " --out " + tmp / "b");
+  const auto b = RunCli(base + " --init " + tmp / "init" + " --prior " + tmp / "prior" + " --out " +
+                        tmp / "b");
   INFO(b.output);
   REQUIRE(b.exit_code == 0);
   const Calibration wrong = ReadCalDir(tmp / "b");
