@@ -1,5 +1,6 @@
 #include "selfcal/independent_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -22,31 +23,32 @@ std::string ErrorText(const CheckedError& e, const std::string& unit) {
   return Fixed(e.error, digits) + " +- " + Fixed(e.sigma, digits) + " " + unit;
 }
 
-// The verdict of two measured errors.
+// The verdict of two measured errors (independent_check.h). The comparison's 1-sigma is the two
+// errors' in quadrature (their noise is partly shared, so this is conservative).
 void Judge(const CheckTolerances& t, CheckResult* c) {
-  const double sigma = std::max(c->initial.sigma, c->updated.sigma);
+  const double sigma = std::hypot(c->initial.sigma, c->updated.sigma);
   const double further = std::abs(c->updated.error) - std::abs(c->initial.error);
   const std::string figures = c->quantity + " error initial " + ErrorText(c->initial, c->unit) +
                               ", new " + ErrorText(c->updated, c->unit) + " (tolerance " +
                               Fixed(c->tolerance, c->unit == "%" ? 2 : 4) + " " + c->unit + ")";
-  if (!(sigma <= c->tolerance)) {
-    c->verdict = kCannotDecide;
-    c->reason = c->name + " cannot decide the " + c->quantity + ": its 1-sigma is wider than the " +
-                "tolerance; " + figures;
-    return;
-  }
-  const bool significantly_further = further > t.significant_sigmas * sigma;
-  const bool outside = std::abs(c->updated.error) > c->tolerance && further > sigma;
-  c->verdict = significantly_further || outside ? kContradicts : kAgrees;
-  if (significantly_further)
+  const bool decides_new = c->updated.sigma <= c->tolerance;
+  if (further > t.significant_sigmas * sigma) {
+    c->verdict = kContradicts;
     c->reason = c->name + " contradicts the change: the new calibration is " +
                 Fixed(further / sigma, 1) + " sigma further from its " + c->quantity +
                 " than the initial one; " + figures;
-  else if (outside)
+  } else if (decides_new && std::abs(c->updated.error) > c->tolerance && further > sigma) {
+    c->verdict = kContradicts;
     c->reason = c->name + " contradicts the change: the new " + c->quantity +
                 " is outside the tolerance and further than the initial one; " + figures;
-  else
+  } else if (std::max(c->initial.sigma, c->updated.sigma) > c->tolerance) {
+    c->verdict = kCannotDecide;
+    c->reason = c->name + " cannot decide the " + c->quantity + ": its 1-sigma is wider than the " +
+                "tolerance; " + figures;
+  } else {
+    c->verdict = kAgrees;
     c->reason = c->name + " agrees: " + figures;
+  }
 }
 
 }  // namespace

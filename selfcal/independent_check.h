@@ -12,10 +12,13 @@
 //                   range triangulated over the ship's motion both scale with f), so it is not a
 //                   check of the depth scale f * B: a quantity of its own, never "decisive" for
 //                   depth, but it vetoes a baseline the navigation contradicts.
-// JudgeCheck compares the new calibration's error with the initial one's:
-//   cannot decide  the check's 1-sigma is wider than the tolerance: it neither vetoes nor vouches
-//   contradicts    |new| - |initial| > significant_sigmas x sigma (significantly further), or
-//                  |new| beyond the tolerance and further than the initial by more than 1 sigma
+// JudgeCheck compares the new calibration's error with the initial one's, with sigma = the two
+// 1-sigmas in quadrature and "further" = |new| - |initial|:
+//   contradicts    further > significant_sigmas x sigma (significantly further), or |new| beyond
+//                  the tolerance, further by more than 1 sigma, and the new 1-sigma within the
+//                  tolerance (the check can tell)
+//   cannot decide  otherwise, when either 1-sigma is wider than the tolerance: it neither vetoes
+//                  nor vouches
 //   agrees         otherwise
 // The tolerances are the do-no-harm targets on real data: f * B within 0.5 % of the check's, yaw
 // within 0.01 deg, or no further than the initial calibration's.

@@ -458,7 +458,6 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
   const std::vector<HeldOutMatch> matches = MatchHeldOut(
       epochs.held_out, epochs.split.held_out, initial, opt.matching, &v.held_out_seconds);
   v.acceptance = TestAcceptance(matches, initial, sol.state.ToRig(), AcceptanceMoves(sol, state0));
-  v.acceptance.held_out_pairs = static_cast<int>(epochs.split.held_out.size());
   const Stopwatch watch;
   IndependentChecks checks = opt.independent_checks;
   checks.push_back(BuildNavScaleCheck(epochs.all, TemporalGap(opt, epochs.all), initial, opt));
@@ -686,6 +685,7 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   SreTriplets triplets = BuildSreData(opt, in.run, epochs, use);
   SreSolve solved = Solve(opt, triplets.build.data, state0, so);
   SreVerdict verdict = Accept(opt, epochs, in.run.init.rig, state0, solved);
+  verdict.acceptance.held_out_pairs = static_cast<int>(epochs.split.held_out.size());
   verdict.acceptance.Recommend(opt.init);
 
   SelfCalibrationResult res;

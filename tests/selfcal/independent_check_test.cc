@@ -49,6 +49,9 @@ TEST_CASE("independent checks: the verdict rule on hand-made errors", "[unit][ac
   // Too uncertain to tell 0.5 %: cannot decide, whatever the values.
   CHECK(JudgeCheck("c", "m", "depth_scale", Measured(0, 1.0), Measured(3.0, 1.0)).verdict ==
         kCannotDecide);
+  // ... unless the change is many sigmas beyond the initial error: 7 sigma further contradicts.
+  CHECK(JudgeCheck("c", "m", "depth_scale", Measured(0, 1.0), Measured(10.0, 1.0)).verdict ==
+        kContradicts);
   CHECK(JudgeCheck("c", "m", "yaw", {false, "no bins", 0, 0}, Measured(0, 0.001)).verdict ==
         kNotMeasured);
   CHECK_THROWS_AS(JudgeCheck("c", "m", "yaw", Measured(0, 0), Measured(0, 0.001)), InputError);
