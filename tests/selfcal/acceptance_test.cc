@@ -196,9 +196,9 @@ TEST_CASE("acceptance: a move beyond what the data support is refused", "[accept
   const StereoRig initial = WithPitch(truth, 0.05);
   const auto m = MakeMatches(truth, 10, 60, 0.2, 14);
   const Acceptance a = TestAcceptance(m, initial, truth,
-                                            {{"pitch", -0.05 / kRadToDeg, 0.1 / kRadToDeg},
-                                             {"right.fx", 3.0, 0.5},
-                                             {"left.fy", 0.1, 0.0}});
+                                      {{"pitch", -0.05 / kRadToDeg, 0.1 / kRadToDeg},
+                                       {"right.fx", 3.0, 0.5},
+                                       {"left.fy", 0.1, 0.0}});
   CHECK_FALSE(a.accepted);
   CHECK(HasReason(a, "right.fx"));
   CHECK(HasReason(a, "left.fy"));
