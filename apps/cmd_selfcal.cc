@@ -3,8 +3,10 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "apps/commands.h"
+#include "apps/depth_checks.h"
 #include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "selfcal/epipolar_calibrator.h"
@@ -21,6 +23,8 @@ struct SelfcalArgs {
   selfcal::SelfCalibrationOptions options;
   selfcal::EpipolarRunOptions epipolar;
   Method method = Method::kSre;
+  LidarCheckOptions lidar_check;
+  std::vector<double> lidar_range_m;  // --lidar-check-range-m: empty or MIN MAX
   bool json = false, no_ransac = false, no_whitening = false;
   // The options only one method honours (their groups in the help).
   CLI::Option_group* sre_only = nullptr;
@@ -84,6 +88,15 @@ int RunSelfcal(SelfcalArgs args) {
   opt.matching.ransac = !args.no_ransac;
   opt.whiten = !args.no_whitening;
   CheckMethodOptions(args);
+  // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
+  // would in the run.
+  opt.Check();
+  if (!args.lidar_range_m.empty()) {
+    args.lidar_check.lidar.fit_min_m = args.lidar_range_m[0];
+    args.lidar_check.lidar.fit_max_m = args.lidar_range_m[1];
+  }
+  opt.independent_checks =
+      SessionDepthChecks(Session::Open(opt.session, opt.pair_tolerance_ms), args.lidar_check);
   if (args.method == Method::kEpipolar)
     return PrintEpipolar(selfcal::RunEpipolarCalibration(opt, args.epipolar), opt.out, args.json);
   return PrintSre(selfcal::RunSelfCalibration(opt), opt.out, args.json);
@@ -188,6 +201,23 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                         "do not hold what the data cannot support at the prior");
 }
 
+void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
+  selfcal::SelfCalibrationOptions& o = a->options;
+  cmd->add_option("--nav-scale-sigma-pct", o.nav_scale_sigma_pct,
+                  "1-sigma of the navigation's own distance scale, %, in the held-out navigation "
+                  "check of the depth scale (docs/selfcal.md \"Independent checks\")")
+      ->capture_default_str();
+  cmd->add_option("--lidar-check-frames", a->lidar_check.max_frames,
+                  "sessions with lidar0/: frames of the LiDAR depth check of the depth scale and "
+                  "yaw (0: no LiDAR check)")
+      ->capture_default_str();
+  cmd->add_option("--lidar-check-range-m", a->lidar_range_m,
+                  "range of the LiDAR depth check's fit, metres MIN MAX (default 10 40: nearer "
+                  "points carry the LiDAR-camera parallax)")
+      ->expected(2)
+      ->check(CLI::PositiveNumber);
+}
+
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
   cmd->add_option("--threads", o.matching.num_threads, "threads")->capture_default_str();
@@ -206,6 +236,7 @@ void AddSelfcalCommand(CLI::App& root, Runner* run) {
   AddMethodAndFiles(cmd, args.get());
   AddModelOptions(cmd, args.get());
   AddSolveOptions(cmd, args.get());
+  AddCheckOptions(cmd, args.get());
   AddRunFlags(cmd, args.get());
   cmd->callback([run, args] { *run = [args] { return RunSelfcal(*args); }; });
 }

@@ -59,13 +59,13 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
 nlohmann::json RelativeDegJson(const RigState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
-// 'accepted' and 'acceptance' (AcceptanceResult::ToJson, with 'recommendation': this calibration
-// or the initial one, `init`) of `info`.
-void SetVerdict(const AcceptanceResult& acceptance, const std::string& init, CalibrationInfo* info);
+// 'accepted' and 'acceptance' (Acceptance::ToJson; call Acceptance::Recommend first) of `info`.
+void SetVerdict(const Acceptance& acceptance, CalibrationInfo* info);
 // The verdict of a run with --no-acceptance: not accepted, the reason that the test is off.
-AcceptanceResult AcceptanceSwitchedOff();
-// The verdict on stderr: accepted with the held-out figures, or not with the reasons.
-void ReportVerdict(const AcceptanceResult& acceptance, const std::string& init);
+Acceptance AcceptanceSwitchedOff();
+// The verdict on stderr: accepted with the held-out figures, or not with the reasons; the
+// independent checks that did not contradict and what no check decided.
+void ReportVerdict(const Acceptance& acceptance, const std::string& init);
 
 // One row of OUT/epochs.csv, the incremental mode's estimate after each epoch (docs/formats.md):
 // the fixed prefix epoch, pair, t_ns, observations, then the state's parameters by name, then
