@@ -41,6 +41,8 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
   so.free_params = ParseEpipolarFree(opt.free);
   so.robust = RobustLoss::Parse(opt.robust);
   so.pixel_sigma = opt.solve.pixel_sigma;
+  so.systematic_px = opt.solve.systematic_px;
+  so.hold = opt.solve.hold_unsupported;
   so.num_threads = opt.matching.num_threads;
   return so;
 }
@@ -133,7 +135,7 @@ AcceptanceResult Accept(const EpipolarSolve& solved, const std::vector<HeldOutMa
   for (const CoordinateSupport& r : sol.observability) {
     const int k = static_cast<int>(std::find(names.begin(), names.end(), r.name) - names.begin());
     moves.push_back(
-        {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, r.posterior_sigma)});
+        {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, WithSystematic(r))});
   }
   return TestAcceptance(held_out, initial, solved.rig, moves);
 }
@@ -187,8 +189,14 @@ nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
                    {"data_sigma", Num(r.data_sigma)},
                    {"posterior_sigma", Num(r.posterior_sigma)},
                    {"consider_sigma", Num(r.consider_sigma)},
-                   {"held_by_prior", r.held_by_prior}});
+                   {"systematic_sigma", Num(r.systematic_sigma)},
+                   {"split_sigmas", Num(r.split_sigmas)},
+                   {"split", r.split_name},
+                   {"held_by_prior", r.held_by_prior},
+                   {"held_reason", r.held_reason}});
   return {{"parameters", per},
+          {"structured_residual_px", Num(sol.structured_residual_px)},
+          {"systematic_floor_px", Num(sol.systematic_floor_px)},
           {"weakest", sol.weakest_direction},
           {"not_observable",
            {"common focal scale (left and right focal lengths together)", "baseline length",
@@ -196,7 +204,12 @@ nlohmann::json EpipolarObservabilityJson(const EpipolarSolution& sol) {
           {"note",
            "coplanarity of stereo matches sees the relative rotation, the right/left focal ratio "
            "and the right principal point (the latter nearly degenerate with yaw and pitch); "
-           "data_sigma: from the data alone; held_by_prior: data_sigma > prior_sigma"}};
+           "data_sigma: from the data alone; systematic_sigma: the move the systematic floor "
+           "(systematic_floor_px: --systematic-px or the residuals' structure beyond the model, "
+           "structured_residual_px, whichever is larger) could cause; split_sigmas: the largest "
+           "disagreement of the estimates from complementary halves (split) of the matches; "
+           "held_by_prior (held_reason): hypot(data_sigma, systematic_sigma) > prior_sigma or "
+           "split_sigmas > 4; a held parameter stays at the prior and the rest is solved again"}};
 }
 
 nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,

@@ -56,6 +56,11 @@ struct EpipolarSolveOptions {
   // Uncertainty of the held parameters (epipolar_consider.h); its consider covariance is added to
   // the batch solve's posterior. Empty: none (no prior calibration).
   HeldUncertainty held;
+  // The hold rule (uncertainty.h HoldReason): the systematic floor per keypoint (px RMS; the
+  // floor measured from the residuals' structure is used where it is larger) and whether a
+  // coordinate that is not decided by the data is held at the prior and the problem solved again.
+  double systematic_px = 0.01;
+  bool hold = true;
   void Check() const;  // throws InputError
 };
 
@@ -70,9 +75,11 @@ struct EpipolarSolution {
   double variance_factor = 1;
   int used = 0, inliers = 0;
   double median_abs_before_px = 0, median_abs_after_px = 0, rms_after_px = 0;  // inliers
-  // Per free parameter (uncertainty.h; systematic_sigma 0: the epipolar method has no floor,
-  // held_by_prior is reported only, nothing is re-solved).
+  // Per free parameter (uncertainty.h), from the solve before any coordinate was held.
   std::vector<CoordinateSupport> observability;
+  // RMS (px) of the coplanarity residuals' smooth structure beyond the model (uncertainty.h
+  // StructuredResidualRms), and the systematic floor used (px of the residual).
+  double structured_residual_px = 0, systematic_floor_px = 0;
   std::string weakest_direction;  // e.g. "right.cx against yaw: data-only 1-sigma 3.2 prior sigmas"
   int iterations = 0;
   std::string termination;

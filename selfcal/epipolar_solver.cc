@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -166,6 +167,8 @@ void EpipolarSolveOptions::Check() const {
     throw InputError("epipolar: bad iteration counts");
   if (!(rotation_walk_deg >= 0 && focal_ratio_walk >= 0 && principal_point_walk_px >= 0))
     throw InputError("epipolar: random-walk sigmas must be >= 0");
+  if (!(systematic_px >= 0 && std::isfinite(systematic_px)))
+    throw InputError("--systematic-px: must be a finite number >= 0");
 }
 
 namespace {
@@ -175,6 +178,7 @@ using State = std::array<double, kEpipolarStateSize>;
 // LM stopping rules: tight, as the state is small (up to 6 parameters) and extra iterations
 // cost little.
 constexpr double kFunctionTolerance = 1e-10;
+
 constexpr double kParameterTolerance = 1e-12;
 // The weakest direction names its second parameter when that one's component of the unit
 // eigenvector is above this.
@@ -203,6 +207,8 @@ struct CoreResult {
   State x{};
   std::vector<int> inlier_matches;   // match indices of the last solve's inliers
   Eigen::MatrixXd data_information;  // J^T J of the inlier data residuals (whitened, free)
+  Eigen::MatrixXd data_jacobian;     // J itself (inlier_matches order) and the residuals
+  Eigen::VectorXd data_residuals;
   int used = 0, inliers = 0, iterations = 0;
   double chi2 = 0;  // sum of squared whitened inlier residuals
   double median_before = 0, median_after = 0, rms_after = 0;
@@ -217,17 +223,21 @@ std::vector<double> RawResiduals(const std::vector<StereoMatch>& m, const std::v
   return r;
 }
 
-// Whitened data Jacobian (tangent space: free coordinates) of `blocks` at the problem's state.
+// Whitened data Jacobian (tangent space: free coordinates) of `blocks` at the problem's state,
+// and (when asked) their residuals, both with the robust loss applied.
 Eigen::MatrixXd DataJacobian(ceres::Problem* P, const std::vector<ceres::ResidualBlockId>& blocks,
-                             int num_free) {
+                             int num_free, Eigen::VectorXd* residuals = nullptr) {
   ceres::Problem::EvaluateOptions eo;
   eo.residual_blocks = blocks;
   eo.apply_loss_function = true;
   ceres::CRSMatrix crs;
-  P->Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  std::vector<double> r;
+  P->Evaluate(eo, nullptr, residuals ? &r : nullptr, nullptr, &crs);
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, num_free);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) J(row, crs.cols[k]) = crs.values[k];
+  if (residuals)
+    *residuals = Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
   return J;
 }
 
@@ -351,9 +361,9 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
     std::vector<ceres::ResidualBlockId> inlier_ids;
     use = TallyResiduals(m, cp, initial, fixed, sigma, o, &res, &inlier_ids);
     if (outer + 1 == o.stages.outer_iterations) {
-      const Eigen::MatrixXd J =
-          DataJacobian(cp.problem.get(), inlier_ids, static_cast<int>(free_idx.size()));
-      res.data_information = J.transpose() * J;
+      res.data_jacobian = DataJacobian(cp.problem.get(), inlier_ids,
+                                       static_cast<int>(free_idx.size()), &res.data_residuals);
+      res.data_information = res.data_jacobian.transpose() * res.data_jacobian;
     }
   }
   return res;
@@ -396,7 +406,6 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
     r.data_sigma = Cd.size()
                        ? std::sqrt(std::max(0.0, Cd(i, i)) * std::max(1.0, sol->variance_factor))
                        : std::numeric_limits<double>::infinity();
-    r.held_by_prior = HeldByPrior(r.prior_sigma, r.data_sigma, r.systematic_sigma);
     sol->sigma[r.name] = r.posterior_sigma;
     sol->observability.push_back(r);
   }
@@ -426,6 +435,69 @@ void Report(const CoreResult& c, const Prior& prior, const EpipolarSolveOptions&
   }
 }
 
+// The systematic floor, per keypoint as px RMS whitened like the residual (whose noise is both
+// keypoints'), from the option and from what the residuals' smooth structure beyond the model shows
+// (the larger): a rendered image leaves ~0, a real rectified image its residual warp.
+double SystematicFloorWhitened(const std::vector<StereoMatch>& m, const CoreResult& c,
+                               const StereoRig& initial, const EpipolarSolveOptions& o,
+                               EpipolarSolution* sol) {
+  const Eigen::Index n = c.data_residuals.size();
+  Eigen::VectorXd x(n), y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Vector3d v = Eigen::Vector3d::UnitZ();
+    LeftRay(initial.left, m[c.inlier_matches[static_cast<size_t>(i)]].ql, &v);
+    x(i) = v.x() / v.z();
+    y(i) = v.y() / v.z();
+  }
+  const double sigma = o.pixel_sigma * std::sqrt(2.0);
+  const double structured = StructuredResidualRms(PolynomialField(x, y, kSystematicFieldDegree),
+                                                  c.data_jacobian, c.data_residuals);
+  sol->structured_residual_px = structured * sigma;
+  const double floor = std::max(o.systematic_px / o.pixel_sigma, structured);
+  sol->systematic_floor_px = floor * sigma;
+  return floor;
+}
+
+// The splits of the inlier matches whose estimates must agree: frames (the first and second half
+// in time) and image halves (left / right, top / bottom of the left image).
+std::vector<DataSplit> MatchSplits(const std::vector<StereoMatch>& m, const CoreResult& c) {
+  std::vector<double> epoch, u, v;
+  for (int i : c.inlier_matches) {
+    epoch.push_back(m[i].epoch);
+    u.push_back(m[i].ql.x());
+    v.push_back(m[i].ql.y());
+  }
+  return {SplitAtMedian("first / second (in time)", epoch), SplitAtMedian("left / right image", u),
+          SplitAtMedian("top / bottom image", v)};
+}
+
+// Systematic sigma, split consistency and the hold decision of every free coordinate.
+void HoldSupport(const std::vector<StereoMatch>& m, const CoreResult& c, const StereoRig& initial,
+                 const Prior& prior, const EpipolarSolveOptions& o, EpipolarSolution* sol) {
+  const int nf = static_cast<int>(o.free_params.size());
+  if (c.data_residuals.size() <= nf) return;
+  const Eigen::MatrixXd P = prior.enabled ? prior.information : Eigen::MatrixXd::Zero(nf, nf);
+  const std::vector<int> free_idx = FreeIndices(o.free_params);
+  Eigen::VectorXd offset(nf);
+  for (int i = 0; i < nf; ++i) offset(i) = c.x[free_idx[i]] - prior.mean[free_idx[i]];
+  const double floor = SystematicFloorWhitened(m, c, initial, o, sol);
+  const double rows = static_cast<double>(c.data_residuals.size());
+  const Eigen::LDLT<Eigen::MatrixXd> total(c.data_information + P);
+  const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(nf, nf);
+  for (int i = 0; i < nf; ++i) {
+    CoordinateSupport& r = sol->observability[i];
+    if (prior.enabled)
+      r.systematic_sigma = SystematicSigma(total, c.data_information, G.col(i), r.prior_sigma,
+                                           floor * std::sqrt(rows));
+  }
+  TestSplits(c.data_jacobian, c.data_residuals, P, P * offset, MatchSplits(m, c), G,
+             sol->variance_factor, o.systematic_px / o.pixel_sigma, &sol->observability);
+  for (CoordinateSupport& r : sol->observability) {
+    r.held_reason = prior.enabled ? HoldReason(r) : "";
+    r.held_by_prior = !r.held_reason.empty();
+  }
+}
+
 // The held parameters' consider covariance (epipolar_consider.h) added to the posterior; not
 // scaled by the variance factor (it is the held values' uncertainty, not the data's noise).
 void AddConsider(const std::vector<StereoMatch>& m, const CoreResult& c, const StereoRig& initial,
@@ -440,6 +512,100 @@ void AddConsider(const std::vector<StereoMatch>& m, const CoreResult& c, const S
   for (int i = 0; i < nf; ++i) {
     sol->sigma[o.free_params[i]] = std::sqrt(std::max(0.0, sol->covariance(i, i)));
     sol->observability[i].consider_sigma = std::sqrt(std::max(0.0, sol->consider_covariance(i, i)));
+  }
+}
+
+// The held uncertainty with the coordinates `names` added at their prior sigmas (those that are
+// RigState parameters: a held focal ratio has no consider term).
+HeldUncertainty WithHeld(const HeldUncertainty& h, const std::vector<std::string>& names,
+                         const EpipolarSolveOptions& o) {
+  HeldUncertainty out = h;
+  for (const std::string& n : names) {
+    if (n == "right.focal_ratio") continue;
+    const Eigen::Index k = static_cast<Eigen::Index>(out.names.size());
+    out.names.push_back(n);
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(k + 1, k + 1);
+    if (k > 0) c.topLeftCorner(k, k) = out.covariance;
+    c(k, k) = std::pow(o.prior_sigma.at(n), 2);
+    out.covariance = c;
+  }
+  return out;
+}
+
+// Hold what the data do not decide (HoldReason) at the prior mean and solve the rest again from
+// the first solve's state, as SRE does. The held coordinates keep their prior sigma, and their
+// uncertainty enters the free ones' through the consider covariance; observability stays the
+// first solve's (what the data said about every coordinate).
+void HoldAndResolve(const std::vector<StereoMatch>& m, const StereoRig& initial,
+                    const EpipolarSolveOptions& o, EpipolarSolution* sol) {
+  std::vector<std::string> held, free;
+  for (const CoordinateSupport& r : sol->observability)
+    (r.held_by_prior ? held : free).push_back(r.name);
+  if (held.empty()) return;
+  State x0 = sol->x;
+  for (const std::string& n : held) {
+    const int k = FreeIndices({n}).front();
+    x0[k] = o.prior_mean[k];
+  }
+  const std::vector<CoordinateSupport> first = sol->observability;
+  const std::vector<std::string> all_free = sol->free_params;
+  const double floor_px = sol->systematic_floor_px, structured_px = sol->structured_residual_px;
+  if (free.empty()) {
+    sol->x = x0;
+    for (const CoordinateSupport& r : first) sol->sigma[r.name] = r.prior_sigma;
+  } else {
+    EpipolarSolveOptions ho = o;
+    ho.free_params = free;
+    ho.held = WithHeld(o.held, held, o);
+    const Prior prior = DiagonalPrior(ho);
+    std::vector<int> all(m.size());
+    std::iota(all.begin(), all.end(), 0);
+    const CoreResult c = SolveCore(m, all, initial, x0, prior, ho);
+    EpipolarSolution out;
+    out.x = c.x;
+    out.used = c.used;
+    out.inliers = c.inliers;
+    out.median_abs_before_px = sol->median_abs_before_px;
+    out.median_abs_after_px = c.median_after;
+    out.rms_after_px = c.rms_after;
+    out.iterations = sol->iterations + c.iterations;
+    out.termination = c.termination;
+    out.free_params = free;
+    Report(c, prior, ho, &out);
+    if (!ho.held.empty()) AddConsider(m, c, initial, prior, ho, &out);
+    out.weakest_direction = sol->weakest_direction;
+    *sol = out;
+  }
+  // Covariance over every coordinate that was free: the held ones uncorrelated at their prior.
+  const Eigen::Index n = static_cast<Eigen::Index>(all_free.size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const auto fi = std::find(free.begin(), free.end(), all_free[i]);
+      const auto fj = std::find(free.begin(), free.end(), all_free[j]);
+      if (fi != free.end() && fj != free.end())
+        C(i, j) = sol->covariance(fi - free.begin(), fj - free.begin());
+      else if (i == j)
+        C(i, j) = std::pow(first[i].prior_sigma, 2);
+    }
+  for (const CoordinateSupport& r : first)
+    if (r.held_by_prior) sol->sigma[r.name] = r.prior_sigma;
+  sol->covariance = C;
+  sol->free_params = all_free;
+  sol->observability = first;
+  sol->systematic_floor_px = floor_px;
+  sol->structured_residual_px = structured_px;
+}
+
+// Each estimated coordinate's systematic share (uncertainty.h WithSystematic) added to the
+// reported covariance and sigma.
+void AddSystematicShare(EpipolarSolution* sol) {
+  for (size_t i = 0; i < sol->observability.size(); ++i) {
+    const CoordinateSupport& c = sol->observability[i];
+    if (c.held_by_prior || !std::isfinite(c.systematic_sigma)) continue;
+    const Eigen::Index k = static_cast<Eigen::Index>(i);
+    sol->covariance(k, k) += c.systematic_sigma * c.systematic_sigma;
+    sol->sigma[c.name] = std::sqrt(std::max(0.0, sol->covariance(k, k)));
   }
 }
 
@@ -464,7 +630,10 @@ EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const St
   sol.iterations = c.iterations;
   sol.termination = c.termination;
   Report(c, prior, o, &sol);
+  HoldSupport(matches, c, initial, prior, o, &sol);
   if (!o.held.empty()) AddConsider(matches, c, initial, prior, o, &sol);
+  if (o.hold) HoldAndResolve(matches, initial, o, &sol);
+  AddSystematicShare(&sol);
   sol.seconds = watch.Seconds();
   return sol;
 }

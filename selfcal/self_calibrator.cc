@@ -555,16 +555,20 @@ nlohmann::json SreObservabilityJson(const SreSolution& sol) {
           std::isfinite(c.data_sigma) ? nlohmann::json(c.data_sigma) : nlohmann::json(nullptr)},
          {"systematic_sigma", std::isfinite(c.systematic_sigma) ? nlohmann::json(c.systematic_sigma)
                                                                 : nlohmann::json(nullptr)},
-         {"held_by_prior", c.held_by_prior}});
+         {"held_by_prior", c.held_by_prior},
+         {"held_reason", c.held_reason}});
   }
   return {
       {"support", support},
       {"held_by_prior", HeldByPrior(sol)},
+      {"structured_coplanarity_whitened", sol.information.structured_coplanarity},
       {"support_note",
        "per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: logs): "
        "data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add nothing); "
-       "systematic_sigma: the move a keypoint error of options.systematic_px common to all "
-       "observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) exceeds "
+       "systematic_sigma: the move a keypoint error common to all observations could cause, of "
+       "options.systematic_px or of structured_coplanarity_whitened (the coplanarity residuals' "
+       "smooth structure over the image beyond the model, in residual sigmas) where that is "
+       "larger; held_by_prior (held_reason) when hypot(data_sigma, systematic_sigma) exceeds "
        "the prior sigma: the value stays at the prior and its sigma is the prior's"},
       {"weakest", WeakDirectionsJson(sol.weakest)},
       {"note",
@@ -629,7 +633,7 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigStat
     for (int h = 0; h < kNumFocalCoords; ++h)
       if (c.name == kFocalCoordNames[h]) m.move = focal_move[h];
     if (p) m.move = GetParam(sol.state, *p) - GetParam(initial, *p);
-    m.sigma = DataSupportedMoveSigma(c.prior_sigma, c.posterior_sigma);
+    m.sigma = DataSupportedMoveSigma(c.prior_sigma, WithSystematic(c));
     moves.push_back(m);
   }
   if (sol.support.empty()) {  // no prior: no move limit

@@ -76,6 +76,10 @@ struct Built {
   std::vector<double*> nav_blocks;                    // estimated navigation corrections
   std::vector<ceres::ResidualBlockId> nav_prior_ids;  // their prior (white or Gauss-Markov)
   std::vector<ceres::ResidualBlockId> rig_prior_ids;  // the rig parameters' priors
+  // The coplanarity residuals among data_ids and their left pixels (the systematic floor's
+  // measurement, SolveInformation::structured_coplanarity).
+  std::vector<ceres::ResidualBlockId> coplanarity_ids;
+  std::vector<Eigen::Vector2d> coplanarity_left_px;
 };
 
 FreeLayout Layout(const RigState& s, const std::vector<std::string>& free_params);

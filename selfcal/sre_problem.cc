@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "selfcal/sre_internal.h"
+#include "selfcal/uncertainty.h"
 
 namespace stereocal::selfcal::sre_internal {
 
@@ -89,6 +90,8 @@ void AddCoplanarityResiduals(const SreData& data, const Selection& sel, RigState
     b->data_ids.push_back(P->AddResidualBlock(
         MakeCoplanarityCost(*s, m.ql, m.qr, MotionOf(data, m.epoch), 1.0 / w.sigma), loss,
         s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3), s->BlockData(kTiming)));
+    b->coplanarity_ids.push_back(b->data_ids.back());
+    b->coplanarity_left_px.push_back(m.ql);
   }
 }
 
@@ -166,6 +169,32 @@ Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection
   return b;
 }
 
+// RMS (whitened) of the coplanarity residuals' smooth structure over the left image beyond what
+// the free rig parameters absorb (uncertainty.h StructuredResidualRms; a polynomial field is the
+// same in pixels as in normalised coordinates, so pixels / 1000 keep it well conditioned).
+double StructuredCoplanarity(ceres::Problem& P, const Built& b, const SreSolveOptions& o) {
+  if (b.coplanarity_ids.size() < 100 || b.free_blocks.empty()) return 0;
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = b.coplanarity_ids;
+  eo.parameter_blocks = b.free_blocks;
+  eo.apply_loss_function = true;
+  eo.num_threads = o.num_threads;
+  std::vector<double> r;
+  ceres::CRSMatrix crs;
+  if (!P.Evaluate(eo, nullptr, &r, nullptr, &crs)) return 0;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) J(row, crs.cols[k]) = crs.values[k];
+  const Eigen::Index n = static_cast<Eigen::Index>(r.size());
+  Eigen::VectorXd u(n), v(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    u(i) = b.coplanarity_left_px[static_cast<size_t>(i)].x() / 1000;
+    v(i) = b.coplanarity_left_px[static_cast<size_t>(i)].y() / 1000;
+  }
+  return StructuredResidualRms(PolynomialField(u, v, kSystematicFieldDegree), J,
+                               Eigen::Map<const Eigen::VectorXd>(r.data(), n));
+}
+
 // Gauss-Newton information at the solution over [free rig parameters (layout order),
 // navigation corrections], from the data rows (robust loss applied), the corrections' prior rows
 // and the rig priors' rows apart (SolveInformation).
@@ -206,6 +235,7 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
       for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
         H(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
   }
+  out->structured_coplanarity = StructuredCoplanarity(P, b, o);
   return true;
 }
 

@@ -330,8 +330,11 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
   if (systematic) {
     ldlt.compute(im.data + im.nav_prior + im.rig_prior);
   }
+  // The floor: the option's, or what the coplanarity residuals' structure beyond the model shows
+  // (a real camera's lens or rectification residual), whichever is larger.
   const double per_unit =
-      systematic ? o.systematic_px / o.pixel_sigma * std::sqrt(static_cast<double>(im.data_rows))
+      systematic ? std::max(o.systematic_px / o.pixel_sigma, im.structured_coplanarity) *
+                       std::sqrt(static_cast<double>(im.data_rows))
                  : 0.0;
   for (const std::string& name : names) {
     CoordinateSupport c;
@@ -339,21 +342,30 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
     c.prior_sigma = PriorSigmaOf(o, name);
     Eigen::VectorXd g, d;
     CoordinateVectors(sol, name, &g, &d);
-    if (systematic && c.prior_sigma > 0) {
-      Eigen::VectorXd gm = Eigen::VectorXd::Zero(im.data.rows());
-      gm.head(n) = g;
-      const Eigen::VectorXd w = ldlt.solve(gm);
-      const double shrink = 1.0 - g.dot(w.head(n)) / (c.prior_sigma * c.prior_sigma);
-      c.systematic_sigma = shrink > 1e-12 && ldlt.info() == Eigen::Success
-                               ? per_unit * std::sqrt(std::max(0.0, w.dot(im.data * w))) / shrink
-                               : std::numeric_limits<double>::infinity();
-    }
+    if (systematic && c.prior_sigma > 0)
+      c.systematic_sigma = SystematicSigma(ldlt, im.data, g, c.prior_sigma, per_unit);
     c.posterior_sigma = std::sqrt(std::max(0.0, g.dot(sol.covariance * g)));
     c.data_sigma = DataSigmaFromPosterior(c.posterior_sigma, c.prior_sigma);
-    c.held_by_prior = HeldByPrior(c.prior_sigma, c.data_sigma, c.systematic_sigma);
+    c.held_reason = HoldReason(c);
+    c.held_by_prior = !c.held_reason.empty();
     out.push_back(c);
   }
   return out;
+}
+
+// The reported covariance `C` (free_params order) with each estimated coordinate's systematic
+// share added along its direction (uncertainty.h WithSystematic), and the sigmas from it.
+void AddSystematicShare(const SreSolution& ref, Eigen::MatrixXd C, SreSolution* out) {
+  for (const CoordinateSupport& c : ref.support) {
+    if (c.held_by_prior || !std::isfinite(c.systematic_sigma)) continue;
+    Eigen::VectorXd g, d;
+    CoordinateVectors(ref, c.name, &g, &d);
+    C += c.systematic_sigma * c.systematic_sigma * d * d.transpose();
+  }
+  out->covariance = C;
+  out->sigma.clear();
+  for (int i = 0; i < C.rows(); ++i)
+    out->sigma[ref.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
 }
 
 // start_corrections: the navigation corrections to start from (none: zero).
@@ -383,7 +395,10 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
     const ParamRef p = *FindParam(start.lens, c.name);
     SetParam(&start, p, GetParam(o.prior.mean, p));
   }
-  if (names.empty()) return sol;
+  if (names.empty()) {
+    AddSystematicShare(sol, sol.covariance, &sol);
+    return sol;
+  }
   if (o.verbose) {
     std::cerr << "selfcal: held by the prior:";
     for (const std::string& n : names) std::cerr << " " << n;
@@ -420,10 +435,7 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
     if (extra > 0) C += extra * d * d.transpose();
   }
   out.free_params = sol.free_params;
-  out.covariance = C;
-  out.sigma.clear();
-  for (int i = 0; i < C.rows(); ++i)
-    out.sigma[sol.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
+  AddSystematicShare(sol, C, &out);
   out.support = sol.support;
   out.weakest = sol.weakest;
   out.information = std::move(sol.information);

@@ -135,6 +135,8 @@ struct WeakDirection {
 struct SolveInformation {
   Eigen::MatrixXd data, nav_prior, rig_prior;
   int data_rows = 0, num_rig = 0;
+  // Whitened RMS of the coplanarity residuals' structure beyond the model (the floor's measure).
+  double structured_coplanarity = 0;
 };
 
 struct SreSolution {

@@ -7,9 +7,11 @@
 // ("What the two methods still do differently").
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <string>
+#include <vector>
 
 namespace stereocal::selfcal {
 
@@ -28,19 +30,94 @@ namespace stereocal::selfcal {
 //                    observations as data_sigma does. SRE only; 0 in the epipolar method.
 //   consider_sigma   the held parameters' share (epipolar_consider.h; total 1-sigma =
 //                    hypot(posterior, consider)). Epipolar only; 0 in SRE.
-//   held_by_prior    HeldByPrior(prior_sigma, data_sigma, systematic_sigma). SRE then holds the
-//                    coordinate at the prior and solves again (SreSolveOptions::hold_unsupported);
-//                    the epipolar method reports it only.
+//   split_sigmas     the largest disagreement of the coordinate's estimates from complementary
+//                    halves of the data (split_name: which halves), in units of the difference's
+//                    1-sigma (data and the configured systematic floor of both halves); 0 when
+//                    not tested (SRE). A diagnostic only: on a real drive it flagged roll, whose
+//                    full estimate a symmetric warp does not bias, and passed a wrong yaw
+//                    (docs/real-data.md "What the data cannot decide").
+//   held_by_prior    HoldReason(*this) is not empty; held_reason says why. Both methods then
+//                    hold the coordinate at the prior and solve again (SRE:
+//                    SreSolveOptions::hold_unsupported; epipolar: EpipolarSolveOptions::hold).
 struct CoordinateSupport {
   std::string name;
   double prior_sigma = 0, posterior_sigma = 0, data_sigma = 0, systematic_sigma = 0;
   double consider_sigma = 0;
+  double split_sigmas = 0;
+  std::string split_name;
   bool held_by_prior = false;
+  std::string held_reason;
 };
 
-// The one hold rule: the data (their noise and the systematic floor together) determine the
-// coordinate less well than its prior does.
+// The data (their noise and the systematic floor together) determine the coordinate less well
+// than its prior does.
 bool HeldByPrior(double prior_sigma, double data_sigma, double systematic_sigma);
+
+// The one hold rule of both methods: why the coordinate is held ("" = the data decide it):
+// HeldByPrior, with the systematic sigma at the larger of the configured floor and the floor the
+// residuals' structure shows (StructuredResidualRms).
+std::string HoldReason(const CoordinateSupport& c);
+
+// The 1-sigma of a free coordinate with the systematic floor's share: hypot(posterior,
+// systematic) (the systematic part does not shrink with more data, so it is added to what is
+// reported and to the move the data support; a held coordinate has its prior's).
+double WithSystematic(const CoordinateSupport& c);
+
+// How far a systematic error of the whitened residuals, in the pattern worst for one coordinate,
+// moves the data's answer (Cauchy-Schwarz): per_unit * |J u| with u = H'^-1 g, g the coordinate's
+// gradient over the problem's parameters, H' the information without the coordinate's own prior
+// (Sherman-Morrison from `information`, the LDLT of data + every prior), |J u|^2 = u^T H_data u;
+// per_unit = RMS error (whitened) * sqrt(rows). Infinite when the data alone leave it undecided.
+double SystematicSigma(const Eigen::LDLT<Eigen::MatrixXd>& information,
+                       const Eigen::MatrixXd& data_information, const Eigen::VectorXd& g,
+                       double prior_sigma, double per_unit);
+
+// The RMS (residual units) of the residuals' smooth structure that the model cannot absorb: the
+// least-squares fit of the columns of `field` (smooth functions of image position, e.g.
+// PolynomialField) with the span of the model Jacobian `jacobian` projected out, less what noise
+// alone puts into that many fitted terms (its mean and two standard deviations). ~0 when the model
+// describes the data; the size of an image warp the model lacks otherwise.
+double StructuredResidualRms(const Eigen::MatrixXd& field, const Eigen::MatrixXd& jacobian,
+                             const Eigen::VectorXd& residuals);
+
+// Degree of the smooth field over the left image whose fit to the coplanarity residuals beyond
+// the model measures the systematic floor in both methods: 10 monomials, lens and rectification
+// residuals up to third order (degrees 2-4 gave the same floor to 5 % on a real drive,
+// docs/real-data.md).
+constexpr int kSystematicFieldDegree = 3;
+
+// Monomials x^i y^j (i + j <= degree) of the rows' coordinates, one column each.
+Eigen::MatrixXd PolynomialField(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int degree);
+
+// One Gauss-Newton step from the solution over a subset of the rows: the estimate the subset
+// alone (with the priors) gives, linearised, and its covariance. J, r: whitened data Jacobian and
+// residuals at the solution; prior_information and prior_gradient (P (x - mean)) of every prior.
+struct SubsetEstimate {
+  Eigen::VectorXd shift;               // from the solution
+  Eigen::MatrixXd information;         // the subset's data information
+  Eigen::LDLT<Eigen::MatrixXd> total;  // of data + prior information
+};
+SubsetEstimate LinearisedSubsetEstimate(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                                        const std::vector<int>& rows,
+                                        const Eigen::MatrixXd& prior_information,
+                                        const Eigen::VectorXd& prior_gradient);
+
+// A named split of the data rows into two complementary halves.
+struct DataSplit {
+  std::string name;
+  std::vector<int> first, second;
+};
+// The split of `rows` at the median of key (rows with key below it first).
+DataSplit SplitAtMedian(const std::string& name, const std::vector<double>& key);
+
+// split_sigmas / split_name of each coordinate c_i = g_i^T x (gradients: the columns of G) over
+// the splits: |difference| / hypot of both halves' variance-factor-scaled sigmas and systematic
+// sigmas at per_unit_rms (whitened systematic RMS per residual; 0: none).
+void TestSplits(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                const Eigen::MatrixXd& prior_information, const Eigen::VectorXd& prior_gradient,
+                const std::vector<DataSplit>& splits, const Eigen::MatrixXd& G,
+                double variance_factor, double per_unit_rms,
+                std::vector<CoordinateSupport>* coords);
 
 // 1-sigma of the data alone from the posterior and the prior, 1/data^2 = 1/posterior^2 -
 // 1/prior^2; infinite when the posterior is not below the prior.

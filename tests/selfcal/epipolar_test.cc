@@ -209,4 +209,51 @@ TEST_CASE("epipolar: --free names what stereo matches can see", "[epipolar]") {
   CHECK_THROWS_AS(SolveEpipolar({}, truth, Options(truth, true)), RuntimeFailure);
 }
 
+TEST_CASE("epipolar: a vertical warp the model lacks raises the floor and holds yaw",
+          "[epipolar]") {
+  // The right pixels get a vertical-only displacement, as a rectification residual of a real
+  // drive has: a saddle (shaped like yaw) plus an x^2 part (not in the model). The x^2 part's
+  // RMS beyond the model is what the floor must measure; with it, yaw's systematic sigma exceeds
+  // its prior and yaw is held at the initial calibration, while roll, pitch and the focal ratio,
+  // whose patterns are first order, are still recovered. Without the warp nothing is held.
+  const StereoRig truth = test::TrueRig();
+  const StereoRig init = PerturbedInit(truth);
+  const auto clean = ToStereo(test::MakeMatches(truth, 10, 200, 0.3, 31));
+  const double f = truth.right.fy(), cx = truth.right.cx(), cy = truth.right.cy();
+  const double saddle = -0.004, bow = -0.004;  // per unit of normalised x y and x^2
+  std::vector<StereoMatch> warped = clean;
+  double sum = 0, sum2 = 0;
+  for (StereoMatch& m : warped) {
+    const double xn = (m.qr.x() - cx) / f, yn = (m.qr.y() - cy) / f;
+    // x^2 about 1/12, its mean over the image width (a constant would be pitch's).
+    const double bow_px = f * bow * (xn * xn - 1.0 / 12);
+    m.qr.y() += f * saddle * xn * yn + bow_px;
+    sum += bow_px;
+    sum2 += bow_px * bow_px;
+  }
+  const double n = static_cast<double>(warped.size());
+  const double bow_std = std::sqrt(sum2 / n - std::pow(sum / n, 2));  // the x^2 part about its mean
+  const EpipolarSolveOptions o = Options(init, true);
+  const auto xt = EpipolarStateFromRig(truth), x0 = EpipolarStateFromRig(init);
+
+  const EpipolarSolution free = SolveEpipolar(clean, init, o);
+  for (const auto& r : free.observability) CHECK_FALSE(r.held_by_prior);
+  CHECK(free.systematic_floor_px == Approx(0.01 * std::sqrt(2.0)));  // the option's: no warp
+  CHECK(std::abs(free.x[kEpiYaw] - xt[kEpiYaw]) < 3 * free.sigma.at("yaw"));
+
+  const EpipolarSolution held = SolveEpipolar(warped, init, o);
+  INFO("structured " << held.structured_residual_px << " px, x^2 part's std " << bow_std);
+  CHECK(held.structured_residual_px > 0.6 * bow_std);
+  CHECK(held.structured_residual_px < 1.2 * bow_std);
+  for (const auto& r : held.observability) {
+    INFO(r.name << ": systematic " << r.systematic_sigma << ", prior " << r.prior_sigma);
+    CHECK(r.held_by_prior == (r.name == "yaw"));
+    if (r.name == "yaw") CHECK(r.held_reason.find("less well than the prior") != std::string::npos);
+  }
+  CHECK(held.x[kEpiYaw] == x0[kEpiYaw]);
+  CHECK(held.sigma.at("yaw") == Approx(o.prior_sigma.at("yaw")));
+  CHECK(std::abs(held.x[kEpiYaw] - xt[kEpiYaw]) < held.sigma.at("yaw"));
+  for (int k : {kEpiRoll, kEpiPitch}) CHECK(std::abs(held.x[k] - xt[k]) < 0.02 / kRadToDeg);
+}
+
 }  // namespace stereocal::selfcal
