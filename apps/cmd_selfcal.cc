@@ -149,8 +149,8 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                 "false)");
   cmd->add_option("--systematic-px", o.solve.systematic_px,
                   "systematic keypoint error the hold-by-prior decision allows for, px RMS, "
-                  "both methods; the warp the coplanarity residuals show beyond the model is "
-                  "used where it is larger (0: statistics only)")
+                  "both methods; epipolar: the warp the coplanarity residuals show beyond the "
+                  "model where it is larger (0: statistics only)")
       ->capture_default_str();
   cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
                 "do not hold what the data cannot support at the prior (both methods)");

@@ -330,11 +330,11 @@ std::vector<CoordinateSupport> Support(const SreSolution& sol, const SreSolveOpt
   if (systematic) {
     ldlt.compute(im.data + im.nav_prior + im.rig_prior);
   }
-  // The floor: the option's, or what the coplanarity residuals' structure beyond the model shows
-  // (a real camera's lens or rectification residual), whichever is larger.
+  // The option's floor only: the coplanarity residuals' structure (structured_coplanarity) is
+  // reported but not used here, as it measured 0.1-0.3 residual sigmas on exact synthetic
+  // data, unexplained (docs/selfcal.md "The measured systematic floor").
   const double per_unit =
-      systematic ? std::max(o.systematic_px / o.pixel_sigma, im.structured_coplanarity) *
-                       std::sqrt(static_cast<double>(im.data_rows))
+      systematic ? o.systematic_px / o.pixel_sigma * std::sqrt(static_cast<double>(im.data_rows))
                  : 0.0;
   for (const std::string& name : names) {
     CoordinateSupport c;

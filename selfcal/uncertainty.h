@@ -54,8 +54,9 @@ struct CoordinateSupport {
 bool HeldByPrior(double prior_sigma, double data_sigma, double systematic_sigma);
 
 // The one hold rule of both methods: why the coordinate is held ("" = the data decide it):
-// HeldByPrior, with the systematic sigma at the larger of the configured floor and the floor the
-// residuals' structure shows (StructuredResidualRms).
+// HeldByPrior, with the systematic sigma at the method's floor (epipolar: the larger of the
+// configured one and what the residuals' structure shows, StructuredResidualRms; SRE: the
+// configured one).
 std::string HoldReason(const CoordinateSupport& c);
 
 // The 1-sigma of a free coordinate with the systematic floor's share: hypot(posterior,
