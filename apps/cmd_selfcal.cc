@@ -192,13 +192,13 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_flag("!--no-acceptance", o.acceptance,
                 "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
                 "false)");
-  a->sre_only
-      ->add_option("--systematic-px", o.solve.systematic_px,
-                   "systematic keypoint error the hold-by-prior decision allows for, px RMS "
-                   "(0: statistics only)")
+  cmd->add_option("--systematic-px", o.solve.systematic_px,
+                  "systematic keypoint error the hold-by-prior decision allows for, px RMS, "
+                  "both methods; epipolar: the warp the coplanarity residuals show beyond the "
+                  "model where it is larger (0: statistics only)")
       ->capture_default_str();
-  a->sre_only->add_flag("!--no-hold", o.solve.hold_unsupported,
-                        "do not hold what the data cannot support at the prior");
+  cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
+                "do not hold what the data cannot support at the prior (both methods)");
 }
 
 void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {

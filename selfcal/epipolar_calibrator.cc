@@ -11,8 +11,8 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
-#include "selfcal/observability.h"
 #include "selfcal/nav_scale_check.h"
+#include "selfcal/observability.h"
 
 namespace stereocal::selfcal {
 
@@ -39,6 +39,8 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
   so.free_params = ParseEpipolarFree(opt.free);
   so.robust = RobustLoss::Parse(opt.robust);
   so.pixel_sigma = opt.solve.pixel_sigma;
+  so.systematic_px = opt.solve.systematic_px;
+  so.hold = opt.solve.hold_unsupported;
   so.num_threads = opt.matching.num_threads;
   return so;
 }
@@ -132,7 +134,7 @@ Acceptance Accept(const SelfCalibrationOptions& opt, const EpipolarSolve& solved
   for (const CoordinateSupport& r : sol.observability) {
     const int k = static_cast<int>(std::find(names.begin(), names.end(), r.name) - names.begin());
     moves.push_back(
-        {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, r.posterior_sigma)});
+        {r.name, sol.x[k] - x0[k], DataSupportedMoveSigma(r.prior_sigma, WithSystematic(r))});
   }
   return TestAcceptance(held_out, initial, solved.rig, moves);
 }
@@ -196,11 +198,18 @@ Observability EpipolarObservability(const EpipolarSolution& sol) {
   o.not_observable = {"common focal scale (left and right focal lengths together)",
                       "baseline length",
                       "baseline direction against the rotation (held at the initial calibration)"};
+  o.structured_residual_px = sol.structured_residual_px;
+  o.systematic_floor_px = sol.systematic_floor_px;
   o.note =
-      "coplanarity of stereo matches sees the relative rotation, the right/left focal ratio and "
-      "the right principal point (the latter nearly degenerate with yaw and pitch); data_sigma: "
-      "from the data alone; consider_sigma: the held parameters' share; held_by_prior: "
-      "data_sigma > prior_sigma (reported only, nothing is re-solved)";
+      "coplanarity of stereo matches sees the relative rotation, the right/left focal ratio "
+      "and the right principal point (the latter nearly degenerate with yaw and pitch); "
+      "data_sigma: from the data alone; systematic_sigma: the move the systematic floor "
+      "(systematic_floor_px: --systematic-px or the residuals' structure beyond the model, "
+      "structured_residual_px, whichever is larger) could cause; split_sigmas: the largest "
+      "disagreement of the estimates from complementary halves (split) of the matches (a "
+      "diagnostic); consider_sigma: the held parameters' share; held_by_prior (held_reason): "
+      "hypot(data_sigma, systematic_sigma) > prior_sigma; a held parameter stays at the prior and "
+      "the rest is solved again";
   return o;
 }
 

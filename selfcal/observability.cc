@@ -25,7 +25,10 @@ json SupportJson(const CoordinateSupport& c) {
           {"data_sigma", JsonFiniteOrNull(c.data_sigma)},
           {"systematic_sigma", JsonFiniteOrNull(c.systematic_sigma)},
           {"consider_sigma", JsonFiniteOrNull(c.consider_sigma)},
-          {"held_by_prior", c.held_by_prior}};
+          {"split_sigmas", JsonFiniteOrNull(c.split_sigmas)},
+          {"split", c.split_name},
+          {"held_by_prior", c.held_by_prior},
+          {"held_reason", c.held_reason}};
 }
 
 CoordinateSupport ParseSupport(const json& j, const std::string& path) {
@@ -47,6 +50,12 @@ CoordinateSupport ParseSupport(const json& j, const std::string& path) {
       c.systematic_sigma = SigmaOf(value, at);
     } else if (key == "consider_sigma") {
       c.consider_sigma = SigmaOf(value, at);
+    } else if (key == "split_sigmas") {
+      c.split_sigmas = SigmaOf(value, at);
+    } else if (key == "split") {
+      c.split_name = JsonString(value, at);
+    } else if (key == "held_reason") {
+      c.held_reason = JsonString(value, at);
     } else {
       BadJsonField(at, "is not a key of the observability support");
     }
@@ -106,11 +115,18 @@ json ToJson(const Observability& o) {
   json support = json::array(), weakest = json::array();
   for (const CoordinateSupport& c : o.support) support.push_back(SupportJson(c));
   for (const ObservedDirection& d : o.weakest) weakest.push_back(DirectionJson(d));
-  return {{"support", support},
-          {"held_by_prior", o.HeldByPrior()},
-          {"weakest", weakest},
-          {"not_observable", o.not_observable},
-          {"note", o.note}};
+  json j = {{"support", support},
+            {"held_by_prior", o.HeldByPrior()},
+            {"weakest", weakest},
+            {"not_observable", o.not_observable},
+            {"note", o.note}};
+  const std::pair<const char*, const std::optional<double>*> floors[] = {
+      {"structured_residual_px", &o.structured_residual_px},
+      {"systematic_floor_px", &o.systematic_floor_px},
+      {"structured_coplanarity_whitened", &o.structured_coplanarity_whitened}};
+  for (const auto& [key, value] : floors)
+    if (value->has_value()) j[key] = JsonFiniteOrNull(**value);
+  return j;
 }
 
 Observability ParseObservability(const json& j) {
@@ -129,6 +145,12 @@ Observability ParseObservability(const json& j) {
       o.note = JsonString(value, at);
     } else if (key == "held_by_prior") {
       JsonStrings(value, at);  // derived from 'support' (HeldByPrior), checked for its type only
+    } else if (key == "structured_residual_px") {
+      o.structured_residual_px = JsonNumber(value, at);
+    } else if (key == "systematic_floor_px") {
+      o.systematic_floor_px = JsonNumber(value, at);
+    } else if (key == "structured_coplanarity_whitened") {
+      o.structured_coplanarity_whitened = JsonNumber(value, at);
     } else {
       BadJsonField(at, "is not a key of the observability (docs/formats.md)");
     }

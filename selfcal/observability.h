@@ -33,6 +33,10 @@ struct Observability {
   std::vector<ObservedDirection> weakest;   // weakest first
   std::vector<std::string> not_observable;  // what the method cannot see at all, in words
   std::string note;                         // how the figures were computed, in words
+  // The measured systematic floor (uncertainty.h StructuredResidualRms), when the method reports
+  // it: the epipolar method in pixels (and the floor it used), SRE in residual sigmas.
+  std::optional<double> structured_residual_px, systematic_floor_px;
+  std::optional<double> structured_coplanarity_whitened;
 
   // The coordinates HeldByPrior marked, in support order.
   std::vector<std::string> HeldByPrior() const;

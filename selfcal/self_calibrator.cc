@@ -18,8 +18,8 @@
 #include "core/session.h"
 #include "core/timer.h"
 #include "selfcal/calibration_run.h"
-#include "selfcal/observability.h"
 #include "selfcal/nav_scale_check.h"
+#include "selfcal/observability.h"
 
 namespace stereocal::selfcal {
 
@@ -569,12 +569,15 @@ Observability SreObservability(const SreSolution& sol) {
   o.support = sol.support;
   o.weakest = ObservedDirections(sol.weakest);
   o.not_observable = {"baseline length (held at the initial calibration)"};
+  o.structured_coplanarity_whitened = sol.information.structured_coplanarity;
   o.note =
       "support: per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: "
       "logs): data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add "
       "nothing); systematic_sigma: the move a keypoint error of options.systematic_px common to "
-      "all observations could cause; held_by_prior when hypot(data_sigma, systematic_sigma) "
-      "exceeds the prior sigma: the value stays at the prior and its sigma is the prior's. "
+      "all observations could cause (structured_coplanarity_whitened, the coplanarity residuals' "
+      "smooth structure beyond the model in residual sigmas, is reported only); held_by_prior "
+      "(held_reason) when hypot(data_sigma, systematic_sigma) exceeds the prior sigma: the value "
+      "stays at the prior and its sigma is the prior's. "
       "weakest: eigenvectors of the data-only whitened J^T J in units of each parameter's prior "
       "sigma, weakest first";
   return o;
@@ -643,7 +646,7 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigStat
     for (int h = 0; h < kNumFocalCoords; ++h)
       if (c.name == kFocalCoordNames[h]) m.move = focal_move[h];
     if (p) m.move = GetParam(sol.state, *p) - GetParam(initial, *p);
-    m.sigma = DataSupportedMoveSigma(c.prior_sigma, c.posterior_sigma);
+    m.sigma = DataSupportedMoveSigma(c.prior_sigma, WithSystematic(c));
     moves.push_back(m);
   }
   if (sol.support.empty()) {  // no prior: no move limit
