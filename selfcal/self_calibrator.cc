@@ -627,7 +627,9 @@ std::string SreEpochsCsv(const std::vector<EpochEstimate>& estimates, const SreE
 }
 
 void ReportHeldByPrior(const SreSolution& sol) {
-  const std::vector<std::string> held = Observability{sol.support, {}, {}, {}}.HeldByPrior();
+  Observability o;
+  o.support = sol.support;
+  const std::vector<std::string> held = o.HeldByPrior();
   if (held.empty()) return;
   std::cerr << "selfcal: held at the prior (the data cannot support them):";
   for (const std::string& h : held) std::cerr << " " << h;

@@ -262,7 +262,7 @@ TEST_CASE("epipolar: a vertical warp the model lacks raises the floor and holds 
 
 namespace stereocal::selfcal {
 
-TEST_CASE("--free: one vocabulary, a name means the same coordinates in both methods",
+TEST_CASE("free coordinates: one vocabulary, a name means the same coordinates in both methods",
           "[epipolar]") {
   const std::vector<std::string> rotation{"roll", "pitch", "yaw"};
   CHECK(ParseEpipolarFree("rotation") == rotation);

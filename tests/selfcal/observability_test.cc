@@ -15,8 +15,8 @@ namespace {
 Observability Example() {
   Observability o;
   const double inf = std::numeric_limits<double>::infinity();
-  o.support = {{"yaw", 3e-3, 1e-4, 1.2e-4, 2e-5, 0, false},
-               {"right.cx", inf, 0.8, inf, 0, 0.3, true}};
+  o.support = {{"yaw", 3e-3, 1e-4, 1.2e-4, 2e-5, 0, 0, "", false, ""},
+               {"right.cx", inf, 0.8, inf, 0, 0.3, 2.5, "left / right", true, "the prior decides"}};
   o.weakest = {{"right cx against relative yaw",
                 "right cx against relative yaw: 3.2",
                 3.2,
@@ -24,6 +24,8 @@ Observability Example() {
                {"", "words only", std::nullopt, {}}};
   o.not_observable = {"baseline length"};
   o.note = "how";
+  o.structured_residual_px = 0.12;
+  o.systematic_floor_px = 0.12;
   return o;
 }
 
@@ -50,6 +52,13 @@ TEST_CASE("observability: written and read by one pair", "[selfcal][observabilit
   CHECK_FALSE(back.weakest[1].data_sigma_in_prior_sigmas);
   CHECK(back.not_observable == o.not_observable);
   CHECK(back.note == "how");
+  CHECK(back.support[1].split_sigmas == 2.5);
+  CHECK(back.support[1].split_name == "left / right");
+  CHECK(back.support[1].held_reason == "the prior decides");
+  CHECK(*back.structured_residual_px == 0.12);
+  CHECK(*back.systematic_floor_px == 0.12);
+  CHECK_FALSE(back.structured_coplanarity_whitened);  // not reported: not written
+  CHECK_FALSE(j.contains("structured_coplanarity_whitened"));
 }
 
 TEST_CASE("observability: a wrong type or an unknown key names the key",
