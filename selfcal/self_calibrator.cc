@@ -642,6 +642,9 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigStat
   std::vector<ParameterMove> moves;
   const Eigen::Vector4d focal_move = FocalCoords(sol.state, initial);
   for (const CoordinateSupport& c : sol.support) {
+    // A held coordinate sits at its prior mean, the initial value: the solve did not move it (its
+    // focal coordinates differ from 0 by the logs' round-off only, which a zero sigma would judge).
+    if (c.held_by_prior) continue;
     ParameterMove m;
     m.name = c.name;
     const auto p = FindParam(initial.lens, c.name);
