@@ -73,8 +73,10 @@ TEST_CASE("The structured residual measures a field the model lacks, not noise n
           "[uncertainty]") {
   // Rows at random image positions; the model: constant, x, y, x y (the epipolar method's pitch,
   // roll, focal ratio, yaw patterns). Planted: 0.2 x^2 + 0.1 x^2 y (not in the model's span), the
-  // expected figure its RMS after projecting out the model (an SVD of the model, independent of
-  // the QR the code uses), and white noise of 0.5.
+  // expected figure its RMS after projecting out the model (by the normal equations, independent
+  // of the QR the code uses), and white noise of 0.5. (Not an SVD: the JacobiSVD<MatrixXd>
+  // instantiated here is linked once for this test and Ceres's dense covariance, and under
+  // AddressSanitizer its allocation and Ceres's own free did not match: a bad-free abort.)
   const int n = 20000;
   const Eigen::MatrixXd xy = RandomMatrix(n, 2, 11).array().tanh();  // within (-1, 1)
   const Eigen::VectorXd x = xy.col(0), y = xy.col(1);
@@ -82,8 +84,8 @@ TEST_CASE("The structured residual measures a field the model lacks, not noise n
   J << Eigen::VectorXd::Ones(n), x, y, (x.array() * y.array()).matrix();
   const Eigen::VectorXd field =
       (0.2 * x.array().square() + 0.1 * x.array().square() * y.array()).matrix();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU);
-  const Eigen::VectorXd beyond = field - svd.matrixU() * (svd.matrixU().transpose() * field);
+  const Eigen::VectorXd fitted = J * (J.transpose() * J).ldlt().solve(J.transpose() * field);
+  const Eigen::VectorXd beyond = field - fitted;
   const double expected = std::sqrt(beyond.squaredNorm() / n);
   const Eigen::VectorXd noise = 0.5 * RandomMatrix(n, 1, 12);
   const Eigen::MatrixXd basis = PolynomialField(x, y, kSystematicFieldDegree);
