@@ -6,8 +6,8 @@
 
 #include "core/calibration_io.h"
 #include "core/error.h"
-#include "core/lens_models.h"
 #include "core/json_fields.h"
+#include "core/lens_models.h"
 #include "core/version.h"
 
 namespace stereocal {
