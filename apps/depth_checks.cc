@@ -15,7 +15,7 @@ namespace stereocal::apps {
 namespace {
 
 cv::Mat ReadGrey(const std::string& path, int width, int height) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (image.empty()) throw FileError(path, "cannot read image (LiDAR depth check)");
   if (image.cols != width || image.rows != height)
     throw FileError(path, "image size differs from the left image's (LiDAR depth check)");

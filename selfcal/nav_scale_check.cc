@@ -43,6 +43,7 @@ CheckMeasurement NavScaleCheck::Measure(const StereoRig& rig) const {
   }
   const double median = Median(finite);
   std::vector<double> dev;
+  dev.reserve(finite.size());
   for (double x : finite) dev.push_back(std::abs(x - median));
   const double limit = kKeepSigmas * kMadToSigma * Median(dev);
   std::vector<double> kept;
