@@ -6,7 +6,7 @@ PKGS="build-essential cmake ninja-build pkg-config
 libopencv-dev libopencv-contrib-dev libceres-dev libeigen3-dev
 libmrcal-dev mrcal python3-mrcal mrgingham libapriltag-dev
 libgeographiclib-dev geographiclib-tools libyaml-cpp-dev nlohmann-json3-dev libcli11-dev catch2
-python3-numpy python3-matplotlib python3-yaml python3-venv python3-lz4 python3-jsonschema
+python3-numpy python3-matplotlib python3-yaml python3-venv python3-lz4 python3-jsonschema python3-scipy
 clang-format clang-tidy
 slurm-wlm munge"
 # clang-format and clang-tidy are for `make lint` (tools/lint.sh), which CI runs after the tests.
