@@ -264,8 +264,8 @@ void CheckTimesAndPositions(const std::vector<Sample>& samples, const std::strin
   }
 }
 
-void CheckNavSamples(const std::vector<NavSample>& samples, const std::string& source,
-                     const std::vector<int>& lines) {
+void CheckSamples(const std::vector<NavSample>& samples, const std::string& source,
+                  const std::vector<int>& lines) {
   CheckTimesAndPositions(samples, source, lines);
   for (size_t i = 0; i < samples.size(); ++i) {
     const NavSample& s = samples[i];
@@ -280,8 +280,8 @@ void CheckNavSamples(const std::vector<NavSample>& samples, const std::string& s
   }
 }
 
-void CheckTargetSamples(const std::vector<TargetSample>& samples, const std::string& source,
-                        const std::vector<int>& lines) {
+void CheckSamples(const std::vector<TargetSample>& samples, const std::string& source,
+                  const std::vector<int>& lines) {
   CheckTimesAndPositions(samples, source, lines);
   for (size_t i = 0; i < samples.size(); ++i) {
     const TargetSample& s = samples[i];
@@ -292,7 +292,24 @@ void CheckTargetSamples(const std::vector<TargetSample>& samples, const std::str
   }
 }
 
-// Opens `path` for writing after the overwrite check; creates parent folders.
+// A track file's samples, checked (the messages name the file and line).
+template <typename Sample, size_t N>
+std::vector<Sample> LoadTrackSamples(const std::string& csv_path,
+                                     const TrackColumn<Sample> (&columns)[N]) {
+  std::vector<int> lines;
+  std::vector<Sample> samples = ReadTrackCsv(csv_path, columns, &lines);
+  CheckSamples(samples, csv_path, lines);
+  return samples;
+}
+
+// Checked before anything is written: a track file the suite writes always reads back.
+template <typename Sample, size_t N>
+void SaveTrackSamples(const std::string& csv_path, const std::vector<Sample>& samples,
+                      const TrackColumn<Sample> (&columns)[N], bool force) {
+  CheckSamples(samples, csv_path + " (being written)", {});
+  WriteTextFileAtomic(csv_path, TrackCsvText(samples, columns), force);
+}
+
 // i with t_i <= t <= t_{i+1}; `times` has at least 2 entries and t is inside.
 template <typename Sample>
 size_t BracketOf(const std::vector<Sample>& samples, int64_t t_ns) {
@@ -316,21 +333,17 @@ std::string CoverageError(const std::string& source, int64_t t_ns, int64_t begin
 }  // namespace
 
 NavTrack NavTrack::Load(const std::string& csv_path) {
-  std::vector<int> lines;
-  std::vector<NavSample> samples = ReadTrackCsv(csv_path, kNavColumns, &lines);
-  CheckNavSamples(samples, csv_path, lines);
-  return NavTrack(std::move(samples), csv_path);
+  return NavTrack(LoadTrackSamples(csv_path, kNavColumns), csv_path);
 }
 
 void NavTrack::Save(const std::string& csv_path, const std::vector<NavSample>& samples,
                     bool force) {
-  CheckNavSamples(samples, csv_path + " (being written)", {});
-  WriteTextFileAtomic(csv_path, TrackCsvText(samples, kNavColumns), force);
+  SaveTrackSamples(csv_path, samples, kNavColumns, force);
 }
 
 NavTrack::NavTrack(std::vector<NavSample> samples, const std::string& source)
     : samples_(std::move(samples)), source_(source) {
-  CheckNavSamples(samples_, source_, {});
+  CheckSamples(samples_, source_, {});
   const NavSample& s0 = samples_.front();
   SetFrame(LocalNed(s0.lat_deg, s0.lon_deg, s0.alt_m));
 }
@@ -367,21 +380,17 @@ Rigid3 NavTrack::NavFromBody(int64_t t_ns) const {
 // TargetTrack
 
 TargetTrack TargetTrack::Load(const std::string& csv_path) {
-  std::vector<int> lines;
-  std::vector<TargetSample> samples = ReadTrackCsv(csv_path, kTargetColumns, &lines);
-  CheckTargetSamples(samples, csv_path, lines);
-  return TargetTrack(std::move(samples), csv_path);
+  return TargetTrack(LoadTrackSamples(csv_path, kTargetColumns), csv_path);
 }
 
 void TargetTrack::Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
                        bool force) {
-  CheckTargetSamples(samples, csv_path + " (being written)", {});
-  WriteTextFileAtomic(csv_path, TrackCsvText(samples, kTargetColumns), force);
+  SaveTrackSamples(csv_path, samples, kTargetColumns, force);
 }
 
 TargetTrack::TargetTrack(std::vector<TargetSample> samples, const std::string& source)
     : samples_(std::move(samples)), source_(source) {
-  CheckTargetSamples(samples_, source_, {});
+  CheckSamples(samples_, source_, {});
 }
 
 Eigen::Vector3d TargetTrack::PositionNed(const LocalNed& frame, int64_t t_ns) const {
