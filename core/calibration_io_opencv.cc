@@ -39,17 +39,8 @@ cv::Mat KMat(const CameraModel& c) {
   return k;
 }
 
-// OpenCV's distortion vector; 4 zeros for PINHOLE (OpenCV has no empty-D convention that every
-// reader accepts).
 cv::Mat DMat(const CameraModel& c) {
-  const int n_opencv = OpenCVDistortionCount(c.lens);
-  if (n_opencv < 0)
-    throw InputError("opencv.yml: OpenCV has no form of the lens model " + LensModelName(c.lens));
-  const int n = std::max(4, n_opencv);
-  cv::Mat d = cv::Mat::zeros(1, n, CV_64F);
-  for (size_t i = 4; i < c.intrinsics.size(); ++i)
-    d.at<double>(0, static_cast<int>(i - 4)) = c.intrinsics[i];
-  return d;
+  return cv::Mat(c.OpenCvDistortion("opencv.yml"), true).reshape(1, 1);
 }
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& t) {

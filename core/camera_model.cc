@@ -2,9 +2,11 @@
 
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/error.h"
 #include "core/lens_models.h"
 
 namespace stereocal {
@@ -44,6 +46,15 @@ Eigen::Matrix3d CameraModel::K() const {
   k(0, 2) = cx();
   k(1, 2) = cy();
   return k;
+}
+
+std::vector<double> CameraModel::OpenCvDistortion(const std::string& what) const {
+  const int n_opencv = OpenCVDistortionCount(lens);
+  if (n_opencv < 0)
+    throw InputError(what + ": OpenCV has no form of the lens model " + LensModelName(lens));
+  std::vector<double> d = Distortion();
+  d.resize(std::max<size_t>(4, static_cast<size_t>(n_opencv)), 0.0);
+  return d;
 }
 
 namespace {

@@ -29,6 +29,10 @@ struct CameraModel {
   double cy() const { return intrinsics[3]; }
   // Distortion in OpenCV's order (k1 k2 p1 p2 [k3 [k4 k5 k6]]).
   std::vector<double> Distortion() const { return {intrinsics.begin() + 4, intrinsics.end()}; }
+  // The distortion vector OpenCV's functions and files take: Distortion(), at least 4 entries
+  // (PINHOLE as 4 zeros: OpenCV has no empty-D convention that every reader accepts).
+  // InputError "<what>: OpenCV has no form of the lens model ..." for a model OpenCV cannot hold.
+  std::vector<double> OpenCvDistortion(const std::string& what) const;
   Eigen::Matrix3d K() const;
 
   // Camera-frame point -> pixel. dq_dp (2x3) and dq_dintrinsics (2 x NumIntrinsics, row-major

@@ -21,9 +21,7 @@ cv::Mat KMat(const CameraModel& c) {
   return k;
 }
 cv::Mat DMat(const CameraModel& c) {
-  const std::vector<double> d = c.Distortion();
-  if (d.empty()) return cv::Mat::zeros(1, 4, CV_64F);
-  return cv::Mat(d, true).reshape(1, 1);
+  return cv::Mat(c.OpenCvDistortion("rectification"), true).reshape(1, 1);
 }
 
 }  // namespace
