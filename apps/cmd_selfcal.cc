@@ -199,6 +199,14 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
       ->capture_default_str();
   cmd->add_flag("!--no-hold", o.solve.hold_unsupported,
                 "do not hold what the data cannot support at the prior (both methods)");
+  a->sre_only->add_flag(
+      "!--no-depth-split", o.solve.depth_split,
+      "do not test the common focal scale on near / far triplets (the depth split's "
+      "disagreement is its systematic sigma)");
+  a->sre_only
+      ->add_option("--depth-split-m", o.solve.depth_split_m,
+                   "stereo depth at which the depth split cuts the triplets, m (0: their median)")
+      ->capture_default_str();
 }
 
 void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {

@@ -3,7 +3,8 @@
 add_library(stereocal_selfcal STATIC
   acceptance.cc calibration_run.cc epipolar_calibrator.cc epipolar_consider.cc epipolar_solver.cc
   estimator.cc focal_prior.cc independent_check.cc nav_error.cc nav_scale_check.cc observability.cc
-  rig_state.cc self_calibrator.cc sre_cost.cc sre_problem.cc sre_selection.cc sre_solver.cc triplets.cc
+  rig_state.cc self_calibrator.cc sre_cost.cc sre_depth_split.cc sre_problem.cc sre_selection.cc sre_solver.cc
+  triplets.cc
   uncertainty.cc)
 target_include_directories(stereocal_selfcal PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stereocal_selfcal PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -63,6 +63,64 @@ CoordinateSupport ParseSupport(const json& j, const std::string& path) {
   return c;
 }
 
+json HalfJson(const SplitHalf& h) {
+  return {{"rows", h.rows},
+          {"estimate", JsonFiniteOrNull(h.estimate)},
+          {"sigma", JsonFiniteOrNull(h.sigma)}};
+}
+
+SplitHalf ParseHalf(const json& j, const std::string& path) {
+  JsonObject(j, path);
+  SplitHalf h;
+  for (const auto& [key, value] : j.items()) {
+    const std::string at = path + "." + key;
+    if (key == "rows") {
+      h.rows = static_cast<int>(JsonNumber(value, at));
+    } else if (key == "estimate") {
+      h.estimate = JsonNumber(value, at);
+    } else if (key == "sigma") {
+      h.sigma = SigmaOf(value, at);
+    } else {
+      BadJsonField(at, "is not a key of a split half");
+    }
+  }
+  return h;
+}
+
+json SplitJson(const CoordinateSplit& s) {
+  return {{"coordinate", s.coordinate},
+          {"key", s.key},
+          {"threshold", s.threshold},
+          {"below", HalfJson(s.below)},
+          {"above", HalfJson(s.above)},
+          {"systematic_sigma", s.systematic_sigma},
+          {"note", s.note}};
+}
+
+CoordinateSplit ParseSplit(const json& j, const std::string& path) {
+  JsonObject(j, path);
+  CoordinateSplit s;
+  for (const auto& [key, value] : j.items()) {
+    const std::string at = path + "." + key;
+    if (key == "coordinate") {
+      s.coordinate = JsonString(value, at);
+    } else if (key == "key") {
+      s.key = JsonString(value, at);
+    } else if (key == "threshold") {
+      s.threshold = JsonNumber(value, at);
+    } else if (key == "below" || key == "above") {
+      (key == "below" ? s.below : s.above) = ParseHalf(value, at);
+    } else if (key == "systematic_sigma") {
+      s.systematic_sigma = JsonNumber(value, at);
+    } else if (key == "note") {
+      s.note = JsonString(value, at);
+    } else {
+      BadJsonField(at, "is not a key of a coordinate split");
+    }
+  }
+  return s;
+}
+
 json DirectionJson(const ObservedDirection& d) {
   json components = json::object();
   for (const auto& [name, v] : d.components) components[name] = v;
@@ -126,6 +184,10 @@ json ToJson(const Observability& o) {
       {"structured_coplanarity_whitened", &o.structured_coplanarity_whitened}};
   for (const auto& [key, value] : floors)
     if (value->has_value()) j[key] = JsonFiniteOrNull(**value);
+  if (!o.depth_split.empty()) {
+    j["depth_split"] = json::array();
+    for (const CoordinateSplit& s : o.depth_split) j["depth_split"].push_back(SplitJson(s));
+  }
   return j;
 }
 
@@ -151,6 +213,8 @@ Observability ParseObservability(const json& j) {
       o.systematic_floor_px = JsonNumber(value, at);
     } else if (key == "structured_coplanarity_whitened") {
       o.structured_coplanarity_whitened = JsonNumber(value, at);
+    } else if (key == "depth_split") {
+      o.depth_split = ParseList<CoordinateSplit>(value, at, ParseSplit);
     } else {
       BadJsonField(at, "is not a key of the observability (docs/formats.md)");
     }

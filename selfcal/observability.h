@@ -37,6 +37,9 @@ struct Observability {
   // it: the epipolar method in pixels (and the floor it used), SRE in residual sigmas.
   std::optional<double> structured_residual_px, systematic_floor_px;
   std::optional<double> structured_coplanarity_whitened;
+  // SRE's depth split of the focal coordinates (sre_solver.h SreSolveOptions::depth_split), one
+  // per coordinate tested; empty (not written) when it did not run.
+  std::vector<CoordinateSplit> depth_split;
 
   // The coordinates HeldByPrior marked, in support order.
   std::vector<std::string> HeldByPrior() const;

@@ -492,6 +492,8 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
                       {"focal_prior", opt.focal_prior},
                       {"hold_unsupported", so.hold_unsupported},
                       {"systematic_px", so.systematic_px},
+                      {"depth_split", so.depth_split},
+                      {"depth_split_m", so.depth_split_m},
                       {"nav_error_model", so.nav_prior == "gauss-markov" ? so.nav_error.ToString()
                                                                          : std::string("white")},
                       {"bucket_px", opt.matching.bucket_px},
@@ -570,12 +572,15 @@ Observability SreObservability(const SreSolution& sol) {
   o.weakest = ObservedDirections(sol.weakest);
   o.not_observable = {"baseline length (held at the initial calibration)"};
   o.structured_coplanarity_whitened = sol.information.structured_coplanarity;
+  o.depth_split = sol.depth_split;
   o.note =
       "support: per free parameter (focal lengths as focal.scale, focal.ratio, left/right.aspect: "
       "logs): data-only sigma from 1/data^2 = 1/posterior^2 - 1/prior^2 (null: the data add "
       "nothing); systematic_sigma: the move a keypoint error of options.systematic_px common to "
       "all observations could cause (structured_coplanarity_whitened, the coplanarity residuals' "
-      "smooth structure beyond the model in residual sigmas, is reported only); held_by_prior "
+      "smooth structure beyond the model in residual sigmas, is reported only), for "
+      "the focal coordinates the larger of that and the depth split's (depth_split: the near "
+      "and far halves' disagreement beyond their data sigmas); held_by_prior "
       "(held_reason) when hypot(data_sigma, systematic_sigma) exceeds the prior sigma: the value "
       "stays at the prior and its sigma is the prior's. "
       "weakest: eigenvectors of the data-only whitened J^T J in units of each parameter's prior "

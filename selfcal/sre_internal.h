@@ -93,4 +93,33 @@ Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection
 bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
                          const SreSolveOptions& o, SolveInformation* out);
 
+// Prior sigma of a parameter (its individual sigma) or of a focal coordinate.
+double PriorSigmaOf(const SreSolveOptions& o, const std::string& name);
+// Gradient of a coordinate (a parameter or a focal coordinate) with respect to the free
+// parameters (sol.free_params order) and the direction that changes it alone by one unit.
+void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::VectorXd* grad,
+                       Eigen::VectorXd* dir);
+// The solve without the hold rule (SolveSre holds and re-solves on top of it); uncertainty:
+// covariance and observability too; start_corrections: the navigation corrections to start from
+// (none: zero).
+SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
+                           bool uncertainty = true, const Corrections* start_corrections = nullptr);
+
+// The focal coordinates `held` holds and `before` did not, moved to the prior mean in *start.
+void MoveHeldFocalToPrior(const SreSolveOptions& before, const SreSolveOptions& held,
+                          RigState* start);
+
+// SreSolveOptions::depth_split (sre_depth_split.cc): the focal coordinates from the triplets
+// nearer and farther than the cut, each half solved from `sol` (the unheld solution) with
+// everything else as in the full solve; each split's systematic sigma goes into its coordinate's
+// support where it exceeds the floor's, with split_sigmas / split and the hold decision taken
+// again (`support`). When that holds a focal coordinate, the halves are solved again with it
+// held and the coordinates still free are tested on them: with the common scale held, the pixel
+// aspects can carry the same move (fx down, fy up). One split per coordinate tested, from the
+// last round that tested it. Never throws for too little data: the note says why it was not
+// tested.
+std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolution& sol,
+                                              const SreSolveOptions& o,
+                                              std::vector<CoordinateSupport>* support);
+
 }  // namespace stereocal::selfcal::sre_internal

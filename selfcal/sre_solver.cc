@@ -42,6 +42,8 @@ void SreSolveOptions::Check() const {
     throw InputError("--systematic-px: must be a finite number >= 0");
   if (!(initial_epipolar_gate_px > 0 && temporal_epipolar_gate_px > 0))
     throw InputError("selfcal: epipolar gates must be positive");
+  if (!(depth_split_m >= 0 && std::isfinite(depth_split_m)))
+    throw InputError("--depth-split-m: must be a finite number >= 0 (0: the median depth)");
 }
 
 namespace {
@@ -274,10 +276,8 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
 
 }  // namespace
 
-namespace {
-
 // Prior sigma of a parameter (its individual sigma) or of a focal coordinate.
-double PriorSigmaOf(const SreSolveOptions& o, const std::string& name) {
+double sre_internal::PriorSigmaOf(const SreSolveOptions& o, const std::string& name) {
   for (int h = 0; h < kNumFocalCoords; ++h)
     if (name == kFocalCoordNames[h]) return o.prior.focal.sigma[h];
   auto it = o.prior.sigma.find(name);
@@ -286,8 +286,8 @@ double PriorSigmaOf(const SreSolveOptions& o, const std::string& name) {
 
 // Gradient of a coordinate with respect to the free parameters (covariance order) and the
 // direction that changes it alone by one unit.
-void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::VectorXd* grad,
-                       Eigen::VectorXd* dir) {
+void sre_internal::CoordinateVectors(const SreSolution& sol, const std::string& name,
+                                     Eigen::VectorXd* grad, Eigen::VectorXd* dir) {
   const int n = static_cast<int>(sol.free_params.size());
   *grad = Eigen::VectorXd::Zero(n);
   *dir = Eigen::VectorXd::Zero(n);
@@ -308,6 +308,8 @@ void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::V
   }
   (*grad)[index(name)] = (*dir)[index(name)] = 1;
 }
+
+namespace {
 
 // CoordinateSupport of every free parameter (the focal lengths as focal coordinates when the
 // focal prior is structured) from the posterior covariance.
@@ -371,17 +373,33 @@ void AddSystematicShare(const SreSolution& ref, Eigen::MatrixXd C, SreSolution* 
     out->sigma[ref.free_params[i]] = std::sqrt(std::max(0.0, C(i, i)));
 }
 
-// start_corrections: the navigation corrections to start from (none: zero).
-SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                           bool uncertainty = true, const Corrections* start_corrections = nullptr);
-
 }  // namespace
+
+// Held focal coordinates start at the prior too (the others keep their solved values).
+void sre_internal::MoveHeldFocalToPrior(const SreSolveOptions& before, const SreSolveOptions& held,
+                                        RigState* start) {
+  Eigen::Vector4d to_prior = Eigen::Vector4d::Zero();
+  const Eigen::Vector4d coords = FocalCoords(*start, before.prior.mean);
+  for (int h = 0; h < kNumFocalCoords; ++h)
+    if (held.prior.focal.held[h] && !before.prior.focal.held[h]) to_prior[h] = -coords[h];
+  if (to_prior.isZero()) return;
+  const Eigen::Vector4d dlog = FocalCoordMatrix().inverse() * to_prior;
+  for (int i = 0; i < 2; ++i) {
+    start->left[i] *= std::exp(dlog[i]);
+    start->right[i] *= std::exp(dlog[2 + i]);
+  }
+}
 
 SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& o) {
   o.Check();
   SreSolution sol = SolveSreUnheld(data, init, o);
   if (!o.prior.enabled) return sol;
   sol.support = Support(sol, o);
+  if (o.depth_split && FocalStructured(o)) {
+    sol.depth_split = FocalDepthSplits(data, sol, o, &sol.support);
+    for (const CoordinateSplit& c : sol.depth_split)
+      if (o.verbose) std::cerr << "selfcal: depth split: " << c.note << "\n";
+  }
   if (!o.hold_unsupported) return sol;
   // Hold what the data cannot support at the prior and solve again from this solution.
   SreSolveOptions held = o;
@@ -410,18 +428,7 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
   if (held.free_params.empty()) held.free_params = {names.front()};  // nothing left: report only
   // Its covariance and observability would be thrown away (the reported ones are the unheld
   // solve's, below): not computed (about 1 s of 147 pairs' 10 s solve).
-  // Held focal coordinates start at the prior too (the others keep their solved values).
-  Eigen::Vector4d to_prior = Eigen::Vector4d::Zero();
-  const Eigen::Vector4d coords = FocalCoords(start, o.prior.mean);
-  for (int h = 0; h < kNumFocalCoords; ++h)
-    if (held.prior.focal.held[h] && !o.prior.focal.held[h]) to_prior[h] = -coords[h];
-  if (!to_prior.isZero()) {
-    const Eigen::Vector4d dlog = FocalCoordMatrix().inverse() * to_prior;
-    for (int i = 0; i < 2; ++i) {
-      start.left[i] *= std::exp(dlog[i]);
-      start.right[i] *= std::exp(dlog[2 + i]);
-    }
-  }
+  MoveHeldFocalToPrior(o, held, &start);
   // From the first solve's navigation corrections as well: started from zero corrections with
   // the solved rig, the re-solve began far from both (cost 1.5e6 against 330 on s1-apriltags
   // seed 1) and LM ended in a worse minimum (yaw 0.02 deg off, coplanarity median 0.020 ->
@@ -440,6 +447,7 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
   out.free_params = sol.free_params;
   AddSystematicShare(sol, C, &out);
   out.support = sol.support;
+  out.depth_split = sol.depth_split;
   out.weakest = sol.weakest;
   out.information = std::move(sol.information);
   // "Before" is at the initial calibration, where the first solve started.
@@ -450,10 +458,9 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
   return out;
 }
 
-namespace {
-
-SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                           bool uncertainty, const Corrections* start_corrections) {
+SreSolution sre_internal::SolveSreUnheld(const SreData& data, const RigState& init,
+                                         const SreSolveOptions& o, bool uncertainty,
+                                         const Corrections* start_corrections) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
@@ -504,8 +511,6 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   sol.seconds = watch.Seconds();
   return sol;
 }
-
-}  // namespace
 
 SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const SreSolveOptions& o,
                                 const std::function<void(const EpochEstimate&)>& on_epoch) {

@@ -109,6 +109,18 @@ struct SreSolveOptions {
   // observations by a few millipixels per 0.1 %, so its statistical data sigma (shrinking with
   // the number of residuals) overstates what the data can tell (docs/selfcal.md).
   double systematic_px = 0.01;
+  // Depth split of the scale restraints (docs/selfcal.md "The depth split"): after the solve,
+  // the triplets are cut at depth_split_m of stereo depth (0: their median), each half is solved
+  // from the solution with everything else as in the full solve (all coplanarity residuals, the
+  // priors, the navigation corrections), and each focal coordinate's disagreement between the
+  // halves beyond their data sigmas (uncertainty.h SplitSystematicSigma) becomes its systematic
+  // sigma where it exceeds the keypoint floor's (and once one is held, the halves are solved
+  // again with it held for the others: sre_internal.h FocalDepthSplits). Why: on a forward drive
+  // the common scale is decided by angles, and near points whose image motion is not rigid moved it
+  // by -1 % on a real drive where the far points alone did not (docs/real-data.md); neither a time
+  // split nor the held-out navigation check (the focal cancels from it) sees that.
+  bool depth_split = true;
+  double depth_split_m = 0;
   bool verbose = false;
   void Check() const;  // throws InputError
 };
@@ -154,8 +166,9 @@ struct SreSolution {
   int coplanarity_used = 0, coplanarity_inliers = 0;
   int iterations = 0;
   std::string termination;
-  std::vector<WeakDirection> weakest;      // ascending data information
-  std::vector<CoordinateSupport> support;  // every free parameter and focal coordinate
+  std::vector<WeakDirection> weakest;        // ascending data information
+  std::vector<CoordinateSupport> support;    // every free parameter and focal coordinate
+  std::vector<CoordinateSplit> depth_split;  // focal coordinates, near / far (options.depth_split)
   SolveInformation information;
   std::vector<std::array<double, 6>>
       nav_corrections;  // per epoch: rotation vector (rad), offset (m)

@@ -41,6 +41,12 @@ double SystematicSigma(const Eigen::LDLT<Eigen::MatrixXd>& information,
                         : std::numeric_limits<double>::infinity();
 }
 
+double SplitSystematicSigma(const SplitHalf& a, const SplitHalf& b) {
+  if (!(std::isfinite(a.sigma) && std::isfinite(b.sigma) && a.sigma > 0 && b.sigma > 0)) return 0.0;
+  const double d = a.estimate - b.estimate;
+  return std::sqrt(std::max(0.0, d * d - a.sigma * a.sigma - b.sigma * b.sigma));
+}
+
 namespace {
 
 // Orthonormal columns spanning a's columns (thin: rows x rank; a pivot below 1e-9 of the largest

@@ -120,6 +120,37 @@ void TestSplits(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                 double variance_factor, double per_unit_rms,
                 std::vector<CoordinateSupport>* coords);
 
+// One half of a split of the data (SRE's depth split, sre_solver.h SreSolveOptions::depth_split):
+// a coordinate as that half determines it with the priors of the full solve, and its posterior
+// 1-sigma. Not undone of the prior's pull: with the other coordinates free and correlated a
+// scalar correction is wrong (on a synthetic voyage it turned a held pixel aspect's 0.0001
+// posterior move into 0.57 %); a half the data hardly determine then sits at the prior with the
+// prior's sigma, so it disagrees with the other half only as the prior does.
+struct SplitHalf {
+  int rows = 0;  // residuals of the split kind in the half (SRE: triplets)
+  double estimate = 0, sigma = 0;
+};
+
+// A coordinate's estimates from two halves of the data cut by a key (e.g. the stereo depth) and
+// the systematic sigma their disagreement shows.
+struct CoordinateSplit {
+  std::string coordinate;  // "focal.scale"
+  std::string key;         // "stereo depth, m"
+  double threshold = 0;    // the key's value at the cut
+  SplitHalf below, above;
+  double systematic_sigma = 0;  // SplitSystematicSigma(below, above)
+  std::string note;             // what was done, or why the split was not tested
+};
+
+// The part of two halves' disagreement that their sigmas do not explain:
+// sqrt(max(0, (a - b)^2 - sigma_a^2 - sigma_b^2)), the excess of the squared difference over
+// its expectation when both halves measure the same value. 0 when either sigma is infinite or
+// not positive (a half that does not determine the coordinate cannot disagree with the other).
+// A model error whose effect depends on the key (near points' image motion that is not rigid)
+// moves the halves apart; the full estimate then lies between them, so the difference bounds its
+// bias.
+double SplitSystematicSigma(const SplitHalf& a, const SplitHalf& b);
+
 // 1-sigma of the data alone from the posterior and the prior, 1/data^2 = 1/posterior^2 -
 // 1/prior^2; infinite when the posterior is not below the prior.
 double DataSigmaFromPosterior(double posterior_sigma, double prior_sigma);

@@ -1,10 +1,16 @@
 // The focal coordinates (common scale, right/left ratio, pixel aspects; selfcal/focal_prior.h)
-// against explicit formulas and central differences, and the solve with a held coordinate.
-#include "selfcal/focal_prior.h"
+// against explicit formulas and central differences, the solve with a held coordinate, and the
+// depth split of the common scale (SreSolveOptions::depth_split) on hand values and on synthetic
+// voyages with and without a planted depth-dependent focal error.
+// Ceres pulls in glog, whose CHECK macro would shadow Catch's: include it first and drop it.
+#include "selfcal/sre_cost.h"
+#undef CHECK
 
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "selfcal/focal_prior.h"
+#include "selfcal/uncertainty.h"
 #include "tests/selfcal/synthetic.h"
 
 using namespace stereocal;
@@ -35,6 +41,66 @@ SreSolveOptions Options(const RigState& prior) {
   o.motion_sigma = 0.015;
   o.num_threads = 1;
   return o;
+}
+
+// The synthetic landmarks are 20-100 m away: the cut of the planted error.
+constexpr double kPlantBelowM = 60.0;
+
+// Options with the split alone deciding the systematic share, cut where the error is planted.
+SreSolveOptions SplitOptions(const RigState& prior) {
+  SreSolveOptions o = Options(prior);
+  o.systematic_px = 0;
+  o.depth_split_m = kPlantBelowM;
+  return o;
+}
+
+// The noisy synthetic voyage of these tests (0.3 px, 1 cm / 0.003 deg navigation noise).
+SyntheticOptions Voyage(int per_epoch = 60) {
+  SyntheticOptions so;
+  so.epochs = 24;
+  so.gap = 4;
+  so.per_epoch = per_epoch;
+  so.pixel_noise = 0.3;
+  so.nav_position_noise = 0.01;
+  so.nav_attitude_noise_deg = 0.003;
+  return so;
+}
+
+StereoRig ScaledFocal(StereoRig rig, double scale) {
+  for (CameraModel* c : {&rig.left, &rig.right})
+    for (int i = 0; i < 2; ++i) c->intrinsics[i] *= scale;
+  return rig;
+}
+
+// Stereo depth of a triplet at the state its observations were made with (no corrections).
+double Depth(const RigState& s, const Triplet& t) {
+  double r, sigma, range[2];
+  return SreSigma(s, t.obs, 0.3, 0.015, nullptr, nullptr, &r, &sigma, range) ? range[0] : -1;
+}
+
+// The triplets nearer than kPlantBelowM observed by the rig with its focal lengths x
+// near_scale, the others by the true rig (same landmarks, same noise draws).
+SreData Planted(const StereoRig& rig, double near_scale) {
+  const SyntheticOptions so = Voyage();
+  SreData data = MakeSynthetic(rig, so).data;
+  if (near_scale == 1) return data;
+  const StereoRig scaled_rig = ScaledFocal(rig, near_scale);
+  const SreData scaled = MakeSynthetic(scaled_rig, so).data;
+  const RigState truth = RigState::FromRig(rig), truth_scaled = RigState::FromRig(scaled_rig);
+  std::vector<Triplet> mixed;
+  for (const Triplet& t : scaled.triplets)
+    if (const double z = Depth(truth_scaled, t); z > 0 && z < kPlantBelowM) mixed.push_back(t);
+  for (const Triplet& t : data.triplets)
+    if (Depth(truth, t) >= kPlantBelowM) mixed.push_back(t);
+  data.triplets = mixed;
+  return data;
+}
+
+CoordinateSupport FocalScale(const SreSolution& s) {
+  for (const CoordinateSupport& c : s.support)
+    if (c.name == "focal.scale") return c;
+  FAIL("no focal.scale support");
+  return {};
 }
 
 }  // namespace
@@ -74,13 +140,7 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
   RigState prior = truth;
   prior.right[0] *= 0.997;
   prior.right[1] *= 0.997;
-  SyntheticOptions so;
-  so.epochs = 24;
-  so.gap = 4;
-  so.per_epoch = 40;
-  so.pixel_noise = 0.3;
-  so.nav_position_noise = 0.01;
-  so.nav_attitude_noise_deg = 0.003;
+  const SyntheticOptions so = Voyage(40);
   const Synthetic syn = MakeSynthetic(rig, so);
   SreSolveOptions o = Options(prior);
   o.hold_unsupported = false;
@@ -101,13 +161,7 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
   const StereoRig rig = TrueRig();
   const RigState truth = RigState::FromRig(rig);
   const RigState prior = RigState::FromRig(PerturbedRig(rig));
-  SyntheticOptions so;
-  so.epochs = 24;
-  so.gap = 4;
-  so.per_epoch = 40;
-  so.pixel_noise = 0.3;
-  so.nav_position_noise = 0.01;
-  so.nav_attitude_noise_deg = 0.003;
+  const SyntheticOptions so = Voyage(40);
   const Synthetic syn = MakeSynthetic(rig, so);
   const SreSolveOptions o = Options(prior);
   const SreSolution sol = SolveSre(syn.data, prior, o);
@@ -136,15 +190,10 @@ TEST_CASE("The systematic keypoint floor does not average out and holds what onl
   const StereoRig rig = TrueRig();
   const RigState prior = RigState::FromRig(PerturbedRig(rig));
   auto solve = [&](int per_epoch, double systematic_px) {
-    SyntheticOptions so;
-    so.epochs = 24;
-    so.gap = 4;
-    so.per_epoch = per_epoch;
-    so.pixel_noise = 0.3;
-    so.nav_position_noise = 0.01;
-    so.nav_attitude_noise_deg = 0.003;
+    const SyntheticOptions so = Voyage(per_epoch);
     SreSolveOptions o = Options(prior);
     o.systematic_px = systematic_px;
+    o.depth_split = false;  // the floor alone (the split has its own tests below)
     return SolveSre(MakeSynthetic(rig, so).data, prior, o);
   };
   auto find = [](const SreSolution& s, const std::string& name) {
@@ -179,4 +228,60 @@ TEST_CASE("The systematic keypoint floor does not average out and holds what onl
   // Something the statistics alone would estimate is held once a 0.01 px floor is allowed for
   // (the synthetic rig moves along its baseline, as the sideways voyages do).
   CHECK(held_only_by_floor > 0);
+}
+
+TEST_CASE("The depth split's systematic sigma is the halves' difference beyond their sigmas",
+          "[selfcal][focal]") {
+  // Hand values: 1.5 % apart with sigmas 0.3 % and 0.4 %: sqrt(1.5^2 - 0.3^2 - 0.4^2) = sqrt(2).
+  CHECK(SplitSystematicSigma({10, 0.015, 0.003}, {10, 0.0, 0.004}) ==
+        Approx(std::sqrt(2.0) * 0.01).epsilon(1e-12));
+  // Within the sigmas: nothing beyond the noise.
+  CHECK(SplitSystematicSigma({10, 0.004, 0.003}, {10, 0.0, 0.004}) == 0.0);
+  // A half that does not determine the coordinate cannot disagree.
+  CHECK(SplitSystematicSigma({10, 0.05, INFINITY}, {10, 0.0, 0.004}) == 0.0);
+}
+
+TEST_CASE("The depth split finds a planted depth-dependent focal error and holds the scale",
+          "[selfcal][focal]") {
+  const StereoRig rig = TrueRig();
+  const RigState prior = RigState::FromRig(PerturbedRig(rig));
+  const RigState truth = RigState::FromRig(rig);
+  // focal.scale of the true rig relative to the prior (what an unbiased half should find).
+  const double true_scale = FocalCoords(truth, prior)[0];
+  constexpr double kPlant = 0.03;  // near triplets made with focal lengths 3 % long
+  const SreSolution clean = SolveSre(Planted(rig, 1.0), prior, SplitOptions(prior));
+  const SreSolution planted = SolveSre(Planted(rig, 1 + kPlant), prior, SplitOptions(prior));
+  for (const SreSolution* s : {&clean, &planted}) {
+    REQUIRE(s->depth_split.size() == kNumFocalCoords);  // every focal coordinate tested
+    const CoordinateSplit& d = s->depth_split[0];
+    INFO(d.note);
+    REQUIRE(d.coordinate == "focal.scale");
+    REQUIRE(d.threshold == kPlantBelowM);
+    REQUIRE(std::isfinite(d.below.sigma));
+    REQUIRE(std::isfinite(d.above.sigma));
+    // The far half was made with the true rig in both runs.
+    CHECK(std::abs(d.above.estimate - true_scale) < 3 * d.above.sigma);
+  }
+  const CoordinateSplit& c = clean.depth_split[0];
+  const CoordinateSplit& p = planted.depth_split[0];
+  {
+    INFO(c.note);
+    CHECK(std::abs(c.below.estimate - true_scale) < 3 * c.below.sigma);
+    // Nothing planted: the halves agree within their sigmas, no systematic share beyond them.
+    CHECK(c.systematic_sigma < std::hypot(c.below.sigma, c.above.sigma));
+    CHECK_FALSE(FocalScale(clean).held_by_prior);
+  }
+  INFO(p.note);
+  // Planted: the near half moves towards the plant (not all the way: its stereo matches, which
+  // every half keeps, were made with the true rig), the systematic sigma is the difference less
+  // the noise, and it holds the common scale at the prior with the reason.
+  const double plant = std::log(1 + kPlant);
+  CHECK(p.below.estimate - true_scale > 0.5 * plant);
+  CHECK(p.below.estimate - true_scale < plant + 3 * p.below.sigma);
+  CHECK(p.systematic_sigma > 0.5 * plant);
+  const CoordinateSupport f = FocalScale(planted);
+  CHECK(f.systematic_sigma == p.systematic_sigma);
+  CHECK(f.held_by_prior);
+  CHECK(f.held_reason.find("depth split") != std::string::npos);
+  CHECK(std::abs(FocalCoords(planted.state, prior)[0]) < 1e-3);
 }

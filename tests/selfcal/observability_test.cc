@@ -26,6 +26,8 @@ Observability Example() {
   o.note = "how";
   o.structured_residual_px = 0.12;
   o.systematic_floor_px = 0.12;
+  o.depth_split = {CoordinateSplit{
+      "focal.scale", "stereo depth, m", 18.5, {900, -0.015, 0.002}, {800, 0.0, inf}, 0, "why"}};
   return o;
 }
 
@@ -59,6 +61,13 @@ TEST_CASE("observability: written and read by one pair", "[selfcal][observabilit
   CHECK(*back.systematic_floor_px == 0.12);
   CHECK_FALSE(back.structured_coplanarity_whitened);  // not reported: not written
   CHECK_FALSE(j.contains("structured_coplanarity_whitened"));
+  REQUIRE(back.depth_split.size() == 1);
+  CHECK(back.depth_split[0].threshold == 18.5);
+  CHECK(back.depth_split[0].below.rows == 900);
+  CHECK(back.depth_split[0].below.estimate == -0.015);
+  CHECK(back.depth_split[0].above.sigma == std::numeric_limits<double>::infinity());
+  CHECK(j["depth_split"][0]["above"]["sigma"].is_null());
+  CHECK(back.depth_split[0].note == "why");
 }
 
 TEST_CASE("observability: a wrong type or an unknown key names the key",
