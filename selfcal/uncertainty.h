@@ -32,10 +32,12 @@ namespace stereocal::selfcal {
 //                    hypot(posterior, consider)). Epipolar only; 0 in SRE.
 //   split_sigmas     the largest disagreement of the coordinate's estimates from complementary
 //                    halves of the data (split_name: which halves), in units of the difference's
-//                    1-sigma (data and the configured systematic floor of both halves); 0 when
-//                    not tested (SRE). A diagnostic only: on a real drive it flagged roll, whose
-//                    full estimate a symmetric warp does not bias, and passed a wrong yaw
-//                    (docs/real-data.md "What the data cannot decide").
+//                    1-sigma (epipolar: data and the configured systematic floor of both
+//                    halves; SRE's focal coordinates: the near / far depth split's posterior
+//                    sigmas, CoordinateSplit); 0 when not tested. Epipolar: a diagnostic only
+//                    (on a real drive it flagged roll, whose full estimate a symmetric warp does
+//                    not bias, and passed a wrong yaw, docs/real-data.md "What the data cannot
+//                    decide"); SRE's depth split enters systematic_sigma (SplitSystematicSigma).
 //   held_by_prior    HoldReason(*this) is not empty; held_reason says why. Both methods then
 //                    hold the coordinate at the prior and solve again (SRE:
 //                    SreSolveOptions::hold_unsupported; epipolar: EpipolarSolveOptions::hold).

@@ -140,7 +140,8 @@ TEST_CASE("selfcal: an option of the other method exits 2 naming it, before any 
       "selfcal --session " + tmp / "none" + " --init " + tmp / "none" + " --out " + tmp / "x";
   for (const std::string sre_only :
        {"--constellations sre1", "--temporal-gap 4", "--no-whitening", "--per-cell 2",
-        "--nav-prior white", "--nav-error position_tau_s=10", "--focal-prior independent"}) {
+        "--nav-prior white", "--nav-error position_tau_s=10", "--focal-prior independent",
+        "--no-depth-split", "--depth-split-m 25"}) {
     const auto r = RunCli(base + " --method epipolar " + sre_only);
     INFO(r.output);
     CHECK(r.exit_code == 2);
