@@ -135,20 +135,37 @@ bool HeldInSupport(const std::vector<CoordinateSupport>& support, int c) {
   return false;
 }
 
+// The used triplets nearer than the cut (depth_split_m, or their median stereo depth) and the
+// others; returns the cut.
+double CutAtDepth(const SreData& data, const SreSolution& sol, const SreSolveOptions& o,
+                  std::vector<int>* near, std::vector<int>* far) {
+  const std::vector<double> depth = TripletDepths(data, sol, o);
+  std::vector<double> used;
+  for (double z : depth)
+    if (z > 0) used.push_back(z);
+  if (used.empty()) return 0;
+  const double threshold = o.depth_split_m > 0 ? o.depth_split_m : Median(used);
+  for (size_t i = 0; i < depth.size(); ++i)
+    if (depth[i] > 0) (depth[i] < threshold ? near : far)->push_back(static_cast<int>(i));
+  return threshold;
+}
+
+// " with focal.scale left.aspect held": the focal coordinates a round's halves held.
+std::string HeldWords(const SreSolveOptions& round) {
+  std::string words = " with";
+  for (int c = 0; c < kNumFocalCoords; ++c)
+    if (round.prior.focal.held[c]) words += std::string(" ") + kFocalCoordNames[c];
+  return words + " held";
+}
+
 }  // namespace
 
 std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolution& sol,
                                               const SreSolveOptions& o,
                                               std::vector<CoordinateSupport>* support) {
-  const std::vector<double> depth = TripletDepths(data, sol, o);
-  std::vector<double> used;
-  for (double z : depth)
-    if (z > 0) used.push_back(z);
-  if (used.empty()) return {NotTested("no usable triplet at the solution")};
-  const double threshold = o.depth_split_m > 0 ? o.depth_split_m : Median(used);
   std::vector<int> near, far;
-  for (size_t i = 0; i < depth.size(); ++i)
-    if (depth[i] > 0) (depth[i] < threshold ? near : far).push_back(static_cast<int>(i));
+  const double threshold = CutAtDepth(data, sol, o, &near, &far);
+  if (near.empty() && far.empty()) return {NotTested("no usable triplet at the solution")};
   std::vector<CoordinateSplit> splits(kNumFocalCoords);
   SreSolveOptions round = o;
   RigState start = sol.state;
@@ -176,10 +193,7 @@ std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolu
     if (!split_held) break;
     MoveHeldFocalToPrior(round, next, &start);
     round = next;
-    held_words = " with";
-    for (int c = 0; c < kNumFocalCoords; ++c)
-      if (round.prior.focal.held[c]) held_words += std::string(" ") + kFocalCoordNames[c];
-    held_words += " held";
+    held_words = HeldWords(round);
   }
   std::vector<CoordinateSplit> out;
   for (const CoordinateSplit& s : splits)
