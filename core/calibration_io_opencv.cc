@@ -184,8 +184,8 @@ CameraModel ReadCamera(const cv::FileStorage& fs, const std::string& path, const
   const int n = static_cast<int>(d.total());
   std::optional<LensModel> lens = LensModelForDistortionCount(n);
   if (!lens) {
-    std::string why =
-        "'" + D + "' has " + std::to_string(n) + " coefficients; stereocal supports 0, 4, 5 or 8";
+    std::string why = "'" + D + "' has " + std::to_string(n) +
+                      " coefficients; stereocal supports " + SupportedDistortionCounts();
     if (n == 12 || n == 14) why += " (OpenCV's thin-prism/tilted models are not supported)";
     throw FileError(path, why);
   }

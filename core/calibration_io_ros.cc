@@ -136,7 +136,9 @@ CameraModel CameraFromK(const Eigen::MatrixXd& K, const std::vector<double>& dis
   }
   const std::optional<LensModel> lens =
       LensModelForDistortionCount(static_cast<int>(distortion.size()));
-  if (!lens) throw FileError(path, "unsupported number of distortion coefficients");
+  if (!lens)
+    throw FileError(path, "the distortion has " + std::to_string(distortion.size()) +
+                              " coefficients; stereocal supports " + SupportedDistortionCounts());
   CameraModel c;
   c.lens = *lens;
   c.intrinsics = {K(0, 0), K(1, 1), K(0, 2), K(1, 2)};

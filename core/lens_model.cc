@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
+#include <set>
+#include <string>
 
 #include "core/lens_models.h"
 
@@ -43,6 +46,19 @@ std::string SupportedLensModels() {
   std::string out;
   ForEachLensModel(
       [&](auto m) { out += (out.empty() ? "" : ", ") + std::string(decltype(m)::kName); });
+  return out;
+}
+
+std::string SupportedDistortionCounts() {
+  std::set<int> counts;
+  ForEachLensModel([&](auto m) {
+    if (decltype(m)::kOpenCVDistortion >= 0) counts.insert(decltype(m)::kOpenCVDistortion);
+  });
+  std::string out;
+  for (auto it = counts.begin(); it != counts.end(); ++it) {
+    if (it != counts.begin()) out += std::next(it) == counts.end() ? " or " : ", ";
+    out += std::to_string(*it);
+  }
   return out;
 }
 

@@ -45,6 +45,9 @@ namespace stereocal {
 int OpenCVDistortionCount(LensModel model);
 // The registered models' names, comma-separated (for messages).
 std::string SupportedLensModels();
+// The lengths of OpenCV's distCoeffs that some registered model holds, ascending, e.g.
+// "0, 4, 5 or 8" (for the readers' messages).
+std::string SupportedDistortionCounts();
 // The model's parameter names in mrcal's spelling, e.g. "fx" ... "k3"; "?" out of range.
 const char* IntrinsicName(LensModel model, int index);
 

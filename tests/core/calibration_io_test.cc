@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/lens_models.h"
 #include "tests/core/lens_sample.h"
 #include "tests/test_util.h"
 
@@ -523,7 +524,7 @@ TEST_CASE("bad OpenCV YAML gives errors naming the file", "[unit][io]") {
                 [&](cv::FileStorage& fs) {
                   fs << "image_size" << cv::Size(10, 10) << "M1" << M << "D1" << D14;
                 }),
-       "14 coefficients"},
+       "14 coefficients; stereocal supports " + SupportedDistortionCounts()},
       {write_fs("nosize.yml", [&](cv::FileStorage& fs) { fs << "M1" << M << "D1" << D5; }),
        "image_size"},
       {write_fs("nom1.yml",

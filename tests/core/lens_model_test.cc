@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <random>
+#include <set>
 #include <sstream>
+#include <string>
 
 #include "core/calibration_io.h"
 #include "core/camera_model.h"
@@ -68,6 +70,20 @@ TEST_CASE("Lens model names and counts match mrcal", "[unit][core]") {
   CHECK(!LensModelFromName("LENSMODEL_CAHVOR"));
   CHECK(!LensModelForDistortionCount(14));
   CHECK(LensModelFromName("opencv8") == LensModel::kOpenCV8);
+}
+
+TEST_CASE("The supported distortion counts are the registry's", "[unit][core]") {
+  // Hand-written: OpenCV's distCoeffs lengths of PINHOLE, OPENCV4, OPENCV5 and OPENCV8.
+  CHECK(SupportedDistortionCounts() == "0, 4, 5 or 8");
+  // Every count the message names has a model, and no other count up to OpenCV's 14 has one.
+  std::istringstream listed(SupportedDistortionCounts());
+  std::set<int> named;
+  for (std::string word; listed >> word;)
+    if (word != "or") named.insert(std::stoi(word));  // "4," reads as 4
+  for (int n = 0; n <= 14; ++n) {
+    INFO(n);
+    CHECK((named.count(n) == 1) == LensModelForDistortionCount(n).has_value());
+  }
 }
 
 TEST_CASE("Projection equals mrcal_project and cv::projectPoints", "[unit][core]") {
