@@ -69,6 +69,4 @@ const char* IntrinsicName(LensModel model, int index) {
   });
 }
 
-const char* IntrinsicName(int index) { return IntrinsicName(LensModel::kOpenCV8, index); }
-
 }  // namespace stereocal

@@ -38,10 +38,9 @@ int NumIntrinsics(LensModel model);
 std::string LensModelName(LensModel model);
 // Accepts mrcal's names and the short forms "OPENCV5", "opencv5", "pinhole".
 std::optional<LensModel> LensModelFromName(const std::string& name);
-// The model that holds `n` OpenCV distortion coefficients (0, 4, 5, 8); nullopt for others.
+// The model that holds `n` OpenCV distortion coefficients (SupportedDistortionCounts); nullopt
+// for others.
 std::optional<LensModel> LensModelForDistortionCount(int n);
-// mrcal parameter names, e.g. {"fx","fy","cx","cy","k1","k2","p1","p2","k3"}.
-const char* IntrinsicName(int index);
 
 namespace lens {
 
