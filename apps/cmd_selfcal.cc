@@ -7,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/depth_checks.h"
+#include "apps/enum_option.h"
 #include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "selfcal/epipolar_calibrator.h"
@@ -103,15 +104,11 @@ int RunSelfcal(SelfcalArgs args) {
 }
 
 void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
-  cmd->add_option_function<std::string>(
-         "--method",
-         [a](const std::string& m) {
-           a->method = m == "epipolar" ? Method::kEpipolar : Method::kSre;
-         },
-         "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
-         "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
-      ->check(CLI::IsMember({"sre", "epipolar"}))
-      ->default_str("sre");
+  static const selfcal::OptionNames<Method> kMethodNames = {{"sre", Method::kSre},
+                                                            {"epipolar", Method::kEpipolar}};
+  AddEnumOption(cmd, "--method", &a->method, kMethodNames,
+                "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
+                "and right/left focal ratio, no navigation needed; docs/epipolar.md)");
   a->sre_only = cmd->add_option_group("SRE only", "options --method epipolar refuses (exit 2)");
   a->epipolar_only =
       cmd->add_option_group("epipolar only", "options --method sre refuses (exit 2)");
@@ -128,7 +125,8 @@ void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
 
 void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
-  cmd->add_option("--features", o.matching.features, "sift | orb | akaze")->capture_default_str();
+  AddEnumOption(cmd, "--features", &o.matching.features, selfcal::FeatureKindNames(),
+                "feature detector");
   cmd->add_option("--detect-scale", o.matching.detect_scale,
                   "detect features on the image resized by this factor (0.25-1; 0.75 halves the "
                   "feature time); 0: the method's default (sre 0.75, epipolar 1)")
@@ -137,8 +135,8 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "window side (px) of the full-resolution Lucas-Kanade refinement of every "
                   "match; 0: keep the detector's positions")
       ->capture_default_str();
-  cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
-      ->capture_default_str();
+  AddEnumOption(cmd, "--mode", &o.mode, selfcal::RunModeNames(),
+                "batch | incremental (per-epoch estimates in OUT/epochs.csv)");
   a->sre_only->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
       ->capture_default_str();
   cmd->add_option("--free", o.free,
@@ -174,21 +172,17 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "random pixels after matching (e.g. 0.2)");
   cmd->add_option("--inject-seed", o.inject_seed, "random seed of --inject-outliers")
       ->capture_default_str();
-  a->sre_only
-      ->add_option("--nav-prior", o.solve.nav_prior,
-                   "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
-                   "white (independent per epoch)")
-      ->capture_default_str();
+  AddEnumOption(a->sre_only, "--nav-prior", &o.solve.nav_prior, selfcal::NavPriorNames(),
+                "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
+                "white (independent per epoch)");
   a->sre_only->add_option(
       "--nav-error", o.nav_error,
       "navigation error model beyond nav0's std columns, repeatable: "
       "position_sigma_m=S[,S,S], position_tau_s=T, attitude_sigma_deg=S[,S,S], "
       "attitude_tau_s=T (defaults 0.4,0.3,0.8 m / 60 s, 0.02,0.02,0.05 deg / 100 s)");
-  a->sre_only
-      ->add_option("--focal-prior", o.focal_prior,
-                   "focal lengths' prior: structured (common scale, right/left ratio, pixel "
-                   "aspects) | independent")
-      ->capture_default_str();
+  AddEnumOption(a->sre_only, "--focal-prior", &o.focal_prior, selfcal::FocalPriorNames(),
+                "focal lengths' prior: structured (common scale, right/left ratio, pixel "
+                "aspects) | independent");
   cmd->add_flag("!--no-acceptance", o.acceptance,
                 "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
                 "false)");

@@ -113,7 +113,7 @@ struct EpipolarSolve {
 EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolveOptions& so,
                            const std::vector<StereoMatch>& matches, const StereoRig& initial) {
   EpipolarSolve out;
-  if (opt.mode == "batch")
+  if (opt.mode == RunMode::kBatch)
     out.solution = SolveEpipolar(matches, initial, so);
   else
     out.solution = SolveEpipolarIncremental(
@@ -216,8 +216,8 @@ Observability EpipolarObservability(const EpipolarSolution& sol) {
 nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,
                                    const EpipolarSolveOptions& so, const EpipolarRunOptions& run,
                                    int frames, int pairs_used, int injected) {
-  nlohmann::json j = {{"mode", opt.mode},
-                      {"features", opt.matching.features},
+  nlohmann::json j = {{"mode", NameOf(RunModeNames(), opt.mode)},
+                      {"features", NameOf(FeatureKindNames(), opt.matching.features)},
                       {"detect_scale", opt.matching.detect_scale},
                       {"refine_window_px", opt.matching.refine_window_px},
                       {"free", opt.free},
@@ -288,7 +288,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   so.Check();
   // Batch: a few evenly spaced pairs suffice (EpipolarRunOptions); incremental follows every one.
   const std::vector<StereoPairFiles> pairs =
-      opt.mode == "batch" ? SelectEvenly(in.pairs, run.max_pairs) : in.pairs;
+      opt.mode == RunMode::kBatch ? SelectEvenly(in.pairs, run.max_pairs) : in.pairs;
   const EpipolarMatches matches = MatchPairs(opt, in.init.rig, pairs);
   const EpipolarSolve solved = SolveMatches(opt, so, matches.solve, in.init.rig);
   const EpipolarSolution& sol = solved.solution;
@@ -313,7 +313,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
                         {"independent_checks", checks_seconds},
                         {"total", total.Seconds()}};
   WriteSelfcalCalDir(opt, solved.rig, res.info,
-                     opt.mode == "incremental"
+                     opt.mode == RunMode::kIncremental
                          ? EpipolarEpochsCsv(solved.estimates, pairs, sol.free_params)
                          : std::string());
   ReportVerdict(res.acceptance, opt.init);

@@ -25,12 +25,22 @@ namespace stereocal::selfcal {
 
 namespace fs = std::filesystem;
 
+const OptionNames<RunMode>& RunModeNames() {
+  static const OptionNames<RunMode> names = {{"batch", RunMode::kBatch},
+                                             {"incremental", RunMode::kIncremental}};
+  return names;
+}
+
+const OptionNames<FocalPriorForm>& FocalPriorNames() {
+  static const OptionNames<FocalPriorForm> names = {{"structured", FocalPriorForm::kStructured},
+                                                    {"independent", FocalPriorForm::kIndependent}};
+  return names;
+}
+
 void SelfCalibrationOptions::Check() const {
   if (session.empty()) throw InputError("selfcal: --session is required");
   if (init.empty()) throw InputError("selfcal: --init is required");
   if (out.empty()) throw InputError("selfcal: --out is required");
-  if (mode != "batch" && mode != "incremental")
-    throw InputError("--mode: '" + mode + "' is not batch or incremental");
   if (frames < 0) throw InputError("--frames: must be >= 0");
   if (temporal_gap != "auto") {
     try {
@@ -41,8 +51,6 @@ void SelfCalibrationOptions::Check() const {
       throw InputError("--temporal-gap: '" + temporal_gap + "' is not a positive integer or auto");
     }
   }
-  if (focal_prior != "structured" && focal_prior != "independent")
-    throw InputError("--focal-prior: '" + focal_prior + "' is not structured or independent");
   if (!(inject_outliers >= 0 && inject_outliers < 1))
     throw InputError("--inject-outliers: fraction must be in [0, 1)");
   if (!(solve.systematic_px >= 0 && std::isfinite(solve.systematic_px)))
@@ -289,7 +297,7 @@ SreSolveOptions MakeSolveOptions(const SelfCalibrationOptions& opt, const SreInp
   } else {
     so.prior = PriorFromCalibrationInfo(ParseCalibrationInfo(in.run.prior->info),
                                         RigState::FromRig(in.run.prior->rig), so.free_params,
-                                        opt.focal_prior == "structured");
+                                        opt.focal_prior == FocalPriorForm::kStructured);
   }
   return so;
 }
@@ -403,7 +411,7 @@ SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const Rig
                const SreSolveOptions& so) {
   SreSolve out;
   try {
-    if (opt.mode == "batch") {
+    if (opt.mode == RunMode::kBatch) {
       out.solution = SolveSre(data, state0, so);
     } else {
       out.solution = SolveSreIncremental(
@@ -474,8 +482,10 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
   // frames: the stereo pairs taken from the session, as in the epipolar method; pairs_used: those
   // solved on (the others are held out for the acceptance test).
   const int frames = static_cast<int>(epochs.split.solve.size() + epochs.split.held_out.size());
-  nlohmann::json j = {{"mode", opt.mode},
-                      {"features", opt.matching.features},
+  const std::string nav_error_model =
+      so.nav_prior == NavPriorForm::kGaussMarkov ? so.nav_error.ToString() : "white";
+  nlohmann::json j = {{"mode", NameOf(RunModeNames(), opt.mode)},
+                      {"features", NameOf(FeatureKindNames(), opt.matching.features)},
                       {"detect_scale", opt.matching.detect_scale},
                       {"refine_window_px", opt.matching.refine_window_px},
                       {"constellations", opt.constellations},
@@ -488,12 +498,11 @@ nlohmann::json SreOptionsJson(const SelfCalibrationOptions& opt, const SreSolveO
                       {"pairs_used", static_cast<int>(epochs.solve.size())},
                       {"pixel_sigma_px", so.pixel_sigma},
                       {"motion_sigma_m", so.motion_sigma},
-                      {"nav_prior", so.nav_prior},
-                      {"focal_prior", opt.focal_prior},
+                      {"nav_prior", NameOf(NavPriorNames(), so.nav_prior)},
+                      {"focal_prior", NameOf(FocalPriorNames(), opt.focal_prior)},
                       {"hold_unsupported", so.hold_unsupported},
                       {"systematic_px", so.systematic_px},
-                      {"nav_error_model", so.nav_prior == "gauss-markov" ? so.nav_error.ToString()
-                                                                         : std::string("white")},
+                      {"nav_error_model", nav_error_model},
                       {"bucket_px", opt.matching.bucket_px},
                       {"per_cell", opt.matching.per_cell}};
   if (opt.inject_outliers > 0)
@@ -687,8 +696,9 @@ SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested
   res.info.timings_s["total"] = total.Seconds();
   // Unsolved: the CALDIR holds the initial calibration itself, not a round trip through the state.
   const std::string epochs_csv =
-      opt.mode == "incremental" ? SreEpochsCsv(solved.estimates, epochs, in.run.pairs, state0.lens)
-                                : std::string();
+      opt.mode == RunMode::kIncremental
+          ? SreEpochsCsv(solved.estimates, epochs, in.run.pairs, state0.lens)
+          : std::string();
   WriteSelfcalCalDir(opt,
                      solved.insufficient.empty() ? solved.solution.state.ToRig() : in.run.init.rig,
                      res.info, epochs_csv);

@@ -16,18 +16,25 @@
 
 namespace stereocal::selfcal {
 
+// Batch (one solve over the session) or incremental (per-epoch estimates in OUT/epochs.csv).
+enum class RunMode { kBatch, kIncremental };
+const OptionNames<RunMode>& RunModeNames();  // batch, incremental
+// The focal lengths' prior: structured (focal_prior.h) or independent sigmas.
+enum class FocalPriorForm { kStructured, kIndependent };
+const OptionNames<FocalPriorForm>& FocalPriorNames();  // structured, independent
+
 struct SelfCalibrationOptions {
-  std::string session;         // session folder
-  std::string init;            // initial CALDIR (e.g. the onshore reference)
-  std::string out;             // output CALDIR
-  std::string prior = "";      // CALDIR of the prior ("" = init), or "none"
-  std::string mode = "batch";  // batch | incremental
+  std::string session;     // session folder
+  std::string init;        // initial CALDIR (e.g. the onshore reference)
+  std::string out;         // output CALDIR
+  std::string prior = "";  // CALDIR of the prior ("" = init), or "none"
+  RunMode mode = RunMode::kBatch;
   std::string constellations = "sre1,sre2";
-  std::string free = "default";            // ParseFreeParams syntax
-  std::string focal_prior = "structured";  // structured (focal_prior.h) | independent
-  std::string robust = "cauchy:2";         // RobustLoss::Parse syntax
-  std::string temporal_gap = "auto";       // N or auto (motion >= min_motion_m)
-  double min_motion_m = 5.0;               // auto gap: median left-camera motion over the gap
+  std::string free = "default";  // ParseFreeParams syntax
+  FocalPriorForm focal_prior = FocalPriorForm::kStructured;
+  std::string robust = "cauchy:2";    // RobustLoss::Parse syntax
+  std::string temporal_gap = "auto";  // N or auto (motion >= min_motion_m)
+  double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
   int max_auto_gap = 8;
   int frames = 0;                           // use the first N stereo pairs (0 = all)
   std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms

@@ -56,7 +56,7 @@ void AddSreResiduals(const SreData& data, const Selection& sel, RigState* s, Cor
 void AddNavPriors(const SreData& data, const std::vector<bool>& nav_used, const SreSolveOptions& o,
                   Corrections* corr, ceres::Problem* P, Built* b) {
   const double sa = o.nav_attitude_sigma_deg / kRadToDeg, sp = o.nav_position_sigma;
-  const bool gm = o.nav_prior == "gauss-markov";
+  const bool gm = o.nav_prior == NavPriorForm::kGaussMarkov;
   int prev = -1;
   for (size_t e = 0; e < corr->size(); ++e) {
     if (!nav_used[e]) continue;

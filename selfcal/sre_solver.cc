@@ -26,6 +26,12 @@ const char* ConstellationName(Constellation c) {
   return c == Constellation::kSre1 ? "sre1" : "sre2";
 }
 
+const OptionNames<NavPriorForm>& NavPriorNames() {
+  static const OptionNames<NavPriorForm> names = {{"gauss-markov", NavPriorForm::kGaussMarkov},
+                                                  {"white", NavPriorForm::kWhite}};
+  return names;
+}
+
 void SreSolveOptions::Check() const {
   if (!(pixel_sigma > 0)) throw InputError("selfcal: pixel sigma must be positive");
   if (!(motion_sigma >= 0)) throw InputError("selfcal: motion sigma must be >= 0");
@@ -33,8 +39,6 @@ void SreSolveOptions::Check() const {
   if (stages.outer_iterations < 1 || max_iterations < 1)
     throw InputError("selfcal: iterations must be >= 1");
   if (free_params.empty()) throw InputError("selfcal: no free parameter");
-  if (nav_prior != "gauss-markov" && nav_prior != "white")
-    throw InputError("--nav-prior: '" + nav_prior + "' is not gauss-markov or white");
   for (int i = 0; i < 6; ++i)
     if (!(nav_error.Sigma(i) > 0 && nav_error.Tau(i) > 0))
       throw InputError("selfcal: navigation error sigmas and correlation times must be positive");

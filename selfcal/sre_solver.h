@@ -16,6 +16,7 @@
 #include "selfcal/estimator.h"
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
+#include "selfcal/option_names.h"
 #include "selfcal/rig_state.h"
 #include "selfcal/uncertainty.h"
 
@@ -59,6 +60,10 @@ struct PriorSpec {
   FocalPrior focal;
 };
 
+// The navigation corrections' prior (SreSolveOptions::nav_prior).
+enum class NavPriorForm { kGaussMarkov, kWhite };
+const OptionNames<NavPriorForm>& NavPriorNames();  // gauss-markov, white
+
 struct SreSolveOptions {
   std::vector<std::string> free_params;  // names (rig_state.h); default: ParseFreeParams("default")
   PriorSpec prior;
@@ -72,7 +77,7 @@ struct SreSolveOptions {
   // The corrections' prior: "gauss-markov" (nav_error: one correlated process over the session,
   // NavPriorCost chain) or "white" (independent per epoch, nav_position_sigma and
   // nav_attitude_sigma_deg per axis; the earlier model, kept for the ablation).
-  std::string nav_prior = "gauss-markov";
+  NavPriorForm nav_prior = NavPriorForm::kGaussMarkov;
   NavErrorModel nav_error;
   double nav_position_sigma = 0.15;      // m per axis ("white")
   double nav_attitude_sigma_deg = 0.01;  // deg per axis ("white")

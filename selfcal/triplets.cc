@@ -25,12 +25,16 @@
 
 namespace stereocal::selfcal {
 
+const OptionNames<FeatureKind>& FeatureKindNames() {
+  static const OptionNames<FeatureKind> names = {
+      {"sift", FeatureKind::kSift}, {"orb", FeatureKind::kOrb}, {"akaze", FeatureKind::kAkaze}};
+  return names;
+}
+
 void MatchingOptions::Check() const {
-  if (features != "sift" && features != "orb" && features != "akaze")
-    throw InputError("--features: '" + features + "' is not sift, orb or akaze");
   if (!(ratio > 0 && ratio <= 1)) throw InputError("selfcal: ratio must be in (0, 1]");
   if (max_features < 10) throw InputError("selfcal: max_features must be >= 10");
-  if (detect_scale != 0 && !(detect_scale >= 0.25 && detect_scale <= 1))
+  if (!(detect_scale >= 0.25 && detect_scale <= 1))
     throw InputError("--detect-scale: must be in [0.25, 1] (or 0: the method's default)");
   if (refine_window_px != 0 && (refine_window_px < 5 || refine_window_px > 61))
     throw InputError("--refine-window: must be 0 (off) or 5-61 px");
@@ -260,9 +264,9 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
     throw FileError(path, s.str());
   }
   cv::Ptr<cv::Feature2D> det;
-  if (o.features == "sift")
+  if (o.features == FeatureKind::kSift)
     det = cv::SIFT::create(o.max_features);
-  else if (o.features == "orb")
+  else if (o.features == FeatureKind::kOrb)
     det = cv::ORB::create(o.max_features);
   else
     det = cv::AKAZE::create();
@@ -328,7 +332,7 @@ std::shared_ptr<cv::flann::Index> BuildIndex(const cv::Mat& desc, const Matching
   if (desc.rows < 2) return nullptr;
   std::lock_guard<std::mutex> lock(FlannSeedMutex());
   cvflann::seed_random(1);
-  if (o.features == "sift")
+  if (o.features == FeatureKind::kSift)
     return std::make_shared<cv::flann::Index>(desc, cv::flann::KDTreeIndexParams(kKdTrees));
   return std::make_shared<cv::flann::Index>(desc, cv::flann::LshIndexParams(6, 20, 1));
 }

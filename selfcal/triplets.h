@@ -10,13 +10,18 @@
 
 #include "core/camera_model.h"
 #include "selfcal/acceptance.h"
+#include "selfcal/option_names.h"
 #include "selfcal/sre_solver.h"
 
 namespace stereocal::selfcal {
 
+// The feature detector (MatchingOptions::features).
+enum class FeatureKind { kSift, kOrb, kAkaze };
+const OptionNames<FeatureKind>& FeatureKindNames();  // sift, orb, akaze
+
 struct MatchingOptions {
-  std::string features = "sift";  // sift | orb | akaze
-  int max_features = 3000;        // per image (sift, orb)
+  FeatureKind features = FeatureKind::kSift;
+  int max_features = 3000;  // per image (sift, orb)
   // Features are detected on the image resized by this factor (area averaging) and their
   // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
   // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.

@@ -36,7 +36,7 @@ Acceptance Run(double nav_scale) {
   o.prior.mean = init;
   for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, init);
   o.prior.focal = MakeFocalPrior(init, {0, 0, 0, 0});
-  o.nav_prior = "gauss-markov";
+  o.nav_prior = NavPriorForm::kGaussMarkov;
   o.nav_error.position_sigma_m = {0.1, 0.1, 0.1};
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;

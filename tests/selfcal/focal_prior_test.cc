@@ -28,7 +28,7 @@ SreSolveOptions Options(const RigState& prior) {
   o.prior.mean = prior;
   for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, prior);
   o.prior.focal = MakeFocalPrior(prior, {0, 0, 0, 0});
-  o.nav_prior = "white";
+  o.nav_prior = NavPriorForm::kWhite;
   o.nav_position_sigma = 0.02;
   o.nav_attitude_sigma_deg = 0.005;
   o.pixel_sigma = 0.3;

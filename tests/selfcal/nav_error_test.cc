@@ -138,7 +138,7 @@ TEST_CASE("With a Gauss-Markov navigation error the focal scale's 1-sigma covers
     o.motion_sigma = 0.015;
     o.num_threads = 1;
     o.hold_unsupported = false;
-    o.nav_prior = "gauss-markov";
+    o.nav_prior = NavPriorForm::kGaussMarkov;
     o.nav_error.position_sigma_m = {0.5, 0.5, 0.5};
     o.nav_error.position_tau_s = 30;
     o.nav_error.attitude_sigma_deg = {0.005, 0.005, 0.005};

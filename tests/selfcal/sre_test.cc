@@ -25,7 +25,7 @@ SreSolveOptions DefaultOptions(const RigState& reference) {
   o.prior.mean = reference;
   for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, reference);
   // The synthetic navigation's noise (white, 1 cm / 0.003 deg): the correction priors say so.
-  o.nav_prior = "white";
+  o.nav_prior = NavPriorForm::kWhite;
   o.nav_position_sigma = 0.02;
   o.nav_attitude_sigma_deg = 0.005;
   return o;
