@@ -26,6 +26,7 @@ struct SelfcalArgs {
   Method method = Method::kSre;
   LidarCheckOptions lidar_check;
   std::vector<double> lidar_range_m;  // --lidar-check-range-m: empty or MIN MAX
+  double detect_scale = 0;            // --detect-scale; 0: the method's (DetectScaleOf)
   bool json = false, no_ransac = false, no_whitening = false;
   // The options only one method honours (their groups in the help).
   CLI::Option_group* sre_only = nullptr;
@@ -84,10 +85,17 @@ int PrintSre(const selfcal::SelfCalibrationResult& r, const std::string& out, bo
   return 0;
 }
 
+// --detect-scale, with 0 (the default) resolved to the method's scale: the one place it is.
+double DetectScaleOf(const SelfcalArgs& a) {
+  if (a.detect_scale != 0) return a.detect_scale;
+  return a.method == Method::kSre ? selfcal::kSreDetectScale : selfcal::kEpipolarDetectScale;
+}
+
 int RunSelfcal(SelfcalArgs args) {
   selfcal::SelfCalibrationOptions& opt = args.options;
   opt.matching.ransac = !args.no_ransac;
   opt.whiten = !args.no_whitening;
+  opt.matching.detect_scale = DetectScaleOf(args);
   CheckMethodOptions(args);
   // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
   // would in the run.
@@ -127,7 +135,7 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
   AddEnumOption(cmd, "--features", &o.matching.features, selfcal::FeatureKindNames(),
                 "feature detector");
-  cmd->add_option("--detect-scale", o.matching.detect_scale,
+  cmd->add_option("--detect-scale", a->detect_scale,
                   "detect features on the image resized by this factor (0.25-1; 0.75 halves the "
                   "feature time); 0: the method's default (sre 0.75, epipolar 1)")
       ->capture_default_str();

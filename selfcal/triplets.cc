@@ -53,8 +53,6 @@ constexpr int kFlannChecks = 32;
 
 namespace triplets_internal {
 
-double DetectScale(const MatchingOptions& o) { return o.detect_scale > 0 ? o.detect_scale : 1.0; }
-
 namespace {
 
 // Fundamental-matrix RANSAC: fewer points than this leave too few beyond the 7-point minimal set
@@ -161,7 +159,7 @@ std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   // The detector's position error grows with its scale; beyond this the patch has locked onto
   // something else (a repeated texture, the other side of an edge).
-  const double max_shift = kRefineMaxShiftPx / DetectScale(o);
+  const double max_shift = kRefineMaxShiftPx / o.detect_scale;
   for (size_t k = 0; k < p_from.size(); ++k) {
     const Eigen::Vector2d q(b[k].x, b[k].y);
     ok[k] = status[k] != 0 && std::isfinite(q.x()) && std::isfinite(q.y()) &&
@@ -240,7 +238,6 @@ namespace {
 
 using triplets_internal::Bucket;
 using triplets_internal::Candidate;
-using triplets_internal::DetectScale;
 using triplets_internal::EpipolarGate;
 using triplets_internal::Features;
 using triplets_internal::FundamentalInliers;
@@ -272,7 +269,7 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
   cv::Mat desc;
-  const double scale = DetectScale(o);
+  const double scale = o.detect_scale;
   if (scale < 1) {
     cv::Mat small;
     cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);

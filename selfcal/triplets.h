@@ -25,9 +25,8 @@ struct MatchingOptions {
   // Features are detected on the image resized by this factor (area averaging) and their
   // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
   // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.
-  // 0: the method's default, set by the calibrators (kSreDetectScale, kEpipolarDetectScale); the
-  // builders below take 0 as full size.
-  double detect_scale = 0;
+  // The methods' defaults (kSreDetectScale, kEpipolarDetectScale) are chosen by the command line.
+  double detect_scale = 1.0;
   // Every match is refined at full resolution by Lucas-Kanade (OpenCV, one pyramid level): the
   // common image's keypoint stays, the other images' points move to where its patch is
   // (docs/selfcal.md "Sub-pixel refinement"). Detector keypoints are only as exact as their scale,

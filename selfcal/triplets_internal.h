@@ -34,9 +34,6 @@ struct Match {
   float distance = 0;  // descriptor distance
 };
 
-// The detection scale in effect (MatchingOptions::detect_scale; 0 is full size here).
-double DetectScale(const MatchingOptions& options);
-
 // Pair matches after all checks, keyed by the keypoint in the first image: i -> (j, distance).
 using PairMap = std::unordered_map<int, std::pair<int, float>>;
 
