@@ -97,8 +97,9 @@ int RunSelfcal(SelfcalArgs args) {
   opt.whiten = !args.no_whitening;
   opt.matching.detect_scale = DetectScaleOf(args);
   CheckMethodOptions(args);
-  // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
-  // would in the run.
+  // The options' one check, for the whole run (the library below takes them as checked); the
+  // checks that need eval's stereo depth (apps/depth_checks.h) follow, so a bad session fails
+  // here as it would in the run.
   opt.Check();
   if (!args.lidar_range_m.empty()) {
     args.lidar_check.lidar.fit_min_m = args.lidar_range_m[0];

@@ -272,9 +272,7 @@ std::string EpipolarEpochsCsv(const std::vector<EpipolarEpoch>& epochs,
 
 EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& requested,
                                                  const EpipolarRunOptions& run) {
-  SelfCalibrationOptions opt = requested;
-  if (opt.matching.detect_scale == 0) opt.matching.detect_scale = kEpipolarDetectScale;
-  opt.Check();
+  const SelfCalibrationOptions& opt = requested;
   if (run.max_pairs < 0 || run.max_pairs == 1) throw InputError("--max-pairs: must be 0 or >= 2");
   const Stopwatch total;
   CheckOutputFree(opt.out, opt.force);

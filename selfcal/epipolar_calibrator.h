@@ -90,9 +90,10 @@ struct EpipolarSolution {
 // to 6 parameters to reject outliers.
 constexpr int kMinEpipolarMatches = 20;
 
-// Batch solve on the matches (already matched and verified). Throws RuntimeFailure when fewer
-// than kMinEpipolarMatches remain (the images did not match: as SRE's too few matched triplets)
-// or the solve fails, InputError on bad options.
+// Batch solve on the matches (already matched and verified), with `options` as
+// EpipolarSolveOptions::Check accepted them (the run checks them once, before matching). Throws
+// RuntimeFailure when fewer than kMinEpipolarMatches remain (the images did not match: as SRE's
+// too few matched triplets) or the solve fails.
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
                                const EpipolarSolveOptions& options);
 

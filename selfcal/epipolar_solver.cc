@@ -564,7 +564,6 @@ void AddSystematicShare(EpipolarSolution* sol) {
 
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
                                const EpipolarSolveOptions& o) {
-  o.Check();
   const Stopwatch watch;
   std::vector<int> all(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) all[i] = static_cast<int>(i);
@@ -592,7 +591,6 @@ EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const St
 EpipolarSolution SolveEpipolarIncremental(
     const std::vector<StereoMatch>& matches, const StereoRig& initial,
     const EpipolarSolveOptions& o, const std::function<void(const EpipolarEpoch&)>& on_epoch) {
-  o.Check();
   const Stopwatch watch;
   std::map<int, std::vector<int>> by_epoch;
   for (size_t i = 0; i < matches.size(); ++i)

@@ -56,7 +56,6 @@ void Judge(const CheckTolerances& t, CheckResult* c) {
 CheckResult JudgeCheck(const std::string& name, const std::string& measures,
                        const std::string& quantity, const CheckedError& initial,
                        const CheckedError& updated, const CheckTolerances& t) {
-  t.Check();
   CheckResult c;
   c.name = name;
   c.measures = measures;

@@ -674,9 +674,7 @@ std::vector<ParameterMove> AcceptanceMoves(const SreSolution& sol, const RigStat
 }
 
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& requested) {
-  SelfCalibrationOptions opt = requested;
-  if (opt.matching.detect_scale == 0) opt.matching.detect_scale = kSreDetectScale;
-  opt.Check();
+  const SelfCalibrationOptions& opt = requested;
   const Stopwatch total;
   CheckOutputFree(opt.out, opt.force);
   bool use[kNumConstellations];

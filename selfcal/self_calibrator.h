@@ -70,11 +70,12 @@ struct SelfCalibrationResult {
   SreSolution solution;
 };
 
-// Runs the whole pipeline and writes options.out. Errors: InputError (bad session/nav/init,
-// exit 2), RuntimeFailure (too few matched triplets in a named constellation, divergence: exit 1;
-// the last state then goes to OUT.failed/last_state.json, never to OUT). Too few triplets left
-// after the range and parallax gates is not an error: OUT then holds the initial calibration,
-// "not accepted" with the reason.
+// Runs the whole pipeline and writes options.out. `options` have passed Check() (the entry
+// point's, once: apps/cmd_selfcal.cc; nothing below checks them again). Errors: InputError (bad
+// session/nav/init, exit 2), RuntimeFailure (too few matched triplets in a named constellation,
+// divergence: exit 1; the last state then goes to OUT.failed/last_state.json, never to OUT). Too
+// few triplets left after the range and parallax gates is not an error: OUT then holds the initial
+// calibration, "not accepted" with the reason.
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 
 // The acceptance test's moves (acceptance.h rule 2): every coordinate of sol.support (focal

@@ -560,7 +560,6 @@ void AddTriplet(const RefinedTriplet& r, Constellation c, int k, const TripletIm
 
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
                                     const MatchingOptions& o) {
-  o.Check();
   StereoMatchBuild out;
   const std::vector<Features> feats =
       DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
@@ -574,7 +573,6 @@ StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, cons
 std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
                                        const MatchingOptions& o, double* seconds) {
-  o.Check();
   const Stopwatch watch;
   long total = 0;
   double detect_seconds = 0;
@@ -591,7 +589,6 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
                            const MatchingOptions& o) {
-  o.Check();
   TripletBuild out;
   const int n = static_cast<int>(epochs.size());
   if (gap < 1 || gap >= n) {

@@ -77,8 +77,9 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
                                        const MatchingOptions& options, double* seconds = nullptr);
 
-// Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable images or images
-// whose size differs from the rig's.
+// The builders below take `options` as MatchingOptions::Check accepted them (the entry point
+// checks once). Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable
+// images or images whose size differs from the rig's.
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
                            const MatchingOptions& options);
