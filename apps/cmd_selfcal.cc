@@ -223,7 +223,7 @@ void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
 
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
-  cmd->add_option("--threads", o.matching.num_threads, "threads")->capture_default_str();
+  cmd->add_option("--threads", o.num_threads, "threads")->capture_default_str();
   cmd->add_flag("--force", o.force, "overwrite a non-empty --out");
   cmd->add_flag("--json", a->json, "print calibration.json to stdout");
   cmd->add_flag("-v,--verbose", o.verbose, "progress on stderr");

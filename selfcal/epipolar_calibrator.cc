@@ -41,7 +41,6 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
   so.pixel_sigma = opt.solve.pixel_sigma;
   so.systematic_px = opt.solve.systematic_px;
   so.hold = opt.solve.hold_unsupported;
-  so.num_threads = opt.matching.num_threads;
   return so;
 }
 
@@ -84,7 +83,7 @@ EpipolarMatches MatchPairs(const SelfCalibrationOptions& opt, const StereoRig& r
     epochs[i].right_path = pairs[i].right_path;
   }
   EpipolarMatches m;
-  m.build = BuildStereoMatches(epochs, rig, opt.matching);
+  m.build = BuildStereoMatches(epochs, rig, opt.matching, opt.num_threads);
   if (opt.inject_outliers > 0)
     m.injected =
         OutlierInjector(opt.inject_outliers, opt.inject_seed, rig.left.width, rig.left.height)
@@ -114,10 +113,11 @@ EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolv
                            const std::vector<StereoMatch>& matches, const StereoRig& initial) {
   EpipolarSolve out;
   if (opt.mode == RunMode::kBatch)
-    out.solution = SolveEpipolar(matches, initial, so);
+    out.solution = SolveEpipolar(matches, initial, so, opt.num_threads);
   else
     out.solution = SolveEpipolarIncremental(
-        matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); });
+        matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); },
+        opt.num_threads);
   out.rig = RigFromEpipolarState(initial, out.solution.x);
   return out;
 }

@@ -48,7 +48,6 @@ struct EpipolarSolveOptions {
   double pixel_sigma = 0.5;                   // px, keypoint noise per image and axis
   RobustStages stages;  // solves with one fixed sigma, their residual gate and inlier threshold
   int max_iterations = 100;
-  int num_threads = 2;
   // Incremental mode: random walk of the state per epoch (1-sigma step).
   double rotation_walk_deg = 0.001;
   double focal_ratio_walk = 1e-5;
@@ -95,7 +94,7 @@ constexpr int kMinEpipolarMatches = 20;
 // RuntimeFailure when fewer than kMinEpipolarMatches remain (the images did not match: as SRE's
 // too few matched triplets) or the solve fails.
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
-                               const EpipolarSolveOptions& options);
+                               const EpipolarSolveOptions& options, int num_threads);
 
 // Filtered per-epoch estimate: predict (random walk), update with the epoch's matches by a
 // robust Ceres solve with the prediction as a Gaussian prior (an iterated EKF step). Epochs are
@@ -105,9 +104,11 @@ struct EpipolarEpoch {
   std::array<double, kEpipolarStateSize> x{};
   std::map<std::string, double> sigma;
 };
-EpipolarSolution SolveEpipolarIncremental(
-    const std::vector<StereoMatch>& matches, const StereoRig& initial,
-    const EpipolarSolveOptions& options, const std::function<void(const EpipolarEpoch&)>& on_epoch);
+EpipolarSolution SolveEpipolarIncremental(const std::vector<StereoMatch>& matches,
+                                          const StereoRig& initial,
+                                          const EpipolarSolveOptions& options,
+                                          const std::function<void(const EpipolarEpoch&)>& on_epoch,
+                                          int num_threads);
 
 // The whole command: session (no navigation needed) + initial CALDIR -> CALDIR. Takes the
 // selfcal options (session, init, out, prior, mode, free, robust, frames, pixel sigma, matching,

@@ -247,10 +247,10 @@ CoreProblem BuildCoreProblem(const std::vector<StereoMatch>& m, const std::vecto
 }
 
 // LM settings of the epipolar solves: tight throughout (see kFunctionTolerance).
-StageSettings EpipolarStageSettings(const EpipolarSolveOptions& o) {
+StageSettings EpipolarStageSettings(const EpipolarSolveOptions& o, int num_threads) {
   StageSettings st;
   st.max_iterations = o.max_iterations;
-  st.num_threads = o.num_threads;
+  st.num_threads = num_threads;
   st.function_tolerance = st.last_function_tolerance = kFunctionTolerance;
   st.parameter_tolerance = kParameterTolerance;
   return st;
@@ -292,7 +292,7 @@ std::vector<int> TallyResiduals(const std::vector<StereoMatch>& m, const CorePro
 // left out of the next; the last one's inliers give the data information.
 CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
                      const StereoRig& initial, const State& x0, const Prior& prior,
-                     const EpipolarSolveOptions& o) {
+                     const EpipolarSolveOptions& o, int num_threads) {
   const EpipolarFixed fixed = EpipolarFixedFromRig(initial);
   const std::vector<int> free_idx = FreeIndices(o.free_params);
   const double sigma = o.pixel_sigma * std::sqrt(2.0);  // vertical noise of both pixels
@@ -316,7 +316,7 @@ CoreResult SolveCore(const std::vector<StereoMatch>& m, std::vector<int> use,
       res.data_information = res.data_jacobian.transpose() * res.data_jacobian;
     }
   };
-  RunRobustStages(o.stages, EpipolarStageSettings(o), build, accept);
+  RunRobustStages(o.stages, EpipolarStageSettings(o, num_threads), build, accept);
   return res;
 }
 
@@ -488,7 +488,7 @@ HeldUncertainty WithHeld(const HeldUncertainty& h, const std::vector<std::string
 // uncertainty enters the free ones' through the consider covariance; observability stays the
 // first solve's (what the data said about every coordinate).
 void HoldAndResolve(const std::vector<StereoMatch>& m, const StereoRig& initial,
-                    const EpipolarSolveOptions& o, EpipolarSolution* sol) {
+                    const EpipolarSolveOptions& o, int num_threads, EpipolarSolution* sol) {
   std::vector<std::string> held, free;
   for (const CoordinateSupport& r : sol->observability)
     (r.held_by_prior ? held : free).push_back(r.name);
@@ -511,7 +511,7 @@ void HoldAndResolve(const std::vector<StereoMatch>& m, const StereoRig& initial,
     const Prior prior = DiagonalPrior(ho);
     std::vector<int> all(m.size());
     std::iota(all.begin(), all.end(), 0);
-    const CoreResult c = SolveCore(m, all, initial, x0, prior, ho);
+    const CoreResult c = SolveCore(m, all, initial, x0, prior, ho, num_threads);
     EpipolarSolution out;
     out.x = c.x;
     out.used = c.used;
@@ -563,12 +563,13 @@ void AddSystematicShare(EpipolarSolution* sol) {
 }  // namespace
 
 EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const StereoRig& initial,
-                               const EpipolarSolveOptions& o) {
+                               const EpipolarSolveOptions& o, int num_threads) {
   const Stopwatch watch;
   std::vector<int> all(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) all[i] = static_cast<int>(i);
   const Prior prior = DiagonalPrior(o);
-  const CoreResult c = SolveCore(matches, all, initial, EpipolarStateFromRig(initial), prior, o);
+  const CoreResult c =
+      SolveCore(matches, all, initial, EpipolarStateFromRig(initial), prior, o, num_threads);
   EpipolarSolution sol;
   sol.x = c.x;
   sol.free_params = o.free_params;
@@ -582,15 +583,16 @@ EpipolarSolution SolveEpipolar(const std::vector<StereoMatch>& matches, const St
   Report(c, prior, o, &sol);
   HoldSupport(matches, c, initial, prior, o, &sol);
   if (!o.held.empty()) AddConsider(matches, c, initial, prior, o, &sol);
-  if (o.hold) HoldAndResolve(matches, initial, o, &sol);
+  if (o.hold) HoldAndResolve(matches, initial, o, num_threads, &sol);
   AddSystematicShare(&sol);
   sol.seconds = watch.Seconds();
   return sol;
 }
 
-EpipolarSolution SolveEpipolarIncremental(
-    const std::vector<StereoMatch>& matches, const StereoRig& initial,
-    const EpipolarSolveOptions& o, const std::function<void(const EpipolarEpoch&)>& on_epoch) {
+EpipolarSolution SolveEpipolarIncremental(const std::vector<StereoMatch>& matches,
+                                          const StereoRig& initial, const EpipolarSolveOptions& o,
+                                          const std::function<void(const EpipolarEpoch&)>& on_epoch,
+                                          int num_threads) {
   const Stopwatch watch;
   std::map<int, std::vector<int>> by_epoch;
   for (size_t i = 0; i < matches.size(); ++i)
@@ -617,7 +619,7 @@ EpipolarSolution SolveEpipolarIncremental(
     state.information = P.inverse();
     if (static_cast<int>(idx.size()) < kMinEpipolarMatches) continue;  // the prediction stands
     EpipolarSolveOptions oe = o;
-    last = SolveCore(matches, idx, initial, state.mean, state, oe);
+    last = SolveCore(matches, idx, initial, state.mean, state, oe, num_threads);
     Eigen::MatrixXd H = last.data_information + state.information;
     P = H.inverse();
     state.mean = last.x;

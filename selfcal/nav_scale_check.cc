@@ -77,7 +77,8 @@ std::shared_ptr<NavScaleCheck> BuildNavScaleCheck(const std::vector<StereoEpoch>
   for (int h = gap; h < static_cast<int>(epochs.size()); ++h) {
     if (!IsHeldOut(h)) continue;
     // Two epochs, gap 1: the triplets of pair h with its partner only.
-    const TripletBuild b = BuildTriplets({epochs[h - gap], epochs[h]}, rig, 1, both, opt.matching);
+    const TripletBuild b =
+        BuildTriplets({epochs[h - gap], epochs[h]}, rig, 1, both, opt.matching, opt.num_threads);
     for (const Triplet& t : b.data.triplets) {
       data.triplets.push_back(t);
       frame.push_back(h);

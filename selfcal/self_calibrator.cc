@@ -288,7 +288,6 @@ SreSolveOptions MakeSolveOptions(const SelfCalibrationOptions& opt, const SreInp
   so.free_params = ParseFreeParams(state0.lens, opt.free);
   so.robust = RobustLoss::Parse(opt.robust);
   so.whiten = opt.whiten;
-  so.num_threads = opt.matching.num_threads;
   so.verbose = opt.verbose;
   so.nav_error = NavErrorModel::FromNav(in.nav);
   for (const std::string& kv : opt.nav_error) so.nav_error.Apply(kv);
@@ -337,7 +336,8 @@ SreTriplets BuildSreData(const SelfCalibrationOptions& opt, const RunInputs& in,
     std::cerr << "selfcal: " << epochs.solve.size() << " stereo pairs, temporal gap " << epochs.gap
               << "\n";
   SreTriplets t;
-  t.build = BuildTriplets(epochs.solve, in.init.rig, epochs.gap, use, opt.matching);
+  t.build =
+      BuildTriplets(epochs.solve, in.init.rig, epochs.gap, use, opt.matching, opt.num_threads);
   for (int i : epochs.split.solve)
     t.build.data.epoch_time_s.push_back(1e-9 *
                                         static_cast<double>(in.pairs[i].t_ns - in.pairs[0].t_ns));
@@ -412,10 +412,11 @@ SreSolve Solve(const SelfCalibrationOptions& opt, const SreData& data, const Rig
   SreSolve out;
   try {
     if (opt.mode == RunMode::kBatch) {
-      out.solution = SolveSre(data, state0, so);
+      out.solution = SolveSre(data, state0, so, opt.num_threads);
     } else {
       out.solution = SolveSreIncremental(
-          data, state0, so, [&](const EpochEstimate& e) { out.estimates.push_back(e); });
+          data, state0, so, [&](const EpochEstimate& e) { out.estimates.push_back(e); },
+          opt.num_threads);
     }
   } catch (const InsufficientData& e) {
     out.insufficient = e.what();
@@ -463,8 +464,9 @@ SreVerdict Accept(const SelfCalibrationOptions& opt, const SreEpochs& epochs,
     v.acceptance = AcceptanceSwitchedOff();
     return v;
   }
-  const std::vector<HeldOutMatch> matches = MatchHeldOut(
-      epochs.held_out, epochs.split.held_out, initial, opt.matching, &v.held_out_seconds);
+  const std::vector<HeldOutMatch> matches =
+      MatchHeldOut(epochs.held_out, epochs.split.held_out, initial, opt.matching, opt.num_threads,
+                   &v.held_out_seconds);
   v.acceptance = TestAcceptance(matches, initial, sol.state.ToRig(), AcceptanceMoves(sol, state0));
   const Stopwatch watch;
   IndependentChecks checks = opt.independent_checks;

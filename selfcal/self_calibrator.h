@@ -49,6 +49,9 @@ struct SelfCalibrationOptions {
   bool acceptance = true;
   bool force = false;
   bool verbose = false;
+  // --threads: every parallel step of the run (features, matching, the solves); the library
+  // functions below take it as an argument (results do not depend on it).
+  int num_threads = 2;
   // --nav-error KEY=VALUES overrides of the navigation error model (NavErrorModel::Apply), in
   // order, after what nav0 states.
   std::vector<std::string> nav_error;

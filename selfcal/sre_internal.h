@@ -91,6 +91,6 @@ Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection
             const FreeLayout& layout, const SreSolveOptions& o);
 // Gauss-Newton information at the solution (SolveInformation); false when it cannot be evaluated.
 bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
-                         const SreSolveOptions& o, SolveInformation* out);
+                         int num_threads, SolveInformation* out);
 
 }  // namespace stereocal::selfcal::sre_internal

@@ -167,13 +167,13 @@ Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection
 // RMS (whitened) of the coplanarity residuals' smooth structure over the left image beyond what
 // the free rig parameters absorb (uncertainty.h StructuredResidualRms; a polynomial field is the
 // same in pixels as in normalised coordinates, so pixels / 1000 keep it well conditioned).
-double StructuredCoplanarity(ceres::Problem& P, const Built& b, const SreSolveOptions& o) {
+double StructuredCoplanarity(ceres::Problem& P, const Built& b, int num_threads) {
   if (b.coplanarity_ids.size() < 100 || b.free_blocks.empty()) return 0;
   ceres::Problem::EvaluateOptions eo;
   eo.residual_blocks = b.coplanarity_ids;
   eo.parameter_blocks = b.free_blocks;
   eo.apply_loss_function = true;
-  eo.num_threads = o.num_threads;
+  eo.num_threads = num_threads;
   std::vector<double> r;
   ceres::CRSMatrix crs;
   if (!P.Evaluate(eo, nullptr, &r, nullptr, &crs)) return 0;
@@ -194,7 +194,7 @@ double StructuredCoplanarity(ceres::Problem& P, const Built& b, const SreSolveOp
 // navigation corrections], from the data rows (robust loss applied), the corrections' prior rows
 // and the rig priors' rows apart (SolveInformation).
 bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
-                         const SreSolveOptions& o, SolveInformation* out) {
+                         int num_threads, SolveInformation* out) {
   if (b.data_ids.empty()) return false;
   ceres::Problem::EvaluateOptions eo;
   eo.residual_blocks = b.data_ids;
@@ -205,7 +205,7 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
   eo.parameter_blocks = b.free_blocks;
   eo.parameter_blocks.insert(eo.parameter_blocks.end(), b.nav_blocks.begin(), b.nav_blocks.end());
   eo.apply_loss_function = true;
-  eo.num_threads = o.num_threads;
+  eo.num_threads = num_threads;
   ceres::CRSMatrix J;
   if (!P.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return false;
   const int n = static_cast<int>(layout.names.size());
@@ -230,7 +230,7 @@ bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& la
       for (int c = J.rows[r]; c < J.rows[r + 1]; ++c)
         H(J.cols[a], J.cols[c]) += J.values[a] * J.values[c];
   }
-  out->structured_coplanarity = StructuredCoplanarity(P, b, o);
+  out->structured_coplanarity = StructuredCoplanarity(P, b, num_threads);
   return true;
 }
 

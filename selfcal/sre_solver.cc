@@ -136,10 +136,10 @@ std::vector<WeakDirection> Observability(const SolveInformation& info, const Fre
 // LM settings of SRE's solves: every solve but the last only sets the weights and the outlier
 // gate of the next one (`function_tolerance`), the last one `last_function_tolerance`.
 StageSettings SreStageSettings(const SreSolveOptions& o, double function_tolerance,
-                               double last_function_tolerance) {
+                               double last_function_tolerance, int num_threads) {
   StageSettings st;
   st.max_iterations = o.max_iterations;
-  st.num_threads = o.num_threads;
+  st.num_threads = num_threads;
   st.function_tolerance = function_tolerance;
   st.last_function_tolerance = last_function_tolerance;
   st.parameter_tolerance = kParameterTolerance;
@@ -229,13 +229,13 @@ double InlierVarianceFactor(const Selection& after, const SreSolveOptions& o, in
 
 // ceres::Covariance of the free rig parameters, scaled by max(1, variance factor), and their
 // sigmas; left empty when Ceres cannot compute it.
-void Covariance(const Built& b, const FreeLayout& layout, const SreSolveOptions& o,
+void Covariance(const Built& b, const FreeLayout& layout, const SreSolveOptions& o, int num_threads,
                 SreSolution* sol) {
   if (!o.compute_covariance || b.free_blocks.empty()) return;
   const int n = static_cast<int>(layout.names.size());
   ceres::Covariance::Options co;
   co.algorithm_type = b.nav_blocks.empty() ? ceres::DENSE_SVD : ceres::SPARSE_QR;
-  co.num_threads = o.num_threads;
+  co.num_threads = num_threads;
   if (b.nav_blocks.empty()) co.null_space_rank = -1;
   ceres::Covariance cov(co);
   std::vector<const double*> blocks(b.free_blocks.begin(), b.free_blocks.end());
@@ -250,7 +250,8 @@ void Covariance(const Built& b, const FreeLayout& layout, const SreSolveOptions&
 // Statistics, covariance and observability at the solution (weights of the final state); the
 // last two only when `uncertainty` (the re-solve with held coordinates reports the first solve's).
 void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& layout,
-            const SreSolveOptions& o, Corrections corr, bool uncertainty, SreSolution* sol) {
+            const SreSolveOptions& o, Corrections corr, bool uncertainty, int num_threads,
+            SreSolution* sol) {
   const Selection after = Select(data, sol->state, corr, o);
   sol->nav_corrections = corr;
   NavCorrectionRms(corr, sol);
@@ -267,10 +268,10 @@ void Finish(const SreData& data, const Selection& sel_before, const FreeLayout& 
   Stopwatch watch;
   RigState s = sol->state;
   Built b = Build(data, &s, &corr, after, layout, o);
-  if (EvaluateInformation(*b.problem, b, layout, o, &sol->information))
+  if (EvaluateInformation(*b.problem, b, layout, num_threads, &sol->information))
     sol->weakest = Observability(sol->information, layout, s, o);
   const double observability_seconds = watch.Lap();
-  Covariance(b, layout, o, sol);
+  Covariance(b, layout, o, num_threads, sol);
   if (o.verbose)
     std::cerr << "selfcal: observability " << observability_seconds << " s, covariance "
               << watch.Seconds() << " s\n";
@@ -377,13 +378,15 @@ void AddSystematicShare(const SreSolution& ref, Eigen::MatrixXd C, SreSolution* 
 
 // start_corrections: the navigation corrections to start from (none: zero).
 SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                           bool uncertainty = true, const Corrections* start_corrections = nullptr);
+                           int num_threads, bool uncertainty = true,
+                           const Corrections* start_corrections = nullptr);
 
 }  // namespace
 
-SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& o) {
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& o,
+                     int num_threads) {
   o.Check();
-  SreSolution sol = SolveSreUnheld(data, init, o);
+  SreSolution sol = SolveSreUnheld(data, init, o, num_threads);
   if (!o.prior.enabled) return sol;
   sol.support = Support(sol, o);
   if (!o.hold_unsupported) return sol;
@@ -430,7 +433,7 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
   // the solved rig, the re-solve began far from both (cost 1.5e6 against 330 on s1-apriltags
   // seed 1) and LM ended in a worse minimum (yaw 0.02 deg off, coplanarity median 0.020 ->
   // 0.033 px) although the held coordinates had hardly moved.
-  SreSolution out = SolveSreUnheld(data, start, held, false, &sol.nav_corrections);
+  SreSolution out = SolveSreUnheld(data, start, held, num_threads, false, &sol.nav_corrections);
   // Reported uncertainty: the unheld posterior, with each held coordinate's variance raised to
   // its prior's (it sits at the prior mean, as uncertain as the prior says).
   Eigen::MatrixXd C = sol.covariance;
@@ -457,7 +460,8 @@ SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOp
 namespace {
 
 SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                           bool uncertainty, const Corrections* start_corrections) {
+                           int num_threads, bool uncertainty,
+                           const Corrections* start_corrections) {
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
   SreSolution sol;
@@ -482,7 +486,7 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
   // tolerance of 1e-7 LM crawled many iterations after the first few while the rig hardly moved
   // (docs/selfcal.md "Speed"): 1e-4 for the solves that only set the next one's weights, 1e-5
   // for the last.
-  const StageSettings settings = SreStageSettings(o, 1e-4, 1e-5);
+  const StageSettings settings = SreStageSettings(o, 1e-4, 1e-5, num_threads);
   auto build = [&](int outer) {
     // Refreshed weights (fixed within the solve) and gross outliers out.
     if (outer > 0) sel = Select(data, sol.state, corr, o, LaterSolveGates(o));
@@ -504,7 +508,7 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
     stage.reset();
   };
   RunRobustStages(o.stages, settings, build, accept);
-  Finish(data, first, layout, o, corr, uncertainty, &sol);
+  Finish(data, first, layout, o, corr, uncertainty, num_threads, &sol);
   sol.seconds = watch.Seconds();
   return sol;
 }
@@ -512,7 +516,8 @@ SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreS
 }  // namespace
 
 SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                                const std::function<void(const EpochEstimate&)>& on_epoch) {
+                                const std::function<void(const EpochEstimate&)>& on_epoch,
+                                int num_threads) {
   o.Check();
   const Stopwatch watch;
   const FreeLayout layout = Layout(init, o.free_params);
@@ -526,7 +531,7 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
   const Selection first = Select(data, init, corr, o, FirstSolveGates(o));
   CheckCounts(first, data);
   // Each epoch's solve starts from the last one's solution: one tolerance for all.
-  const StageSettings settings = SreStageSettings(o, 1e-7, 1e-7);
+  const StageSettings settings = SreStageSettings(o, 1e-7, 1e-7, num_threads);
   for (int k : epochs) {
     const Selection sel = k == epochs.front()
                               ? Select(data, sol.state, corr, o, FirstSolveGates(o, k))
@@ -549,7 +554,7 @@ SreSolution SolveSreIncremental(const SreData& data, const RigState& init, const
     corr = c;
     if (on_epoch) on_epoch({k, static_cast<int>(sel.sre.size()), s});
   }
-  Finish(data, first, layout, o, corr, true, &sol);
+  Finish(data, first, layout, o, corr, true, num_threads, &sol);
   sol.seconds = watch.Seconds();
   return sol;
 }

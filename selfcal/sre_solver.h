@@ -89,7 +89,6 @@ struct SreSolveOptions {
   double max_relative_sigma =
       0.2;                   // sigma of the log range ratio above this: near-parallel rays, dropped
   int max_iterations = 100;  // LM iterations per solve
-  int num_threads = 2;
   RobustStages stages;  // solves with refreshed weights, their residual gate and inlier threshold
   // Triplets whose pairs are off their epipolar planes are left out (sre_cost.h
   // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
@@ -180,7 +179,8 @@ class SolveFailure : public RuntimeFailure {
 // Batch solve. Throws SolveFailure on divergence, InsufficientData when a constellation in use
 // has too few triplets left after the range and parallax gates (named), InputError on bad
 // options.
-SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options);
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options,
+                     int num_threads);
 
 // Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last
 // with at most options.max_iterations iterations and weights refreshed per epoch. `on_epoch` gets
@@ -192,7 +192,8 @@ struct EpochEstimate {
 };
 SreSolution SolveSreIncremental(const SreData& data, const RigState& init,
                                 const SreSolveOptions& options,
-                                const std::function<void(const EpochEstimate&)>& on_epoch);
+                                const std::function<void(const EpochEstimate&)>& on_epoch,
+                                int num_threads);
 
 // Raw residuals of the data at a state (for tests and reports): SRE per triplet, coplanarity per
 // stereo match; NaN where outside the domain.

@@ -382,11 +382,12 @@ PairMap VerifiedPair(const Features& a, const Features& b, const MatchingOptions
 // Features once per image (2 per epoch: left, right), in parallel over images; adds their count
 // to *total and the time taken to *seconds.
 std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                const MatchingOptions& o, long* total, double* seconds) {
+                                const MatchingOptions& o, int num_threads, long* total,
+                                double* seconds) {
   const Stopwatch watch;
   const int n = static_cast<int>(epochs.size());
   std::vector<Features> feats(2 * n);
-  ParallelForOpenCv(2 * n, o.num_threads, [&](int i) {
+  ParallelForOpenCv(2 * n, num_threads, [&](int i) {
     try {
       const int e = i / 2, cam = i % 2;
       feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
@@ -426,10 +427,10 @@ RefinedRight RefineStereo(const Features& L, const Features& R, const PairMap& s
 // refined (RefineStereo), in left-keypoint order within an epoch so that the result does not
 // depend on thread timing.
 std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const MatchingOptions& o,
-                                    const Eigen::Matrix3d* F_rig) {
+                                    const Eigen::Matrix3d* F_rig, int num_threads) {
   const int n = static_cast<int>(feats.size() / 2);
   std::vector<RefinedRight> right(n);
-  ParallelForOpenCv(n, o.num_threads, [&](int k) {
+  ParallelForOpenCv(n, num_threads, [&](int k) {
     right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
                             VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
   });
@@ -453,14 +454,15 @@ struct TripletPairs {
 
 TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
                                const bool (&constellations)[kNumConstellations],
-                               const MatchingOptions& o, const Eigen::Matrix3d& F_rig) {
+                               const MatchingOptions& o, const Eigen::Matrix3d& F_rig,
+                               int num_threads) {
   const int n = static_cast<int>(feats.size() / 2);
   auto L = [&](int e) -> const Features& { return feats[2 * e]; };
   auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };
   TripletPairs p{std::vector<PairMap>(n), std::vector<RefinedRight>(n), std::vector<PairMap>(n),
                  std::vector<PairMap>(n)};
   // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
-  ParallelForOpenCv(3 * n, o.num_threads, [&](int job) {
+  ParallelForOpenCv(3 * n, num_threads, [&](int job) {
     const int k = job % n, kind = job / n;
     if (kind == 0) {
       p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
@@ -559,28 +561,29 @@ void AddTriplet(const RefinedTriplet& r, Constellation c, int k, const TripletIm
 }  // namespace
 
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                    const MatchingOptions& o) {
+                                    const MatchingOptions& o, int num_threads) {
   StereoMatchBuild out;
   const std::vector<Features> feats =
-      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+      DetectAll(epochs, rig, o, num_threads, &out.features_total, &out.features_seconds);
   const Stopwatch watch;
   const Eigen::Matrix3d F_rig = RigFundamental(rig);
-  out.matches = PairEpochs(feats, o, &F_rig);
+  out.matches = PairEpochs(feats, o, &F_rig, num_threads);
   out.matching_seconds = watch.Seconds();
   return out;
 }
 
 std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
-                                       const MatchingOptions& o, double* seconds) {
+                                       const MatchingOptions& o, int num_threads, double* seconds) {
   const Stopwatch watch;
   long total = 0;
   double detect_seconds = 0;
-  const std::vector<Features> feats = DetectAll(epochs, rig, o, &total, &detect_seconds);
+  const std::vector<Features> feats =
+      DetectAll(epochs, rig, o, num_threads, &total, &detect_seconds);
   // No gate against the rig's epipolar geometry: the held-out test compares two calibrations and
   // must not keep only the matches that one of them already explains.
   std::vector<HeldOutMatch> out;
-  for (const StereoMatch& m : PairEpochs(feats, o, nullptr))
+  for (const StereoMatch& m : PairEpochs(feats, o, nullptr, num_threads))
     out.push_back({frame[m.epoch], m.ql, m.qr});
   if (seconds) *seconds = watch.Seconds();
   return out;
@@ -588,7 +591,7 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
 
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
-                           const MatchingOptions& o) {
+                           const MatchingOptions& o, int num_threads) {
   TripletBuild out;
   const int n = static_cast<int>(epochs.size());
   if (gap < 1 || gap >= n) {
@@ -598,14 +601,15 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
     throw InputError(s.str());
   }
   const std::vector<Features> feats =
-      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+      DetectAll(epochs, rig, o, num_threads, &out.features_total, &out.features_seconds);
   const Stopwatch watch;
-  const TripletPairs pairs = MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig));
+  const TripletPairs pairs =
+      MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig), num_threads);
   // Each (epoch, constellation) on its own (the third pair's RANSAC and the refinement are most of
   // the work), then added in epoch order, so the triplet order does not follow thread timing.
   const int jobs = (n - gap) * kNumConstellations;
   std::vector<EpochTriplets> built(jobs);
-  ParallelForOpenCv(jobs, o.num_threads, [&](int job) {
+  ParallelForOpenCv(jobs, num_threads, [&](int job) {
     const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
     if (constellations[c])
       built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);

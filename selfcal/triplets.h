@@ -38,8 +38,7 @@ struct MatchingOptions {
   double epipolar_threshold_px = 2.0;  // stereo matches vs the current calibration (undistorted px)
   int bucket_px = 64;                  // cell size of the spatial bucketing (common image)
   int per_cell = 1;                    // triplets kept per cell and constellation and epoch
-  int num_threads = 2;
-  void Check() const;  // throws InputError
+  void Check() const;                  // throws InputError
 };
 
 // The methods' default detection scales (campaign of docs/selfcal.md "Sub-pixel refinement"):
@@ -75,14 +74,15 @@ struct TripletBuild {
 // frame[i] is epochs[i]'s stereo pair index (the test's cluster).
 std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
-                                       const MatchingOptions& options, double* seconds = nullptr);
+                                       const MatchingOptions& options, int num_threads,
+                                       double* seconds = nullptr);
 
 // The builders below take `options` as MatchingOptions::Check accepted them (the entry point
 // checks once). Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable
 // images or images whose size differs from the rig's.
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
-                           const MatchingOptions& options);
+                           const MatchingOptions& options, int num_threads);
 
 // Stereo matches only (the epipolar self-calibration): the same features, ratio test, mutual
 // check, epipolar check against the rig and fundamental-matrix RANSAC as the triplets' stereo
@@ -93,6 +93,6 @@ struct StereoMatchBuild {
   double features_seconds = 0, matching_seconds = 0;
 };
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                    const MatchingOptions& options);
+                                    const MatchingOptions& options, int num_threads);
 
 }  // namespace stereocal::selfcal

@@ -43,8 +43,7 @@ Acceptance Run(double nav_scale) {
   // What the corrections absorb, by statistics alone: with the systematic floor the common scale
   // of this sideways synthetic rig is held at the prior either way (focal_prior_test.cc).
   o.systematic_px = 0;
-  o.num_threads = 1;
-  const SreSolution sol = SolveSre(syn.data, init, o);
+  const SreSolution sol = SolveSre(syn.data, init, o, 1);
   // Held out: stereo matches of other landmarks (another seed), never seen by the solve.
   so.seed = 77;
   const Synthetic other = MakeSynthetic(rig, so);

@@ -87,7 +87,7 @@ TEST_CASE("epipolar: noise-free matches recover the rotation and focal ratio exa
   const StereoRig truth = test::TrueRig();
   const StereoRig init = PerturbedInit(truth);
   const auto m = ToStereo(test::MakeMatches(truth, 10, 60, 0.0, 5));
-  const EpipolarSolution sol = SolveEpipolar(m, init, Options(init, false));
+  const EpipolarSolution sol = SolveEpipolar(m, init, Options(init, false), 1);
   const auto xt = EpipolarStateFromRig(truth);
   for (int k = 0; k <= kEpiFocalRatio; ++k) CHECK(std::abs(sol.x[k] - xt[k]) < 1e-9);
   CHECK(sol.median_abs_after_px < 1e-6);
@@ -103,7 +103,7 @@ TEST_CASE("epipolar: noise and 20 % outliers stay within 3 sigma of the truth", 
   const StereoRig init = PerturbedInit(truth);
   const auto m = ToStereo(test::MakeMatches(truth, 10, 80, 0.3, 9, 0.2));
   const EpipolarSolveOptions o = Options(init, true);
-  const EpipolarSolution sol = SolveEpipolar(m, init, o);
+  const EpipolarSolution sol = SolveEpipolar(m, init, o, 1);
   const auto xt = EpipolarStateFromRig(truth);
   for (int k = 0; k <= kEpiFocalRatio; ++k) {
     const std::string& n = EpipolarParamNames()[k];
@@ -122,7 +122,7 @@ TEST_CASE("epipolar: a free right principal point is held by the prior against y
   const auto m = ToStereo(test::MakeMatches(truth, 10, 60, 0.3, 21));
   EpipolarSolveOptions o = Options(truth, true);
   o.free_params = ParseEpipolarFree("all");
-  const EpipolarSolution sol = SolveEpipolar(m, truth, o);
+  const EpipolarSolution sol = SolveEpipolar(m, truth, o, 1);
   bool cx_held = false;
   for (const auto& r : sol.observability)
     if (r.name == "right.cx") cx_held = r.held_by_prior;
@@ -144,10 +144,10 @@ TEST_CASE(
   };
   const StereoRig init = with_right_cy(PerturbedInit(truth), 0.5);
   EpipolarSolveOptions o = Options(init, true);
-  const EpipolarSolution plain = SolveEpipolar(m, init, o);
+  const EpipolarSolution plain = SolveEpipolar(m, init, o, 1);
   o.held.names = {"right.cy", "left.cx"};
   o.held.covariance = Eigen::Vector2d(0.5 * 0.5, 0.2 * 0.2).asDiagonal();
-  const EpipolarSolution with = SolveEpipolar(m, init, o);
+  const EpipolarSolution with = SolveEpipolar(m, init, o, 1);
   // The estimate is the same; only its covariance grows.
   for (int k = 0; k < kEpipolarStateSize; ++k) CHECK(with.x[k] == plain.x[k]);
 
@@ -160,8 +160,8 @@ TEST_CASE(
   CHECK(G.cwiseAbs().maxCoeff() == 0);  // no matches: no sensitivity
   EpipolarSolveOptions plain_o = Options(init, true);
   const double d = 0.05;
-  const EpipolarSolution up = SolveEpipolar(m, with_right_cy(init, d), plain_o);
-  const EpipolarSolution down = SolveEpipolar(m, with_right_cy(init, -d), plain_o);
+  const EpipolarSolution up = SolveEpipolar(m, with_right_cy(init, d), plain_o, 1);
+  const EpipolarSolution down = SolveEpipolar(m, with_right_cy(init, -d), plain_o, 1);
   const double dpitch_dcy = (up.x[kEpiPitch] - down.x[kEpiPitch]) / (2 * d);
   INFO("d pitch / d right.cy by re-solving: " << dpitch_dcy << " rad/px");
   REQUIRE(std::abs(dpitch_dcy) > 1e-4);  // ~ 1 / fy: the coupling is real
@@ -185,7 +185,7 @@ TEST_CASE("epipolar: the per-epoch filter converges to the truth", "[epipolar]")
   const auto m = ToStereo(test::MakeMatches(truth, 8, 60, 0.3, 31));
   std::vector<EpipolarEpoch> epochs;
   const EpipolarSolution sol = SolveEpipolarIncremental(
-      m, init, Options(init, true), [&](const EpipolarEpoch& e) { epochs.push_back(e); });
+      m, init, Options(init, true), [&](const EpipolarEpoch& e) { epochs.push_back(e); }, 1);
   REQUIRE(epochs.size() == 8);
   CHECK(epochs.back().sigma.at("yaw") < epochs.front().sigma.at("yaw"));
   const auto xt = EpipolarStateFromRig(truth);
@@ -208,7 +208,7 @@ TEST_CASE("epipolar: --free names what stereo matches can see", "[epipolar]") {
   CHECK(ParseEpipolarFree("right.principal_point,-right.cy") ==
         std::vector<std::string>{"right.cx"});
   const StereoRig truth = test::TrueRig();
-  CHECK_THROWS_AS(SolveEpipolar({}, truth, Options(truth, true)), RuntimeFailure);
+  CHECK_THROWS_AS(SolveEpipolar({}, truth, Options(truth, true), 1), RuntimeFailure);
 }
 
 TEST_CASE("epipolar: a vertical warp the model lacks raises the floor and holds yaw",
@@ -238,12 +238,12 @@ TEST_CASE("epipolar: a vertical warp the model lacks raises the floor and holds 
   const EpipolarSolveOptions o = Options(init, true);
   const auto xt = EpipolarStateFromRig(truth), x0 = EpipolarStateFromRig(init);
 
-  const EpipolarSolution free = SolveEpipolar(clean, init, o);
+  const EpipolarSolution free = SolveEpipolar(clean, init, o, 1);
   for (const auto& r : free.observability) CHECK_FALSE(r.held_by_prior);
   CHECK(free.systematic_floor_px == Approx(0.01 * std::sqrt(2.0)));  // the option's: no warp
   CHECK(std::abs(free.x[kEpiYaw] - xt[kEpiYaw]) < 3 * free.sigma.at("yaw"));
 
-  const EpipolarSolution held = SolveEpipolar(warped, init, o);
+  const EpipolarSolution held = SolveEpipolar(warped, init, o, 1);
   INFO("structured " << held.structured_residual_px << " px, x^2 part's std " << bow_std);
   CHECK(held.structured_residual_px > 0.6 * bow_std);
   CHECK(held.structured_residual_px < 1.2 * bow_std);

@@ -33,7 +33,6 @@ SreSolveOptions Options(const RigState& prior) {
   o.nav_attitude_sigma_deg = 0.005;
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
-  o.num_threads = 1;
   return o;
 }
 
@@ -85,7 +84,7 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
   SreSolveOptions o = Options(prior);
   o.hold_unsupported = false;
   o.prior.focal.held[0] = true;  // focal.scale
-  const SreSolution sol = SolveSre(syn.data, prior, o);
+  const SreSolution sol = SolveSre(syn.data, prior, o, 1);
   const Eigen::Vector4d est = FocalCoords(sol.state, prior), tru = FocalCoords(truth, prior);
   INFO("est " << est.transpose() << " truth " << tru.transpose());
   CHECK(std::abs(est[0]) < 1e-6);                                 // scale held at the prior
@@ -110,7 +109,7 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
   so.nav_attitude_noise_deg = 0.003;
   const Synthetic syn = MakeSynthetic(rig, so);
   const SreSolveOptions o = Options(prior);
-  const SreSolution sol = SolveSre(syn.data, prior, o);
+  const SreSolution sol = SolveSre(syn.data, prior, o, 1);
   REQUIRE(!sol.support.empty());
   int held = 0;
   for (const CoordinateSupport& c : sol.support) {
@@ -145,7 +144,7 @@ TEST_CASE("The systematic keypoint floor does not average out and holds what onl
     so.nav_attitude_noise_deg = 0.003;
     SreSolveOptions o = Options(prior);
     o.systematic_px = systematic_px;
-    return SolveSre(MakeSynthetic(rig, so).data, prior, o);
+    return SolveSre(MakeSynthetic(rig, so).data, prior, o, 1);
   };
   auto find = [](const SreSolution& s, const std::string& name) {
     for (const CoordinateSupport& c : s.support)

@@ -136,13 +136,12 @@ TEST_CASE("With a Gauss-Markov navigation error the focal scale's 1-sigma covers
     o.prior.mean = prior;
     o.pixel_sigma = 0.3;
     o.motion_sigma = 0.015;
-    o.num_threads = 1;
     o.hold_unsupported = false;
     o.nav_prior = NavPriorForm::kGaussMarkov;
     o.nav_error.position_sigma_m = {0.5, 0.5, 0.5};
     o.nav_error.position_tau_s = 30;
     o.nav_error.attitude_sigma_deg = {0.005, 0.005, 0.005};
-    const SreSolution sol = SolveSre(syn.data, prior, o);
+    const SreSolution sol = SolveSre(syn.data, prior, o, 1);
     double e, s;
     CommonScale(sol, truth, &e, &s);
     z.push_back(e / s);

@@ -263,7 +263,7 @@ TEST_CASE("A perturbed rig is recovered from noisy synthetic observations", "[se
   const RigState truth = RigState::FromRig(rig);
   const RigState init = RigState::FromRig(PerturbedRig(rig));
   SreSolveOptions o = NoisyOptions(init);
-  const SreSolution sol = SolveSre(syn.data, init, o);
+  const SreSolution sol = SolveSre(syn.data, init, o, 1);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
                       << " pitch err deg "
                       << (sol.state.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg
@@ -292,7 +292,7 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   const RigState truth = RigState::FromRig(rig);
   const RigState init = RigState::FromRig(PerturbedRig(rig));
   SreSolveOptions o = NoisyOptions(init);
-  const SreSolution sol = SolveSre(syn.data, init, o);
+  const SreSolution sol = SolveSre(syn.data, init, o, 1);
   INFO("yaw err deg " << (sol.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg
                       << " pitch err deg "
                       << (sol.state.rotation[kPitch] - truth.rotation[kPitch]) * kRadToDeg
@@ -302,7 +302,7 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   // reported 1-sigma, and within the self-calibration targets.
   SyntheticOptions clean_options = so;
   clean_options.outlier_fraction = 0;
-  const SreSolution clean = SolveSre(MakeSynthetic(rig, clean_options).data, init, o);
+  const SreSolution clean = SolveSre(MakeSynthetic(rig, clean_options).data, init, o, 1);
   CheckWithinThresholds(sol.state, truth);
   CheckWithinThresholds(clean.state, truth);
   double worst = 0;
@@ -328,7 +328,7 @@ TEST_CASE("20 percent outlier triplets do not break the thresholds", "[selfcal]"
   plain.hold_unsupported = false;
   bool broke = false;
   try {
-    const SreSolution bad = SolveSre(syn.data, init, plain);
+    const SreSolution bad = SolveSre(syn.data, init, plain, 1);
     broke = std::abs(bad.state.rotation[kYaw] - truth.rotation[kYaw]) * kRadToDeg > 0.01 ||
             std::abs(bad.state.rotation[kRoll] - truth.rotation[kRoll]) * kRadToDeg > 0.02 ||
             std::abs(bad.state.left[2] - truth.left[2]) > 3 ||
@@ -354,14 +354,14 @@ TEST_CASE("Too few triplets in a constellation is an error naming it", "[selfcal
   const RigState init = RigState::FromRig(rig);
   const SreSolveOptions o = DefaultOptions(init);
   try {
-    SolveSre(d, init, o);
+    SolveSre(d, init, o, 1);
     FAIL("no error");
   } catch (const RuntimeFailure& e) {
     CHECK(std::string(e.what()).find("sre2") != std::string::npos);
   }
   SreSolveOptions none = o;
   none.free_params.clear();
-  CHECK_THROWS_AS(SolveSre(syn.data, init, none), InputError);
+  CHECK_THROWS_AS(SolveSre(syn.data, init, none, 1), InputError);
 }
 
 TEST_CASE("Incremental mode converges epoch by epoch", "[selfcal]") {
@@ -378,7 +378,7 @@ TEST_CASE("Incremental mode converges epoch by epoch", "[selfcal]") {
   o.pixel_sigma = 0.3;
   std::vector<EpochEstimate> per_epoch;
   const SreSolution sol = SolveSreIncremental(
-      syn.data, init, o, [&](const EpochEstimate& e) { per_epoch.push_back(e); });
+      syn.data, init, o, [&](const EpochEstimate& e) { per_epoch.push_back(e); }, 1);
   CHECK(per_epoch.size() == 10);
   for (size_t i = 1; i < per_epoch.size(); ++i)
     CHECK(per_epoch[i].num_triplets > per_epoch[i - 1].num_triplets);
@@ -396,12 +396,12 @@ TEST_CASE("A right camera delay is recovered with right_dt free, and biases the 
   const RigState truth = RigState::FromRig(rig);
 
   SreSolveOptions held = NoisyOptions(truth);
-  const SreSolution h = SolveSre(syn.data, truth, held);
+  const SreSolution h = SolveSre(syn.data, truth, held, 1);
 
   SreSolveOptions with = NoisyOptions(truth);
   with.free_params = ParseFreeParams(truth.lens, "default,right_dt");
   with.prior.sigma["right_dt"] = DefaultDriftSigma("right_dt", truth);
-  const SreSolution w = SolveSre(syn.data, truth, with);
+  const SreSolution w = SolveSre(syn.data, truth, with, 1);
   const double dt = w.state.timing[kRightDt];
   INFO("right_dt " << dt << " +- " << w.sigma.at("right_dt") << " s; left fx error held "
                    << 100 * (h.state.left[0] / truth.left[0] - 1) << " %, free "

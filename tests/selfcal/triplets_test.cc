@@ -283,10 +283,9 @@ TEST_CASE("triplets and stereo matches from images of a two-plane scene", "[self
   }
   MatchingOptions o;
   o.max_features = 1000;
-  o.num_threads = 2;
   const bool both[kNumConstellations] = {true, true};
   const int gap = 1;
-  const TripletBuild tb = BuildTriplets(epochs, rig, gap, both, o);
+  const TripletBuild tb = BuildTriplets(epochs, rig, gap, both, o, 2);
   for (int c = 0; c < kNumConstellations; ++c) {
     INFO("constellation " << c);
     CHECK(tb.counts[c].bucketed > 30);
@@ -326,15 +325,14 @@ TEST_CASE("triplets and stereo matches from images of a two-plane scene", "[self
   CHECK(std::set<Pixels>(stereo.begin(), stereo.end()) == triplet_stereo);
   CHECK(tb.data.stereo_matches.size() <= tb.data.triplets.size());
   // Deterministic: another thread count gives the same triplets in the same order.
-  o.num_threads = 1;
-  const TripletBuild again = BuildTriplets(epochs, rig, gap, both, o);
+  const TripletBuild again = BuildTriplets(epochs, rig, gap, both, o, 1);
   REQUIRE(again.data.triplets.size() == tb.data.triplets.size());
   for (size_t i = 0; i < tb.data.triplets.size(); ++i)
     for (int k = 0; k < 3; ++k)
       CHECK(again.data.triplets[i].obs[k].q == tb.data.triplets[i].obs[k].q);
 
   // Stereo matches alone: every epoch, in epoch order, gated by the calibration.
-  const StereoMatchBuild mb = BuildStereoMatches(epochs, rig, o);
+  const StereoMatchBuild mb = BuildStereoMatches(epochs, rig, o, 1);
   REQUIRE(mb.matches.size() > 100);
   for (size_t i = 1; i < mb.matches.size(); ++i)
     CHECK(mb.matches[i - 1].epoch <= mb.matches[i].epoch);
@@ -344,7 +342,7 @@ TEST_CASE("triplets and stereo matches from images of a two-plane scene", "[self
   // resolution. The matches keep the rig's epipolar geometry and see the same scene: the
   // median disparity equals the full-size one (without the mapping it would be half of it).
   o.detect_scale = 0.5;
-  const StereoMatchBuild half = BuildStereoMatches(epochs, rig, o);
+  const StereoMatchBuild half = BuildStereoMatches(epochs, rig, o, 1);
   REQUIRE(half.matches.size() > 50);
   CHECK(half.features_total < mb.features_total);
   auto median_disparity = [](const std::vector<StereoMatch>& m) {
@@ -433,6 +431,6 @@ TEST_CASE("a temporal gap needs more stereo pairs than it spans", "[selfcal][tri
   const StereoRig rig = PinholeRig();
   const std::vector<StereoEpoch> epochs(3);
   const bool both[kNumConstellations] = {true, true};
-  CHECK_THROWS_AS(BuildTriplets(epochs, rig, 3, both, MatchingOptions()), InputError);
-  CHECK_THROWS_AS(BuildTriplets(epochs, rig, 0, both, MatchingOptions()), InputError);
+  CHECK_THROWS_AS(BuildTriplets(epochs, rig, 3, both, MatchingOptions(), 1), InputError);
+  CHECK_THROWS_AS(BuildTriplets(epochs, rig, 0, both, MatchingOptions(), 1), InputError);
 }
