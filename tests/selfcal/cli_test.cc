@@ -122,11 +122,18 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
                                      " --out " + tmp / "out" + " --inject-outliers 1.5");
     CHECK(bad_fraction.exit_code == 2);
     CHECK(bad_fraction.output.find("--inject-outliers") != std::string::npos);
+    // An enumerated option lists its names (hand-written: docs/selfcal.md), and an enumerator's
+    // number is not a name.
+    const auto bad_mode = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" +
+                                 " --out " + tmp / "out --mode 1");
+    CHECK(bad_mode.exit_code == 2);
+    CHECK(bad_mode.output.find("batch,incremental") != std::string::npos);
     for (const std::string bad :
          {"--detect-scale 0.1", "--refine-window 3", "--systematic-px -0.01",
           "--nav-error attitude_sigma_deg=0", "--nav-error attitude_tau_s=10,20",
           "--nav-error position_sigma_m=0.1,0.1", "--nav-error heading_sigma=1",
-          "--nav-error position_tau_s"}) {
+          "--nav-error position_tau_s", "--mode filter", "--nav-prior brownian",
+          "--focal-prior 0", "--features 1"}) {
       const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" +
                             " --out " + tmp / "out " + bad);
       INFO(bad << ": " << r.output);

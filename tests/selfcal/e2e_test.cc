@@ -86,7 +86,14 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
   CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
         0.02);
   CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
-  CHECK(est.info["options"]["nav_prior"] == "gauss-markov");
+  // The enumerated options by name, and --detect-scale's default resolved to SRE's (hand-written:
+  // docs/selfcal.md, README).
+  const nlohmann::json& options = est.info["options"];
+  CHECK(options["nav_prior"] == "gauss-markov");
+  CHECK(options["mode"] == "batch");
+  CHECK(options["features"] == "sift");
+  CHECK(options["focal_prior"] == "structured");
+  CHECK(options["detect_scale"] == 0.75);
   CheckCalibrationSchema(tmp / "a");
   CheckCalibrationSchema(tmp / "b");
 }

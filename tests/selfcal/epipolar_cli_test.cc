@@ -86,6 +86,13 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   r = RunCli(base + " --mode incremental --out " + tmp / "inc");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
+  {
+    // The mode by name, and --detect-scale's default resolved to the method's (full size).
+    std::ifstream f(tmp / "inc/calibration.json");
+    const nlohmann::json options = nlohmann::json::parse(f)["options"];
+    CHECK(options["mode"] == "incremental");
+    CHECK(options["detect_scale"] == 1.0);
+  }
   std::ifstream csv(tmp / "inc/epochs.csv");
   std::string line;
   int rows = 0;
