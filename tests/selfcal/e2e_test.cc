@@ -20,6 +20,27 @@ using stereocal::selfcal::test::CheckCalibrationSchema;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
 
+namespace {
+
+// Started at the truth, a run must not walk away from it: relative yaw (and pitch, when asked)
+// within 0.02 deg, the left fx within 0.5 % (the drift figures are in docs/selfcal.md). Returns
+// the run's calibration.
+Calibration CheckStaysAtTruth(const std::string& caldir, const std::string& truth_dir,
+                              bool check_pitch) {
+  const Calibration est = ReadCalDir(caldir);
+  const selfcal::RigState e = selfcal::RigState::FromRig(est.rig),
+                          t = selfcal::RigState::FromRig(ReadCalDir(truth_dir).rig);
+  CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
+        0.02);
+  if (check_pitch)
+    CHECK(std::abs(e.rotation[selfcal::kPitch] - t.rotation[selfcal::kPitch]) * selfcal::kRadToDeg <
+          0.02);
+  CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
+  return est;
+}
+
+}  // namespace
+
 TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig",
           "[selfcal][e2e]") {
   TempDir tmp("selfcal-e2e");
@@ -29,15 +50,7 @@ TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig"
                         " --out " + tmp / "out" + " --temporal-gap 4");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  const Calibration est = ReadCalDir(tmp / "out");
-  const Calibration truth = ReadCalDir(tmp / "s/truth");
-  const selfcal::RigState e = selfcal::RigState::FromRig(est.rig),
-                          t = selfcal::RigState::FromRig(truth.rig);
-  CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
-        0.02);
-  CHECK(std::abs(e.rotation[selfcal::kPitch] - t.rotation[selfcal::kPitch]) * selfcal::kRadToDeg <
-        0.02);
-  CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
+  const Calibration est = CheckStaysAtTruth(tmp / "out", tmp / "s/truth", true);
   CHECK(est.info["method"] == "sre");
   CHECK(est.info["triplets"]["sre1"]["used"].get<int>() > 50);
   CHECK(est.info["triplets"]["sre2"]["used"].get<int>() > 50);
@@ -78,14 +91,8 @@ TEST_CASE("selfcal on a short forward-moving session runs end to end and is dete
   REQUIRE(va.size() == vb.size());
   for (size_t i = 0; i < va.size(); ++i)
     CHECK(std::abs(va[i] - vb[i]) <= 1e-9 * std::max(1.0, std::abs(va[i])));
-  const Calibration est = ReadCalDir(tmp / "a");
-  const Calibration truth = ReadCalDir(tmp / "s/truth");
-  const selfcal::RigState e = selfcal::RigState::FromRig(est.rig),
-                          t = selfcal::RigState::FromRig(truth.rig);
   // Started at the truth, a short forward run must not walk away from it.
-  CHECK(std::abs(e.rotation[selfcal::kYaw] - t.rotation[selfcal::kYaw]) * selfcal::kRadToDeg <
-        0.02);
-  CHECK(std::abs(e.left[0] / t.left[0] - 1) < 0.005);
+  const Calibration est = CheckStaysAtTruth(tmp / "a", tmp / "s/truth", false);
   // The enumerated options by name, and --detect-scale's default resolved to SRE's (hand-written:
   // docs/selfcal.md, README).
   const nlohmann::json& options = est.info["options"];
@@ -154,6 +161,24 @@ const nlohmann::json* FindCheck(const nlohmann::json& acceptance, const std::str
   return nullptr;
 }
 
+// A selfcal run that must succeed: its CALDIR, its output and its LiDAR depth-scale verdict.
+struct LidarCheckedRun {
+  Calibration cal;
+  std::string output, depth_scale_verdict;
+};
+LidarCheckedRun RunWithLidarCheck(const std::string& command, const std::string& out) {
+  const auto r = RunCli(command + " --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  LidarCheckedRun run{ReadCalDir(out), r.output, ""};
+  const nlohmann::json& acceptance = run.cal.info["acceptance"];
+  INFO(acceptance.dump(1));
+  const nlohmann::json* scale = FindCheck(acceptance, "lidar_depth", "depth_scale");
+  REQUIRE(scale);
+  run.depth_scale_verdict = (*scale)["verdict"].get<std::string>();
+  return run;
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -170,34 +195,20 @@ TEST_CASE(
   // disparity at the image's edges; more would leave SGBM too few points to measure the initial
   // calibration): fixed, accepted, and the LiDAR check does not contradict it.
   WriteFocalScaled(tmp / "s/truth", tmp / "init", 1.001, 1.0);
-  const auto a = RunCli(base + " --init " + tmp / "init" + " --out " + tmp / "a");
-  INFO(a.output);
-  REQUIRE(a.exit_code == 0);
-  const Calibration fixed = ReadCalDir(tmp / "a");
-  const nlohmann::json& acc_a = fixed.info["acceptance"];
-  INFO(acc_a.dump(1));
-  const nlohmann::json* scale_a = FindCheck(acc_a, "lidar_depth", "depth_scale");
-  REQUIRE(scale_a);
-  CHECK((*scale_a)["verdict"] != "contradicts");
-  CHECK(fixed.info["accepted"] == true);
+  const LidarCheckedRun a = RunWithLidarCheck(base + " --init " + tmp / "init", tmp / "a");
+  CHECK(a.depth_scale_verdict != "contradicts");
+  CHECK(a.cal.info["accepted"] == true);
   CheckCalibrationSchema(tmp / "a");
   // (b) The same start, but a prior whose four focal lengths are 2 % short: where the data do
   // not decide the common scale the solve goes to the prior, so depth gets 2 % shorter. The LiDAR
   // check contradicts it and the run is not accepted (the move limit refuses it too).
   WriteFocalScaled(tmp / "s/truth", tmp / "prior", 1.0, 0.98);
-  const auto b = RunCli(base + " --init " + tmp / "init" + " --prior " + tmp / "prior" + " --out " +
-                        tmp / "b");
-  INFO(b.output);
-  REQUIRE(b.exit_code == 0);
-  const Calibration wrong = ReadCalDir(tmp / "b");
-  const nlohmann::json& acc_b = wrong.info["acceptance"];
-  INFO(acc_b.dump(1));
-  const nlohmann::json* scale_b = FindCheck(acc_b, "lidar_depth", "depth_scale");
-  REQUIRE(scale_b);
-  CHECK((*scale_b)["verdict"] == "contradicts");
-  CHECK(wrong.info["accepted"] == false);
+  const LidarCheckedRun b =
+      RunWithLidarCheck(base + " --init " + tmp / "init" + " --prior " + tmp / "prior", tmp / "b");
+  CHECK(b.depth_scale_verdict == "contradicts");
+  CHECK(b.cal.info["accepted"] == false);
   bool reason = false;
-  for (const auto& r : acc_b["reasons"])
+  for (const auto& r : b.cal.info["acceptance"]["reasons"])
     reason = reason || r.get<std::string>().find("lidar_depth contradicts") != std::string::npos;
   CHECK(reason);
   CHECK(b.output.find("lidar_depth contradicts") != std::string::npos);
