@@ -7,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/depth_checks.h"
+#include "apps/enum_option.h"
 #include "apps/pair_tolerance.h"
 #include "core/error.h"
 #include "selfcal/epipolar_calibrator.h"
@@ -25,6 +26,7 @@ struct SelfcalArgs {
   Method method = Method::kSre;
   LidarCheckOptions lidar_check;
   std::vector<double> lidar_range_m;  // --lidar-check-range-m: empty or MIN MAX
+  double detect_scale = 0;            // --detect-scale; 0: the method's (DetectScaleOf)
   bool json = false, no_ransac = false, no_whitening = false;
   // The options only one method honours (their groups in the help).
   CLI::Option_group* sre_only = nullptr;
@@ -83,13 +85,21 @@ int PrintSre(const selfcal::SelfCalibrationResult& r, const std::string& out, bo
   return 0;
 }
 
+// --detect-scale, with 0 (the default) resolved to the method's scale: the one place it is.
+double DetectScaleOf(const SelfcalArgs& a) {
+  if (a.detect_scale != 0) return a.detect_scale;
+  return a.method == Method::kSre ? selfcal::kSreDetectScale : selfcal::kEpipolarDetectScale;
+}
+
 int RunSelfcal(SelfcalArgs args) {
   selfcal::SelfCalibrationOptions& opt = args.options;
   opt.matching.ransac = !args.no_ransac;
   opt.whiten = !args.no_whitening;
+  opt.matching.detect_scale = DetectScaleOf(args);
   CheckMethodOptions(args);
-  // The checks that need eval's stereo depth (apps/depth_checks.h); a bad session fails here as it
-  // would in the run.
+  // The options' one check, for the whole run (the library below takes them as checked); the
+  // checks that need eval's stereo depth (apps/depth_checks.h) follow, so a bad session fails
+  // here as it would in the run.
   opt.Check();
   if (!args.lidar_range_m.empty()) {
     args.lidar_check.lidar.fit_min_m = args.lidar_range_m[0];
@@ -103,15 +113,11 @@ int RunSelfcal(SelfcalArgs args) {
 }
 
 void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
-  cmd->add_option_function<std::string>(
-         "--method",
-         [a](const std::string& m) {
-           a->method = m == "epipolar" ? Method::kEpipolar : Method::kSre;
-         },
-         "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
-         "and right/left focal ratio, no navigation needed; docs/epipolar.md)")
-      ->check(CLI::IsMember({"sre", "epipolar"}))
-      ->default_str("sre");
+  static const selfcal::OptionNames<Method> kMethodNames = {{"sre", Method::kSre},
+                                                            {"epipolar", Method::kEpipolar}};
+  AddEnumOption(cmd, "--method", &a->method, kMethodNames,
+                "sre (scale restraints + navigation) | epipolar (stereo matches only: rotation "
+                "and right/left focal ratio, no navigation needed; docs/epipolar.md)");
   a->sre_only = cmd->add_option_group("SRE only", "options --method epipolar refuses (exit 2)");
   a->epipolar_only =
       cmd->add_option_group("epipolar only", "options --method sre refuses (exit 2)");
@@ -128,8 +134,9 @@ void AddMethodAndFiles(CLI::App* cmd, SelfcalArgs* a) {
 
 void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
-  cmd->add_option("--features", o.matching.features, "sift | orb | akaze")->capture_default_str();
-  cmd->add_option("--detect-scale", o.matching.detect_scale,
+  AddEnumOption(cmd, "--features", &o.matching.features, selfcal::FeatureKindNames(),
+                "feature detector");
+  cmd->add_option("--detect-scale", a->detect_scale,
                   "detect features on the image resized by this factor (0.25-1; 0.75 halves the "
                   "feature time); 0: the method's default (sre 0.75, epipolar 1)")
       ->capture_default_str();
@@ -137,8 +144,8 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "window side (px) of the full-resolution Lucas-Kanade refinement of every "
                   "match; 0: keep the detector's positions")
       ->capture_default_str();
-  cmd->add_option("--mode", o.mode, "batch | incremental (per-epoch estimates in OUT/epochs.csv)")
-      ->capture_default_str();
+  AddEnumOption(cmd, "--mode", &o.mode, selfcal::RunModeNames(),
+                "batch | incremental (per-epoch estimates in OUT/epochs.csv)");
   a->sre_only->add_option("--constellations", o.constellations, "sre1,sre2 or one of them")
       ->capture_default_str();
   cmd->add_option("--free", o.free,
@@ -174,21 +181,17 @@ void AddSolveOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "random pixels after matching (e.g. 0.2)");
   cmd->add_option("--inject-seed", o.inject_seed, "random seed of --inject-outliers")
       ->capture_default_str();
-  a->sre_only
-      ->add_option("--nav-prior", o.solve.nav_prior,
-                   "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
-                   "white (independent per epoch)")
-      ->capture_default_str();
+  AddEnumOption(a->sre_only, "--nav-prior", &o.solve.nav_prior, selfcal::NavPriorNames(),
+                "navigation corrections' prior: gauss-markov (correlated, sigmas from nav0) | "
+                "white (independent per epoch)");
   a->sre_only->add_option(
       "--nav-error", o.nav_error,
       "navigation error model beyond nav0's std columns, repeatable: "
       "position_sigma_m=S[,S,S], position_tau_s=T, attitude_sigma_deg=S[,S,S], "
       "attitude_tau_s=T (defaults 0.4,0.3,0.8 m / 60 s, 0.02,0.02,0.05 deg / 100 s)");
-  a->sre_only
-      ->add_option("--focal-prior", o.focal_prior,
-                   "focal lengths' prior: structured (common scale, right/left ratio, pixel "
-                   "aspects) | independent")
-      ->capture_default_str();
+  AddEnumOption(a->sre_only, "--focal-prior", &o.focal_prior, selfcal::FocalPriorNames(),
+                "focal lengths' prior: structured (common scale, right/left ratio, pixel "
+                "aspects) | independent");
   cmd->add_flag("!--no-acceptance", o.acceptance,
                 "solve on all pairs and skip the do-no-harm test (calibration.json accepted: "
                 "false)");
@@ -228,7 +231,7 @@ void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
 
 void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
   selfcal::SelfCalibrationOptions& o = a->options;
-  cmd->add_option("--threads", o.matching.num_threads, "threads")->capture_default_str();
+  cmd->add_option("--threads", o.num_threads, "threads")->capture_default_str();
   cmd->add_flag("--force", o.force, "overwrite a non-empty --out");
   cmd->add_flag("--json", a->json, "print calibration.json to stdout");
   cmd->add_flag("-v,--verbose", o.verbose, "progress on stderr");

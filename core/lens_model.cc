@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
+#include <set>
+#include <string>
 
 #include "core/lens_models.h"
 
@@ -46,13 +49,24 @@ std::string SupportedLensModels() {
   return out;
 }
 
+std::string SupportedDistortionCounts() {
+  std::set<int> counts;
+  ForEachLensModel([&](auto m) {
+    if (decltype(m)::kOpenCVDistortion >= 0) counts.insert(decltype(m)::kOpenCVDistortion);
+  });
+  std::string out;
+  for (auto it = counts.begin(); it != counts.end(); ++it) {
+    if (it != counts.begin()) out += std::next(it) == counts.end() ? " or " : ", ";
+    out += std::to_string(*it);
+  }
+  return out;
+}
+
 const char* IntrinsicName(LensModel model, int index) {
   return VisitLensModel(model, [index](auto m) -> const char* {
     const auto& names = decltype(m)::kParamNames;
     return (index >= 0 && index < static_cast<int>(names.size())) ? names[index] : "?";
   });
 }
-
-const char* IntrinsicName(int index) { return IntrinsicName(LensModel::kOpenCV8, index); }
 
 }  // namespace stereocal

@@ -41,7 +41,6 @@ EpipolarSolveOptions MakeEpipolarSolveOptions(const SelfCalibrationOptions& opt)
   so.pixel_sigma = opt.solve.pixel_sigma;
   so.systematic_px = opt.solve.systematic_px;
   so.hold = opt.solve.hold_unsupported;
-  so.num_threads = opt.matching.num_threads;
   return so;
 }
 
@@ -84,7 +83,7 @@ EpipolarMatches MatchPairs(const SelfCalibrationOptions& opt, const StereoRig& r
     epochs[i].right_path = pairs[i].right_path;
   }
   EpipolarMatches m;
-  m.build = BuildStereoMatches(epochs, rig, opt.matching);
+  m.build = BuildStereoMatches(epochs, rig, opt.matching, opt.num_threads);
   if (opt.inject_outliers > 0)
     m.injected =
         OutlierInjector(opt.inject_outliers, opt.inject_seed, rig.left.width, rig.left.height)
@@ -113,11 +112,12 @@ struct EpipolarSolve {
 EpipolarSolve SolveMatches(const SelfCalibrationOptions& opt, const EpipolarSolveOptions& so,
                            const std::vector<StereoMatch>& matches, const StereoRig& initial) {
   EpipolarSolve out;
-  if (opt.mode == "batch")
-    out.solution = SolveEpipolar(matches, initial, so);
+  if (opt.mode == RunMode::kBatch)
+    out.solution = SolveEpipolar(matches, initial, so, opt.num_threads);
   else
     out.solution = SolveEpipolarIncremental(
-        matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); });
+        matches, initial, so, [&](const EpipolarEpoch& e) { out.estimates.push_back(e); },
+        opt.num_threads);
   out.rig = RigFromEpipolarState(initial, out.solution.x);
   return out;
 }
@@ -216,8 +216,8 @@ Observability EpipolarObservability(const EpipolarSolution& sol) {
 nlohmann::json EpipolarOptionsJson(const SelfCalibrationOptions& opt,
                                    const EpipolarSolveOptions& so, const EpipolarRunOptions& run,
                                    int frames, int pairs_used, int injected) {
-  nlohmann::json j = {{"mode", opt.mode},
-                      {"features", opt.matching.features},
+  nlohmann::json j = {{"mode", NameOf(RunModeNames(), opt.mode)},
+                      {"features", NameOf(FeatureKindNames(), opt.matching.features)},
                       {"detect_scale", opt.matching.detect_scale},
                       {"refine_window_px", opt.matching.refine_window_px},
                       {"free", opt.free},
@@ -272,9 +272,7 @@ std::string EpipolarEpochsCsv(const std::vector<EpipolarEpoch>& epochs,
 
 EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& requested,
                                                  const EpipolarRunOptions& run) {
-  SelfCalibrationOptions opt = requested;
-  if (opt.matching.detect_scale == 0) opt.matching.detect_scale = kEpipolarDetectScale;
-  opt.Check();
+  const SelfCalibrationOptions& opt = requested;
   if (run.max_pairs < 0 || run.max_pairs == 1) throw InputError("--max-pairs: must be 0 or >= 2");
   const Stopwatch total;
   CheckOutputFree(opt.out, opt.force);
@@ -288,7 +286,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   so.Check();
   // Batch: a few evenly spaced pairs suffice (EpipolarRunOptions); incremental follows every one.
   const std::vector<StereoPairFiles> pairs =
-      opt.mode == "batch" ? SelectEvenly(in.pairs, run.max_pairs) : in.pairs;
+      opt.mode == RunMode::kBatch ? SelectEvenly(in.pairs, run.max_pairs) : in.pairs;
   const EpipolarMatches matches = MatchPairs(opt, in.init.rig, pairs);
   const EpipolarSolve solved = SolveMatches(opt, so, matches.solve, in.init.rig);
   const EpipolarSolution& sol = solved.solution;
@@ -313,7 +311,7 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
                         {"independent_checks", checks_seconds},
                         {"total", total.Seconds()}};
   WriteSelfcalCalDir(opt, solved.rig, res.info,
-                     opt.mode == "incremental"
+                     opt.mode == RunMode::kIncremental
                          ? EpipolarEpochsCsv(solved.estimates, pairs, sol.free_params)
                          : std::string());
   ReportVerdict(res.acceptance, opt.init);

@@ -16,18 +16,25 @@
 
 namespace stereocal::selfcal {
 
+// Batch (one solve over the session) or incremental (per-epoch estimates in OUT/epochs.csv).
+enum class RunMode { kBatch, kIncremental };
+const OptionNames<RunMode>& RunModeNames();  // batch, incremental
+// The focal lengths' prior: structured (focal_prior.h) or independent sigmas.
+enum class FocalPriorForm { kStructured, kIndependent };
+const OptionNames<FocalPriorForm>& FocalPriorNames();  // structured, independent
+
 struct SelfCalibrationOptions {
-  std::string session;         // session folder
-  std::string init;            // initial CALDIR (e.g. the onshore reference)
-  std::string out;             // output CALDIR
-  std::string prior = "";      // CALDIR of the prior ("" = init), or "none"
-  std::string mode = "batch";  // batch | incremental
+  std::string session;     // session folder
+  std::string init;        // initial CALDIR (e.g. the onshore reference)
+  std::string out;         // output CALDIR
+  std::string prior = "";  // CALDIR of the prior ("" = init), or "none"
+  RunMode mode = RunMode::kBatch;
   std::string constellations = "sre1,sre2";
-  std::string free = "default";            // ParseFreeParams syntax
-  std::string focal_prior = "structured";  // structured (focal_prior.h) | independent
-  std::string robust = "cauchy:2";         // RobustLoss::Parse syntax
-  std::string temporal_gap = "auto";       // N or auto (motion >= min_motion_m)
-  double min_motion_m = 5.0;               // auto gap: median left-camera motion over the gap
+  std::string free = "default";  // ParseFreeParams syntax
+  FocalPriorForm focal_prior = FocalPriorForm::kStructured;
+  std::string robust = "cauchy:2";    // RobustLoss::Parse syntax
+  std::string temporal_gap = "auto";  // N or auto (motion >= min_motion_m)
+  double min_motion_m = 5.0;          // auto gap: median left-camera motion over the gap
   int max_auto_gap = 8;
   int frames = 0;                           // use the first N stereo pairs (0 = all)
   std::optional<double> pair_tolerance_ms;  // stereo pairing; default: session.yaml's, else 2 ms
@@ -42,6 +49,9 @@ struct SelfCalibrationOptions {
   bool acceptance = true;
   bool force = false;
   bool verbose = false;
+  // --threads: every parallel step of the run (features, matching, the solves); the library
+  // functions below take it as an argument (results do not depend on it).
+  int num_threads = 2;
   // --nav-error KEY=VALUES overrides of the navigation error model (NavErrorModel::Apply), in
   // order, after what nav0 states.
   std::vector<std::string> nav_error;
@@ -63,11 +73,12 @@ struct SelfCalibrationResult {
   SreSolution solution;
 };
 
-// Runs the whole pipeline and writes options.out. Errors: InputError (bad session/nav/init,
-// exit 2), RuntimeFailure (too few matched triplets in a named constellation, divergence: exit 1;
-// the last state then goes to OUT.failed/last_state.json, never to OUT). Too few triplets left
-// after the range and parallax gates is not an error: OUT then holds the initial calibration,
-// "not accepted" with the reason.
+// Runs the whole pipeline and writes options.out. `options` have passed Check() (the entry
+// point's, once: apps/cmd_selfcal.cc; nothing below checks them again). Errors: InputError (bad
+// session/nav/init, exit 2), RuntimeFailure (too few matched triplets in a named constellation,
+// divergence: exit 1; the last state then goes to OUT.failed/last_state.json, never to OUT). Too
+// few triplets left after the range and parallax gates is not an error: OUT then holds the initial
+// calibration, "not accepted" with the reason.
 SelfCalibrationResult RunSelfCalibration(const SelfCalibrationOptions& options);
 
 // The acceptance test's moves (acceptance.h rule 2): every coordinate of sol.support (focal

@@ -50,7 +50,7 @@ double Median(std::vector<double> v) {
 // determined (infinite sigma).
 std::array<SplitHalf, kNumFocalCoords> SolveHalf(const SreData& data, const std::vector<int>& rows,
                                                  const RigState& start, const Corrections& corr,
-                                                 const SreSolveOptions& o) {
+                                                 const SreSolveOptions& o, int num_threads) {
   SreData half = data;
   half.triplets.clear();
   for (int i : rows) half.triplets.push_back(data.triplets[i]);
@@ -59,7 +59,7 @@ std::array<SplitHalf, kNumFocalCoords> SolveHalf(const SreData& data, const std:
     h.rows = static_cast<int>(rows.size());
     h.sigma = std::numeric_limits<double>::infinity();
   }
-  const SreSolution hs = SolveSreUnheld(half, start, o, true, &corr);
+  const SreSolution hs = SolveSreUnheld(half, start, o, num_threads, true, &corr);
   const Eigen::Vector4d coords = FocalCoords(hs.state, o.prior.mean);
   for (int c = 0; c < kNumFocalCoords; ++c) {
     Eigen::VectorXd g, d;
@@ -161,7 +161,7 @@ std::string HeldWords(const SreSolveOptions& round) {
 }  // namespace
 
 std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolution& sol,
-                                              const SreSolveOptions& o,
+                                              const SreSolveOptions& o, int num_threads,
                                               std::vector<CoordinateSupport>* support) {
   std::vector<int> near, far;
   const double threshold = CutAtDepth(data, sol, o, &near, &far);
@@ -174,8 +174,8 @@ std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolu
   for (int r = 0; r < kNumFocalCoords; ++r) {
     std::array<SplitHalf, kNumFocalCoords> below, above;
     try {
-      below = SolveHalf(data, near, start, sol.nav_corrections, round);
-      above = SolveHalf(data, far, start, sol.nav_corrections, round);
+      below = SolveHalf(data, near, start, sol.nav_corrections, round, num_threads);
+      above = SolveHalf(data, far, start, sol.nav_corrections, round, num_threads);
     } catch (const RuntimeFailure& e) {  // too few triplets in a half, or its solve diverged
       if (r == 0) return {NotTested(e.what())};
       break;

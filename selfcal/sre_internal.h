@@ -91,7 +91,7 @@ Built Build(const SreData& data, RigState* s, Corrections* corr, const Selection
             const FreeLayout& layout, const SreSolveOptions& o);
 // Gauss-Newton information at the solution (SolveInformation); false when it cannot be evaluated.
 bool EvaluateInformation(ceres::Problem& P, const Built& b, const FreeLayout& layout,
-                         const SreSolveOptions& o, SolveInformation* out);
+                         int num_threads, SolveInformation* out);
 
 // Prior sigma of a parameter (its individual sigma) or of a focal coordinate.
 double PriorSigmaOf(const SreSolveOptions& o, const std::string& name);
@@ -103,7 +103,8 @@ void CoordinateVectors(const SreSolution& sol, const std::string& name, Eigen::V
 // covariance and observability too; start_corrections: the navigation corrections to start from
 // (none: zero).
 SreSolution SolveSreUnheld(const SreData& data, const RigState& init, const SreSolveOptions& o,
-                           bool uncertainty = true, const Corrections* start_corrections = nullptr);
+                           int num_threads, bool uncertainty = true,
+                           const Corrections* start_corrections = nullptr);
 
 // The focal coordinates `held` holds and `before` did not, moved to the prior mean in *start.
 void MoveHeldFocalToPrior(const SreSolveOptions& before, const SreSolveOptions& held,
@@ -119,7 +120,7 @@ void MoveHeldFocalToPrior(const SreSolveOptions& before, const SreSolveOptions& 
 // last round that tested it. Never throws for too little data: the note says why it was not
 // tested.
 std::vector<CoordinateSplit> FocalDepthSplits(const SreData& data, const SreSolution& sol,
-                                              const SreSolveOptions& o,
+                                              const SreSolveOptions& o, int num_threads,
                                               std::vector<CoordinateSupport>* support);
 
 }  // namespace stereocal::selfcal::sre_internal

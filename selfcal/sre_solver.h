@@ -16,6 +16,7 @@
 #include "selfcal/estimator.h"
 #include "selfcal/focal_prior.h"
 #include "selfcal/nav_error.h"
+#include "selfcal/option_names.h"
 #include "selfcal/rig_state.h"
 #include "selfcal/uncertainty.h"
 
@@ -59,6 +60,10 @@ struct PriorSpec {
   FocalPrior focal;
 };
 
+// The navigation corrections' prior (SreSolveOptions::nav_prior).
+enum class NavPriorForm { kGaussMarkov, kWhite };
+const OptionNames<NavPriorForm>& NavPriorNames();  // gauss-markov, white
+
 struct SreSolveOptions {
   std::vector<std::string> free_params;  // names (rig_state.h); default: ParseFreeParams("default")
   PriorSpec prior;
@@ -72,7 +77,7 @@ struct SreSolveOptions {
   // The corrections' prior: "gauss-markov" (nav_error: one correlated process over the session,
   // NavPriorCost chain) or "white" (independent per epoch, nav_position_sigma and
   // nav_attitude_sigma_deg per axis; the earlier model, kept for the ablation).
-  std::string nav_prior = "gauss-markov";
+  NavPriorForm nav_prior = NavPriorForm::kGaussMarkov;
   NavErrorModel nav_error;
   double nav_position_sigma = 0.15;      // m per axis ("white")
   double nav_attitude_sigma_deg = 0.01;  // deg per axis ("white")
@@ -84,7 +89,6 @@ struct SreSolveOptions {
   double max_relative_sigma =
       0.2;                   // sigma of the log range ratio above this: near-parallel rays, dropped
   int max_iterations = 100;  // LM iterations per solve
-  int num_threads = 2;
   RobustStages stages;  // solves with refreshed weights, their residual gate and inlier threshold
   // Triplets whose pairs are off their epipolar planes are left out (sre_cost.h
   // TripletEpipolarPx; the scale restraint triangulates inside the plane and does not see such an
@@ -188,7 +192,8 @@ class SolveFailure : public RuntimeFailure {
 // Batch solve. Throws SolveFailure on divergence, InsufficientData when a constellation in use
 // has too few triplets left after the range and parallax gates (named), InputError on bad
 // options.
-SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options);
+SreSolution SolveSre(const SreData& data, const RigState& init, const SreSolveOptions& options,
+                     int num_threads);
 
 // Incremental: epoch by epoch (triplets with epoch <= k), each solve warm-started from the last
 // with at most options.max_iterations iterations and weights refreshed per epoch. `on_epoch` gets
@@ -200,7 +205,8 @@ struct EpochEstimate {
 };
 SreSolution SolveSreIncremental(const SreData& data, const RigState& init,
                                 const SreSolveOptions& options,
-                                const std::function<void(const EpochEstimate&)>& on_epoch);
+                                const std::function<void(const EpochEstimate&)>& on_epoch,
+                                int num_threads);
 
 // Raw residuals of the data at a state (for tests and reports): SRE per triplet, coplanarity per
 // stereo match; NaN where outside the domain.

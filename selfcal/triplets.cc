@@ -25,12 +25,16 @@
 
 namespace stereocal::selfcal {
 
+const OptionNames<FeatureKind>& FeatureKindNames() {
+  static const OptionNames<FeatureKind> names = {
+      {"sift", FeatureKind::kSift}, {"orb", FeatureKind::kOrb}, {"akaze", FeatureKind::kAkaze}};
+  return names;
+}
+
 void MatchingOptions::Check() const {
-  if (features != "sift" && features != "orb" && features != "akaze")
-    throw InputError("--features: '" + features + "' is not sift, orb or akaze");
   if (!(ratio > 0 && ratio <= 1)) throw InputError("selfcal: ratio must be in (0, 1]");
   if (max_features < 10) throw InputError("selfcal: max_features must be >= 10");
-  if (detect_scale != 0 && !(detect_scale >= 0.25 && detect_scale <= 1))
+  if (!(detect_scale >= 0.25 && detect_scale <= 1))
     throw InputError("--detect-scale: must be in [0.25, 1] (or 0: the method's default)");
   if (refine_window_px != 0 && (refine_window_px < 5 || refine_window_px > 61))
     throw InputError("--refine-window: must be 0 (off) or 5-61 px");
@@ -48,8 +52,6 @@ constexpr int kFlannChecks = 32;
 }  // namespace
 
 namespace triplets_internal {
-
-double DetectScale(const MatchingOptions& o) { return o.detect_scale > 0 ? o.detect_scale : 1.0; }
 
 namespace {
 
@@ -157,7 +159,7 @@ std::vector<bool> RefineSubpixel(const cv::Mat& from, const cv::Mat& to,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   // The detector's position error grows with its scale; beyond this the patch has locked onto
   // something else (a repeated texture, the other side of an edge).
-  const double max_shift = kRefineMaxShiftPx / DetectScale(o);
+  const double max_shift = kRefineMaxShiftPx / o.detect_scale;
   for (size_t k = 0; k < p_from.size(); ++k) {
     const Eigen::Vector2d q(b[k].x, b[k].y);
     ok[k] = status[k] != 0 && std::isfinite(q.x()) && std::isfinite(q.y()) &&
@@ -236,7 +238,6 @@ namespace {
 
 using triplets_internal::Bucket;
 using triplets_internal::Candidate;
-using triplets_internal::DetectScale;
 using triplets_internal::EpipolarGate;
 using triplets_internal::Features;
 using triplets_internal::FundamentalInliers;
@@ -260,15 +261,15 @@ Features Detect(const std::string& path, const CameraModel& cam, const MatchingO
     throw FileError(path, s.str());
   }
   cv::Ptr<cv::Feature2D> det;
-  if (o.features == "sift")
+  if (o.features == FeatureKind::kSift)
     det = cv::SIFT::create(o.max_features);
-  else if (o.features == "orb")
+  else if (o.features == FeatureKind::kOrb)
     det = cv::ORB::create(o.max_features);
   else
     det = cv::AKAZE::create();
   std::vector<cv::KeyPoint> kp;
   cv::Mat desc;
-  const double scale = DetectScale(o);
+  const double scale = o.detect_scale;
   if (scale < 1) {
     cv::Mat small;
     cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);
@@ -328,7 +329,7 @@ std::shared_ptr<cv::flann::Index> BuildIndex(const cv::Mat& desc, const Matching
   if (desc.rows < 2) return nullptr;
   std::lock_guard<std::mutex> lock(FlannSeedMutex());
   cvflann::seed_random(1);
-  if (o.features == "sift")
+  if (o.features == FeatureKind::kSift)
     return std::make_shared<cv::flann::Index>(desc, cv::flann::KDTreeIndexParams(kKdTrees));
   return std::make_shared<cv::flann::Index>(desc, cv::flann::LshIndexParams(6, 20, 1));
 }
@@ -381,11 +382,12 @@ PairMap VerifiedPair(const Features& a, const Features& b, const MatchingOptions
 // Features once per image (2 per epoch: left, right), in parallel over images; adds their count
 // to *total and the time taken to *seconds.
 std::vector<Features> DetectAll(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                const MatchingOptions& o, long* total, double* seconds) {
+                                const MatchingOptions& o, int num_threads, long* total,
+                                double* seconds) {
   const Stopwatch watch;
   const int n = static_cast<int>(epochs.size());
   std::vector<Features> feats(2 * n);
-  ParallelForOpenCv(2 * n, o.num_threads, [&](int i) {
+  ParallelForOpenCv(2 * n, num_threads, [&](int i) {
     try {
       const int e = i / 2, cam = i % 2;
       feats[i] = Detect(cam == 0 ? epochs[e].left_path : epochs[e].right_path,
@@ -425,10 +427,10 @@ RefinedRight RefineStereo(const Features& L, const Features& R, const PairMap& s
 // refined (RefineStereo), in left-keypoint order within an epoch so that the result does not
 // depend on thread timing.
 std::vector<StereoMatch> PairEpochs(const std::vector<Features>& feats, const MatchingOptions& o,
-                                    const Eigen::Matrix3d* F_rig) {
+                                    const Eigen::Matrix3d* F_rig, int num_threads) {
   const int n = static_cast<int>(feats.size() / 2);
   std::vector<RefinedRight> right(n);
-  ParallelForOpenCv(n, o.num_threads, [&](int k) {
+  ParallelForOpenCv(n, num_threads, [&](int k) {
     right[k] = RefineStereo(feats[2 * k], feats[2 * k + 1],
                             VerifiedPair(feats[2 * k], feats[2 * k + 1], o, F_rig), o);
   });
@@ -452,14 +454,15 @@ struct TripletPairs {
 
 TripletPairs MatchTripletPairs(const std::vector<Features>& feats, int gap,
                                const bool (&constellations)[kNumConstellations],
-                               const MatchingOptions& o, const Eigen::Matrix3d& F_rig) {
+                               const MatchingOptions& o, const Eigen::Matrix3d& F_rig,
+                               int num_threads) {
   const int n = static_cast<int>(feats.size() / 2);
   auto L = [&](int e) -> const Features& { return feats[2 * e]; };
   auto R = [&](int e) -> const Features& { return feats[2 * e + 1]; };
   TripletPairs p{std::vector<PairMap>(n), std::vector<RefinedRight>(n), std::vector<PairMap>(n),
                  std::vector<PairMap>(n)};
   // Jobs: 0..n-1 stereo, n..2n-1 left temporal, 2n..3n-1 right temporal.
-  ParallelForOpenCv(3 * n, o.num_threads, [&](int job) {
+  ParallelForOpenCv(3 * n, num_threads, [&](int job) {
     const int k = job % n, kind = job / n;
     if (kind == 0) {
       p.stereo[k] = VerifiedPair(L(k), R(k), o, &F_rig);
@@ -558,30 +561,29 @@ void AddTriplet(const RefinedTriplet& r, Constellation c, int k, const TripletIm
 }  // namespace
 
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                    const MatchingOptions& o) {
-  o.Check();
+                                    const MatchingOptions& o, int num_threads) {
   StereoMatchBuild out;
   const std::vector<Features> feats =
-      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+      DetectAll(epochs, rig, o, num_threads, &out.features_total, &out.features_seconds);
   const Stopwatch watch;
   const Eigen::Matrix3d F_rig = RigFundamental(rig);
-  out.matches = PairEpochs(feats, o, &F_rig);
+  out.matches = PairEpochs(feats, o, &F_rig, num_threads);
   out.matching_seconds = watch.Seconds();
   return out;
 }
 
 std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
-                                       const MatchingOptions& o, double* seconds) {
-  o.Check();
+                                       const MatchingOptions& o, int num_threads, double* seconds) {
   const Stopwatch watch;
   long total = 0;
   double detect_seconds = 0;
-  const std::vector<Features> feats = DetectAll(epochs, rig, o, &total, &detect_seconds);
+  const std::vector<Features> feats =
+      DetectAll(epochs, rig, o, num_threads, &total, &detect_seconds);
   // No gate against the rig's epipolar geometry: the held-out test compares two calibrations and
   // must not keep only the matches that one of them already explains.
   std::vector<HeldOutMatch> out;
-  for (const StereoMatch& m : PairEpochs(feats, o, nullptr))
+  for (const StereoMatch& m : PairEpochs(feats, o, nullptr, num_threads))
     out.push_back({frame[m.epoch], m.ql, m.qr});
   if (seconds) *seconds = watch.Seconds();
   return out;
@@ -589,8 +591,7 @@ std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
 
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
-                           const MatchingOptions& o) {
-  o.Check();
+                           const MatchingOptions& o, int num_threads) {
   TripletBuild out;
   const int n = static_cast<int>(epochs.size());
   if (gap < 1 || gap >= n) {
@@ -600,14 +601,15 @@ TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoR
     throw InputError(s.str());
   }
   const std::vector<Features> feats =
-      DetectAll(epochs, rig, o, &out.features_total, &out.features_seconds);
+      DetectAll(epochs, rig, o, num_threads, &out.features_total, &out.features_seconds);
   const Stopwatch watch;
-  const TripletPairs pairs = MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig));
+  const TripletPairs pairs =
+      MatchTripletPairs(feats, gap, constellations, o, RigFundamental(rig), num_threads);
   // Each (epoch, constellation) on its own (the third pair's RANSAC and the refinement are most of
   // the work), then added in epoch order, so the triplet order does not follow thread timing.
   const int jobs = (n - gap) * kNumConstellations;
   std::vector<EpochTriplets> built(jobs);
-  ParallelForOpenCv(jobs, o.num_threads, [&](int job) {
+  ParallelForOpenCv(jobs, num_threads, [&](int job) {
     const int k = gap + job / kNumConstellations, c = job % kNumConstellations;
     if (constellations[c])
       built[job] = ConstellationTriplets(static_cast<Constellation>(c), k, gap, feats, pairs, o);

@@ -10,19 +10,23 @@
 
 #include "core/camera_model.h"
 #include "selfcal/acceptance.h"
+#include "selfcal/option_names.h"
 #include "selfcal/sre_solver.h"
 
 namespace stereocal::selfcal {
 
+// The feature detector (MatchingOptions::features).
+enum class FeatureKind { kSift, kOrb, kAkaze };
+const OptionNames<FeatureKind>& FeatureKindNames();  // sift, orb, akaze
+
 struct MatchingOptions {
-  std::string features = "sift";  // sift | orb | akaze
-  int max_features = 3000;        // per image (sift, orb)
+  FeatureKind features = FeatureKind::kSift;
+  int max_features = 3000;  // per image (sift, orb)
   // Features are detected on the image resized by this factor (area averaging) and their
   // positions mapped back to full-resolution pixels: SIFT's cost scales with the pixel count (its
   // first octave doubles the image), so 0.75 halves it (docs/selfcal.md "Speed"). 1: full size.
-  // 0: the method's default, set by the calibrators (kSreDetectScale, kEpipolarDetectScale); the
-  // builders below take 0 as full size.
-  double detect_scale = 0;
+  // The methods' defaults (kSreDetectScale, kEpipolarDetectScale) are chosen by the command line.
+  double detect_scale = 1.0;
   // Every match is refined at full resolution by Lucas-Kanade (OpenCV, one pyramid level): the
   // common image's keypoint stays, the other images' points move to where its patch is
   // (docs/selfcal.md "Sub-pixel refinement"). Detector keypoints are only as exact as their scale,
@@ -34,8 +38,7 @@ struct MatchingOptions {
   double epipolar_threshold_px = 2.0;  // stereo matches vs the current calibration (undistorted px)
   int bucket_px = 64;                  // cell size of the spatial bucketing (common image)
   int per_cell = 1;                    // triplets kept per cell and constellation and epoch
-  int num_threads = 2;
-  void Check() const;  // throws InputError
+  void Check() const;                  // throws InputError
 };
 
 // The methods' default detection scales (campaign of docs/selfcal.md "Sub-pixel refinement"):
@@ -71,13 +74,15 @@ struct TripletBuild {
 // frame[i] is epochs[i]'s stereo pair index (the test's cluster).
 std::vector<HeldOutMatch> MatchHeldOut(const std::vector<StereoEpoch>& epochs,
                                        const std::vector<int>& frame, const StereoRig& rig,
-                                       const MatchingOptions& options, double* seconds = nullptr);
+                                       const MatchingOptions& options, int num_threads,
+                                       double* seconds = nullptr);
 
-// Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable images or images
-// whose size differs from the rig's.
+// The builders below take `options` as MatchingOptions::Check accepted them (the entry point
+// checks once). Constellations: which of SRE1/SRE2 to build. Throws InputError for unreadable
+// images or images whose size differs from the rig's.
 TripletBuild BuildTriplets(const std::vector<StereoEpoch>& epochs, const StereoRig& rig, int gap,
                            const bool (&constellations)[kNumConstellations],
-                           const MatchingOptions& options);
+                           const MatchingOptions& options, int num_threads);
 
 // Stereo matches only (the epipolar self-calibration): the same features, ratio test, mutual
 // check, epipolar check against the rig and fundamental-matrix RANSAC as the triplets' stereo
@@ -88,6 +93,6 @@ struct StereoMatchBuild {
   double features_seconds = 0, matching_seconds = 0;
 };
 StereoMatchBuild BuildStereoMatches(const std::vector<StereoEpoch>& epochs, const StereoRig& rig,
-                                    const MatchingOptions& options);
+                                    const MatchingOptions& options, int num_threads);
 
 }  // namespace stereocal::selfcal

@@ -36,15 +36,14 @@ Acceptance Run(double nav_scale) {
   o.prior.mean = init;
   for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, init);
   o.prior.focal = MakeFocalPrior(init, {0, 0, 0, 0});
-  o.nav_prior = "gauss-markov";
+  o.nav_prior = NavPriorForm::kGaussMarkov;
   o.nav_error.position_sigma_m = {0.1, 0.1, 0.1};
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
   // What the corrections absorb, by statistics alone: with the systematic floor the common scale
   // of this sideways synthetic rig is held at the prior either way (focal_prior_test.cc).
   o.systematic_px = 0;
-  o.num_threads = 1;
-  const SreSolution sol = SolveSre(syn.data, init, o);
+  const SreSolution sol = SolveSre(syn.data, init, o, 1);
   // Held out: stereo matches of other landmarks (another seed), never seen by the solve.
   so.seed = 77;
   const Synthetic other = MakeSynthetic(rig, so);

@@ -34,12 +34,11 @@ SreSolveOptions Options(const RigState& prior) {
   o.prior.mean = prior;
   for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, prior);
   o.prior.focal = MakeFocalPrior(prior, {0, 0, 0, 0});
-  o.nav_prior = "white";
+  o.nav_prior = NavPriorForm::kWhite;
   o.nav_position_sigma = 0.02;
   o.nav_attitude_sigma_deg = 0.005;
   o.pixel_sigma = 0.3;
   o.motion_sigma = 0.015;
-  o.num_threads = 1;
   return o;
 }
 
@@ -145,7 +144,7 @@ TEST_CASE("A held common focal scale stays at the prior while the ratio is recov
   SreSolveOptions o = Options(prior);
   o.hold_unsupported = false;
   o.prior.focal.held[0] = true;  // focal.scale
-  const SreSolution sol = SolveSre(syn.data, prior, o);
+  const SreSolution sol = SolveSre(syn.data, prior, o, 1);
   const Eigen::Vector4d est = FocalCoords(sol.state, prior), tru = FocalCoords(truth, prior);
   INFO("est " << est.transpose() << " truth " << tru.transpose());
   CHECK(std::abs(est[0]) < 1e-6);                                 // scale held at the prior
@@ -164,7 +163,7 @@ TEST_CASE("What the data cannot see is held at the prior and reported with the p
   const SyntheticOptions so = Voyage(40);
   const Synthetic syn = MakeSynthetic(rig, so);
   const SreSolveOptions o = Options(prior);
-  const SreSolution sol = SolveSre(syn.data, prior, o);
+  const SreSolution sol = SolveSre(syn.data, prior, o, 1);
   REQUIRE(!sol.support.empty());
   int held = 0;
   for (const CoordinateSupport& c : sol.support) {
@@ -194,7 +193,7 @@ TEST_CASE("The systematic keypoint floor does not average out and holds what onl
     SreSolveOptions o = Options(prior);
     o.systematic_px = systematic_px;
     o.depth_split = false;  // the floor alone (the split has its own tests below)
-    return SolveSre(MakeSynthetic(rig, so).data, prior, o);
+    return SolveSre(MakeSynthetic(rig, so).data, prior, o, 1);
   };
   auto find = [](const SreSolution& s, const std::string& name) {
     for (const CoordinateSupport& c : s.support)
@@ -249,8 +248,8 @@ TEST_CASE("The depth split finds a planted depth-dependent focal error and holds
   // focal.scale of the true rig relative to the prior (what an unbiased half should find).
   const double true_scale = FocalCoords(truth, prior)[0];
   constexpr double kPlant = 0.03;  // near triplets made with focal lengths 3 % long
-  const SreSolution clean = SolveSre(Planted(rig, 1.0), prior, SplitOptions(prior));
-  const SreSolution planted = SolveSre(Planted(rig, 1 + kPlant), prior, SplitOptions(prior));
+  const SreSolution clean = SolveSre(Planted(rig, 1.0), prior, SplitOptions(prior), 1);
+  const SreSolution planted = SolveSre(Planted(rig, 1 + kPlant), prior, SplitOptions(prior), 1);
   for (const SreSolution* s : {&clean, &planted}) {
     REQUIRE(s->depth_split.size() == kNumFocalCoords);  // every focal coordinate tested
     const CoordinateSplit& d = s->depth_split[0];
