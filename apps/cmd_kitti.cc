@@ -1,5 +1,7 @@
 // stereocal import-kitti --drive DIR --out SESSION [--pair grey|colour] [--frames A:B]
-// [--calib-out CALDIR] [--force]. Logic in core/kitti_*.cc (docs/kitti.md).
+// [--calib-out CALDIR] [--layout auto|sync|extract] [--oxts-timing nominal]
+// [--lidar-timing image-index] [--oxts-offset-ms MS] [--force]. Logic in core/kitti_*.cc
+// (docs/kitti.md).
 #include <iostream>
 #include <memory>
 
@@ -12,7 +14,8 @@ namespace stereocal::apps {
 void AddImportKittiCommand(CLI::App& root, Runner* run) {
   CLI::App* cmd = root.add_subcommand(
       "import-kitti",
-      "KITTI raw drive (DATE_drive_NNNN_sync folder) -> session folder with nav0 (OXTS) and "
+      "KITTI raw drive (DATE_drive_NNNN_sync or _extract folder) -> session folder with nav0 "
+      "(OXTS) and "
       "lidar0 (Velodyne depth maps); optionally the drive's rectified calibration as a CALDIR");
   auto opt = std::make_shared<kitti::ImportOptions>();
   cmd->add_option("--drive", opt->drive,
@@ -25,6 +28,21 @@ void AddImportKittiCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--frames", opt->frames, "A:B: KITTI frame numbers A to B, both included");
   cmd->add_option("--calib-out", opt->calib_out,
                   "also write the pair's rectified calibration (P_rect) as a CALDIR");
+  cmd->add_option("--layout", opt->layout,
+                  "sync (rectified images) or extract (raw images, rectified at import); auto: "
+                  "from the folder's name, else the first image's size")
+      ->check(CLI::IsMember({"auto", "sync", "extract"}))
+      ->capture_default_str();
+  cmd->add_option("--oxts-timing", opt->oxts_timing,
+                  "extract drive without oxts/timestamps.txt: nominal = packet i at the first "
+                  "left image's time + i * 10 ms")
+      ->check(CLI::IsMember({"nominal"}));
+  cmd->add_option("--lidar-timing", opt->lidar_timing,
+                  "extract drive without velodyne_points/timestamps.txt: image-index = scan i at "
+                  "left image i's time")
+      ->check(CLI::IsMember({"image-index"}));
+  cmd->add_option("--oxts-offset-ms", opt->oxts_offset_ms,
+                  "added to every OXTS time (a measured clock offset, docs/kitti.md)");
   cmd->add_flag("--force", opt->force, "replace a non-empty --out / --calib-out");
   cmd->callback([run, opt] {
     *run = [opt] {

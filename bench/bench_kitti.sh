@@ -8,8 +8,10 @@
 #
 #   bench/bench_kitti.sh DRIVE_DIR [--build B] [--work W] [--pair grey|colour] [--frames A:B]
 #                        [--eval-frames N] [--runs "unchanged yaw0.05 ..."] [--json OUT]
+#                        [--import-args "--oxts-timing nominal ..."]
 #
-# DRIVE_DIR: a DATE_drive_NNNN_sync folder (docs/kitti.md). --build: build folder (default
+# DRIVE_DIR: a DATE_drive_NNNN_sync or _extract folder (docs/kitti.md); --import-args: more
+# import-kitti options (an extract drive's timing assumptions), passed as they are. --build: build folder (default
 # build); --work: work folder (default B/bench/kitti/DRIVE-PAIR[-A_B]); inputs already in it are
 # kept (delete a run's folder to redo it). --frames: KITTI frames A to B (default all);
 # --eval-frames: pairs the LiDAR evaluation uses, evenly spaced (default 20; 0 = all, ~8 min per
@@ -30,7 +32,8 @@ FRAMES=""
 EVAL_FRAMES=20
 RUNS=""
 JSON=""
-usage="usage: bench_kitti.sh DRIVE_DIR [--build B] [--work W] [--pair grey|colour] [--frames A:B] [--eval-frames N] [--runs \"...\"] [--json OUT]"
+IMPORT_ARGS=""
+usage="usage: bench_kitti.sh DRIVE_DIR [--build B] [--work W] [--pair grey|colour] [--frames A:B] [--eval-frames N] [--runs \"...\"] [--json OUT] [--import-args \"...\"]"
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift ;;
@@ -40,6 +43,7 @@ while [ $# -gt 0 ]; do
     --eval-frames) EVAL_FRAMES="$2"; shift ;;
     --runs) RUNS="$2"; shift ;;
     --json) JSON="$2"; shift ;;
+    --import-args) IMPORT_ARGS="$2"; shift ;;
     -*) echo "bench_kitti: unknown option $1; $usage" >&2; exit 2 ;;
     *) [ -z "$DRIVE" ] || { echo "bench_kitti: one DRIVE_DIR only; $usage" >&2; exit 2; }
        DRIVE="$1" ;;
@@ -57,13 +61,15 @@ WORK="${WORK:-$BUILD/bench/kitti/$tag}"
 mkdir -p "$WORK/runs"
 WORK="$(cd "$WORK" && pwd)"
 echo "cores: $(nproc), load: $(cut -d' ' -f1-3 /proc/loadavg), drive: $DRIVE, pair: $PAIR," \
-  "frames: ${FRAMES:-all}, eval frames: $EVAL_FRAMES, work: $WORK" >&2
+  "frames: ${FRAMES:-all}, eval frames: $EVAL_FRAMES, import args: ${IMPORT_ARGS:-none}," \
+  "work: $WORK" >&2
 
 # The unchanged session and the drive's calibration (the initial CALDIR of every run).
 if [ ! -f "$WORK/cal/calibration.json" ]; then
   rc=0
+  # shellcheck disable=SC2086  # IMPORT_ARGS: several options, split on purpose
   "$CLI" import-kitti --drive "$DRIVE" --out "$WORK/session" --calib-out "$WORK/cal" --pair "$PAIR" \
-    ${FRAMES:+--frames "$FRAMES"} --force > "$WORK/import.log" 2>&1 || rc=$?
+    ${FRAMES:+--frames "$FRAMES"} $IMPORT_ARGS --force > "$WORK/import.log" 2>&1 || rc=$?
   if [ "$rc" != 0 ]; then  # import-kitti's exit code: 2 for a bad drive, 1 for a failure
     echo "bench_kitti: import-kitti failed (exit $rc): $(tail -n 1 "$WORK/import.log")" >&2
     exit "$rc"

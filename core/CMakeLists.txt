@@ -5,7 +5,7 @@
 add_library(stereocal_core STATIC
   atomic_file.cc calibration_io.cc calibration_io_convert.cc calibration_io_kalibr.cc
   calibration_io_npz.cc calibration_io_opencv.cc calibration_io_ros.cc calibration_json.cc
-  camera_model.cc json_fields.cc lens_model.cc navigation.cc rectify.cc kitti_calibration.cc kitti_import.cc
+  camera_model.cc json_fields.cc lens_model.cc navigation.cc rectify.cc kitti_calibration.cc kitti_import.cc kitti_extract.cc
   kitti_streams.cc parallel.cc pfm.cc python_literal.cc rigid3.cc session.cc session_inspect.cc
   version.cc)
 target_include_directories(stereocal_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,14 @@ Pair ParsePair(const std::string& text);  // "grey" | "colour"; InputError other
 // The KITTI camera numbers (image_0N) of the left and right camera.
 std::array<int, 2> PairCameras(Pair pair);
 
+// One unrectified camera of calib_cam_to_cam.txt (an extract drive's images are in its frame).
+struct RawCamera {
+  int width = 0, height = 0;                             // S_0N
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();       // K_0N
+  std::array<double, 5> d{};                             // D_0N: k1 k2 p1 p2 k3 (OpenCV's order)
+  Eigen::Matrix3d r_rect = Eigen::Matrix3d::Identity();  // R_rect_0N: rectified from raw
+};
+
 // The three calibration files of a drive, as KITTI writes them.
 struct CalibrationFiles {
   std::string dir;  // where the calib_*.txt files were found
@@ -31,6 +40,10 @@ struct CalibrationFiles {
   std::array<Eigen::Matrix<double, 3, 4>, 4> p_rect;  // P_rect_00 .. P_rect_03
   Rigid3 cam0_from_velo;                              // calib_velo_to_cam.txt (unrectified cam0)
   Rigid3 velo_from_imu;                               // calib_imu_to_velo.txt
+  // Camera N's raw calibration, when the file has all of S_0N, K_0N, D_0N and R_rect_0N; the
+  // message names the first key missing otherwise (used by the extract layout only).
+  std::array<std::optional<RawCamera>, 4> raw;
+  std::array<std::string, 4> raw_missing;
 };
 
 // The folder holding calib_cam_to_cam.txt: the drive folder itself, else its parent (a KITTI
@@ -85,6 +98,10 @@ NavSample NavSampleFromOxts(const OxtsPacket& packet, int64_t t_ns);
 
 // A Velodyne scan (velodyne_points/data/NNNNNNNNNN.bin): float32 x, y, z, reflectance per point.
 std::vector<Eigen::Vector3d> ReadVelodyneScan(const std::string& path);
+// The same as text (an extract download's NNNNNNNNNN.txt): "x y z reflectance" per line.
+std::vector<Eigen::Vector3d> ReadVelodyneTextScan(const std::string& path);
+// By the file's extension: .bin or .txt; InputError naming the file otherwise.
+std::vector<Eigen::Vector3d> ReadVelodyneFile(const std::string& path);
 // KITTI's depth-benchmark encoding of the scan seen from the left camera: row-major, width x
 // height, value = depth along the camera's z [m] * kDepthScale (rounded), 0 where no point; of
 // several points on one pixel the nearest is kept.
@@ -108,18 +125,32 @@ double Median(std::vector<double> values);
 
 // stereocal import-kitti.
 struct ImportOptions {
-  std::string drive;  // the DATE_drive_NNNN_sync folder
+  std::string drive;  // the DATE_drive_NNNN_sync or DATE_drive_NNNN_extract folder
   std::string out;    // session folder
   std::string pair = "grey";
   std::string frames;     // "A:B" (KITTI frame numbers, both included) or "" for all
   std::string calib_out;  // CALDIR, or "" for none
+  // "auto" (from the folder's name, else the first left image's size), "sync" or "extract".
+  std::string layout = "auto";
+  // Extract drives without oxts/timestamps.txt: "nominal" places packet i at the first left
+  // image's time + i * 10 ms; "" refuses such a drive.
+  std::string oxts_timing;
+  // Extract drives without velodyne_points/timestamps.txt: "image-index" gives scan i frame i's
+  // left-image time; "" refuses such a drive.
+  std::string lidar_timing;
+  double oxts_offset_ms = 0;  // added to every OXTS time (a measured clock offset)
   bool force = false;
   void Check() const;  // InputError on a bad value
 };
 
 // What the import measured, for the command's output and docs/kitti.md.
 struct ImportReport {
+  std::string layout;  // "sync" | "extract"
+  std::string timing;  // how the OXTS and Velodyne streams were timed (the assumptions)
   int frames = 0, lidar_scans = 0;
+  std::vector<int> frames_left_out;  // extract: frames with an image missing
+  int oxts_packets = 0;
+  double oxts_max_gap_ms = 0;  // the largest interval between successive nav0 samples
   double max_pair_dt_ms = 0, pair_tolerance_ms = 0;
   double lidar_minus_left_ms_median = 0;  // velodyne timestamps.txt against the left images
   double nav_minus_left_ms_max_abs = 0;   // oxts timestamps.txt against the left images

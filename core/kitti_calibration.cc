@@ -1,5 +1,6 @@
 // KITTI's calibration files (calib_cam_to_cam.txt, calib_velo_to_cam.txt, calib_imu_to_velo.txt)
 // and the frames derived from them (docs/kitti.md "Frames").
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -95,6 +96,36 @@ Eigen::Matrix<double, 3, 4> ProjectionMatrix(const KeyFile& f, const std::string
   return p;
 }
 
+// Camera N's S_0N, K_0N, D_0N, R_rect_0N when the file has them all (a sync drive's fixture may
+// not: only the extract layout needs them).
+void ReadRawCameras(const KeyFile& cam, CalibrationFiles* c) {
+  for (int n = 0; n < 4; ++n) {
+    const std::string suffix = "0" + std::to_string(n);
+    std::string missing;
+    for (const std::string key : {"S_", "K_", "D_", "R_rect_"}) {
+      if (missing.empty() && !cam.values.count(key + suffix)) missing = key + suffix;
+    }
+    if (!missing.empty()) {
+      c->raw_missing[n] = missing;
+      continue;
+    }
+    RawCamera r;
+    const std::vector<double> size = cam.Numbers("S_" + suffix, 2);
+    r.width = static_cast<int>(size[0]);
+    r.height = static_cast<int>(size[1]);
+    if (r.width <= 0 || r.height <= 0)
+      throw FileError(cam.path, "key 'S_" + suffix + "': not a positive image size");
+    const std::vector<double> k = cam.Numbers("K_" + suffix, 9);
+    r.k = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(k.data());
+    if (!(r.k(0, 0) > 0 && r.k(1, 1) > 0 && r.k(2, 2) == 1))
+      throw FileError(cam.path, "key 'K_" + suffix + "' is not a camera matrix");
+    const std::vector<double> d = cam.Numbers("D_" + suffix, 5);
+    std::copy(d.begin(), d.end(), r.d.begin());
+    r.r_rect = cam.Rotation("R_rect_" + suffix);
+    c->raw[n] = r;
+  }
+}
+
 }  // namespace
 
 Pair ParsePair(const std::string& text) {
@@ -135,6 +166,7 @@ CalibrationFiles ReadCalibration(const std::string& dir) {
   for (int n = 0; n < 4; ++n) c.p_rect[n] = ProjectionMatrix(cam, "P_rect_0" + std::to_string(n));
   c.cam0_from_velo = velo.Transform();
   c.velo_from_imu = imu.Transform();
+  ReadRawCameras(cam, &c);
   return c;
 }
 

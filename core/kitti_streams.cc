@@ -155,6 +155,37 @@ std::vector<Eigen::Vector3d> ReadVelodyneScan(const std::string& path) {
   return points;
 }
 
+std::vector<Eigen::Vector3d> ReadVelodyneTextScan(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "missing Velodyne scan (cannot open)");
+  std::vector<Eigen::Vector3d> points;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const char* p = line.c_str();
+    double v[4];
+    int n = 0;
+    for (char* end = nullptr; n < 4; ++n, p = end) {
+      v[n] = std::strtod(p, &end);
+      if (end == p || !std::isfinite(v[n])) break;
+    }
+    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+    if (n == 0 && *p == '\0') continue;  // an empty line
+    if (n != 4 || *p != '\0') {
+      throw FileError(path + ":" + std::to_string(number),
+                      "'" + line + "' is not 'x y z reflectance' (4 finite numbers)");
+    }
+    points.emplace_back(v[0], v[1], v[2]);
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector3d> ReadVelodyneFile(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".bin") return ReadVelodyneScan(path);
+  if (ext == ".txt") return ReadVelodyneTextScan(path);
+  throw FileError(path, "a Velodyne scan is a .bin (float32) or .txt (text) file");
+}
+
 std::vector<uint16_t> DepthImage(const std::vector<Eigen::Vector3d>& points_velo,
                                  const Rigid3& left_from_velo, const CameraModel& left) {
   const int w = left.width, h = left.height;
