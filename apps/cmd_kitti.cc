@@ -1,7 +1,7 @@
 // stereocal import-kitti --drive DIR --out SESSION [--pair grey|colour] [--frames A:B]
 // [--calib-out CALDIR] [--layout auto|sync|extract] [--oxts-timing nominal]
-// [--lidar-timing image-index] [--oxts-offset-ms MS] [--force]. Logic in core/kitti_*.cc
-// (docs/kitti.md).
+// [--lidar-timing image-index] [--lidar-index-offset N] [--oxts-offset-ms MS] [--force]. Logic in
+// core/kitti_*.cc (docs/kitti.md).
 #include <iostream>
 #include <memory>
 
@@ -43,6 +43,9 @@ void AddImportKittiCommand(CLI::App& root, Runner* run) {
       ->check(CLI::IsMember({"image-index"}));
   cmd->add_option("--oxts-offset-ms", opt->oxts_offset_ms,
                   "added to every OXTS time (a measured clock offset, docs/kitti.md)");
+  cmd->add_option("--lidar-index-offset", opt->lidar_index_offset,
+                  "with --lidar-timing image-index: scan i at left image i + N (a measured "
+                  "offset, docs/kitti.md)");
   cmd->add_flag("--force", opt->force, "replace a non-empty --out / --calib-out");
   cmd->callback([run, opt] {
     *run = [opt] {

@@ -139,6 +139,8 @@ struct ImportOptions {
   // left-image time; "" refuses such a drive.
   std::string lidar_timing;
   double oxts_offset_ms = 0;  // added to every OXTS time (a measured clock offset)
+  // With --lidar-timing image-index: scan i at frame i + this (a measured index offset).
+  int lidar_index_offset = 0;
   bool force = false;
   void Check() const;  // InputError on a bad value
 };

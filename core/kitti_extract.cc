@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -107,7 +108,11 @@ std::string LoadOxts(const ImportOptions& o, Drive* d) {
   std::string text = have_times ? "OXTS at oxts/timestamps.txt"
                                 : "OXTS packet i at the first left image's time + i * 10 ms "
                                   "(no oxts/timestamps.txt: --oxts-timing nominal)";
-  if (o.oxts_offset_ms != 0) text += " + " + std::to_string(o.oxts_offset_ms) + " ms";
+  if (o.oxts_offset_ms != 0) {
+    char offset[64];
+    std::snprintf(offset, sizeof(offset), " %+g ms (--oxts-offset-ms)", o.oxts_offset_ms);
+    text += offset;
+  }
   return text;
 }
 
@@ -140,7 +145,8 @@ std::string LoadScans(const ImportOptions& o, Drive* d) {
   const std::set<int> imported(d->frames.begin(), d->frames.end());
   std::vector<double> offsets_ms;
   for (size_t k = 0; k < files.size(); ++k) {
-    const int frame = have_times ? NearestFrame(*d, times[k]) : files[k].first;
+    const int frame =
+        have_times ? NearestFrame(*d, times[k]) : files[k].first + o.lidar_index_offset;
     if (frame < 0 || !imported.count(frame) ||
         (!d->scans.empty() && d->scans.back().frame == frame))
       continue;
@@ -148,9 +154,12 @@ std::string LoadScans(const ImportOptions& o, Drive* d) {
     if (have_times) offsets_ms.push_back(1e-6 * static_cast<double>(times[k] - d->left_ns[frame]));
   }
   d->lidar_minus_left_ms_median = Median(std::move(offsets_ms));
-  return have_times ? "Velodyne scans at the nearest left image to velodyne_points/timestamps.txt"
-                    : "Velodyne scan i at left image i's time (no velodyne_points/timestamps.txt: "
-                      "--lidar-timing image-index)";
+  if (have_times)
+    return "Velodyne scans at the nearest left image to velodyne_points/timestamps.txt";
+  const std::string image =
+      o.lidar_index_offset == 0 ? "i" : "i + " + std::to_string(o.lidar_index_offset);
+  return "Velodyne scan i at left image " + image +
+         "'s time (no velodyne_points/timestamps.txt: --lidar-timing image-index)";
 }
 
 }  // namespace

@@ -275,6 +275,8 @@ void ImportOptions::Check() const {
   ParsePair(pair);
   if (layout != "auto" && layout != "sync" && layout != "extract")
     throw InputError("--layout '" + layout + "': expected auto, sync or extract");
+  if (lidar_index_offset != 0 && lidar_timing != "image-index")
+    throw InputError("--lidar-index-offset: only with --lidar-timing image-index");
   if (!oxts_timing.empty() && oxts_timing != "nominal")
     throw InputError("--oxts-timing '" + oxts_timing + "': expected nominal");
   if (!lidar_timing.empty() && lidar_timing != "image-index")
