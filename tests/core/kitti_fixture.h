@@ -64,11 +64,11 @@ inline std::string TimeText(int k, int offset_us) {
   return buf;
 }
 
-// The OXTS packet of frame k: position along the heading from (kLat0, kLon0), east-north-up
-// velocity and forward velocity, attitude constant.
-inline std::string OxtsLine(int k) {
+// The OXTS packet t_s after the first frame: position along the heading from (kLat0, kLon0),
+// east-north-up velocity and forward velocity, attitude constant.
+inline std::string OxtsLineAt(double t_s) {
   const LocalNed frame(kLat0, kLon0, kAlt0);
-  const double s = kSpeedMps * 0.1 * k;
+  const double s = kSpeedMps * t_s;
   const Eigen::Vector3d ned(s * std::sin(kYawEnu), s * std::cos(kYawEnu), 0);
   double lat, lon, alt;
   frame.ToGeodetic(ned, &lat, &lon, &alt);
@@ -80,6 +80,8 @@ inline std::string OxtsLine(int k) {
                 kSpeedMps * std::cos(kYawEnu), kSpeedMps, kPosAccuracyM);
   return buf;
 }
+// The packet of frame k (a sync drive: one per frame).
+inline std::string OxtsLine(int k) { return OxtsLineAt(0.1 * k); }
 
 inline void WriteScan(const std::string& path) {
   std::vector<float> data;

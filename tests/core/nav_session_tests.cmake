@@ -5,6 +5,6 @@ stereocal_test(nav_session_unit_tests LABEL unit
   LIBS stereocal_core ${OpenCV_LIBS})
 target_include_directories(nav_session_unit_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 stereocal_test(nav_session_cli_tests LABEL integration
-  SOURCES session_cli_test.cc kitti_cli_test.cc
+  SOURCES session_cli_test.cc kitti_cli_test.cc kitti_extract_cli_test.cc
   LIBS stereocal_core nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(nav_session_cli_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
