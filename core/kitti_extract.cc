@@ -162,9 +162,21 @@ std::string LoadScans(const ImportOptions& o, Drive* d) {
          "'s time (no velodyne_points/timestamps.txt: --lidar-timing image-index)";
 }
 
+// Camera N's raw calibration; InputError naming the file and the first missing key.
+const RawCamera& RawCameraOf(const CalibrationFiles& cal, int camera) {
+  if (!cal.raw[camera]) {
+    throw FileError(cal.dir + "/calib_cam_to_cam.txt",
+                    "key '" + cal.raw_missing[camera] +
+                        "' is missing (an extract drive's raw images are rectified with "
+                        "S_0N, K_0N, D_0N, R_rect_0N and P_rect_0N)");
+  }
+  return *cal.raw[camera];
+}
+
 }  // namespace
 
 void LoadExtractStreams(const ImportOptions& o, Drive* d) {
+  for (int camera : PairCameras(d->pair)) RawCameraOf(d->calibration, camera);
   SelectFrames(d);
   const std::string oxts = LoadOxts(o, d);
   d->timing = oxts + "; " + LoadScans(o, d);
@@ -177,13 +189,7 @@ struct ExtractRectifier::Maps {
 };
 
 ExtractRectifier::ExtractRectifier(const CalibrationFiles& cal, int camera) {
-  const std::string file = cal.dir + "/calib_cam_to_cam.txt";
-  if (!cal.raw[camera]) {
-    throw FileError(file, "key '" + cal.raw_missing[camera] +
-                              "' is missing (an extract drive's raw images are rectified with "
-                              "S_0N, K_0N, D_0N, R_rect_0N and P_rect_0N)");
-  }
-  const RawCamera& raw = *cal.raw[camera];
+  const RawCamera& raw = RawCameraOf(cal, camera);
   cv::Mat k, r, p;
   cv::eigen2cv(raw.k, k);
   cv::eigen2cv(raw.r_rect, r);

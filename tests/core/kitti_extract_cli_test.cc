@@ -60,6 +60,16 @@ TEST_CASE("import-kitti reads an extract drive", "[kitti][cli]") {
     r = RunCli("import-kitti --drive " + drive + " --out " + s + " --layout sync" + kTiming);
     CHECK(r.exit_code == 2);
   }
+  SECTION("a raw calibration key missing: exit 2 naming the file and the key") {
+    std::string cal = ex::CamToCam();
+    const size_t d01 = cal.find("D_01:");
+    cal.erase(d01, cal.find('\n', d01) - d01 + 1);
+    test::WriteFile(tmp / "2011_09_26/calib_cam_to_cam.txt", cal);
+    const auto r = RunCli("import-kitti --drive " + drive + " --out " + s + kTiming);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("calib_cam_to_cam.txt: key 'D_01' is missing") != std::string::npos);
+    CHECK_FALSE(fs::exists(s));
+  }
   SECTION("rectified images, frames, nav0 and lidar0") {
     const auto r = RunCli("import-kitti --drive " + drive + " --out " + s + kTiming);
     INFO(r.output);

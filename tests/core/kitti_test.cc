@@ -162,6 +162,25 @@ TEST_CASE("Bad KITTI files: errors name the file and the problem", "[kitti]") {
     CHECK(test::InputErrorOf([&] { kitti::ReadVelodyneScan(scan); }).find(scan) !=
           std::string::npos);
   }
+  SECTION("Velodyne text scan") {
+    const std::string scan = drive + "/velodyne_points/data/" + fx::FrameName(0, "txt");
+    test::WriteFile(scan, "1 2 3 0.5\n\n4 5 6 0.25\r\n");
+    const std::vector<Eigen::Vector3d> points = kitti::ReadVelodyneFile(scan);
+    REQUIRE(points.size() == 2);
+    CHECK(points[1] == Eigen::Vector3d(4, 5, 6));
+    test::WriteFile(scan, "1 2 3 0.5\n4 nan 6 0.25\n");
+    CHECK(test::InputErrorOf([&] { kitti::ReadVelodyneFile(scan); }).find(scan + ":2") !=
+          std::string::npos);
+    test::WriteFile(scan, "1 2 3\n");
+    CHECK(test::InputErrorOf([&] { kitti::ReadVelodyneFile(scan); }).find("x y z reflectance") !=
+          std::string::npos);
+    test::WriteFile(scan, "1 2 3 4 5\n");
+    CHECK(test::InputErrorOf([&] { kitti::ReadVelodyneFile(scan); }).find(scan + ":1") !=
+          std::string::npos);
+    CHECK(test::InputErrorOf([&] {
+            kitti::ReadVelodyneFile(drive + "/scan.pcd");
+          }).find(".bin (float32) or .txt") != std::string::npos);
+  }
 }
 
 TEST_CASE("lidar0 depth maps: the writer, the scan list and LoadLidarDepth", "[kitti][session]") {
