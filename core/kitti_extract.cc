@@ -70,6 +70,7 @@ std::vector<int64_t> FileTimes(const std::string& path, const std::vector<Number
         path, std::to_string(times.size()) + " timestamps, but there is " + files.back().second);
   }
   std::vector<int64_t> t;
+  t.reserve(files.size());
   for (const NumberedFile& f : files) t.push_back(times[f.first]);
   return t;
 }
