@@ -17,6 +17,7 @@ except ImportError as e:
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench"))
 import kitti_drive as kd  # noqa: E402
+from kitti_extract_timing import edge_points, lag_scan  # noqa: E402
 from kitti_lidar_edges import deskew  # noqa: E402
 from kitti_mounting import kabsch  # noqa: E402
 from kitti_vertical_disparity import design  # noqa: E402
@@ -105,8 +106,36 @@ def test_bad_calibration():
             check("non-finite calibration value is refused, naming the file", path in str(e), str(e))
 
 
+def test_extract_oxts_lag(rng):
+    """Image yaw increments of a known heading, nav0's labels 37 ms late: the lag scan's minimum
+    is at +37 ms (bench/kitti_extract_timing.py: -lag, -37 ms, is the offset to add)."""
+    t_img = (np.arange(120) * 0.1e9).astype(np.int64)
+    heading = lambda t: 0.2 * np.sin(t * 1e-9 / 1.3) + 0.05 * np.sin(t * 1e-9 / 0.4)  # noqa: E731
+    inc = np.column_stack([t_img[:-1], t_img[1:], heading(t_img[1:]) - heading(t_img[:-1])])
+    inc[:, 2] += rng.normal(0, 1e-5, len(inc))
+    t_nav = (np.arange(0, 1200) * 0.01e9).astype(np.int64)
+    nav = np.zeros((len(t_nav), 7))
+    nav[:, 0] = t_nav
+    nav[:, 6] = heading(t_nav - 37e6)  # the sample labelled t was taken at t - 37 ms
+    rows = lag_scan(inc, nav, 100)
+    best = rows[int(np.argmin([r[2] for r in rows]))]
+    check("extract timing: OXTS lag", best[0] == 37 and abs(best[1] - 1) < 1e-3,
+          f"(lag {best[0]:+.0f} ms, gain {best[1]:.5f}; expected +37 ms, 1)")
+
+
+def test_extract_edge_points():
+    """A row 10 m, 10 m, 20 m, 20 m at columns 2, 4, 6, 20: the jump between columns 4 and 6 marks
+    the nearer (4); columns 6 and 20 are too far apart to be neighbours."""
+    depth = np.zeros((3, 30), np.uint16)
+    depth[1, [2, 4, 6, 20]] = [2560, 2560, 5120, 1000]
+    pts = edge_points(depth)
+    check("extract timing: edge points", pts.tolist() == [[1, 4]], f"({pts.tolist()})")
+
+
 def main():
     rng = np.random.default_rng(5)
+    test_extract_oxts_lag(rng)
+    test_extract_edge_points()
     test_rotation_vector(rng)
     test_oxts_attitude()
     test_lead_time(rng)
