@@ -194,6 +194,16 @@ void Acceptance::AddChecks(std::vector<CheckResult> rows) {
   accepted = reasons.empty();
 }
 
+void Acceptance::RequireCheckedMove(const std::string& quantity, double move, double tolerance,
+                                    const std::string& unit, const std::string& why) {
+  if (!(std::abs(move) > tolerance)) return;
+  if (std::find(untested.begin(), untested.end(), quantity) == untested.end()) return;
+  reasons.push_back(quantity + " moved " + Fixed(move, 4) + " " + unit + " (beyond " +
+                    Fixed(tolerance, 4) + " " + unit + ") and no independent check decided the " +
+                    quantity + ": " + why);
+  accepted = false;
+}
+
 void Acceptance::Recommend(const std::string& init) {
   recommendation = accepted ? "this calibration" : "the initial calibration (" + init + ")";
 }

@@ -126,6 +126,13 @@ struct Acceptance {
   // Appends the checks; a contradiction becomes a reason, a quantity no check decided an entry
   // of `untested` and a note. Updates `accepted`.
   void AddChecks(std::vector<CheckResult> rows);
+  // A quantity that the method sees only through a pattern other effects mimic (the epipolar
+  // yaw: the x y term of the vertical disparity, which a warp of the rectified images has too) is
+  // not the method's to vouch for: a move of it beyond `tolerance` (|move|, in `unit`) becomes a
+  // reason when no independent check decided that quantity (it is in `untested`). `why` says
+  // what the method cannot tell. Call after AddChecks; updates `accepted`.
+  void RequireCheckedMove(const std::string& quantity, double move, double tolerance,
+                          const std::string& unit, const std::string& why);
   // Sets `recommendation` from `accepted`; `init` is the initial CALDIR.
   void Recommend(const std::string& init);
   // {"accepted", "reasons", "held_out": {...figures}, "parameters": [{name, move, sigma, ratio,

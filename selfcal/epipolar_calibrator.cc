@@ -147,6 +147,14 @@ void AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in
   if (auto nav = NavScaleCheckForSession(in.session, in.pairs, in.init.rig, opt))
     checks.push_back(nav);
   a->AddChecks(RunIndependentChecks(checks, in.init.rig, updated, opt.check_tolerances));
+  const double yaw_move_deg =
+      (EpipolarStateFromRig(updated)[kEpiYaw] - EpipolarStateFromRig(in.init.rig)[kEpiYaw]) *
+      180.0 / M_PI;
+  a->RequireCheckedMove(
+      "yaw", yaw_move_deg, opt.check_tolerances.yaw_deg, "deg",
+      "the epipolar method sees it only through the x y pattern of the vertical "
+      "disparity, which a warp of the rectified images mimics (docs/epipolar.md); "
+      "hold it (--free without yaw) or give the session LiDAR");
 }
 
 // --- phase 4: calibration.json ------------------------------------------------------------------

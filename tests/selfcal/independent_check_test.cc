@@ -78,6 +78,35 @@ TEST_CASE("independent checks: a contradiction vetoes, an undecided quantity is 
   CHECK(b.ToJson()["checks"][0]["verdict"] == "cannot decide");
 }
 
+TEST_CASE("independent checks: an unverifiable move needs a check that decided it",
+          "[unit][acceptance]") {
+  const std::string why = "seen only through a mimicked pattern";
+  // No check decided the yaw: a 0.46 deg move is refused, a 0.005 deg one (within the 0.01 deg
+  // tolerance) and no move are not.
+  Acceptance a;
+  a.AddChecks({});
+  REQUIRE(a.accepted);
+  a.RequireCheckedMove("yaw", 0.005, 0.01, "deg", why);
+  a.RequireCheckedMove("yaw", -0.0, 0.01, "deg", why);
+  CHECK(a.accepted);
+  a.RequireCheckedMove("yaw", 0.46, 0.01, "deg", why);
+  CHECK_FALSE(a.accepted);
+  REQUIRE(a.reasons.size() == 1);
+  CHECK(a.reasons[0].find("yaw moved 0.4600 deg") != std::string::npos);
+  CHECK(a.reasons[0].find(why) != std::string::npos);
+  // A check that decided the yaw (agrees: the move is what LiDAR says) lets the same move through.
+  Acceptance b;
+  b.AddChecks({JudgeCheck("lidar", "m", "yaw", Measured(0.46, 0.003), Measured(0.001, 0.003))});
+  REQUIRE(b.accepted);
+  b.RequireCheckedMove("yaw", 0.46, 0.01, "deg", why);
+  CHECK(b.accepted);
+  // A check too uncertain to decide does not vouch for it.
+  Acceptance c;
+  c.AddChecks({JudgeCheck("lidar", "m", "yaw", Measured(0.46, 0.3), Measured(0.0, 0.3))});
+  c.RequireCheckedMove("yaw", 0.46, 0.01, "deg", why);
+  CHECK_FALSE(c.accepted);
+}
+
 TEST_CASE("held-out navigation check: a known baseline or navigation scale error shows",
           "[unit][acceptance]") {
   const StereoRig truth = selfcal::test::TrueRig();
