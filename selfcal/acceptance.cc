@@ -194,14 +194,15 @@ void Acceptance::AddChecks(std::vector<CheckResult> rows) {
   accepted = reasons.empty();
 }
 
-void Acceptance::RequireCheckedMove(const std::string& quantity, double move, double tolerance,
+bool Acceptance::RequireCheckedMove(const std::string& quantity, double move, double tolerance,
                                     const std::string& unit, const std::string& why) {
-  if (!(std::abs(move) > tolerance)) return;
-  if (std::find(untested.begin(), untested.end(), quantity) == untested.end()) return;
+  if (!(std::abs(move) > tolerance)) return false;
+  if (std::find(untested.begin(), untested.end(), quantity) == untested.end()) return false;
   reasons.push_back(quantity + " moved " + Fixed(move, 4) + " " + unit + " (beyond " +
                     Fixed(tolerance, 4) + " " + unit + ") and no independent check decided the " +
                     quantity + ": " + why);
   accepted = false;
+  return true;
 }
 
 void Acceptance::Recommend(const std::string& init) {

@@ -130,8 +130,9 @@ struct Acceptance {
   // yaw: the x y term of the vertical disparity, which a warp of the rectified images has too) is
   // not the method's to vouch for: a move of it beyond `tolerance` (|move|, in `unit`) becomes a
   // reason when no independent check decided that quantity (it is in `untested`). `why` says
-  // what the method cannot tell. Call after AddChecks; updates `accepted`.
-  void RequireCheckedMove(const std::string& quantity, double move, double tolerance,
+  // what the method cannot tell. Call after AddChecks; updates `accepted`. Returns true when the
+  // move became a reason.
+  bool RequireCheckedMove(const std::string& quantity, double move, double tolerance,
                           const std::string& unit, const std::string& why);
   // Sets `recommendation` from `accepted`; `init` is the initial CALDIR.
   void Recommend(const std::string& init);

@@ -140,8 +140,9 @@ Acceptance Accept(const SelfCalibrationOptions& opt, const EpipolarSolve& solved
 }
 
 // The injected checks and, when the session has navigation, the held-out scale restraints against
-// it (nav_scale_check.h): the solve uses no navigation, the acceptance may.
-void AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in,
+// it (nav_scale_check.h): the solve uses no navigation, the acceptance may. Returns true when the
+// yaw moved beyond the yaw tolerance with no check to decide it (a reason now).
+bool AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in,
                           const StereoRig& updated, Acceptance* a) {
   IndependentChecks checks = opt.independent_checks;
   if (auto nav = NavScaleCheckForSession(in.session, in.pairs, in.init.rig, opt))
@@ -150,11 +151,41 @@ void AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in
   const double yaw_move_deg =
       (EpipolarStateFromRig(updated)[kEpiYaw] - EpipolarStateFromRig(in.init.rig)[kEpiYaw]) *
       180.0 / M_PI;
-  a->RequireCheckedMove(
+  return a->RequireCheckedMove(
       "yaw", yaw_move_deg, opt.check_tolerances.yaw_deg, "deg",
-      "the epipolar method sees it only through the x y pattern of the vertical "
-      "disparity, which a warp of the rectified images mimics (docs/epipolar.md); "
-      "hold it (--free without yaw) or give the session LiDAR");
+      "the epipolar method sees it only through the x y pattern of the vertical disparity, which "
+      "a warp of the rectified images mimics (docs/epipolar.md)");
+}
+
+// The solve and its do-no-harm test. A yaw that moved with no check to decide it is held at the
+// initial calibration and the rest solved and tested again, so that the rotation's other
+// coordinates and the focal ratio can still be published (docs/epipolar.md "A yaw move needs a
+// check that decided the yaw").
+struct JudgedSolve {
+  EpipolarSolveOptions so;
+  EpipolarSolve solved;
+  Acceptance acceptance;
+  double checks_seconds = 0;
+};
+
+JudgedSolve SolveAndJudge(const SelfCalibrationOptions& opt, const RunInputs& in,
+                          const EpipolarMatches& matches, EpipolarSolveOptions so) {
+  JudgedSolve j;
+  for (;;) {
+    j.so = so;
+    j.solved = SolveMatches(opt, so, matches.solve, in.init.rig);
+    j.acceptance = Accept(opt, j.solved, matches.held_out, in.init.rig);
+    if (!opt.acceptance) return j;
+    const Stopwatch watch;
+    const bool unchecked_yaw = AddIndependentChecks(opt, in, j.solved.rig, &j.acceptance);
+    j.checks_seconds += watch.Seconds();
+    auto yaw = std::find(so.free_params.begin(), so.free_params.end(), "yaw");
+    if (!unchecked_yaw || yaw == so.free_params.end() || so.free_params.size() == 1) return j;
+    if (opt.verbose)
+      std::cerr << "selfcal: " << j.acceptance.reasons.back() << "; holding yaw, solving again\n";
+    so.free_params.erase(yaw);
+    if (in.prior) SetPrior(*in.prior, &so);  // the held yaw's uncertainty goes into the consider
+  }
 }
 
 // --- phase 4: calibration.json ------------------------------------------------------------------
@@ -296,14 +327,18 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   const std::vector<StereoPairFiles> pairs =
       opt.mode == RunMode::kBatch ? SelectEvenly(in.pairs, run.max_pairs) : in.pairs;
   const EpipolarMatches matches = MatchPairs(opt, in.init.rig, pairs);
-  const EpipolarSolve solved = SolveMatches(opt, so, matches.solve, in.init.rig);
+  const JudgedSolve judged = SolveAndJudge(opt, in, matches, so);
+  so = judged.so;
+  const EpipolarSolve& solved = judged.solved;
   const EpipolarSolution& sol = solved.solution;
 
   EpipolarCalibrationResult res;
-  res.acceptance = Accept(opt, solved, matches.held_out, in.init.rig);
-  const Stopwatch checks_watch;
-  if (opt.acceptance) AddIndependentChecks(opt, in, solved.rig, &res.acceptance);
-  const double checks_seconds = checks_watch.Seconds();
+  res.acceptance = judged.acceptance;
+  const double checks_seconds = judged.checks_seconds;
+  if (so.free_params.size() < ParseEpipolarFree(opt.free).size())
+    res.acceptance.notes.push_back(
+        "yaw held at the initial calibration: it moved beyond the yaw tolerance and no "
+        "independent check decided the yaw (the rest was solved and tested again)");
   res.acceptance.Recommend(opt.init);
   res.info = SelfcalInfoHeader("epipolar", kEpipolarMethodDetail, in.init.rig.left.lens, opt);
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),
