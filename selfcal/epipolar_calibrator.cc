@@ -150,7 +150,7 @@ bool AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in
   a->AddChecks(RunIndependentChecks(checks, in.init.rig, updated, opt.check_tolerances));
   const double yaw_move_deg =
       (EpipolarStateFromRig(updated)[kEpiYaw] - EpipolarStateFromRig(in.init.rig)[kEpiYaw]) *
-      180.0 / M_PI;
+      kRadToDeg;
   return a->RequireCheckedMove(
       "yaw", yaw_move_deg, opt.check_tolerances.yaw_deg, "deg",
       "the epipolar method sees it only through the x y pattern of the vertical disparity, which "

@@ -1,17 +1,22 @@
 // stereocal selfcal --method epipolar end to end on a short simulated session: a session without
 // navigation runs (SRE refuses it), bad input exits 2, the incremental mode writes epochs.csv, and
 // both methods go through one `stereocal eval`.
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/calibration_io.h"
+#include "selfcal/rig_state.h"
 #include "tests/selfcal/check_schema.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
+using namespace stereocal;
 using stereocal::selfcal::test::CheckCalibrationSchema;
 using stereocal::test::RunCli;
 using stereocal::test::TempDir;
@@ -81,6 +86,31 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   CHECK(na["matches"]["held_out"] == 0);
   CHECK(na["matches"]["solve"] == na["matches"]["stereo"]);
   CheckCalibrationSchema(tmp / "noacc");
+
+  // The right camera of --init turned by 0.3 deg about the vertical: the yaw moves back with no
+  // check to decide it (no LiDAR; the navigation check measures the baseline), so it is held at
+  // the initial calibration and the rest solved again (docs/epipolar.md).
+  {
+    Calibration turned = ReadCalDir(s + "/truth");
+    const Eigen::Matrix3d ry =
+        Eigen::AngleAxisd(0.3 * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
+    turned.rig.right_from_left = turned.rig.right_from_left * Rigid3(ry, Eigen::Vector3d::Zero());
+    WriteCalDir(tmp / "turned", turned, false);
+    r = RunCli("selfcal --method epipolar --session " + s + " --init " + tmp / "turned" +
+               " --out " + tmp / "yawheld");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const nlohmann::json y = ReadJson(tmp / "yawheld/calibration.json");
+    CHECK(y["acceptance"].dump().find("yaw held at the initial calibration") != std::string::npos);
+    CHECK(y["state"]["free"].size() == 3);
+    CHECK(y["state"]["free"].dump().find("yaw") == std::string::npos);
+    auto yaw_deg = [](const Calibration& c) {
+      return selfcal::RigState::FromRig(c.rig).rotation[selfcal::kYaw] * selfcal::kRadToDeg;
+    };
+    REQUIRE(std::abs(yaw_deg(turned) - yaw_deg(ReadCalDir(s + "/truth"))) > 0.2);  // a yaw turn
+    CHECK(y["relative_deg"]["yaw"].get<double>() == Approx(yaw_deg(turned)).margin(1e-9));
+    CheckCalibrationSchema(tmp / "yawheld");
+  }
 
   // Incremental: one filtered estimate per solve epoch (pairs 4 and 9 are held out).
   r = RunCli(base + " --mode incremental --out " + tmp / "inc");
