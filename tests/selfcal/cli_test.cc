@@ -132,8 +132,8 @@ TEST_CASE("selfcal CLI rejects bad input with exit 2 and a message", "[selfcal]"
          {"--detect-scale 0.1", "--refine-window 3", "--systematic-px -0.01",
           "--nav-error attitude_sigma_deg=0", "--nav-error attitude_tau_s=10,20",
           "--nav-error position_sigma_m=0.1,0.1", "--nav-error heading_sigma=1",
-          "--nav-error position_tau_s", "--mode filter", "--nav-prior brownian",
-          "--focal-prior 0", "--features 1"}) {
+          "--nav-error position_tau_s", "--mode filter", "--nav-prior brownian", "--focal-prior 0",
+          "--features 1"}) {
       const auto r = RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "init" +
                             " --out " + tmp / "out " + bad);
       INFO(bad << ": " << r.output);
