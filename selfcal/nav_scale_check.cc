@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "selfcal/acceptance.h"
+#include "selfcal/estimator.h"
 
 namespace stereocal::selfcal {
 
@@ -12,11 +13,6 @@ namespace {
 
 constexpr double kMadToSigma = 1.4826;  // 1.4826 x MAD estimates a Gaussian's sigma
 constexpr double kKeepSigmas = 4.0;
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 }  // namespace
 
@@ -41,11 +37,11 @@ CheckMeasurement NavScaleCheck::Measure(const StereoRig& rig) const {
                             std::to_string(kNavCheckMinTriplets) + ")";
     return m;
   }
-  const double median = Median(finite);
+  const double median = UpperMedian(finite);
   std::vector<double> dev;
   dev.reserve(finite.size());
   for (double x : finite) dev.push_back(std::abs(x - median));
-  const double limit = kKeepSigmas * kMadToSigma * Median(dev);
+  const double limit = kKeepSigmas * kMadToSigma * UpperMedian(dev);
   std::vector<double> kept;
   std::vector<int> cluster;
   for (size_t i = 0; i < r.size(); ++i)

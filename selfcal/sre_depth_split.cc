@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "selfcal/estimator.h"
 #include "selfcal/sre_internal.h"
 
 namespace stereocal::selfcal::sre_internal {
@@ -38,11 +39,6 @@ CoordinateSplit NotTested(const std::string& why) {
   split.key = "stereo depth, m";
   split.note = "not tested: " + why;
   return split;
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // The focal coordinates as the triplets `rows` (every stereo match kept) determine them: the
@@ -144,7 +140,7 @@ double CutAtDepth(const SreData& data, const SreSolution& sol, const SreSolveOpt
   for (double z : depth)
     if (z > 0) used.push_back(z);
   if (used.empty()) return 0;
-  const double threshold = o.depth_split_m > 0 ? o.depth_split_m : Median(used);
+  const double threshold = o.depth_split_m > 0 ? o.depth_split_m : UpperMedian(used);
   for (size_t i = 0; i < depth.size(); ++i)
     if (depth[i] > 0) (depth[i] < threshold ? near : far)->push_back(static_cast<int>(i));
   return threshold;
