@@ -9,6 +9,7 @@
 #include "apps/depth_checks.h"
 #include "apps/enum_option.h"
 #include "apps/pair_tolerance.h"
+#include "core/calibration_io.h"
 #include "core/error.h"
 #include "selfcal/epipolar_calibrator.h"
 #include "selfcal/observability.h"
@@ -25,6 +26,7 @@ struct SelfcalArgs {
   selfcal::EpipolarRunOptions epipolar;
   Method method = Method::kSre;
   LidarCheckOptions lidar_check;
+  TargetCheckOptions target_check;
   std::vector<double> lidar_range_m;  // --lidar-check-range-m: empty or MIN MAX
   double detect_scale = 0;            // --detect-scale; 0: the method's (DetectScaleOf)
   bool json = false, no_ransac = false, no_whitening = false;
@@ -106,7 +108,8 @@ int RunSelfcal(SelfcalArgs args) {
     args.lidar_check.lidar.fit_max_m = args.lidar_range_m[1];
   }
   opt.independent_checks =
-      SessionDepthChecks(Session::Open(opt.session, opt.pair_tolerance_ms), args.lidar_check);
+      SessionDepthChecks(Session::Open(opt.session, opt.pair_tolerance_ms), args.lidar_check,
+                         args.target_check, ReadCalDir(opt.init).rig);
   if (args.method == Method::kEpipolar)
     return PrintEpipolar(selfcal::RunEpipolarCalibration(opt, args.epipolar), opt.out, args.json);
   return PrintSre(selfcal::RunSelfCalibration(opt), opt.out, args.json);
@@ -222,6 +225,11 @@ void AddCheckOptions(CLI::App* cmd, SelfcalArgs* a) {
                   "sessions with lidar0/: frames of the LiDAR depth check of the depth scale and "
                   "yaw (0: no LiDAR check)")
       ->capture_default_str();
+  cmd->add_option("--target-check-frames", a->target_check.max_frames,
+                  "sessions with target boat GNSS (target0/ ...): frames of the target GNSS "
+                  "check of the depth scale and yaw (0: no target check)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--lidar-check-range-m", a->lidar_range_m,
                   "range of the LiDAR depth check's fit, metres MIN MAX (default 10 40: nearer "
                   "points carry the LiDAR-camera parallax)")

@@ -215,7 +215,8 @@ void CompareWithHull(const std::vector<HullPixel>& hull_px, cv::Point shift,
 // error. `fr` carries t_ns and heading_from_course in, the rest out.
 void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double sigma_h,
                  double sigma_v, const Rectification& rect, const cv::Mat& disparity,
-                 const DepthVsGnssOptions& o, DepthFrame& fr) {
+                 const DepthVsGnssOptions& o, DepthFrame& fr,
+                 const std::optional<cv::Point>& registration = std::nullopt) {
   if (!(h.minCoeff() > 0)) {
     fr.reason = "target hull size missing in session.yaml";
     return;
@@ -228,7 +229,9 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
     return;
   }
   fr.sigma_gnss_m = sigma_h;
-  const cv::Point shift = RegisterSilhouette(hull_px, sigma_h, sigma_v, rect, disparity, o);
+  const cv::Point shift = registration
+                              ? *registration
+                              : RegisterSilhouette(hull_px, sigma_h, sigma_v, rect, disparity, o);
   fr.shift_u = shift.x;
   fr.shift_v = shift.y;
   fr.box.x += shift.x;
@@ -238,8 +241,34 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
 
 }  // namespace
 
+TargetDepthInputs LoadTargetDepthInputs(const Session& session) {
+  TargetDepthInputs d;
+  if (!session.HasNav()) {
+    d.unavailable = "session has no own-ship navigation (nav0/)";
+  } else if (session.TargetNames().empty()) {
+    d.unavailable = "session has no target boat GNSS track (target0/)";
+  } else if (!session.info().body_from_cam0) {
+    d.unavailable = "session.yaml has no body_from_cam0 (camera mounting)";
+  }
+  if (!d.unavailable.empty()) return d;
+  d.nav = session.LoadNav();
+  for (const auto& name : session.TargetNames()) {
+    const TargetBoatSpec* spec = session.TargetBoat(name);
+    if (!spec) {
+      d.warnings.push_back(name + " has no entry in session.yaml target_boats; skipped");
+      continue;
+    }
+    d.targets.emplace_back(name, session.LoadTarget(name));
+    d.specs.push_back(*spec);
+  }
+  if (d.targets.empty())
+    d.unavailable = "no target boat has a size/antenna entry in session.yaml target_boats";
+  return d;
+}
+
 DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect,
-                              const cv::Mat& disparity, int64_t t_ns, const DepthVsGnssOptions& o) {
+                              const cv::Mat& disparity, int64_t t_ns, const DepthVsGnssOptions& o,
+                              const std::optional<cv::Point>& registration) {
   DepthFrame fr;
   fr.t_ns = t_ns;
   if (!ctx.nav->Covers(t_ns)) {
@@ -279,7 +308,8 @@ DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect
   const double sigma_h = std::sqrt(tsn.std_h * tsn.std_h +
                                    0.5 * (ns.std_north * ns.std_north + ns.std_east * ns.std_east));
   const double sigma_v = std::sqrt(tsn.std_v * tsn.std_v + ns.std_down * ns.std_down);
-  MeasureHull(rect_from_boat, 0.5 * ctx.spec.size_m, sigma_h, sigma_v, rect, disparity, o, fr);
+  MeasureHull(rect_from_boat, 0.5 * ctx.spec.size_m, sigma_h, sigma_v, rect, disparity, o, fr,
+              registration);
   return fr;
 }
 

@@ -9,7 +9,9 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/navigation.h"
@@ -61,10 +63,26 @@ struct DepthContext {
   Rigid3 body_from_cam0;
 };
 
+// What depth against GNSS needs from a session: own-ship nav, the target tracks with their specs
+// and the mounting. Loading never fails for a missing part: `unavailable` says which is missing.
+struct TargetDepthInputs {
+  std::string unavailable;  // why not; empty: available
+  std::optional<NavTrack> nav;
+  std::vector<std::pair<std::string, TargetTrack>> targets;
+  std::vector<TargetBoatSpec> specs;
+  std::vector<std::string> warnings;  // targets left out (no session.yaml target_boats entry)
+};
+TargetDepthInputs LoadTargetDepthInputs(const Session& session);
+
 // One frame: `disparity` is the SGBM map of the rectified left image of `rect`.
+// `registration`: the silhouette's shift (px) to use instead of registering it on this disparity
+// map (a shift found with another calibration: a calibration far off in depth is not registered
+// by the depth gate, but its hull is where a near-right one found it, to the pixel or so that
+// the rectifications differ by).
 DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect,
                               const cv::Mat& disparity, int64_t t_ns,
-                              const DepthVsGnssOptions& options = {});
+                              const DepthVsGnssOptions& options = {},
+                              const std::optional<cv::Point>& registration = std::nullopt);
 
 // Simulated sessions: the same measurement against the true hull pose (truth/nav_truth.csv and
 // truth/<target>_truth.csv, all in the simulator's NED), isolating the stereo error from the

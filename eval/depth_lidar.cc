@@ -71,6 +71,8 @@ void LidarDepthOptions::Check() const {
   if (!(fit_min_m >= 0 && fit_max_m > fit_min_m && std::isfinite(fit_max_m)))
     throw InputError("lidar depth: the fit range needs 0 <= fit_min_m < fit_max_m");
   if (min_bin_count < 1) throw InputError("lidar depth: min_bin_count must be >= 1");
+  if (!(scale_prior_sigma >= 0 && std::isfinite(scale_prior_sigma)))
+    throw InputError("lidar depth: scale_prior_sigma must be finite and >= 0");
 }
 
 RectifiedLidar MapLidarToRectified(const cv::Mat& lidar_depth_m, const CameraModel& left,
@@ -173,6 +175,11 @@ LidarRatioFit FitLidarRatio(const std::vector<LidarRatioBin>& bins, double f_px,
     normal += w * a * a.transpose();
     rhs += w * b.median_ratio * a;
     used.push_back(&b);
+  }
+  if (o.scale_prior_sigma > 0) {
+    const double w = 1.0 / (o.scale_prior_sigma * o.scale_prior_sigma);
+    normal(0, 0) += w;
+    rhs[0] += w;
   }
   fit.bins = static_cast<int>(used.size());
   if (fit.bins < kMinFitBins) {

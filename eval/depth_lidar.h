@@ -26,7 +26,11 @@ struct LidarDepthOptions {
   // surfaces at edges), farther ones too little disparity.
   double fit_min_m = 10, fit_max_m = 40;
   int min_bin_count = 20;  // a bin with fewer points stays out of the fit
-  void Check() const;      // InputError naming the option
+  // > 0: a prior s = 1 +- this (a fraction) in the fit. Over a narrow band of ranges s and delta
+  // are nearly one parameter; the prior keeps the fit well posed and carries the scale's
+  // uncertainty into the yaw's 1-sigma. 0: none (LiDAR: 10-40 m decide both).
+  double scale_prior_sigma = 0;
+  void Check() const;  // InputError naming the option
 };
 
 // LiDAR points in one calibration's rectified left image.

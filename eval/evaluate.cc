@@ -142,40 +142,6 @@ EvalInputs LoadInputs(const EvalOptions& o) {
   return in;
 }
 
-// Depth against GNSS needs own-ship nav, a target track, its spec and the mounting.
-struct DepthInputs {
-  std::string unavailable;  // why not; empty: available
-  std::optional<NavTrack> nav;
-  std::vector<std::pair<std::string, TargetTrack>> targets;
-  std::vector<TargetBoatSpec> specs;
-};
-
-DepthInputs LoadDepthInputs(const Session& session) {
-  DepthInputs d;
-  if (!session.HasNav()) {
-    d.unavailable = "session has no own-ship navigation (nav0/)";
-  } else if (session.TargetNames().empty()) {
-    d.unavailable = "session has no target boat GNSS track (target0/)";
-  } else if (!session.info().body_from_cam0) {
-    d.unavailable = "session.yaml has no body_from_cam0 (camera mounting)";
-  }
-  if (!d.unavailable.empty()) return d;
-  d.nav = session.LoadNav();
-  for (const auto& name : session.TargetNames()) {
-    const TargetBoatSpec* spec = session.TargetBoat(name);
-    if (!spec) {
-      std::cerr << "eval: warning: " << name
-                << " has no entry in session.yaml target_boats; skipped\n";
-      continue;
-    }
-    d.targets.emplace_back(name, session.LoadTarget(name));
-    d.specs.push_back(*spec);
-  }
-  if (d.targets.empty())
-    d.unavailable = "no target boat has a size/antenna entry in session.yaml target_boats";
-  return d;
-}
-
 // --- select --------------------------------------------------------------------------------------
 
 struct FrameSelection {
@@ -212,7 +178,7 @@ struct CalibrationFrames {
 struct FrameContext {
   const EvalOptions& o;
   const EvalInputs& in;
-  const DepthInputs& depth;
+  const TargetDepthInputs& depth;
   const SessionTruthTracks& tracks;
   const NamedCal& cal;
   const RectificationMaps& maps;
@@ -507,7 +473,7 @@ ProjectionDiffToTruth DiffToTruth(const EvalOptions& o, const NamedCal& nc,
 }
 
 Summary SummaryHeader(const EvalOptions& o, const EvalInputs& in, const FrameSelection& frames,
-                      const DepthInputs& depth) {
+                      const TargetDepthInputs& depth) {
   Summary s;
   const fs::path session = fs::path(o.session).lexically_normal();
   s.session = session.filename().string().empty() ? session.parent_path().filename().string()
@@ -542,7 +508,8 @@ Summary RunEval(const EvalOptions& o) {
   const EvalInputs in = LoadInputs(o);
   const FrameSelection frames = SelectFrames(o, in.session);
   PrepareOutputDir(o.out, o.force);
-  const DepthInputs depth = LoadDepthInputs(in.session);
+  const TargetDepthInputs depth = LoadTargetDepthInputs(in.session);
+  for (const std::string& w : depth.warnings) std::cerr << "eval: warning: " << w << "\n";
   // Simulated sessions: true own-ship and hull poses for the stereo-only depth check.
   const SessionTruthTracks tracks = LoadSessionTruthTracks(in.session);
 

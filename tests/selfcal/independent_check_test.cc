@@ -191,3 +191,54 @@ TEST_CASE("LiDAR depth check: a known yaw or baseline error is contradicted, the
   CHECK(to_baseline[0].verdict == kContradicts);
   CHECK(back[0].verdict == kAgrees);
 }
+
+TEST_CASE("Target GNSS check: a known yaw or baseline error is measured against the boat's GNSS",
+          "[unit][acceptance]") {
+  stereocal::test::TempDir dir("target-check");
+  const std::string session = dir / "s";
+  // The boat comes from 200 m towards the ferry: 16 pairs see it over 160-200 m.
+  stereocal::test::SimulateSession(session, "traffic-approach", 16);
+  const StereoRig truth = ReadCalDir(session + "/truth").rig;
+  apps::LidarCheckOptions no_lidar;
+  no_lidar.max_frames = 0;
+  // Registered with the truth, as selfcal registers with its initial calibration.
+  const IndependentChecks checks =
+      apps::SessionDepthChecks(Session::Open(session), no_lidar, {}, truth);
+  REQUIRE(checks.size() == 1);
+  const IndependentCheck& gnss = *checks[0];
+  CHECK(gnss.Name() == "target_gnss");
+  const CheckMeasurement t = gnss.Measure(truth);
+  INFO("truth: scale " << t.depth_scale.error << " +- " << t.depth_scale.sigma << " %, yaw "
+                       << t.yaw.error << " +- " << t.yaw.sigma << " deg; " << t.yaw.note);
+  REQUIRE(t.yaw.measured);
+  // The truth's own error is the GNSS's and the stereo's: within 3 sigma of 0; 16 frames of one
+  // boat decide the yaw to a few hundredths of a degree.
+  CHECK(std::abs(t.depth_scale.error) < 3 * t.depth_scale.sigma);
+  CHECK(std::abs(t.yaw.error) < 3 * t.yaw.sigma);
+  CHECK(t.yaw.sigma < 0.05);
+  const StereoRig yaw = stereocal::test::Miscalibrated(truth, 0.1, 1.0).rig;
+  const StereoRig far_yaw = stereocal::test::Miscalibrated(truth, 0.3, 1.0).rig;
+  const StereoRig baseline = stereocal::test::Miscalibrated(truth, 0.0, 1.03).rig;
+  const CheckMeasurement y = gnss.Measure(yaw), b = gnss.Measure(baseline);
+  INFO("yaw rig: yaw " << y.yaw.error << " +- " << y.yaw.sigma << "; baseline rig: scale "
+                       << b.depth_scale.error << " +- " << b.depth_scale.sigma);
+  REQUIRE(y.yaw.measured);
+  REQUIRE(b.depth_scale.measured);
+  // The rig's yaw short of the truth by 0.1 deg (registered where the truth found the hull,
+  // though its depth is 14 % short at 180 m); its baseline 3 % long: depth 1 / 1.03, which over
+  // one narrow band of ranges the check tells from a yaw only through its 1 % scale prior.
+  CHECK(std::abs(y.yaw.error - t.yaw.error + 0.1) < 3 * y.yaw.sigma);
+  CHECK(std::abs(b.depth_scale.error - t.depth_scale.error - 100 * (1 / 1.03 - 1)) <
+        3 * b.depth_scale.sigma);
+  const std::vector<CheckResult> to_yaw = RunIndependentChecks(checks, truth, far_yaw);
+  const std::vector<CheckResult> back = RunIndependentChecks(checks, far_yaw, truth);
+  REQUIRE(to_yaw.size() == 2);
+  CHECK(to_yaw[1].quantity == "yaw");
+  CHECK(to_yaw[1].verdict == kContradicts);
+  CHECK(back[1].verdict != kContradicts);
+  // With the LiDAR check off and no target track, no check.
+  apps::TargetCheckOptions no_target;
+  no_target.max_frames = 0;
+  CHECK(apps::SessionDepthChecks(Session::Open(session), no_lidar, no_target, truth).empty());
+  CHECK(apps::SessionDepthChecks(Session::Open(session), no_lidar).empty());  // no initial
+}
