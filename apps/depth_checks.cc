@@ -16,6 +16,11 @@ namespace stereocal::apps {
 
 namespace {
 
+// A silhouette whose registration found fewer of its pixels near the GNSS depth is not taken as
+// found: the initial calibration's depth there is too far from the GNSS's for the depth-gated
+// registration (docs/evaluation-notes.md), or the hull is hidden.
+constexpr double kMinRegisteredFraction = 0.25;
+
 // A pair's grey images; `check` names the check in the errors.
 void ReadPair(const StereoPairFiles& p, const std::string& check, cv::Mat* left, cv::Mat* right) {
   *left = cv::imread(p.left_path, cv::IMREAD_GRAYSCALE);
@@ -99,11 +104,9 @@ selfcal::CheckMeasurement LidarDepthCheck::Measure(const StereoRig& rig) const {
 }
 
 TargetCheckOptions::TargetCheckOptions() {
-  fit.bin_edges_m.clear();
-  for (int e = 10; e <= 300; e += 10) fit.bin_edges_m.push_back(e);
   fit.fit_min_m = 10;
   fit.fit_max_m = 300;
-  fit.min_bin_count = 3;
+  fit.min_bin_count = 1;
   fit.scale_prior_sigma = 0.01;
 }
 
@@ -129,9 +132,10 @@ TargetGnssCheck::TargetGnssCheck(const Session& session, eval::TargetDepthInputs
     const cv::Mat disparity = Disparity(maps, f);
     for (size_t k = 0; k < inputs_.targets.size(); ++k) {
       const eval::DepthFrame d = MeasureFrame(maps.rect, disparity, f, k);
-      f.registration.push_back(d.in_view && d.reason.empty()
-                                   ? std::optional(cv::Point(d.shift_u, d.shift_v))
-                                   : std::nullopt);
+      const bool registered =
+          d.in_view && d.reason.empty() && d.registered_fraction >= kMinRegisteredFraction;
+      f.registration.push_back(registered ? std::optional(cv::Point(d.shift_u, d.shift_v))
+                                          : std::nullopt);
     }
     frames_.push_back(std::move(f));
   }
@@ -160,10 +164,24 @@ std::string TargetGnssCheck::Measures() const {
       frames(), options_.fit, "eval/depth_gnss.h", "target GNSS");
 }
 
+// One frame's hull as a row of the ratio fit: its own 1-sigma from the stereo noise (the
+// per-frame part), weight 1 (count 1), and the yaw gain of the hull's column.
+eval::LidarRatioBin TargetRow(const eval::DepthFrame& d, const Rectification& rect) {
+  eval::LidarRatioBin row;
+  row.range_min_m = row.range_max_m = row.median_range_m = d.range_m;
+  row.count = 1;
+  row.median_ratio = d.range_m / d.stereo_range_m;
+  row.spread_ratio = d.sigma_z_m / d.range_m;
+  const double x = (d.box.x + 0.5 * d.box.width - rect.cx1) / rect.f_px;
+  row.mean_yaw_gain = 1.0 + x * x;
+  return row;
+}
+
 selfcal::CheckMeasurement TargetGnssCheck::Measure(const StereoRig& rig) const {
   const eval::RectificationMaps maps = eval::Rectify(rig);
   const Rectification& rect = maps.rect;
-  std::vector<double> ranges, ratios, gains;
+  std::vector<eval::LidarRatioBin> rows;
+  double gnss_sq = 0;  // sum of (GNSS 1-sigma / range)^2
   for (const Frame& f : frames_) {
     if (std::none_of(f.registration.begin(), f.registration.end(),
                      [](const auto& r) { return r.has_value(); }))
@@ -173,17 +191,19 @@ selfcal::CheckMeasurement TargetGnssCheck::Measure(const StereoRig& rig) const {
       if (!f.registration[k]) continue;
       const eval::DepthFrame d = MeasureFrame(rect, disparity, f, k);
       if (!d.in_view || !d.reason.empty() || !(d.stereo_range_m > 0)) continue;
-      ranges.push_back(d.range_m);
-      ratios.push_back(d.range_m / d.stereo_range_m);
-      // The yaw gain of the hull's column (eval/depth_lidar.h).
-      const double x = (d.box.x + 0.5 * d.box.width - rect.cx1) / rect.f_px;
-      gains.push_back(1.0 + x * x);
+      rows.push_back(TargetRow(d, rect));
+      gnss_sq += std::pow(d.sigma_gnss_m / d.range_m, 2);
     }
   }
+  // The GNSS error changes slowly (steps, drift): over a voyage's minutes it is one offset of the
+  // ratio rather than noise that averages out, so it widens the scale prior instead of the rows.
+  eval::LidarDepthOptions fit_options = options_.fit;
+  if (!rows.empty())
+    fit_options.scale_prior_sigma =
+        std::hypot(fit_options.scale_prior_sigma, std::sqrt(gnss_sq / rows.size()));
   const eval::LidarRatioFit fit =
-      eval::FitLidarRatio(eval::BinLidarRatios(ranges, ratios, gains, options_.fit.bin_edges_m),
-                          rect.f_px, rect.baseline_m, options_.fit);
-  return FromFit(fit, ranges.empty() ? "no frame shows a target boat" : "target GNSS: " + fit.note);
+      eval::FitLidarRatio(rows, rect.f_px, rect.baseline_m, fit_options);
+  return FromFit(fit, rows.empty() ? "no frame shows a target boat" : "target GNSS: " + fit.note);
 }
 
 selfcal::IndependentChecks SessionDepthChecks(const Session& session,

@@ -58,10 +58,10 @@ struct TargetCheckOptions {
   int max_frames = 20;     // evenly spaced over the pairs the target tracks cover (SGBM time)
   eval::SgbmOptions sgbm;  // as `stereocal eval`: 256 disparities, near hulls included
   eval::DepthVsGnssOptions depth;
-  // The ratio fit of the LiDAR check (eval::FitLidarRatio) over the frames' hull ratios binned by
-  // range: boats are seen from tens to hundreds of metres, so 10 m bins over 10-300 m, 3 frames a
-  // bin (its median and spread come from frames, not from pixels), and a prior f * B within 1 %
-  // (boats are often seen over a narrow band of ranges).
+  // The ratio fit of the LiDAR check (eval::FitLidarRatio), one row per frame and boat (weight:
+  // the stereo noise of its hull depth), 10-300 m, with a prior f * B within 1 % widened by the
+  // GNSS 1-sigma over the range (boats are often seen over a narrow band of ranges, where s and
+  // the yaw are nearly one parameter). bin_edges_m is not used.
   eval::LidarDepthOptions fit;
 };
 

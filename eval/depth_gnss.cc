@@ -122,7 +122,7 @@ std::vector<HullPixel> HullSilhouette(const Rigid3& rect_from_boat, const Eigen:
 // 1 px. Returns the shift (du, dv).
 cv::Point RegisterSilhouette(const std::vector<HullPixel>& hull_px, double sigma_h, double sigma_v,
                              const Rectification& rect, const cv::Mat& disparity,
-                             const DepthVsGnssOptions& o) {
+                             const DepthVsGnssOptions& o, double* registered_fraction) {
   const double f = rect.f_px;
   const double z_hull = hull_px[hull_px.size() / 2].z;
   const double band = std::hypot(z_hull * z_hull / (f * rect.baseline_m) * o.sigma_d_px, sigma_h);
@@ -167,6 +167,7 @@ cv::Point RegisterSilhouette(const std::vector<HullPixel>& hull_px, double sigma
         best_dv = dv;
       }
     }
+  *registered_fraction = static_cast<double>(best) / static_cast<double>(hull_px.size());
   return {best_du, best_dv};
 }
 
@@ -229,9 +230,10 @@ void MeasureHull(const Rigid3& rect_from_boat, const Eigen::Vector3d& h, double 
     return;
   }
   fr.sigma_gnss_m = sigma_h;
-  const cv::Point shift = registration
-                              ? *registration
-                              : RegisterSilhouette(hull_px, sigma_h, sigma_v, rect, disparity, o);
+  fr.registered_fraction = 1;
+  const cv::Point shift = registration ? *registration
+                                       : RegisterSilhouette(hull_px, sigma_h, sigma_v, rect,
+                                                            disparity, o, &fr.registered_fraction);
   fr.shift_u = shift.x;
   fr.shift_v = shift.y;
   fr.box.x += shift.x;

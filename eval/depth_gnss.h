@@ -35,8 +35,12 @@ struct DepthVsGnssOptions {
 struct DepthFrame {
   int64_t t_ns = 0;
   bool in_view = false;
-  std::string reason;         // why not measured, when not
-  int pixels = 0;             // pixels compared
+  std::string reason;  // why not measured, when not
+  int pixels = 0;      // pixels compared
+  // Of the silhouette's pixels, the fraction whose stereo depth lay within the registration's
+  // gate at the shift it chose (0: nothing near the GNSS depth anywhere in the search: the shift
+  // is a default, not a registration); 1 with a registration given from outside.
+  double registered_fraction = 0;
   double range_m = 0;         // median hull depth (GNSS + hull model), rectified z
   double stereo_range_m = 0;  // median stereo depth over the same pixels
   double error_m = 0;         // median per-pixel (stereo - hull)

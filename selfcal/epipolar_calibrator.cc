@@ -142,8 +142,11 @@ Acceptance Accept(const SelfCalibrationOptions& opt, const EpipolarSolve& solved
 // The injected checks and, when the session has navigation, the held-out scale restraints against
 // it (nav_scale_check.h): the solve uses no navigation, the acceptance may. Returns true when the
 // yaw moved beyond the yaw tolerance with no check to decide it (a reason now).
-bool AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in,
-                          const StereoRig& updated, Acceptance* a) {
+// The checks of `updated` into the acceptance. Returns why the yaw should be held and the rest
+// solved again (empty: it need not): it moved with no check that decided it, or a check
+// contradicts it.
+std::string AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in,
+                                 const StereoRig& updated, Acceptance* a) {
   IndependentChecks checks = opt.independent_checks;
   if (auto nav = NavScaleCheckForSession(in.session, in.pairs, in.init.rig, opt))
     checks.push_back(nav);
@@ -151,10 +154,15 @@ bool AddIndependentChecks(const SelfCalibrationOptions& opt, const RunInputs& in
   const double yaw_move_deg =
       (EpipolarStateFromRig(updated)[kEpiYaw] - EpipolarStateFromRig(in.init.rig)[kEpiYaw]) *
       kRadToDeg;
-  return a->RequireCheckedMove(
-      "yaw", yaw_move_deg, opt.check_tolerances.yaw_deg, "deg",
-      "the epipolar method sees it only through the x y pattern of the vertical disparity, which "
-      "a warp of the rectified images mimics (docs/epipolar.md)");
+  if (a->RequireCheckedMove(
+          "yaw", yaw_move_deg, opt.check_tolerances.yaw_deg, "deg",
+          "the epipolar method sees it only through the x y pattern of the vertical disparity, "
+          "which a warp of the rectified images mimics (docs/epipolar.md)"))
+    return "it moved beyond the yaw tolerance and no independent check decided the yaw";
+  for (const CheckResult& c : a->checks)
+    if (c.quantity == "yaw" && c.Contradicts())
+      return "it moved beyond the yaw tolerance and " + c.name + " contradicts the move";
+  return "";
 }
 
 // The solve and its do-no-harm test. A yaw that moved with no check to decide it is held at the
@@ -166,6 +174,7 @@ struct JudgedSolve {
   EpipolarSolve solved;
   Acceptance acceptance;
   double checks_seconds = 0;
+  std::string yaw_held_because;  // empty: the yaw was not held by the checks
 };
 
 JudgedSolve SolveAndJudge(const SelfCalibrationOptions& opt, const RunInputs& in,
@@ -177,12 +186,12 @@ JudgedSolve SolveAndJudge(const SelfCalibrationOptions& opt, const RunInputs& in
     j.acceptance = Accept(opt, j.solved, matches.held_out, in.init.rig);
     if (!opt.acceptance) return j;
     const Stopwatch watch;
-    const bool unchecked_yaw = AddIndependentChecks(opt, in, j.solved.rig, &j.acceptance);
+    const std::string hold_yaw = AddIndependentChecks(opt, in, j.solved.rig, &j.acceptance);
     j.checks_seconds += watch.Seconds();
     auto yaw = std::find(so.free_params.begin(), so.free_params.end(), "yaw");
-    if (!unchecked_yaw || yaw == so.free_params.end() || so.free_params.size() == 1) return j;
-    if (opt.verbose)
-      std::cerr << "selfcal: " << j.acceptance.reasons.back() << "; holding yaw, solving again\n";
+    if (hold_yaw.empty() || yaw == so.free_params.end() || so.free_params.size() == 1) return j;
+    j.yaw_held_because = hold_yaw;
+    if (opt.verbose) std::cerr << "selfcal: yaw " << hold_yaw << "; holding yaw, solving again\n";
     so.free_params.erase(yaw);
     if (in.prior) SetPrior(*in.prior, &so);  // the held yaw's uncertainty goes into the consider
   }
@@ -335,10 +344,10 @@ EpipolarCalibrationResult RunEpipolarCalibration(const SelfCalibrationOptions& r
   EpipolarCalibrationResult res;
   res.acceptance = judged.acceptance;
   const double checks_seconds = judged.checks_seconds;
-  if (so.free_params.size() < ParseEpipolarFree(opt.free).size())
+  if (!judged.yaw_held_because.empty())
     res.acceptance.notes.push_back(
-        "yaw held at the initial calibration: it moved beyond the yaw tolerance and no "
-        "independent check decided the yaw (the rest was solved and tested again)");
+        "yaw held at the initial calibration: " + judged.yaw_held_because +
+        " (the rest was solved and tested again)");
   res.acceptance.Recommend(opt.init);
   res.info = SelfcalInfoHeader("epipolar", kEpipolarMethodDetail, in.init.rig.left.lens, opt);
   res.info.options = EpipolarOptionsJson(opt, so, run, static_cast<int>(in.pairs.size()),

@@ -212,10 +212,10 @@ TEST_CASE("Target GNSS check: a known yaw or baseline error is measured against 
                        << t.yaw.error << " +- " << t.yaw.sigma << " deg; " << t.yaw.note);
   REQUIRE(t.yaw.measured);
   // The truth's own error is the GNSS's and the stereo's: within 3 sigma of 0; 16 frames of one
-  // boat decide the yaw to a few hundredths of a degree.
+  // boat decide the yaw to about 0.01 deg.
   CHECK(std::abs(t.depth_scale.error) < 3 * t.depth_scale.sigma);
   CHECK(std::abs(t.yaw.error) < 3 * t.yaw.sigma);
-  CHECK(t.yaw.sigma < 0.05);
+  CHECK(t.yaw.sigma < 0.02);
   const StereoRig yaw = stereocal::test::Miscalibrated(truth, 0.1, 1.0).rig;
   const StereoRig far_yaw = stereocal::test::Miscalibrated(truth, 0.3, 1.0).rig;
   const StereoRig baseline = stereocal::test::Miscalibrated(truth, 0.0, 1.03).rig;
