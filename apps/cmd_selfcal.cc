@@ -151,7 +151,8 @@ void AddModelOptions(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_option("--free", o.free,
                   "free parameters: default, all, intrinsics, extrinsics, distortion, left, right, "
                   "left.fx, yaw, ty, ...; the time offsets nav_dt, right_dt (or timing) only when "
-                  "named (sre); -NAME removes")
+                  "named (sre); the right image's saddle right.vertical_saddle (sre default); "
+                  "-NAME removes")
       ->capture_default_str();
   cmd->add_option(
       "--prior", o.prior,

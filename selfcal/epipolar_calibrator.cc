@@ -209,7 +209,7 @@ CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSo
   const double ratio = sol.x[kEpiFocalRatio];
   const double right_fy_sigma = std::hypot(sr * s.left[1], ratio * held_sigma("left.fy"));
   for (const ParamRef& p : AllParams(s.lens)) {
-    if (p.block == kTiming) continue;  // no time offsets in this method
+    if (IsNuisanceBlock(p.block)) continue;  // no time offsets nor warp in this method
     st.names.push_back(p.name);
     st.values.push_back(GetParam(s, p));
     double sg = sol.sigma.count(p.name) ? sol.sigma.at(p.name) : held_sigma(p.name);

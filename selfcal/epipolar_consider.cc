@@ -102,7 +102,9 @@ std::vector<std::string> EpipolarHeldNames(LensModel lens, const std::vector<int
   };
   std::vector<std::string> held;
   for (const ParamRef& p : AllParams(lens)) {
-    if (p.block == kTiming) continue;  // no term of the coplanarity residual without motion
+    // No time offset has a term of the coplanarity residual without motion; the saddle is not in
+    // this method's residual (it cannot tell it from yaw).
+    if (IsNuisanceBlock(p.block)) continue;
     if ((p.name == "roll" && is_free(kEpiRoll)) || (p.name == "pitch" && is_free(kEpiPitch)) ||
         (p.name == "yaw" && is_free(kEpiYaw)) || (p.name == "right.cx" && is_free(kEpiRightCx)) ||
         (p.name == "right.cy" && is_free(kEpiRightCy)))

@@ -69,6 +69,8 @@ int RigState::BlockSize(int block) const {
     case kBaselineDir:
     case kTiming:
       return 2;
+    case kRightWarp:
+      return 1;
   }
   return 0;
 }
@@ -85,6 +87,8 @@ double* RigState::BlockData(int block) {
       return baseline_dir;
     case kTiming:
       return timing;
+    case kRightWarp:
+      return right_warp;
   }
   return nullptr;
 }
@@ -109,6 +113,7 @@ std::vector<ParamRef> AllParams(LensModel lens) {
   out.push_back({"tz", kBaselineDir, kTz});
   out.push_back({"nav_dt", kTiming, kNavDt});
   out.push_back({"right_dt", kTiming, kRightDt});
+  out.push_back({"right.vertical_saddle", kRightWarp, kVerticalSaddle});
   return out;
 }
 
@@ -127,6 +132,7 @@ std::string DisplayName(const std::string& name) {
   if (name == "tz") return "baseline z";
   if (name == "nav_dt") return "navigation clock offset";
   if (name == "right_dt") return "right camera delay";
+  if (name == "right.vertical_saddle") return "right vertical saddle";
   std::string s = name;
   std::replace(s.begin(), s.end(), '.', ' ');
   return s;
@@ -153,7 +159,7 @@ std::vector<std::string> FreeGroup(LensModel lens, const std::string& tok) {
     else if (tok == "distortion")
       take = intr && base[0] == 'k';
     else if (tok == "left" || tok == "right")
-      take = p.name.rfind(tok + ".", 0) == 0;
+      take = intr && p.name.rfind(tok + ".", 0) == 0;
     else if (tok == "rotation")
       take = p.block == kRotation;
     else if (tok == "baseline")
@@ -224,7 +230,7 @@ FreeCoordinates SreFreeCoordinates(LensModel lens) {
   for (const ParamRef& p : AllParams(lens)) {
     c.names.push_back(p.name);
     if (p.block == kTiming) continue;
-    c.all.push_back(p.name);
+    c.all.push_back(p.name);  // with the saddle: "all" never frees less than "default"
     const std::string base = p.name.substr(p.name.find('.') + 1);
     const bool intr = p.block == kLeftIntrinsics || p.block == kRightIntrinsics;
     if (!intr || base == "fx" || base == "fy" || base == "cx" || base == "cy" || base == "k1" ||
@@ -233,7 +239,7 @@ FreeCoordinates SreFreeCoordinates(LensModel lens) {
   }
   c.example =
       "default, all, intrinsics, extrinsics, rotation, baseline, left.fx, yaw, ty, nav_dt, "
-      "right_dt, timing";
+      "right_dt, timing, right.vertical_saddle";
   return c;
 }
 
@@ -258,6 +264,9 @@ double DefaultDriftSigma(const std::string& name, const RigState& ref) {
   // Camera and navigation clocks: synchronised to a few milliseconds by the logger; 20 ms is a
   // loose bound (a 25 ms nav offset is the largest the campaign injects).
   if (base == "nav_dt" || base == "right_dt") return 0.02;
+  // The right image's vertical saddle (docs/selfcal.md): 0 mean, 0.02 covers the c the KITTI
+  // drives show (docs/real-data.md) at half a sigma, so the data decide wherever they see it.
+  if (name == "right.vertical_saddle") return 0.02;
   return 1.0;
 }
 

@@ -30,9 +30,10 @@ enum Block : int {
   kRightIntrinsics = 1,
   kRotation = 2,
   kBaselineDir = 3,
-  kTiming = 4
+  kTiming = 4,
+  kRightWarp = 5
 };
-constexpr int kNumBlocks = 5;
+constexpr int kNumBlocks = 6;
 // Offsets inside kRotation, kBaselineDir and kTiming.
 enum RotationOffset : int { kRoll = 0, kPitch = 1, kYaw = 2 };
 enum BaselineOffset : int { kTy = 0, kTz = 1 };
@@ -41,6 +42,16 @@ enum BaselineOffset : int { kTy = 0, kTz = 1 };
 // one beyond what its time stamp says (the right image shows the rig at t + nav_dt + right_dt).
 // Both 0 and held unless --free names them; no rig parameter, so FromRig/ToRig leave them 0.
 enum TimingOffset : int { kNavDt = 0, kRightDt = 1 };
+// The right image's vertical saddle c ("right.vertical_saddle", the simulator's
+// ImageSpec::right_vertical_saddle): right pixel (u, v) shows the ray the lens model gives at
+// (u, v - c fy x y), x = (u - cx) / fx, y = (v - cy) / fy (the pixel's normalised coordinates
+// after distortion, right intrinsics). A residual warp of the rectified images that no lens model
+// represents: a nuisance of the solve, never written into the camera models (ToRig drops it).
+enum RightWarpOffset : int { kVerticalSaddle = 0 };
+
+// The blocks that are no rig parameter (the time offsets, the right image's warp): no camera model
+// holds them, and the epipolar method does not estimate them.
+inline bool IsNuisanceBlock(int block) { return block == kTiming || block == kRightWarp; }
 
 struct RigState {
   LensModel lens = LensModel::kOpenCV5;
@@ -51,6 +62,7 @@ struct RigState {
   double baseline_length = 0;       // B, metres (held fixed)
   double baseline_sign = -1;        // s
   double timing[2] = {0, 0};        // nav_dt, right_dt (seconds)
+  double right_warp[1] = {0};       // right.vertical_saddle c (RightWarpOffset)
 
   static RigState FromRig(const StereoRig& rig);
   StereoRig ToRig() const;
@@ -87,6 +99,8 @@ std::string DisplayName(const std::string& name);
 //   rotation     roll pitch yaw;  baseline  ty tz (the baseline direction)
 //   extrinsics   rotation + baseline (roll pitch yaw ty tz; the epipolar method refuses ty tz)
 //   timing       nav_dt right_dt (time offsets, only when named: see TimingOffset)
+//   right.vertical_saddle  the right image's residual warp (RightWarpOffset; SRE only, in its
+//                default set, not in "all", which is the rig's parameters)
 //   intrinsics, distortion, left, right: groups of camera parameters;
 //   right.principal_point  right.cx right.cy
 //   left.fx, yaw, right.focal_ratio, ...   one parameter;  fx (no camera) both cameras' fx
@@ -101,7 +115,8 @@ struct FreeCoordinates {
 };
 std::vector<std::string> ParseFree(const FreeCoordinates& method, LensModel lens,
                                    const std::string& spec);
-// The SRE method's coordinates: the lens model's rig parameters and the time offsets.
+// The SRE method's coordinates: the lens model's rig parameters, the time offsets and the right
+// image's vertical saddle.
 FreeCoordinates SreFreeCoordinates(LensModel lens);
 // ParseFree for the SRE method.
 std::vector<std::string> ParseFreeParams(LensModel lens, const std::string& spec);

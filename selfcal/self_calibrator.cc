@@ -529,6 +529,12 @@ CalibrationState SreCalibrationState(const RigState& state0, const SreSolution& 
   st.covariance = MatrixRows(sol.covariance);
   st.covariance_names = sol.free_params;
   st.covariance_note = kSreCovarianceNote;
+  // The time offsets and the right image's saddle are in the state, not in the camera models:
+  // whoever reads the exported calibration must know that it does not undo them.
+  std::vector<std::string> nuisance;
+  for (const ParamRef& p : AllParams(state0.lens))
+    if (IsNuisanceBlock(p.block)) nuisance.push_back(p.name);
+  st.extra["not_in_camera_models"] = nuisance;
   st.variance_factor = sol.variance_factor;
   st.baseline_m = state0.baseline_length;
   return st;

@@ -14,7 +14,7 @@ ceres::CostFunction* MakeCost(LensModel lens, Args&&... args) {
   return VisitLensModel(lens, [&](auto model) -> ceres::CostFunction* {
     using M = decltype(model);
     constexpr int n = M::kNumParams;
-    return new ceres::AutoDiffCostFunction<F<M>, 1, n, n, 3, 2, 2, Extra...>(new F<M>(args...));
+    return new ceres::AutoDiffCostFunction<F<M>, 1, n, n, 3, 2, 2, 1, Extra...>(new F<M>(args...));
   });
 }
 }  // namespace
@@ -53,9 +53,10 @@ bool SreSigma(const RigState& s, const ObsGeometry (&obs)[3], double pixel_sigma
     cc[i] = J(corr_c ? corr_c[i] : 0.0);
   }
   const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
+  const J warp[1] = {J(s.right_warp[0])};
   J rj, lab[2];
   if (!SreResidual(s.lens, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, obs, q, dc, cab,
-                   cc, timing, &rj, lab))
+                   cc, timing, warp, &rj, lab))
     return false;
   double var = 0;
   for (int i = 0; i < 6; ++i) var += pixel_sigma * pixel_sigma * rj.v[i] * rj.v[i];
@@ -78,7 +79,7 @@ bool TripletEpipolarPx(const RigState& s, const ObsGeometry (&obs)[3], const dou
   for (int i = 0; i < 3; ++i) {
     const double q[2] = {obs[i].q.x(), obs[i].q.y()};
     if (!RayInNav(s.lens, s.left.data(), s.right.data(), R_lr, c_r, obs[i], q,
-                  i < 2 ? corr_ab : corr_c, s.timing, &v[i], &C[i]))
+                  i < 2 ? corr_ab : corr_c, s.timing, s.right_warp, &v[i], &C[i]))
       return false;
   }
   const double f = 0.5 * (s.left[1] + s.right[1]);
@@ -103,9 +104,10 @@ bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen:
   for (int i = 0; i < 2; ++i) tyz[i] = J(s.baseline_dir[i]);
   const J q[4] = {J(ql.x(), 0), J(ql.y(), 1), J(qr.x(), 2), J(qr.y(), 3)};
   const J timing[2] = {J(s.timing[0]), J(s.timing[1])};
+  const J warp[1] = {J(s.right_warp[0])};
   J rj;
   if (!CoplanarityResidual(s.lens, il, ir, rot, tyz, s.baseline_length, s.baseline_sign, q, timing,
-                           motion, &rj))
+                           warp, motion, &rj))
     return false;
   *r = rj.a;
   *sigma = pixel_sigma * rj.v.norm();

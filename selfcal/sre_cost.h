@@ -63,7 +63,7 @@ bool UnitRay(LensModel lens, const T* intr, const T* q, Vec3<T>* ray) {
 }
 
 // Jets sized exactly (speed): a ray depends on one camera's intrinsics and its pixel only, but the
-// cost's Jets carry the derivatives of every parameter block (35 for OPENCV5 SRE). The
+// cost's Jets carry the derivatives of every parameter block (36 for OPENCV5 SRE). The
 // undistortion (the costliest part of a residual) runs in a small Jet over (intrinsics, pixel)
 // (kMaxIntrinsics + 2 derivatives) and the result is chained into the big Jet:
 // d ray = sum_i d ray/d p_i d p_i.
@@ -94,6 +94,19 @@ bool UnitRay(LensModel lens, const ceres::Jet<double, K>* intr, const ceres::Jet
   }
 }
 
+// The pixel the lens model sees for right pixel q under the vertical saddle warp[0] = c
+// (rig_state.h RightWarpOffset; warp may be null: none): (u, v - c fy x y) with x, y the pixel's
+// normalised coordinates (u - cx) / fx, (v - cy) / fy, as the simulator renders it.
+template <typename T>
+void RightModelPixel(const T* ir, const T* warp, const T* q, T* q_model) {
+  q_model[0] = q[0];
+  q_model[1] = q[1];
+  if (!warp) return;
+  const T x = (q[0] - ir[2]) / ir[0];
+  const T y = (q[1] - ir[3]) / ir[1];
+  q_model[1] -= warp[kVerticalSaddle] * ir[1] * x * y;
+}
+
 // The rotation Exp(angular_velocity dt).
 template <typename T>
 Mat3<T> TurnDuring(const Eigen::Vector3d& angular_velocity, const T& dt) {
@@ -114,17 +127,20 @@ void ShiftInTime(const EpochPose& pose, const T& dt, Mat3<T>* R_nl, Vec3<T>* C_l
 
 // Ray direction and centre in the navigation frame, with the epoch's navigation correction
 // corr = (omega, delta) (rotation vector in the nav frame, position offset, may be null) and the
-// time offsets timing = (nav_dt, right_dt) (rig_state.h; may be null: none):
+// time offsets timing = (nav_dt, right_dt) (rig_state.h; may be null: none) and the right image's
+// warp (RightModelPixel; may be null):
 //   R_nl, C_l = the navigation's pose dt later (ShiftInTime), dt = nav_dt (+ right_dt, right)
 //   R_nl' = Exp(omega) R_nl,  C_l' = C_l + delta
 //   left:  v = R_nl' ray,            C = C_l'
 //   right: v = R_nl' R_lr ray,       C = C_l' + R_nl' c_r
 template <typename T>
 bool RayInNav(LensModel lens, const T* il, const T* ir, const Mat3<T>& R_lr, const Vec3<T>& c_r,
-              const ObsGeometry& o, const T* q, const T* corr, const T* timing, Vec3<T>* v,
-              Vec3<T>* C) {
+              const ObsGeometry& o, const T* q, const T* corr, const T* timing, const T* warp,
+              Vec3<T>* v, Vec3<T>* C) {
   Vec3<T> ray;
-  if (!UnitRay(lens, o.camera == 0 ? il : ir, q, &ray)) return false;
+  T q_model[2];
+  RightModelPixel(ir, o.camera == 0 ? static_cast<const T*>(nullptr) : warp, q, q_model);
+  if (!UnitRay(lens, o.camera == 0 ? il : ir, q_model, &ray)) return false;
   Mat3<T> R_nl = o.pose.nav_from_left_rot.cast<T>();
   Vec3<T> C_l = o.pose.left_in_nav.cast<T>();
   if (timing) ShiftInTime(o.pose, o.camera == 0 ? timing[0] : timing[0] + timing[1], &R_nl, &C_l);
@@ -177,12 +193,13 @@ T RangeAlongB(const Vec3<T>& Ca, const Vec3<T>& va, const Vec3<T>& Cb, const Vec
 // into the sigma. Returns false outside the lens model's domain or when a range is not positive;
 // lambda_ab and lambda_cb are returned in range[0..1] (if non-null).
 // corr_ab, corr_c: navigation corrections (6 each, may be null) of the stereo pair's epoch and of
-// the temporal partner's epoch; timing: the time offsets (2, may be null).
+// the temporal partner's epoch; timing: the time offsets (2, may be null); warp: the right
+// image's vertical saddle (1, may be null).
 template <typename T>
 bool SreResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T* tyz,
                  double length, double sign, const ObsGeometry* obs /*a,b,c*/, const T* q /*6*/,
-                 const T* dc, const T* corr_ab, const T* corr_c, const T* timing, T* r,
-                 T* range = nullptr) {
+                 const T* dc, const T* corr_ab, const T* corr_c, const T* timing, const T* warp,
+                 T* r, T* range = nullptr) {
   using namespace detail;
   using std::log;
   const Mat3<T> R_lr = LeftFromRightRotation(rot);
@@ -190,7 +207,7 @@ bool SreResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T
   Vec3<T> v[3], C[3];
   for (int i = 0; i < 3; ++i)
     if (!RayInNav(lens, il, ir, R_lr, c_r, obs[i], q + 2 * i, i < 2 ? corr_ab : corr_c, timing,
-                  &v[i], &C[i]))
+                  warp, &v[i], &C[i]))
       return false;
   if (dc) C[2] += Vec3<T>(dc[0], dc[1], dc[2]);
   const T lab = RangeAlongB(C[0], v[0], C[1], v[1]);
@@ -213,7 +230,8 @@ bool SreResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T
 // With a right camera delay right_dt (timing[1]; timing may be null) the right image shows the
 // rig moved by the epoch's motion (`motion`: the left camera's velocity and angular velocity in
 // the left frame): R_lr' = Exp(w dt) R_lr, c_r' = v dt + Exp(w dt) c_r. The navigation clock
-// offset does not enter (both cameras shift together).
+// offset does not enter (both cameras shift together). The right pixel goes through the saddle
+// warp (RightModelPixel; warp may be null).
 struct LeftFrameMotion {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // m/s
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s
@@ -225,7 +243,7 @@ struct LeftFrameMotion {
 template <typename T>
 bool CoplanarityResidual(LensModel lens, const T* il, const T* ir, const T* rot, const T* tyz,
                          double length, double sign, const T* q /*ql, qr*/, const T* timing,
-                         const LeftFrameMotion& motion, T* r) {
+                         const T* warp, const LeftFrameMotion& motion, T* r) {
   using namespace detail;
   Mat3<T> R_lr = LeftFromRightRotation(rot);
   Vec3<T> c_r = RightCentreInLeft(tyz, length, sign);
@@ -236,7 +254,9 @@ bool CoplanarityResidual(LensModel lens, const T* il, const T* ir, const T* rot,
     c_r = motion.velocity.cast<T>() * dt + dR * c_r;
   }
   Vec3<T> vl, vr;
-  if (!UnitRay(lens, il, q, &vl) || !UnitRay(lens, ir, q + 2, &vr)) return false;
+  T qr_model[2];
+  RightModelPixel(ir, warp, q + 2, qr_model);
+  if (!UnitRay(lens, il, q, &vl) || !UnitRay(lens, ir, qr_model, &vr)) return false;
   *r = OffPlaneTripleProduct<T>(c_r, vl, R_lr * vr) * (T(0.5) * (il[1] + ir[1]) / T(length));
   return true;
 }
@@ -250,7 +270,7 @@ struct SreCost {
       : obs{o[0], o[1], o[2]}, inv_sigma(inv_sigma_in), length(length_in), sign(sign_in) {}
   template <typename T>
   bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* timing,
-                  const T* corr_ab, const T* corr_c, T* residual) const {
+                  const T* warp, const T* corr_ab, const T* corr_c, T* residual) const {
     T q[6];
     for (int i = 0; i < 3; ++i) {
       q[2 * i] = T(obs[i].q.x());
@@ -258,7 +278,7 @@ struct SreCost {
     }
     T r;
     if (!SreResidual(M::kModel, il, ir, rot, tyz, length, sign, obs, q,
-                     static_cast<const T*>(nullptr), corr_ab, corr_c, timing, &r))
+                     static_cast<const T*>(nullptr), corr_ab, corr_c, timing, warp, &r))
       return false;
     residual[0] = r * inv_sigma;
     return true;
@@ -281,10 +301,11 @@ struct CoplanarityCost {
         sign(sign_in) {}
   template <typename T>
   bool operator()(const T* il, const T* ir, const T* rot, const T* tyz, const T* timing,
-                  T* residual) const {
+                  const T* warp, T* residual) const {
     const T q[4] = {T(ql.x()), T(ql.y()), T(qr.x()), T(qr.y())};
     T r;
-    if (!CoplanarityResidual(M::kModel, il, ir, rot, tyz, length, sign, q, timing, motion, &r))
+    if (!CoplanarityResidual(M::kModel, il, ir, rot, tyz, length, sign, q, timing, warp, motion,
+                             &r))
       return false;
     residual[0] = r * inv_sigma;
     return true;
@@ -343,8 +364,8 @@ bool CoplanaritySigma(const RigState& s, const Eigen::Vector2d& ql, const Eigen:
 
 // Cost functions for the state's lens model (VisitLensModel, core/lens_models.h).
 // SRE parameter blocks: left, right intrinsics, rotation, baseline direction, time offsets (2),
-// nav correction of the stereo epoch, of the temporal epoch (6 each). Coplanarity: the first
-// five.
+// right image warp (1), nav correction of the stereo epoch, of the temporal epoch (6 each).
+// Coplanarity: the first six.
 ceres::CostFunction* MakeSreCost(const RigState& s, const ObsGeometry (&obs)[3], double inv_sigma);
 ceres::CostFunction* MakeCoplanarityCost(const RigState& s, const Eigen::Vector2d& ql,
                                          const Eigen::Vector2d& qr, const LeftFrameMotion& motion,

@@ -47,7 +47,8 @@ void AddSreResiduals(const SreData& data, const Selection& sel, RigState* s, Cor
     (*nav_used)[t.obs[1].epoch] = (*nav_used)[t.obs[2].epoch] = true;
     b->data_ids.push_back(P->AddResidualBlock(MakeSreCost(*s, t.obs, 1.0 / w.sigma), loss,
                                               s->BlockData(0), s->BlockData(1), s->BlockData(2),
-                                              s->BlockData(3), s->BlockData(kTiming), cab, cc));
+                                              s->BlockData(3), s->BlockData(kTiming),
+                                              s->BlockData(kRightWarp), cab, cc));
   }
 }
 
@@ -89,7 +90,8 @@ void AddCoplanarityResiduals(const SreData& data, const Selection& sel, RigState
     const StereoMatch& m = data.stereo_matches[w.index];
     b->data_ids.push_back(P->AddResidualBlock(
         MakeCoplanarityCost(*s, m.ql, m.qr, MotionOf(data, m.epoch), 1.0 / w.sigma), loss,
-        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3), s->BlockData(kTiming)));
+        s->BlockData(0), s->BlockData(1), s->BlockData(2), s->BlockData(3), s->BlockData(kTiming),
+        s->BlockData(kRightWarp)));
     b->coplanarity_ids.push_back(b->data_ids.back());
     b->coplanarity_left_px.push_back(m.ql);
   }

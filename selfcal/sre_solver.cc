@@ -573,7 +573,8 @@ std::vector<double> SreResiduals(const SreData& data, const RigState& s) {
     double r;
     const double* none = nullptr;
     if (!SreResidual(s.lens, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
-                     s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, s.timing, &r))
+                     s.baseline_length, s.baseline_sign, t.obs, q, none, none, none, s.timing,
+                     s.right_warp, &r))
       r = std::nan("");
     out.push_back(r);
   }
@@ -586,7 +587,7 @@ std::vector<double> CoplanarityResiduals(const SreData& data, const RigState& s)
     const double q[4] = {m.ql.x(), m.ql.y(), m.qr.x(), m.qr.y()};
     double r;
     if (!CoplanarityResidual(s.lens, s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
-                             s.baseline_length, s.baseline_sign, q, s.timing,
+                             s.baseline_length, s.baseline_sign, q, s.timing, s.right_warp,
                              MotionOf(data, m.epoch), &r))
       r = std::nan("");
     out.push_back(r);

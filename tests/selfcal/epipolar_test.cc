@@ -276,6 +276,10 @@ TEST_CASE("free coordinates: one vocabulary, a name means the same coordinates i
                     Catch::Matchers::Contains("'ty' (in 'extrinsics')") &&
                         Catch::Matchers::Contains("--method epipolar"));
   CHECK_THROWS_WITH(ParseEpipolarFree("default,nav_dt"), Catch::Matchers::Contains("'nav_dt'"));
+  // The right image's saddle is, to the coplanarity alone, a yaw: the method refuses it.
+  CHECK_THROWS_WITH(ParseEpipolarFree("default,right.vertical_saddle"),
+                    Catch::Matchers::Contains("'right.vertical_saddle'") &&
+                        Catch::Matchers::Contains("--method epipolar"));
   CHECK_THROWS_WITH(ParseFreeParams(LensModel::kOpenCV5, "default,right.focal_ratio"),
                     Catch::Matchers::Contains("'right.focal_ratio'") &&
                         Catch::Matchers::Contains("--method sre"));

@@ -60,6 +60,26 @@ SreSolveOptions NoisyOptions(const RigState& reference) {
   return o;
 }
 
+// A noisy session on TrueRig() solved from the truth twice: with the free set `held` (a nuisance
+// held at 0) and with `free` (the nuisance estimated), each free parameter with its documented
+// prior.
+struct HeldAndFree {
+  RigState truth;
+  SreSolution held, free;
+};
+HeldAndFree SolveHeldAndFree(const SyntheticOptions& so, const std::string& held,
+                             const std::string& free) {
+  const Synthetic syn = MakeSynthetic(TrueRig(), so);
+  const RigState truth = RigState::FromRig(TrueRig());
+  auto solve = [&](const std::string& spec) {
+    SreSolveOptions o = NoisyOptions(truth);
+    o.free_params = ParseFreeParams(truth.lens, spec);
+    for (const std::string& n : o.free_params) o.prior.sigma[n] = DefaultDriftSigma(n, truth);
+    return SolveSre(syn.data, truth, o, 1);
+  };
+  return {truth, solve(held), solve(free)};
+}
+
 // The self-calibration targets (relative yaw 0.01 deg, roll/pitch 0.02 deg, fx/fy 0.2 %, cx/cy 3
 // px).
 void CheckWithinThresholds(const RigState& est, const RigState& truth) {
@@ -94,11 +114,16 @@ TEST_CASE("SRE state round-trips a stereo rig", "[selfcal]") {
 
 TEST_CASE("Free-parameter lists are parsed by name", "[selfcal]") {
   const auto def = ParseFreeParams(LensModel::kOpenCV5, "default");
-  CHECK(def.size() == 19);
+  CHECK(def.size() == 20);  // 7 + 7 intrinsics, roll pitch yaw ty tz, right.vertical_saddle
   CHECK(std::find(def.begin(), def.end(), "left.p1") == def.end());
   CHECK(std::find(def.begin(), def.end(), "right.k3") != def.end());
+  CHECK(def.back() == "right.vertical_saddle");
   const auto less = ParseFreeParams(LensModel::kOpenCV5, "default,-k3,-tz");
-  CHECK(less.size() == 16);
+  CHECK(less.size() == 17);
+  // The saddle is no camera parameter: the "right" group is the right camera's intrinsics.
+  const auto right = ParseFreeParams(LensModel::kOpenCV5, "right");
+  CHECK(std::find(right.begin(), right.end(), "right.vertical_saddle") == right.end());
+  CHECK(right.size() == 9);
   CHECK(ParseFreeParams(LensModel::kOpenCV5, "yaw,pitch,left.fx").size() == 3);
   CHECK_THROWS_AS(ParseFreeParams(LensModel::kOpenCV5, "default,bogus"), InputError);
   CHECK_THROWS_AS(RobustLoss::Parse("tukey:2"), InputError);
@@ -189,9 +214,11 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
   RigState s0 = RigState::FromRig(PerturbedRig(rig));
   s0.timing[kNavDt] = 0.012;
   s0.timing[kRightDt] = 0.004;
+  s0.right_warp[kVerticalSaddle] = 0.009;  // the saddle of the KITTI drives
   const int n = s0.num_intrinsics();
-  // Stacked state: left (n), right (n), rotation (3), baseline direction (2), timing (2).
-  Eigen::VectorXd x(2 * n + 7);
+  // Stacked state: left (n), right (n), rotation (3), baseline direction (2), timing (2),
+  // right warp (1).
+  Eigen::VectorXd x(2 * n + 8);
   for (int i = 0; i < n; ++i) {
     x[i] = s0.left[i];
     x[n + i] = s0.right[i];
@@ -199,6 +226,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
   for (int i = 0; i < 3; ++i) x[2 * n + i] = s0.rotation[i];
   for (int i = 0; i < 2; ++i) x[2 * n + 3 + i] = s0.baseline_dir[i];
   for (int i = 0; i < 2; ++i) x[2 * n + 5 + i] = s0.timing[i];
+  x[2 * n + 7] = s0.right_warp[0];
   auto unpack = [&](const Eigen::VectorXd& v) {
     RigState s = s0;
     for (int i = 0; i < n; ++i) {
@@ -208,6 +236,7 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
     for (int i = 0; i < 3; ++i) s.rotation[i] = v[2 * n + i];
     for (int i = 0; i < 2; ++i) s.baseline_dir[i] = v[2 * n + 3 + i];
     for (int i = 0; i < 2; ++i) s.timing[i] = v[2 * n + 5 + i];
+    s.right_warp[0] = v[2 * n + 7];
     return s;
   };
   for (int which = 0; which < 2; ++which) {
@@ -225,10 +254,11 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
                                            LeftFrameMotion::Of(one.epoch_poses[0]), inv_sigma));
       RigState s = s0;
       const double zero6[6] = {0, 0, 0, 0, 0, 0};  // navigation corrections of the SRE cost
-      const double* params[7] = {s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
-                                 s.timing,      zero6,          zero6};
-      std::vector<double> jl(n), jr(n), jrot(3), jb(2), jt(2);
-      double* jac[7] = {jl.data(), jr.data(), jrot.data(), jb.data(), jt.data(), nullptr, nullptr};
+      const double* params[8] = {s.left.data(), s.right.data(), s.rotation, s.baseline_dir,
+                                 s.timing,      s.right_warp,   zero6,      zero6};
+      std::vector<double> jl(n), jr(n), jrot(3), jb(2), jt(2), jw(1);
+      double* jac[8] = {jl.data(), jr.data(), jrot.data(), jb.data(),
+                        jt.data(), jw.data(), nullptr,     nullptr};
       double r = 0;
       REQUIRE(cost->Evaluate(params, &r, jac));
       const Eigen::MatrixXd num = stereocal::test::NumericJacobian(
@@ -240,20 +270,44 @@ TEST_CASE("Autodiff Jacobians of the residuals match central differences", "[sel
             return out;
           },
           x, 1e-7);
-      for (int i = 0; i < 2 * n + 7; ++i) {
+      for (int i = 0; i < 2 * n + 8; ++i) {
         const double ad = i < n           ? jl[i]
                           : i < 2 * n     ? jr[i - n]
                           : i < 2 * n + 3 ? jrot[i - 2 * n]
                           : i < 2 * n + 5 ? jb[i - 2 * n - 3]
-                                          : jt[i - 2 * n - 5];
+                          : i < 2 * n + 7 ? jt[i - 2 * n - 5]
+                                          : jw[0];
         INFO("residual kind " << which << " triplet " << t << " parameter " << i);
         CHECK(ad == Approx(num(0, i)).margin(1e-6 * (1 + std::abs(num(0, i)))).epsilon(1e-4));
       }
       // The timing derivatives are not trivially zero (the rig moves).
       if (which == 0) CHECK(std::abs(jt[kNavDt]) + std::abs(jt[kRightDt]) > 0);
       if (which == 1) CHECK(std::abs(jt[kRightDt]) > 0);
+      CHECK(std::abs(jw[0]) > 0);  // every residual has a right pixel
     }
   }
+}
+
+TEST_CASE("A planted right vertical saddle is recovered, and biases the roll when held",
+          "[selfcal]") {
+  // The saddle of the KITTI drives (docs/real-data.md): c = 0.009 moves the right image's corners
+  // by ~2 px vertically, which the lens model cannot absorb.
+  SyntheticOptions so = Noisy(40);
+  so.right_vertical_saddle = 0.009;
+  const auto [truth, h, w] = SolveHeldAndFree(so, "default,-right.vertical_saddle", "default");
+  REQUIRE(w.sigma.count("right.vertical_saddle"));  // the default set estimates it
+
+  const double c = w.state.right_warp[kVerticalSaddle], sc = w.sigma.at("right.vertical_saddle");
+  const double roll_h = (h.state.rotation[kRoll] - truth.rotation[kRoll]) * kRadToDeg;
+  const double roll_w = (w.state.rotation[kRoll] - truth.rotation[kRoll]) * kRadToDeg;
+  INFO("c " << c << " +- " << sc << "; roll error held " << roll_h << " deg, free " << roll_w
+            << " +- " << w.sigma.at("roll") * kRadToDeg);
+  CHECK(std::abs(c - 0.009) < 3 * sc);
+  CHECK(sc < 0.002);  // seen by the data, not the 0.02 prior
+  CHECK(std::abs(roll_w) < 3 * w.sigma.at("roll") * kRadToDeg);
+  CHECK(std::abs(roll_w) < std::abs(roll_h));
+  CHECK(h.state.right_warp[kVerticalSaddle] == 0);  // not free: untouched
+  CheckWithinThresholds(w.state, truth);
 }
 
 TEST_CASE("A perturbed rig is recovered from noisy synthetic observations", "[selfcal]") {
@@ -389,19 +443,9 @@ TEST_CASE("A right camera delay is recovered with right_dt free, and biases the 
           "[selfcal]") {
   // 1.5 m/s sideways (along the baseline): a 10 ms delay puts the right camera 15 mm further out
   // than the rig says, so the stereo pairs triangulate with the wrong baseline.
-  const StereoRig rig = TrueRig();
   SyntheticOptions so = Noisy(40);
   so.right_delay_s = 0.010;
-  const Synthetic syn = MakeSynthetic(rig, so);
-  const RigState truth = RigState::FromRig(rig);
-
-  SreSolveOptions held = NoisyOptions(truth);
-  const SreSolution h = SolveSre(syn.data, truth, held, 1);
-
-  SreSolveOptions with = NoisyOptions(truth);
-  with.free_params = ParseFreeParams(truth.lens, "default,right_dt");
-  with.prior.sigma["right_dt"] = DefaultDriftSigma("right_dt", truth);
-  const SreSolution w = SolveSre(syn.data, truth, with, 1);
+  const auto [truth, h, w] = SolveHeldAndFree(so, "default", "default,right_dt");
   const double dt = w.state.timing[kRightDt];
   INFO("right_dt " << dt << " +- " << w.sigma.at("right_dt") << " s; left fx error held "
                    << 100 * (h.state.left[0] / truth.left[0] - 1) << " %, free "

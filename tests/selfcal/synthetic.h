@@ -35,6 +35,10 @@ struct SyntheticOptions {
   // The right camera exposes this much later than the left (the rig has moved on by then); the
   // epochs' EpochPose carries the motion (velocity, angular velocity) either way.
   double right_delay_s = 0.0;
+  // The right image's vertical saddle c (the simulator's ImageSpec::right_vertical_saddle): right
+  // pixel (u, v) shows the ray the model gives at (u, v - c fy x y), x, y its normalised
+  // coordinates; written here from that definition, not from selfcal's RightModelPixel.
+  double right_vertical_saddle = 0.0;
   unsigned seed = 1;
 };
 
@@ -146,10 +150,23 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
   auto cam_pose = [&](int epoch, int camera) {  // nav_from_cam
     return camera == 0 ? syn.true_nav_from_left[epoch] : true_nav_from_right[epoch];
   };
+  // The saddle in closed form: v - c (u - cx) / fx (v - cy) = v_model, solved for v (u is kept).
+  const double c = o.right_vertical_saddle;
+  const double rfx = rig.right.intrinsics[0], rcx = rig.right.intrinsics[2];
+  const double rfy = rig.right.intrinsics[1], rcy = rig.right.intrinsics[3];
+  auto warp_right = [&](Eigen::Vector2d* q) {
+    const double x = (q->x() - rcx) / rfx;
+    q->y() = (q->y() - c * x * rcy) / (1 - c * x);
+  };
+  auto model_pixel_right = [&](const Eigen::Vector2d& q) {
+    const double x = (q.x() - rcx) / rfx, y = (q.y() - rcy) / rfy;
+    return Eigen::Vector2d(q.x(), q.y() - c * rfy * x * y);
+  };
   auto project = [&](int epoch, int camera, const Eigen::Vector3d& X, Eigen::Vector2d* q) {
     const Rigid3 cam_from_nav = cam_pose(epoch, camera).Inverse();
     const CameraModel& cm = camera == 0 ? rig.left : rig.right;
     if (!cm.Project(cam_from_nav * X, q)) return false;
+    if (camera == 1) warp_right(q);
     return q->x() > 5 && q->y() > 5 && q->x() < cm.width - 6 && q->y() < cm.height - 6;
   };
   for (int k = o.gap; k < o.epochs; ++k) {
@@ -164,7 +181,7 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
         const Eigen::Vector2d qb(uni(rng) * (common.width - 20) + 10,
                                  uni(rng) * (common.height - 20) + 10);
         Eigen::Vector3d ray;
-        if (!common.Unproject(qb, &ray)) continue;
+        if (!common.Unproject(cb == 0 ? qb : model_pixel_right(qb), &ray)) continue;
         const double range = 20 + 80 * uni(rng);
         const Eigen::Vector3d X = cam_pose(eb, cb) * (ray.normalized() * range);
         Eigen::Vector2d qa, qc;
