@@ -56,6 +56,11 @@ TEST_CASE("selfcal on a short simulated s2-facade session stays at the true rig"
   CHECK(est.info["triplets"]["sre2"]["used"].get<int>() > 50);
   CHECK(est.info["observability"]["weakest"].size() > 0);
   CheckCalibrationSchema(tmp / "out");
+  // The nuisances are estimated (the saddle by default) but named as absent from the models.
+  CHECK(est.info["state"]["not_in_camera_models"] ==
+        nlohmann::json({"nav_dt", "right_dt", "right.vertical_saddle"}));
+  const auto free = est.info["state"]["free"].get<std::vector<std::string>>();
+  CHECK(std::find(free.begin(), free.end(), "right.vertical_saddle") != free.end());
   // Output exists: a second run without --force is refused.
   CHECK(RunCli("selfcal --session " + tmp / "s" + " --init " + tmp / "s/truth" + " --out " +
                tmp / "out")

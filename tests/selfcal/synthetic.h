@@ -151,16 +151,16 @@ inline Synthetic MakeSynthetic(const StereoRig& rig, const SyntheticOptions& o) 
     return camera == 0 ? syn.true_nav_from_left[epoch] : true_nav_from_right[epoch];
   };
   // The saddle in closed form: v - c (u - cx) / fx (v - cy) = v_model, solved for v (u is kept).
-  const double c = o.right_vertical_saddle;
+  const double saddle = o.right_vertical_saddle;
   const double rfx = rig.right.intrinsics[0], rcx = rig.right.intrinsics[2];
   const double rfy = rig.right.intrinsics[1], rcy = rig.right.intrinsics[3];
   auto warp_right = [&](Eigen::Vector2d* q) {
     const double x = (q->x() - rcx) / rfx;
-    q->y() = (q->y() - c * x * rcy) / (1 - c * x);
+    q->y() = (q->y() - saddle * x * rcy) / (1 - saddle * x);
   };
   auto model_pixel_right = [&](const Eigen::Vector2d& q) {
     const double x = (q.x() - rcx) / rfx, y = (q.y() - rcy) / rfy;
-    return Eigen::Vector2d(q.x(), q.y() - c * rfy * x * y);
+    return Eigen::Vector2d(q.x(), q.y() - saddle * rfy * x * y);
   };
   auto project = [&](int epoch, int camera, const Eigen::Vector3d& X, Eigen::Vector2d* q) {
     const Rigid3 cam_from_nav = cam_pose(epoch, camera).Inverse();
