@@ -92,15 +92,15 @@ std::string DisplayName(const std::string& name);
 // right; a name or group means the same coordinates in both methods, and a method refuses
 // (InputError naming the coordinate) what it cannot estimate:
 //   default      the method's default set (SRE: the thesis's fx fy cx cy k1 k2 k3 of each camera
-//                the lens model has, roll pitch yaw ty tz; epipolar: roll pitch yaw
-//                right.focal_ratio)
+//                the lens model has, roll pitch yaw ty tz, right.vertical_saddle; epipolar: roll
+//                pitch yaw right.focal_ratio)
 //   all          every parameter the method estimates (SRE: every rig parameter incl. p1 p2 and
-//                k4..k6, not the time offsets; epipolar: its six)
+//                k4..k6 and the right image's saddle, not the time offsets; epipolar: its six)
 //   rotation     roll pitch yaw;  baseline  ty tz (the baseline direction)
 //   extrinsics   rotation + baseline (roll pitch yaw ty tz; the epipolar method refuses ty tz)
 //   timing       nav_dt right_dt (time offsets, only when named: see TimingOffset)
 //   right.vertical_saddle  the right image's residual warp (RightWarpOffset; SRE only, in its
-//                default set, not in "all", which is the rig's parameters)
+//                default and all sets; not in the "right" group, which is the camera's)
 //   intrinsics, distortion, left, right: groups of camera parameters;
 //   right.principal_point  right.cx right.cy
 //   left.fx, yaw, right.focal_ratio, ...   one parameter;  fx (no camera) both cameras' fx

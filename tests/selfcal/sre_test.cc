@@ -445,7 +445,10 @@ TEST_CASE("A right camera delay is recovered with right_dt free, and biases the 
   // than the rig says, so the stereo pairs triangulate with the wrong baseline.
   SyntheticOptions so = Noisy(40);
   so.right_delay_s = 0.010;
-  const auto [truth, h, w] = SolveHeldAndFree(so, "default", "default,right_dt");
+  // The saddle held in both: with it free as well, the held delay's fx bias shrinks to +0.015 %
+  // and the free one's grows to +0.08 % (docs/selfcal.md), which would not test the delay.
+  const auto [truth, h, w] = SolveHeldAndFree(so, "default,-right.vertical_saddle",
+                                              "default,-right.vertical_saddle,right_dt");
   const double dt = w.state.timing[kRightDt];
   INFO("right_dt " << dt << " +- " << w.sigma.at("right_dt") << " s; left fx error held "
                    << 100 * (h.state.left[0] / truth.left[0] - 1) << " %, free "
