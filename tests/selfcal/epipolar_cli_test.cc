@@ -44,6 +44,10 @@ TEST_CASE("selfcal --method epipolar: no navigation, bad input, incremental, eva
   r = RunCli(base + " --free left.fx --out " + tmp / "x");
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("left.fx") != std::string::npos);
+  // The right image's saddle is SRE's nuisance: to coplanarity alone it is a yaw.
+  r = RunCli(base + " --free default,right.vertical_saddle --out " + tmp / "x");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("right.vertical_saddle") != std::string::npos);
   r = RunCli(base + " --max-pairs 1 --out " + tmp / "x");
   CHECK(r.exit_code == 2);
   r = RunCli("selfcal --method epipolar --session " + s + " --init " + tmp / "nope --out " +
