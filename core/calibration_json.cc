@@ -27,35 +27,28 @@ void CheckSameLength(const CalibrationState& s) {
   check(s.sigma.size(), "sigma");
 }
 
-CalibrationState ParseState(const json& j) {
-  JsonObject(j, "state");
+std::vector<std::vector<double>> CovarianceRows(const json& value, const std::string& path) {
+  if (!value.is_array()) BadJsonField(path, "must be an array of rows");
+  std::vector<std::vector<double>> rows;
+  for (size_t r = 0; r < value.size(); ++r)
+    rows.push_back(JsonNumbers(value[r], path + "[" + std::to_string(r) + "]"));
+  return rows;
+}
+
+CalibrationState ParseState(const json& j, const std::string& path) {
+  JsonObject(j, path);
   CalibrationState s;
-  for (const auto& [key, value] : j.items()) {
-    const std::string path = "state." + key;
-    if (key == "names") {
-      s.names = JsonStrings(value, path);
-    } else if (key == "values") {
-      s.values = JsonNumbers(value, path);
-    } else if (key == "sigma") {
-      s.sigma = JsonNumbers(value, path);
-    } else if (key == "free") {
-      s.free = JsonStrings(value, path);
-    } else if (key == "covariance") {
-      if (!value.is_array()) BadJsonField(path, "must be an array of rows");
-      for (size_t r = 0; r < value.size(); ++r)
-        s.covariance.push_back(JsonNumbers(value[r], path + "[" + std::to_string(r) + "]"));
-    } else if (key == "covariance_names") {
-      s.covariance_names = JsonStrings(value, path);
-    } else if (key == "covariance_note") {
-      s.covariance_note = JsonString(value, path);
-    } else if (key == "variance_factor") {
-      s.variance_factor = JsonNumber(value, path);
-    } else if (key == "baseline_m") {
-      s.baseline_m = JsonNumber(value, path);
-    } else {
-      s.extra[key] = value;
-    }
-  }
+  ReadJsonFields(j, path,
+                 {{"names", JsonInto(&s.names, JsonStrings)},
+                  {"values", JsonInto(&s.values, JsonNumbers)},
+                  {"sigma", JsonInto(&s.sigma, JsonNumbers)},
+                  {"free", JsonInto(&s.free, JsonStrings)},
+                  {"covariance", JsonInto(&s.covariance, CovarianceRows)},
+                  {"covariance_names", JsonInto(&s.covariance_names, JsonStrings)},
+                  {"covariance_note", JsonInto(&s.covariance_note, JsonString)},
+                  {"variance_factor", JsonInto(&s.variance_factor, JsonNumber)},
+                  {"baseline_m", JsonInto(&s.baseline_m, JsonNumber)}},
+                 KeepJsonKey(&s.extra));
   CheckSameLength(s);
   return s;
 }
@@ -74,10 +67,10 @@ json StateJson(const CalibrationState& s) {
   return j;
 }
 
-std::map<std::string, double> TimingsOf(const json& j) {
-  JsonObject(j, "timings_s");
+std::map<std::string, double> TimingsOf(const json& j, const std::string& path) {
+  JsonObject(j, path);
   std::map<std::string, double> out;
-  for (const auto& [key, value] : j.items()) out[key] = JsonNumber(value, "timings_s." + key);
+  for (const auto& [key, value] : j.items()) out[key] = JsonNumber(value, path + "." + key);
   return out;
 }
 
@@ -129,40 +122,22 @@ CalibrationInfo ParseCalibrationInfo(const json& j) {
   SoftwareInfo legacy;
   if (j.is_null()) return info;
   if (!j.is_object()) throw InputError("must hold a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    if (key == "format") {
-      info.format = JsonString(value, key);
-    } else if (key == "method") {
-      info.method = JsonString(value, key);
-    } else if (key == "method_detail") {
-      info.method_detail = JsonString(value, key);
-    } else if (key == "software") {
-      info.software = ParseSoftware(value, key);
-    } else if (key == "software_version") {  // before the software block
-      legacy.version = JsonString(value, key);
-    } else if (key == "software_git") {
-      legacy.git = JsonString(value, key);
-    } else if (key == "lens_model") {
-      info.lens_model = JsonString(value, key);
-    } else if (key == "inputs") {
-      info.inputs = JsonObject(value, key);
-    } else if (key == "options") {
-      info.options = JsonObject(value, key);
-    } else if (key == "state") {
-      info.state = ParseState(value);
-    } else if (key == "accepted") {
-      if (!value.is_boolean()) BadJsonField(key, "must be true or false");
-      info.accepted = value.get<bool>();
-    } else if (key == "acceptance") {
-      info.acceptance = JsonObject(value, key);
-    } else if (key == "observability") {
-      info.observability = JsonObject(value, key);
-    } else if (key == "timings_s") {
-      info.timings_s = TimingsOf(value);
-    } else {
-      info.extra[key] = value;
-    }
-  }
+  ReadJsonFields(j, "",
+                 {{"format", JsonInto(&info.format, JsonString)},
+                  {"method", JsonInto(&info.method, JsonString)},
+                  {"method_detail", JsonInto(&info.method_detail, JsonString)},
+                  {"software", JsonInto(&info.software, ParseSoftware)},
+                  {"software_version", JsonInto(&legacy.version, JsonString)},  // before 'software'
+                  {"software_git", JsonInto(&legacy.git, JsonString)},
+                  {"lens_model", JsonInto(&info.lens_model, JsonString)},
+                  {"inputs", JsonInto(&info.inputs, JsonObject)},
+                  {"options", JsonInto(&info.options, JsonObject)},
+                  {"state", JsonInto(&info.state, ParseState)},
+                  {"accepted", JsonInto(&info.accepted, JsonBool)},
+                  {"acceptance", JsonInto(&info.acceptance, JsonObject)},
+                  {"observability", JsonInto(&info.observability, JsonObject)},
+                  {"timings_s", JsonInto(&info.timings_s, TimingsOf)}},
+                 KeepJsonKey(&info.extra));
   if (info.software.empty()) info.software = legacy;
   return info;
 }

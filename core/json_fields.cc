@@ -60,4 +60,27 @@ const json& JsonArray(const json& j, const std::string& key) {
 
 json JsonFiniteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+void ReadJsonFields(const json& j, const std::string& path, const JsonFieldTable& fields,
+                    const JsonOtherKey& other) {
+  for (const auto& [key, value] : j.items()) {
+    const std::string at = path.empty() ? key : path + "." + key;
+    const auto field = fields.find(key);
+    if (field != fields.end()) {
+      field->second(value, at);
+    } else {
+      other(key, value, at);
+    }
+  }
+}
+
+JsonOtherKey RefuseJsonKey(const std::string& what) {
+  return [what](const std::string&, const json&, const std::string& at) { BadJsonField(at, what); };
+}
+
+JsonOtherKey KeepJsonKey(json* extra) {
+  return [extra](const std::string& key, const json& value, const std::string&) {
+    (*extra)[key] = value;
+  };
+}
+
 }  // namespace stereocal

@@ -4,6 +4,8 @@
 // selfcal/observability.h).
 #pragma once
 
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -24,5 +26,30 @@ const nlohmann::json& JsonArray(const nlohmann::json& j, const std::string& key)
 std::string JsonIndex(const std::string& key, size_t i);
 // A finite number, or null: how the suite writes a sigma that may be unbounded.
 nlohmann::json JsonFiniteOrNull(double v);
+
+// A table-driven object reader: each key the object may hold, with what reads its value (given
+// the value and its key path). The readers own the targets, so one table serves any struct.
+using JsonFieldRead = std::function<void(const nlohmann::json& value, const std::string& at)>;
+using JsonFieldTable = std::map<std::string, JsonFieldRead>;
+// What to do with a key the table does not hold: refuse it, or keep it.
+using JsonOtherKey =
+    std::function<void(const std::string& key, const nlohmann::json& value, const std::string& at)>;
+
+// Reads every key of `j` (its path `path`, "" at the top level: the keys' paths are then the keys
+// themselves) in the object's own order, through `fields` or else `other`.
+void ReadJsonFields(const nlohmann::json& j, const std::string& path, const JsonFieldTable& fields,
+                    const JsonOtherKey& other);
+// `other` that refuses the key: "'PATH.KEY' what".
+JsonOtherKey RefuseJsonKey(const std::string& what);
+// `other` that keeps the key and its value in `extra` (a file's keys this reader does not know).
+JsonOtherKey KeepJsonKey(nlohmann::json* extra);
+
+// The table entry `*target = read(value, at)`.
+template <typename T, typename R>
+JsonFieldRead JsonInto(T* target, R (*read)(const nlohmann::json&, const std::string&)) {
+  return [target, read](const nlohmann::json& value, const std::string& at) {
+    *target = read(value, at);
+  };
+}
 
 }  // namespace stereocal

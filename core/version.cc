@@ -15,18 +15,11 @@ nlohmann::json ToJson(const SoftwareInfo& s) {
 SoftwareInfo ParseSoftware(const nlohmann::json& j, const std::string& key) {
   JsonObject(j, key);
   SoftwareInfo s;
-  for (const auto& [k, value] : j.items()) {
-    const std::string at = key + "." + k;
-    if (k == "name") {
-      s.name = JsonString(value, at);
-    } else if (k == "version") {
-      s.version = JsonString(value, at);
-    } else if (k == "git") {
-      s.git = JsonString(value, at);
-    } else {
-      BadJsonField(at, "is not a key of the software block (name, version, git)");
-    }
-  }
+  ReadJsonFields(j, key,
+                 {{"name", JsonInto(&s.name, JsonString)},
+                  {"version", JsonInto(&s.version, JsonString)},
+                  {"git", JsonInto(&s.git, JsonString)}},
+                 RefuseJsonKey("is not a key of the software block (name, version, git)"));
   return s;
 }
 }  // namespace stereocal

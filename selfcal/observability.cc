@@ -34,32 +34,18 @@ json SupportJson(const CoordinateSupport& c) {
 CoordinateSupport ParseSupport(const json& j, const std::string& path) {
   JsonObject(j, path);
   CoordinateSupport c;
-  for (const auto& [key, value] : j.items()) {
-    const std::string at = path + "." + key;
-    if (key == "name") {
-      c.name = JsonString(value, at);
-    } else if (key == "held_by_prior") {
-      c.held_by_prior = JsonBool(value, at);
-    } else if (key == "prior_sigma") {
-      c.prior_sigma = SigmaOf(value, at);
-    } else if (key == "posterior_sigma") {
-      c.posterior_sigma = SigmaOf(value, at);
-    } else if (key == "data_sigma") {
-      c.data_sigma = SigmaOf(value, at);
-    } else if (key == "systematic_sigma") {
-      c.systematic_sigma = SigmaOf(value, at);
-    } else if (key == "consider_sigma") {
-      c.consider_sigma = SigmaOf(value, at);
-    } else if (key == "split_sigmas") {
-      c.split_sigmas = SigmaOf(value, at);
-    } else if (key == "split") {
-      c.split_name = JsonString(value, at);
-    } else if (key == "held_reason") {
-      c.held_reason = JsonString(value, at);
-    } else {
-      BadJsonField(at, "is not a key of the observability support");
-    }
-  }
+  ReadJsonFields(j, path,
+                 {{"name", JsonInto(&c.name, JsonString)},
+                  {"held_by_prior", JsonInto(&c.held_by_prior, JsonBool)},
+                  {"prior_sigma", JsonInto(&c.prior_sigma, SigmaOf)},
+                  {"posterior_sigma", JsonInto(&c.posterior_sigma, SigmaOf)},
+                  {"data_sigma", JsonInto(&c.data_sigma, SigmaOf)},
+                  {"systematic_sigma", JsonInto(&c.systematic_sigma, SigmaOf)},
+                  {"consider_sigma", JsonInto(&c.consider_sigma, SigmaOf)},
+                  {"split_sigmas", JsonInto(&c.split_sigmas, SigmaOf)},
+                  {"split", JsonInto(&c.split_name, JsonString)},
+                  {"held_reason", JsonInto(&c.held_reason, JsonString)}},
+                 RefuseJsonKey("is not a key of the observability support"));
   return c;
 }
 
@@ -69,21 +55,16 @@ json HalfJson(const SplitHalf& h) {
           {"sigma", JsonFiniteOrNull(h.sigma)}};
 }
 
+int RowsOf(const json& j, const std::string& key) { return static_cast<int>(JsonNumber(j, key)); }
+
 SplitHalf ParseHalf(const json& j, const std::string& path) {
   JsonObject(j, path);
   SplitHalf h;
-  for (const auto& [key, value] : j.items()) {
-    const std::string at = path + "." + key;
-    if (key == "rows") {
-      h.rows = static_cast<int>(JsonNumber(value, at));
-    } else if (key == "estimate") {
-      h.estimate = JsonNumber(value, at);
-    } else if (key == "sigma") {
-      h.sigma = SigmaOf(value, at);
-    } else {
-      BadJsonField(at, "is not a key of a split half");
-    }
-  }
+  ReadJsonFields(j, path,
+                 {{"rows", JsonInto(&h.rows, RowsOf)},
+                  {"estimate", JsonInto(&h.estimate, JsonNumber)},
+                  {"sigma", JsonInto(&h.sigma, SigmaOf)}},
+                 RefuseJsonKey("is not a key of a split half"));
   return h;
 }
 
@@ -100,24 +81,15 @@ json SplitJson(const CoordinateSplit& s) {
 CoordinateSplit ParseSplit(const json& j, const std::string& path) {
   JsonObject(j, path);
   CoordinateSplit s;
-  for (const auto& [key, value] : j.items()) {
-    const std::string at = path + "." + key;
-    if (key == "coordinate") {
-      s.coordinate = JsonString(value, at);
-    } else if (key == "key") {
-      s.key = JsonString(value, at);
-    } else if (key == "threshold") {
-      s.threshold = JsonNumber(value, at);
-    } else if (key == "below" || key == "above") {
-      (key == "below" ? s.below : s.above) = ParseHalf(value, at);
-    } else if (key == "systematic_sigma") {
-      s.systematic_sigma = JsonNumber(value, at);
-    } else if (key == "note") {
-      s.note = JsonString(value, at);
-    } else {
-      BadJsonField(at, "is not a key of a coordinate split");
-    }
-  }
+  ReadJsonFields(j, path,
+                 {{"coordinate", JsonInto(&s.coordinate, JsonString)},
+                  {"key", JsonInto(&s.key, JsonString)},
+                  {"threshold", JsonInto(&s.threshold, JsonNumber)},
+                  {"below", JsonInto(&s.below, ParseHalf)},
+                  {"above", JsonInto(&s.above, ParseHalf)},
+                  {"systematic_sigma", JsonInto(&s.systematic_sigma, JsonNumber)},
+                  {"note", JsonInto(&s.note, JsonString)}},
+                 RefuseJsonKey("is not a key of a coordinate split"));
   return s;
 }
 
@@ -131,34 +103,39 @@ json DirectionJson(const ObservedDirection& d) {
   return j;
 }
 
+// The components in the file's order (an object's keys, sorted).
+std::vector<std::pair<std::string, double>> ComponentsOf(const json& j, const std::string& path) {
+  std::vector<std::pair<std::string, double>> components;
+  for (const auto& [name, v] : JsonObject(j, path).items())
+    components.emplace_back(name, JsonNumber(v, path + "." + name));
+  return components;
+}
+
 ObservedDirection ParseDirection(const json& j, const std::string& path) {
   JsonObject(j, path);
   ObservedDirection d;
-  for (const auto& [key, value] : j.items()) {
-    const std::string at = path + "." + key;
-    if (key == "direction") {
-      d.direction = JsonString(value, at);
-    } else if (key == "summary") {
-      d.summary = JsonString(value, at);
-    } else if (key == "data_sigma_in_prior_sigmas") {
-      if (!value.is_null()) d.data_sigma_in_prior_sigmas = JsonNumber(value, at);
-    } else if (key == "components") {
-      for (const auto& [name, v] : JsonObject(value, at).items())
-        d.components.emplace_back(name, JsonNumber(v, at + "." + name));
-    } else {
-      BadJsonField(at, "is not a key of a weak direction");
-    }
-  }
+  const auto sigma_in_prior = [&d](const json& value, const std::string& at) {
+    if (!value.is_null()) d.data_sigma_in_prior_sigmas = JsonNumber(value, at);
+  };
+  ReadJsonFields(j, path,
+                 {{"direction", JsonInto(&d.direction, JsonString)},
+                  {"summary", JsonInto(&d.summary, JsonString)},
+                  {"data_sigma_in_prior_sigmas", sigma_in_prior},
+                  {"components", JsonInto(&d.components, ComponentsOf)}},
+                 RefuseJsonKey("is not a key of a weak direction"));
   return d;
 }
 
-template <typename T, typename F>
-std::vector<T> ParseList(const json& j, const std::string& key, F parse_one) {
+template <typename T, T (*parse_one)(const json&, const std::string&)>
+std::vector<T> ParseList(const json& j, const std::string& key) {
   std::vector<T> out;
   for (size_t i = 0; i < JsonArray(j, key).size(); ++i)
     out.push_back(parse_one(j[i], JsonIndex(key, i)));
   return out;
 }
+
+// 'held_by_prior' is derived from 'support' (HeldByPrior), checked for its type only.
+void CheckHeldByPrior(const json& value, const std::string& at) { JsonStrings(value, at); }
 
 }  // namespace
 
@@ -195,30 +172,19 @@ Observability ParseObservability(const json& j) {
   const std::string root = "observability";
   JsonObject(j, root);
   Observability o;
-  for (const auto& [key, value] : j.items()) {
-    const std::string at = root + "." + key;
-    if (key == "support") {
-      o.support = ParseList<CoordinateSupport>(value, at, ParseSupport);
-    } else if (key == "weakest") {
-      o.weakest = ParseList<ObservedDirection>(value, at, ParseDirection);
-    } else if (key == "not_observable") {
-      o.not_observable = JsonStrings(value, at);
-    } else if (key == "note") {
-      o.note = JsonString(value, at);
-    } else if (key == "held_by_prior") {
-      JsonStrings(value, at);  // derived from 'support' (HeldByPrior), checked for its type only
-    } else if (key == "structured_residual_px") {
-      o.structured_residual_px = JsonNumber(value, at);
-    } else if (key == "systematic_floor_px") {
-      o.systematic_floor_px = JsonNumber(value, at);
-    } else if (key == "structured_coplanarity_whitened") {
-      o.structured_coplanarity_whitened = JsonNumber(value, at);
-    } else if (key == "depth_split") {
-      o.depth_split = ParseList<CoordinateSplit>(value, at, ParseSplit);
-    } else {
-      BadJsonField(at, "is not a key of the observability (docs/formats.md)");
-    }
-  }
+  ReadJsonFields(
+      j, root,
+      {{"support", JsonInto(&o.support, ParseList<CoordinateSupport, ParseSupport>)},
+       {"weakest", JsonInto(&o.weakest, ParseList<ObservedDirection, ParseDirection>)},
+       {"not_observable", JsonInto(&o.not_observable, JsonStrings)},
+       {"note", JsonInto(&o.note, JsonString)},
+       {"held_by_prior", CheckHeldByPrior},
+       {"structured_residual_px", JsonInto(&o.structured_residual_px, JsonNumber)},
+       {"systematic_floor_px", JsonInto(&o.systematic_floor_px, JsonNumber)},
+       {"structured_coplanarity_whitened",
+        JsonInto(&o.structured_coplanarity_whitened, JsonNumber)},
+       {"depth_split", JsonInto(&o.depth_split, ParseList<CoordinateSplit, ParseSplit>)}},
+      RefuseJsonKey("is not a key of the observability (docs/formats.md)"));
   return o;
 }
 
