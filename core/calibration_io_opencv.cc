@@ -27,21 +27,12 @@
 #include "core/calibration_io_internal.h"
 #include "core/error.h"
 #include "core/lens_models.h"
+#include "core/opencv_camera.h"
 #include "core/rectify.h"
 
 namespace stereocal {
 
 namespace {
-
-cv::Mat KMat(const CameraModel& c) {
-  cv::Mat k;
-  cv::eigen2cv(c.K(), k);
-  return k;
-}
-
-cv::Mat DMat(const CameraModel& c) {
-  return cv::Mat(c.OpenCvDistortion("opencv.yml"), true).reshape(1, 1);
-}
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& t) {
   Eigen::Matrix3d s;
@@ -64,10 +55,11 @@ std::string OpenCvYamlText(const Calibration& cal) {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "image_size" << cv::Size(rig.left.width, rig.left.height);
   fs << "lensmodel1" << LensModelName(rig.left.lens);
-  fs << "M1" << KMat(rig.left) << "D1" << DMat(rig.left);
+  fs << "M1" << OpenCvCameraMatrix(rig.left) << "D1" << OpenCvDistortionRow(rig.left, "opencv.yml");
   if (cal.has_right) {
     fs << "lensmodel2" << LensModelName(rig.right.lens);
-    fs << "M2" << KMat(rig.right) << "D2" << DMat(rig.right);
+    fs << "M2" << OpenCvCameraMatrix(rig.right) << "D2"
+       << OpenCvDistortionRow(rig.right, "opencv.yml");
     const Eigen::Matrix3d R = rig.right_from_left.RotationMatrix();
     const Eigen::Vector3d t = rig.right_from_left.translation;
     const Eigen::Matrix3d E = Skew(t) * R;

@@ -9,22 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/opencv_camera.h"
 #include "eval/projection_diff.h"
 
 namespace stereocal::eval {
-
-namespace {
-
-cv::Mat KMat(const CameraModel& c) {
-  cv::Mat k;
-  cv::eigen2cv(c.K(), k);
-  return k;
-}
-cv::Mat DMat(const CameraModel& c) {
-  return cv::Mat(c.OpenCvDistortion("rectification"), true).reshape(1, 1);
-}
-
-}  // namespace
 
 RectificationMaps Rectify(const StereoRig& rig, double alpha) {
   RectificationMaps m;
@@ -35,10 +23,12 @@ RectificationMaps Rectify(const StereoRig& rig, double alpha) {
   cv::eigen2cv(m.rect.R2, R2);
   cv::eigen2cv(m.rect.P1, P1);
   cv::eigen2cv(m.rect.P2, P2);
-  cv::initUndistortRectifyMap(KMat(rig.left), DMat(rig.left), R1, P1, m.size, CV_32FC1, m.map1x,
-                              m.map1y);
-  cv::initUndistortRectifyMap(KMat(rig.right), DMat(rig.right), R2, P2, m.size, CV_32FC1, m.map2x,
-                              m.map2y);
+  cv::initUndistortRectifyMap(OpenCvCameraMatrix(rig.left),
+                              OpenCvDistortionRow(rig.left, "rectification"), R1, P1, m.size,
+                              CV_32FC1, m.map1x, m.map1y);
+  cv::initUndistortRectifyMap(OpenCvCameraMatrix(rig.right),
+                              OpenCvDistortionRow(rig.right, "rectification"), R2, P2, m.size,
+                              CV_32FC1, m.map2x, m.map2y);
   return m;
 }
 
