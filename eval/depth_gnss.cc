@@ -36,17 +36,11 @@ double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::V
   return t0 > 0 ? t0 : -1;  // camera inside the box: no measurement
 }
 
-const TargetSample& Nearest(const std::vector<TargetSample>& s, int64_t t) {
+// The sample nearest to `t` (the earlier one on a tie) in a time-sorted track.
+template <typename Sample>
+const Sample& Nearest(const std::vector<Sample>& s, int64_t t) {
   auto it = std::lower_bound(s.begin(), s.end(), t,
-                             [](const TargetSample& a, int64_t b) { return a.t_ns < b; });
-  if (it == s.end()) return s.back();
-  if (it != s.begin() && (t - std::prev(it)->t_ns) < (it->t_ns - t)) return *std::prev(it);
-  return *it;
-}
-
-const NavSample& NearestNav(const std::vector<NavSample>& s, int64_t t) {
-  auto it = std::lower_bound(s.begin(), s.end(), t,
-                             [](const NavSample& a, int64_t b) { return a.t_ns < b; });
+                             [](const Sample& a, int64_t b) { return a.t_ns < b; });
   if (it == s.end()) return s.back();
   if (it != s.begin() && (t - std::prev(it)->t_ns) < (it->t_ns - t)) return *std::prev(it);
   return *it;
@@ -275,7 +269,7 @@ DepthFrame MeasureTargetDepth(const DepthContext& ctx, const Rectification& rect
   const Rigid3 rect_from_cam0(rect.R1, Eigen::Vector3d::Zero());
   const Rigid3 rect_from_boat = rect_from_cam0 * nav_from_cam0.Inverse() * nav_from_boat;
   const TargetSample& tsn = Nearest(ts, t_ns);
-  const NavSample& ns = NearestNav(ctx.nav->samples(), t_ns);
+  const NavSample& ns = Nearest(ctx.nav->samples(), t_ns);
   const double sigma_h = std::sqrt(tsn.std_h * tsn.std_h +
                                    0.5 * (ns.std_north * ns.std_north + ns.std_east * ns.std_east));
   const double sigma_v = std::sqrt(tsn.std_v * tsn.std_v + ns.std_down * ns.std_down);
