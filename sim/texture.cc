@@ -82,6 +82,21 @@ double Uniform(Rng& rng, double a, double b) {
   return std::uniform_real_distribution<double>(a, b)(rng);
 }
 
+// One axis of the noise lattice at texel `i`: the two lattice cells around it (wrapping) and the
+// smoothstep weight of the second.
+struct LatticeAxis {
+  int cell0, cell1;
+  float weight;
+};
+
+LatticeAxis LatticeAxisAt(int i, float cells_per_texel, int cells) {
+  const float g = i * cells_per_texel;
+  const int ig = static_cast<int>(g);
+  float a = g - ig;
+  a = a * a * (3 - 2 * a);
+  return {ig % cells, (ig + 1) % cells, a};
+}
+
 // Tileable value noise: random lattice every `cell` texels, smoothstep interpolation, wrapping.
 void AddValueNoise(std::vector<float>* img, int w, int h, int cell, double amp, Rng& rng) {
   cell = std::max(1, cell);
@@ -91,17 +106,13 @@ void AddValueNoise(std::vector<float>* img, int w, int h, int cell, double amp, 
   for (auto& x : g) x = n(rng);
   const float sx = static_cast<float>(gw) / w, sy = static_cast<float>(gh) / h;
   for (int y = 0; y < h; ++y) {
-    const float gy = y * sy;
-    const int iy = static_cast<int>(gy);
-    float ay = gy - iy;
-    ay = ay * ay * (3 - 2 * ay);
-    const int y0 = iy % gh, y1 = (iy + 1) % gh;
+    const LatticeAxis ly = LatticeAxisAt(y, sy, gh);
+    const int y0 = ly.cell0, y1 = ly.cell1;
+    const float ay = ly.weight;
     for (int x = 0; x < w; ++x) {
-      const float gx = x * sx;
-      const int ix = static_cast<int>(gx);
-      float ax = gx - ix;
-      ax = ax * ax * (3 - 2 * ax);
-      const int x0 = ix % gw, x1 = (ix + 1) % gw;
+      const LatticeAxis lx = LatticeAxisAt(x, sx, gw);
+      const int x0 = lx.cell0, x1 = lx.cell1;
+      const float ax = lx.weight;
       const float a = g[y0 * gw + x0] + ax * (g[y0 * gw + x1] - g[y0 * gw + x0]);
       const float b = g[y1 * gw + x0] + ax * (g[y1 * gw + x1] - g[y1 * gw + x0]);
       (*img)[static_cast<size_t>(y) * w + x] += static_cast<float>(amp) * (a + ay * (b - a));
