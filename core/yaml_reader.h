@@ -231,12 +231,14 @@ class YamlNode {
   int line_ = -1;  // 0-based; -1 unknown
 };
 
-// Parses YAML text read from `file` (named in messages); a syntax error is an InputError naming
-// the file and line.
-inline YamlNode ParseYaml(const std::string& text, const std::string& file,
-                          YamlKeyStyle style = YamlKeyStyle::kBare) {
+namespace yaml_reader_internal {
+
+// `load()`'s document as the root node of `file`; a syntax error is an InputError naming the file
+// and line.
+template <typename Load>
+YamlNode LoadOrFail(const std::string& file, YamlKeyStyle style, Load load) {
   try {
-    return YamlNode(YAML::Load(text), file, "", style);
+    return YamlNode(load(), file, "", style);
   } catch (const YAML::ParserException& e) {
     throw FileError(file + ":" + std::to_string(e.mark.line + 1),
                     std::string("not valid YAML: ") + e.msg);
@@ -245,17 +247,19 @@ inline YamlNode ParseYaml(const std::string& text, const std::string& file,
   }
 }
 
+}  // namespace yaml_reader_internal
+
+// Parses YAML text read from `file` (named in messages); a syntax error is an InputError naming
+// the file and line.
+inline YamlNode ParseYaml(const std::string& text, const std::string& file,
+                          YamlKeyStyle style = YamlKeyStyle::kBare) {
+  return yaml_reader_internal::LoadOrFail(file, style, [&text] { return YAML::Load(text); });
+}
+
 // Parses a YAML file; a missing file or a syntax error is an InputError naming the file (and line).
 inline YamlNode LoadYamlFile(const std::string& path, YamlKeyStyle style = YamlKeyStyle::kBare) {
   if (!std::filesystem::is_regular_file(path)) throw FileError(path, "no such file");
-  try {
-    return YamlNode(YAML::LoadFile(path), path, "", style);
-  } catch (const YAML::ParserException& e) {
-    throw FileError(path + ":" + std::to_string(e.mark.line + 1),
-                    std::string("not valid YAML: ") + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, std::string("not valid YAML: ") + e.what());
-  }
+  return yaml_reader_internal::LoadOrFail(path, style, [&path] { return YAML::LoadFile(path); });
 }
 
 }  // namespace stereocal
