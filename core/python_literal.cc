@@ -42,6 +42,23 @@ const char* PyKindName(PyValue::Kind k) {
 
 namespace {
 
+// A string escape's character: Python's one-character escapes; an escaped newline continues the
+// line. Other escapes (\xNN, octal, unicode) only occur in optimization_inputs, which we do not
+// interpret: kept verbatim.
+void AppendEscaped(char e, std::string* text) {
+  static constexpr std::pair<char, char> kEscapes[] = {{'n', '\n'},  {'t', '\t'},  {'r', '\r'},
+                                                       {'\\', '\\'}, {'\'', '\''}, {'"', '"'}};
+  if (e == '\n') return;
+  for (const auto& [code, c] : kEscapes) {
+    if (e == code) {
+      *text += c;
+      return;
+    }
+  }
+  *text += '\\';
+  *text += e;
+}
+
 class PyLiteralParser {
  public:
   PyLiteralParser(const std::string& text, const std::string& path, const std::string& format)
@@ -219,34 +236,7 @@ class PyLiteralParser {
         if (c == '\n') throw Error("newline inside a string");
         if (c == '\\' && !raw) {
           if (AtEnd()) throw Truncated("reading a string (no closing quote)");
-          const char e = s_[pos_++];
-          switch (e) {
-            case 'n':
-              v.text += '\n';
-              break;
-            case 't':
-              v.text += '\t';
-              break;
-            case 'r':
-              v.text += '\r';
-              break;
-            case '\\':
-              v.text += '\\';
-              break;
-            case '\'':
-              v.text += '\'';
-              break;
-            case '"':
-              v.text += '"';
-              break;
-            case '\n':
-              break;
-            default:
-              // Other escapes (\xNN, octal, unicode) only occur in optimization_inputs, which we
-              // do not interpret: keep them verbatim.
-              v.text += '\\';
-              v.text += e;
-          }
+          AppendEscaped(s_[pos_++], &v.text);
         } else {
           v.text += c;
         }
