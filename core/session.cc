@@ -62,16 +62,23 @@ constexpr const char* kTagGridShape =
     "{type: apriltag-grid, tags: [cols, rows], tag_size_m: S, tag_spacing: F, family: NAME}";
 constexpr const char* kColsRows = "[cols, rows]";
 
+// A board of `type`: its [cols, rows] and its square (or tag) size, read in that order.
+BoardTarget ReadBoardGrid(const std::string& type, const YamlNode& cols_rows,
+                          const YamlNode& size) {
+  BoardTarget t;
+  t.type = type;
+  const std::vector<int> n = cols_rows.Ints(2, kColsRows);
+  t.cols = n[0];
+  t.rows = n[1];
+  t.square_m = size.Double();
+  return t;
+}
+
 BoardTarget ReadChessboard(const YamlNode& node) {
   node.ExpectMap({"type", "inner_corners", "square_m"});
   const YamlNode corners = node.Required("inner_corners");
   const YamlNode square = node.Required("square_m");
-  BoardTarget t;
-  t.type = "chessboard";
-  const std::vector<int> n = corners.Ints(2, kColsRows);
-  t.cols = n[0];
-  t.rows = n[1];
-  t.square_m = square.Double();
+  BoardTarget t = ReadBoardGrid("chessboard", corners, square);
   if (t.cols < 2 || t.rows < 2) corners.Fail("needs at least 2 x 2 inner corners");
   if (t.square_m <= 0) square.Fail("must be > 0");
   return t;
@@ -82,12 +89,7 @@ BoardTarget ReadTagGrid(const YamlNode& node) {
   const YamlNode tags = node.Required("tags");
   const YamlNode size = node.Required("tag_size_m");
   const YamlNode spacing = node.Required("tag_spacing");
-  BoardTarget t;
-  t.type = "apriltag-grid";
-  const std::vector<int> n = tags.Ints(2, kColsRows);
-  t.cols = n[0];
-  t.rows = n[1];
-  t.square_m = size.Double();
+  BoardTarget t = ReadBoardGrid("apriltag-grid", tags, size);
   t.tag_spacing = spacing.Double();
   node.Get("family", &t.family);
   if (t.cols < 1 || t.rows < 1) tags.Fail("needs at least 1 x 1 tags");
