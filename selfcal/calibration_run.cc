@@ -129,6 +129,17 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
   return rows;
 }
 
+void SetSolvedState(const std::vector<std::string>& free_params, const Eigen::MatrixXd& covariance,
+                    const std::string& covariance_note, double variance_factor, double baseline_m,
+                    CalibrationState* state) {
+  state->free = free_params;
+  state->covariance = MatrixRows(covariance);
+  state->covariance_names = free_params;
+  state->covariance_note = covariance_note;
+  state->variance_factor = variance_factor;
+  state->baseline_m = baseline_m;
+}
+
 void SetVerdict(const Acceptance& acceptance, CalibrationInfo* info) {
   info->accepted = acceptance.accepted;
   info->acceptance = acceptance.ToJson();

@@ -59,6 +59,11 @@ CalibrationInfo SelfcalInfoHeader(const std::string& method, const std::string& 
 nlohmann::json RelativeDegJson(const RigState& state);
 // A matrix as rows, for calibration.json's 'state.covariance'.
 std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m);
+// calibration.json 'state's keys from the solve: 'free' and 'covariance_names' (both the free
+// parameters, the covariance's order), 'covariance' and its note, 'variance_factor', 'baseline_m'.
+void SetSolvedState(const std::vector<std::string>& free_params, const Eigen::MatrixXd& covariance,
+                    const std::string& covariance_note, double variance_factor, double baseline_m,
+                    CalibrationState* state);
 // 'accepted' and 'acceptance' (Acceptance::ToJson; call Acceptance::Recommend first) of `info`.
 void SetVerdict(const Acceptance& acceptance, CalibrationInfo* info);
 // The verdict of a run with --no-acceptance: not accepted, the reason that the test is off.

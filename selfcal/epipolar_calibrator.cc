@@ -220,12 +220,8 @@ CalibrationState EpipolarCalibrationState(const StereoRig& rig, const EpipolarSo
   st.names.push_back("right.focal_ratio");
   st.values.push_back(ratio);
   st.sigma.push_back(sr);
-  st.free = sol.free_params;
-  st.covariance = MatrixRows(sol.covariance);
-  st.covariance_names = sol.free_params;
-  st.covariance_note = kEpipolarCovarianceNote;
-  st.variance_factor = sol.variance_factor;
-  st.baseline_m = s.baseline_length;
+  SetSolvedState(sol.free_params, sol.covariance, kEpipolarCovarianceNote, sol.variance_factor,
+                 s.baseline_length, &st);
   return st;
 }
 

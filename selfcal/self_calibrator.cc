@@ -525,12 +525,8 @@ CalibrationState SreCalibrationState(const RigState& state0, const SreSolution& 
     auto it = sol.sigma.find(p.name);
     st.sigma.push_back(it != sol.sigma.end() ? it->second : 0.0);
   }
-  st.free = sol.free_params;
-  st.covariance = MatrixRows(sol.covariance);
-  st.covariance_names = sol.free_params;
-  st.covariance_note = kSreCovarianceNote;
-  st.variance_factor = sol.variance_factor;
-  st.baseline_m = state0.baseline_length;
+  SetSolvedState(sol.free_params, sol.covariance, kSreCovarianceNote, sol.variance_factor,
+                 state0.baseline_length, &st);
   return st;
 }
 
