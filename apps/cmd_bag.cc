@@ -10,7 +10,6 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -125,43 +124,46 @@ int RunExport(const ExportArgs& a) {
   return RunBagio(args);
 }
 
+void AddImportOptions(CLI::App* cmd, ImportArgs* a) {
+  cmd->add_option("--bag", a->bag, "ROS1 .bag, ROS2 bag folder (sqlite3 or MCAP) or .mcap file")
+      ->required();
+  cmd->add_option("--mapping", a->mapping, "mapping file (YAML, docs/bags.md)")->required();
+  cmd->add_option("--out", a->out, "session folder to write")->required();
+  cmd->add_option("--start", a->start,
+                  "first time: ns since the epoch, or seconds after the bag start as 12.5s");
+  cmd->add_option("--end", a->end, "last time (same forms as --start)");
+  cmd->add_option("--max-pair-dt-ms", a->max_pair_dt_ms,
+                  "stereo pairing tolerance, ms (default: the mapping's max_pair_dt_ms, else 5)");
+  cmd->add_option("--every", a->every, "keep every N-th stereo pair")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", a->threads, "image decoding/encoding threads")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--force", a->force, "replace a non-empty --out");
+  cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
+}
+
+void AddExportOptions(CLI::App* cmd, ExportArgs* a) {
+  cmd->add_option("--session", a->session, "session folder")->required();
+  cmd->add_option("--out", a->out,
+                  "bag to write: NAME.bag (ros1), a folder (ros2, mcap) or NAME.mcap (bare mcap)")
+      ->required();
+  cmd->add_option("--format", a->format, "ros1 | ros2 (sqlite3) | mcap")
+      ->check(CLI::IsMember({"ros1", "ros2", "mcap"}))
+      ->capture_default_str();
+  cmd->add_flag("--compressed", a->compressed, "images as sensor_msgs/CompressedImage (PNG)");
+  cmd->add_flag("--force", a->force, "replace an existing bag and mapping file");
+  cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
+}
+
 }  // namespace
 
 void AddBagCommands(CLI::App& root, Runner* run) {
-  auto in = std::make_shared<ImportArgs>();
-  CLI::App* imp = root.add_subcommand(
-      "import-bag", "ROS bag (ROS1 .bag, ROS2 folder, .mcap) + mapping file -> session folder");
-  imp->add_option("--bag", in->bag, "ROS1 .bag, ROS2 bag folder (sqlite3 or MCAP) or .mcap file")
-      ->required();
-  imp->add_option("--mapping", in->mapping, "mapping file (YAML, docs/bags.md)")->required();
-  imp->add_option("--out", in->out, "session folder to write")->required();
-  imp->add_option("--start", in->start,
-                  "first time: ns since the epoch, or seconds after the bag start as 12.5s");
-  imp->add_option("--end", in->end, "last time (same forms as --start)");
-  imp->add_option("--max-pair-dt-ms", in->max_pair_dt_ms,
-                  "stereo pairing tolerance, ms (default: the mapping's max_pair_dt_ms, else 5)");
-  imp->add_option("--every", in->every, "keep every N-th stereo pair")->check(CLI::PositiveNumber);
-  imp->add_option("--threads", in->threads, "image decoding/encoding threads")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  imp->add_flag("--force", in->force, "replace a non-empty --out");
-  imp->add_flag("--quiet", in->quiet, "no progress on stderr");
-  imp->callback([run, in] { *run = [in] { return RunImport(*in); }; });
-
-  auto ex = std::make_shared<ExportArgs>();
-  CLI::App* exp = root.add_subcommand(
-      "export-bag", "session folder -> ROS bag, plus PATH.mapping.yaml that imports it back");
-  exp->add_option("--session", ex->session, "session folder")->required();
-  exp->add_option("--out", ex->out,
-                  "bag to write: NAME.bag (ros1), a folder (ros2, mcap) or NAME.mcap (bare mcap)")
-      ->required();
-  exp->add_option("--format", ex->format, "ros1 | ros2 (sqlite3) | mcap")
-      ->check(CLI::IsMember({"ros1", "ros2", "mcap"}))
-      ->capture_default_str();
-  exp->add_flag("--compressed", ex->compressed, "images as sensor_msgs/CompressedImage (PNG)");
-  exp->add_flag("--force", ex->force, "replace an existing bag and mapping file");
-  exp->add_flag("--quiet", ex->quiet, "no progress on stderr");
-  exp->callback([run, ex] { *run = [ex] { return RunExport(*ex); }; });
+  AddCommand<ImportArgs>(root, run, "import-bag",
+                         "ROS bag (ROS1 .bag, ROS2 folder, .mcap) + mapping file -> session folder",
+                         AddImportOptions, RunImport);
+  AddCommand<ExportArgs>(root, run, "export-bag",
+                         "session folder -> ROS bag, plus PATH.mapping.yaml that imports it back",
+                         AddExportOptions, RunExport);
 }
 
 }  // namespace stereocal::apps

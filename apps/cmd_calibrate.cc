@@ -1,6 +1,5 @@
 // stereocal calibrate: reference calibration of an onshore board session (zhang/).
 #include <iostream>
-#include <memory>
 
 #include "apps/calibration_report.h"
 #include "apps/commands.h"
@@ -123,31 +122,29 @@ void PrintCalibrationSummary(const zhang::ReferenceCalibration& result, const Ca
   std::cout << "  wrote " << args.out << "\n";
 }
 
+int RunCalibrate(const CalibrateArgs& args) {
+  if (args.no_report && !(args.thresholds.empty() && args.compare.empty()))
+    throw InputError("calibrate: --thresholds and --compare need the report (no --no-report)");
+  if (!args.no_report) CheckCalibrationReportInputs(ReportOptions(args));
+  const zhang::ReferenceCalibrator calibrator(CalibrationOptions(args));
+  const zhang::ReferenceCalibration result = calibrator.CalibrateSession(args.session);
+  zhang::WriteReferenceCalibration(args.out, result, args.force);
+  PrintCalibrationSummary(result, args);
+  if (!args.no_report) {
+    MakeCalibrationReport(ReportOptions(args));
+    if (!args.json) std::cout << "  report " << ReportHtmlPath(ReportOptions(args)) << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 void AddCalibrateCommand(CLI::App& root, Runner* run) {
-  auto args = std::make_shared<CalibrateArgs>();
-  CLI::App* cmd = root.add_subcommand(
-      "calibrate",
+  AddCommand<CalibrateArgs>(
+      root, run, "calibrate",
       "Reference calibration of a board session: detection, Zhang's closed form, mrcal or "
-      "OpenCV refinement; writes a CALDIR (+ corners.vnl for mrcal-calibrate-cameras)");
-  AddCalibrateOptions(cmd, args.get());
-  cmd->callback([run, args] {
-    *run = [args] {
-      if (args->no_report && !(args->thresholds.empty() && args->compare.empty()))
-        throw InputError("calibrate: --thresholds and --compare need the report (no --no-report)");
-      if (!args->no_report) CheckCalibrationReportInputs(ReportOptions(*args));
-      const zhang::ReferenceCalibrator calibrator(CalibrationOptions(*args));
-      const zhang::ReferenceCalibration result = calibrator.CalibrateSession(args->session);
-      zhang::WriteReferenceCalibration(args->out, result, args->force);
-      PrintCalibrationSummary(result, *args);
-      if (!args->no_report) {
-        MakeCalibrationReport(ReportOptions(*args));
-        if (!args->json) std::cout << "  report " << ReportHtmlPath(ReportOptions(*args)) << "\n";
-      }
-      return 0;
-    };
-  });
+      "OpenCV refinement; writes a CALDIR (+ corners.vnl for mrcal-calibrate-cameras)",
+      AddCalibrateOptions, RunCalibrate);
 }
 
 }  // namespace stereocal::apps

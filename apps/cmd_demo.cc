@@ -1,16 +1,13 @@
 // stereocal demo --out DIR [--force]: simulate onshore + s2-facade, calibrate, selfcal, eval,
 // report.
-#include <memory>
-
 #include "apps/commands.h"
 #include "apps/demo.h"
 
 namespace stereocal::apps {
 
-void AddDemoCommand(CLI::App& root, Runner* run) {
-  auto o = std::make_shared<DemoOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "demo", "the whole chain on simulated data: simulate, calibrate, selfcal, eval, report");
+namespace {
+
+void AddDemoOptions(CLI::App* cmd, DemoOptions* o) {
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--force", o->force, "reuse a non-empty --out (its demo outputs are replaced)");
   cmd->add_option("--onshore-frames", o->onshore_frames,
@@ -19,7 +16,15 @@ void AddDemoCommand(CLI::App& root, Runner* run) {
                   "s2-facade stereo pairs to simulate (default 0: all 147 of the preset; fewer is "
                   "faster but a short session leaves a common focal bias)");
   cmd->add_option("--eval-frames", o->eval_frames, "stereo pairs evaluated (SGBM + ground truth)");
-  cmd->callback([run, o] { *run = [o] { return RunDemo(*o); }; });
+}
+
+}  // namespace
+
+void AddDemoCommand(CLI::App& root, Runner* run) {
+  AddCommand<DemoOptions>(
+      root, run, "demo",
+      "the whole chain on simulated data: simulate, calibrate, selfcal, eval, report",
+      AddDemoOptions, RunDemo);
 }
 
 }  // namespace stereocal::apps

@@ -1,19 +1,13 @@
 // stereocal nightly --sessions DIR --reference CALDIR --out DIR [--jobs N] [--thresholds FILE]
 //   [--night YYYY-MM-DD] [--profile NAME|DIR] [--config KEY=VALUE ...] [--dry-run] [--force]
-#include <memory>
-
 #include "apps/commands.h"
 #include "apps/nightly.h"
 
 namespace stereocal::apps {
 
-void AddNightlyCommand(CLI::App& root, Runner* run) {
-  auto o = std::make_shared<NightlyOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "nightly",
-      "self-calibrate, evaluate and report the day's sessions on Snakemake "
-      "(workflows/nightly), then index, trends and alerts (docs/nightly.md). Exit 1: a session "
-      "failed; 3: an alert");
+namespace {
+
+void AddNightlyOptions(CLI::App* cmd, NightlyOptions* o) {
   cmd->add_option("--sessions", o->sessions, "folder of the day's session folders")->required();
   cmd->add_option("--reference", o->reference, "onshore reference CALDIR")->required();
   cmd->add_option("--out", o->out, "nightly output folder (nights/, history.jsonl, index.html)")
@@ -29,7 +23,17 @@ void AddNightlyCommand(CLI::App& root, Runner* run) {
                   "KEY=VALUE workflow setting (workflows/nightly/config.yaml), repeatable");
   cmd->add_flag("--dry-run", o->dry_run, "list the jobs Snakemake would run; run nothing");
   cmd->add_flag("--force", o->force, "redo every step of the night; accept a non-empty --out");
-  cmd->callback([run, o] { *run = [o] { return RunNightly(*o); }; });
+}
+
+}  // namespace
+
+void AddNightlyCommand(CLI::App& root, Runner* run) {
+  AddCommand<NightlyOptions>(
+      root, run, "nightly",
+      "self-calibrate, evaluate and report the day's sessions on Snakemake "
+      "(workflows/nightly), then index, trends and alerts (docs/nightly.md). Exit 1: a session "
+      "failed; 3: an alert",
+      AddNightlyOptions, RunNightly);
 }
 
 }  // namespace stereocal::apps

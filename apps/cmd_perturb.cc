@@ -1,7 +1,6 @@
 // stereocal perturb --session S --out S2 --cal CALDIR --right-rotation-deg R,P,Y
 //                   --right-focal-scale F [--threads N] [--force]. Logic in sim/perturb.cc.
 #include <iostream>
-#include <memory>
 #include <vector>
 
 #include "apps/commands.h"
@@ -15,15 +14,8 @@ struct PerturbArgs {
   sim::PerturbOptions options;
   std::vector<double> rotation_deg = {0, 0, 0};
 };
-}  // namespace
 
-void AddPerturbCommand(CLI::App& root, Runner* run) {
-  auto args = std::make_shared<PerturbArgs>();
-  CLI::App* cmd = root.add_subcommand(
-      "perturb",
-      "write a session whose right camera is turned and its focal length scaled by a known "
-      "amount (right images warped by the exact homography; truth/ = the changed calibration); "
-      "rectified / distortion-free sessions only");
+void AddPerturbOptions(CLI::App* cmd, PerturbArgs* args) {
   sim::PerturbOptions& o = args->options;
   cmd->add_option("--session", o.session, "input session folder")->required();
   cmd->add_option("--out", o.out, "session folder to write")->required();
@@ -40,17 +32,27 @@ void AddPerturbCommand(CLI::App& root, Runner* run) {
                   "the right camera's fx and fy times this (default 1)");
   cmd->add_option("--threads", o.threads, "worker threads (default: all cores)");
   cmd->add_flag("--force", o.force, "write into an existing non-empty --out");
-  cmd->callback([run, args] {
-    *run = [args] {
-      const std::vector<double>& r = args->rotation_deg;
-      if (r.size() != 3) throw InputError("perturb: --right-rotation-deg expects R,P,Y");
-      args->options.right_rotation_deg = Eigen::Vector3d(r[0], r[1], r[2]);
-      const sim::PerturbSummary s = sim::PerturbSession(args->options);
-      std::cout << "perturb: wrote " << args->options.out << ": " << s.right_images
-                << " right images warped; " << s.source << "\n";
-      return 0;
-    };
-  });
+}
+
+int RunPerturb(PerturbArgs& args) {
+  const std::vector<double>& r = args.rotation_deg;
+  if (r.size() != 3) throw InputError("perturb: --right-rotation-deg expects R,P,Y");
+  args.options.right_rotation_deg = Eigen::Vector3d(r[0], r[1], r[2]);
+  const sim::PerturbSummary s = sim::PerturbSession(args.options);
+  std::cout << "perturb: wrote " << args.options.out << ": " << s.right_images
+            << " right images warped; " << s.source << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddPerturbCommand(CLI::App& root, Runner* run) {
+  AddCommand<PerturbArgs>(
+      root, run, "perturb",
+      "write a session whose right camera is turned and its focal length scaled by a known "
+      "amount (right images warped by the exact homography; truth/ = the changed calibration); "
+      "rectified / distortion-free sessions only",
+      AddPerturbOptions, RunPerturb);
 }
 
 }  // namespace stereocal::apps

@@ -4,7 +4,6 @@
 // the reference calibration's report (apps/calibration_report.h, report/make_calreport.py).
 #include <filesystem>
 #include <iostream>
-#include <memory>
 
 #include "apps/calibration_report.h"
 #include "apps/commands.h"
@@ -54,14 +53,7 @@ std::string RunReport(const ReportOptions& o) {
   return ReportHtmlPath(o.cal);
 }
 
-}  // namespace
-
-void AddReportCommand(CLI::App& root, Runner* run) {
-  auto o = std::make_shared<ReportOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "report",
-      "self-contained HTML report of an eval folder (report/make_report.py) or of a reference "
-      "CALDIR (report/make_calreport.py)");
+void AddReportOptions(CLI::App* cmd, ReportOptions* o) {
   cmd->add_option("--eval", o->eval_dir, "folder written by stereocal eval");
   cmd->add_option("--cal", o->cal.caldir, "reference CALDIR written by stereocal calibrate");
   cmd->add_option("--session", o->cal.session, "--cal: the board session it was calibrated on");
@@ -73,12 +65,21 @@ void AddReportCommand(CLI::App& root, Runner* run) {
   cmd->add_option("--compare", o->cal.compare,
                   "--cal: an earlier reference CALDIR (projection difference to it)");
   cmd->add_flag("--force", o->cal.force, "overwrite an existing report");
-  cmd->callback([run, o] {
-    *run = [o] {
-      std::cout << "report: " << RunReport(*o) << "\n";
-      return 0;
-    };
-  });
+}
+
+int PrintReport(const ReportOptions& o) {
+  std::cout << "report: " << RunReport(o) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& root, Runner* run) {
+  AddCommand<ReportOptions>(
+      root, run, "report",
+      "self-contained HTML report of an eval folder (report/make_report.py) or of a reference "
+      "CALDIR (report/make_calreport.py)",
+      AddReportOptions, PrintReport);
 }
 
 }  // namespace stereocal::apps
