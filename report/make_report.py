@@ -661,28 +661,33 @@ def section_timings(summary, names):
             f"</table><p>eval total {fmt(t.get('total_s'), ' s', 1)}.</p>" + caltable)
 
 
+def load_json_or_exit_code(path, exit_code, what=""):
+    """(the parsed file, 0), or (None, exit_code) after naming the file and the problem on stderr.
+    report_inputs.read_json raises with other wording; this keeps make_report's messages."""
+    try:
+        with open(path) as f:
+            return json.load(f), 0
+    except (OSError, ValueError) as e:
+        print(f"make_report: {path}: {what}{e}", file=sys.stderr)
+        return None, exit_code
+
+
 def read_summary(spath, schema_path):
     """summary.json, validated against the schema; (summary, None) or (None, exit code)."""
     if not os.path.exists(spath):
         print(f"make_report: {spath}: missing", file=sys.stderr)
         return None, 2
-    try:
-        with open(spath) as f:
-            summary = json.load(f)
-    except (OSError, ValueError) as e:
-        print(f"make_report: {spath}: {e}", file=sys.stderr)
-        return None, 2
+    summary, rc = load_json_or_exit_code(spath, 2)
+    if rc:
+        return None, rc
     try:
         import jsonschema
     except ImportError:
         print("make_report: python3-jsonschema is missing (run tools/setup.sh)", file=sys.stderr)
         return None, 1
-    try:
-        with open(schema_path) as f:
-            schema = json.load(f)
-    except (OSError, ValueError) as e:
-        print(f"make_report: {schema_path}: cannot read the schema: {e}", file=sys.stderr)
-        return None, 1
+    schema, rc = load_json_or_exit_code(schema_path, 1, "cannot read the schema: ")
+    if rc:
+        return None, rc
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(summary),
                     key=lambda e: [str(p) for p in e.absolute_path])
     if errors:
