@@ -1,7 +1,6 @@
 // stereocal convert --in PATH --out PATH [--to caldir|mrcal|opencv|ros] [--camera left|right]
 // [--image-size WxH] [--t-unit m|mm] [--force]. Logic in core/calibration_io_convert.cc.
 #include <iostream>
-#include <memory>
 
 #include "apps/commands.h"
 #include "apps/opencv_options.h"
@@ -9,12 +8,9 @@
 
 namespace stereocal::apps {
 
-void AddConvertCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand(
-      "convert",
-      "Convert a calibration between formats: a calibration folder (CALDIR), mrcal .cameramodel, "
-      "OpenCV stereo YAML, ROS camera_info YAML; Kalibr camchain YAML as input only");
-  auto opt = std::make_shared<ConvertOptions>();
+namespace {
+
+void AddConvertOptions(CLI::App* cmd, ConvertOptions* opt) {
   cmd->add_option(
          "--in", opt->in,
          "CALDIR, or a .cameramodel / OpenCV YAML / ROS camera_info / Kalibr camchain "
@@ -34,13 +30,21 @@ void AddConvertCommand(CLI::App& root, Runner* run) {
       ->check(CLI::IsMember({"left", "right"}));
   AddOpenCvReadOptions(cmd, &opt->opencv);
   cmd->add_flag("--force", opt->force, "overwrite existing output");
-  cmd->callback([run, opt] {
-    *run = [opt] {
-      for (const std::string& path : ConvertCalibration(*opt))
-        std::cout << "wrote " << path << "\n";
-      return 0;
-    };
-  });
+}
+
+int PrintConversion(const ConvertOptions& opt) {
+  for (const std::string& path : ConvertCalibration(opt)) std::cout << "wrote " << path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddConvertCommand(CLI::App& root, Runner* run) {
+  AddCommand<ConvertOptions>(
+      root, run, "convert",
+      "Convert a calibration between formats: a calibration folder (CALDIR), mrcal .cameramodel, "
+      "OpenCV stereo YAML, ROS camera_info YAML; Kalibr camchain YAML as input only",
+      AddConvertOptions, PrintConversion);
 }
 
 }  // namespace stereocal::apps

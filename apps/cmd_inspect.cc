@@ -2,7 +2,6 @@
 // Validates a whole session folder and prints a summary (logic in core/session_inspect.cc).
 #include <cmath>
 #include <iostream>
-#include <memory>
 #include <string>
 
 #include "apps/commands.h"
@@ -19,29 +18,32 @@ struct InspectArgs {
   bool strict = false;
   std::optional<double> pair_tolerance_ms;
 };
-}  // namespace
 
-void AddInspectCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand(
-      "inspect",
-      "validate a session folder (session.yaml, frames, images, nav, targets) and summarise it");
-  auto args = std::make_shared<InspectArgs>();
+void AddInspectOptions(CLI::App* cmd, InspectArgs* args) {
   cmd->add_option("--session", args->session, "session folder")->required();
   cmd->add_flag("--json", args->json, "print the summary as JSON on stdout");
   cmd->add_flag("--strict", args->strict,
                 "treat warnings (e.g. nav not covering every pair) as errors");
   AddPairToleranceOption(cmd, &args->pair_tolerance_ms);
-  cmd->callback([run, args] {
-    *run = [args] {
-      const SessionInspection r = InspectSession(args->session, args->pair_tolerance_ms);
-      std::cout << (args->json ? r.ToJson() + "\n" : r.ToText());
-      if (args->strict && !r.warnings.empty()) {
-        throw InputError(args->session + ": " + std::to_string(r.warnings.size()) +
-                         " warning(s) with --strict, first: " + r.warnings.front());
-      }
-      return 0;
-    };
-  });
+}
+
+int RunInspect(const InspectArgs& args) {
+  const SessionInspection r = InspectSession(args.session, args.pair_tolerance_ms);
+  std::cout << (args.json ? r.ToJson() + "\n" : r.ToText());
+  if (args.strict && !r.warnings.empty()) {
+    throw InputError(args.session + ": " + std::to_string(r.warnings.size()) +
+                     " warning(s) with --strict, first: " + r.warnings.front());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddInspectCommand(CLI::App& root, Runner* run) {
+  AddCommand<InspectArgs>(
+      root, run, "inspect",
+      "validate a session folder (session.yaml, frames, images, nav, targets) and summarise it",
+      AddInspectOptions, RunInspect);
 }
 
 }  // namespace stereocal::apps

@@ -3,7 +3,6 @@
 // [--lidar-timing image-index] [--lidar-index-offset N] [--oxts-offset-ms MS] [--force]. Logic in
 // core/kitti_*.cc (docs/kitti.md).
 #include <iostream>
-#include <memory>
 
 #include "apps/commands.h"
 #include "core/kitti.h"
@@ -11,13 +10,9 @@
 
 namespace stereocal::apps {
 
-void AddImportKittiCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand(
-      "import-kitti",
-      "KITTI raw drive (DATE_drive_NNNN_sync or _extract folder) -> session folder with nav0 "
-      "(OXTS) and "
-      "lidar0 (Velodyne depth maps); optionally the drive's rectified calibration as a CALDIR");
-  auto opt = std::make_shared<kitti::ImportOptions>();
+namespace {
+
+void AddImportKittiOptions(CLI::App* cmd, kitti::ImportOptions* opt) {
   cmd->add_option("--drive", opt->drive,
                   "the drive folder; calib_*.txt in it or in its parent (the DATE folder)")
       ->required();
@@ -47,17 +42,27 @@ void AddImportKittiCommand(CLI::App& root, Runner* run) {
                   "with --lidar-timing image-index: scan i at left image i + N (a measured "
                   "offset, docs/kitti.md)");
   cmd->add_flag("--force", opt->force, "replace a non-empty --out / --calib-out");
-  cmd->callback([run, opt] {
-    *run = [opt] {
-      const kitti::ImportReport r = kitti::Import(*opt);
-      std::cout << r.ToText();
-      const Session s = Session::Open(opt->out);
-      std::cout << "import-kitti: " << opt->out << " opens: " << s.Pairs().size()
-                << " stereo pairs at tolerance " << s.PairToleranceText() << "\n";
-      if (!opt->calib_out.empty()) std::cout << "import-kitti: wrote " << opt->calib_out << "\n";
-      return 0;
-    };
-  });
+}
+
+int RunImportKitti(const kitti::ImportOptions& opt) {
+  const kitti::ImportReport r = kitti::Import(opt);
+  std::cout << r.ToText();
+  const Session s = Session::Open(opt.out);
+  std::cout << "import-kitti: " << opt.out << " opens: " << s.Pairs().size()
+            << " stereo pairs at tolerance " << s.PairToleranceText() << "\n";
+  if (!opt.calib_out.empty()) std::cout << "import-kitti: wrote " << opt.calib_out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddImportKittiCommand(CLI::App& root, Runner* run) {
+  AddCommand<kitti::ImportOptions>(
+      root, run, "import-kitti",
+      "KITTI raw drive (DATE_drive_NNNN_sync or _extract folder) -> session folder with nav0 "
+      "(OXTS) and "
+      "lidar0 (Velodyne depth maps); optionally the drive's rectified calibration as a CALDIR",
+      AddImportKittiOptions, RunImportKitti);
 }
 
 }  // namespace stereocal::apps

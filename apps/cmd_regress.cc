@@ -133,13 +133,7 @@ struct RegressArgs {
   bool json = false;
 };
 
-}  // namespace
-
-void AddRegressCommand(CLI::App& root, Runner* run) {
-  auto a = std::make_shared<RegressArgs>();
-  CLI::App* cmd = root.add_subcommand(
-      "regress",
-      "disparity-quality gate: run the suite, compare with the baseline (exit 3 when worse)");
+void AddRegressOptions(CLI::App* cmd, RegressArgs* a) {
   cmd->add_option("--suite", a->options.suite,
                   "suite file (default tests/regression/disparity.yaml)");
   cmd->add_option("--baseline", a->options.baseline,
@@ -157,42 +151,47 @@ void AddRegressCommand(CLI::App& root, Runner* run) {
   cmd->add_option(
       "--cache", a->cache,
       "folder for rendered sessions and the reference calibration (default BUILD/regress-cache)");
-  cmd->callback([run, a] {
-    *run = [a] {
-      eval::RegressOptions& o = a->options;
-      if (o.suite.empty()) o.suite = DefaultPath("tests/regression/disparity.yaml");
-      if (o.baseline.empty()) o.baseline = DefaultPath("tests/baselines/disparity.json");
-      const std::string exe = SelfExe();
-      auto cache = std::make_shared<RegressCache>(
-          a->cache.empty() ? std::string(STEREOCAL_BUILD_DIR) + "/regress-cache" : a->cache, exe);
-      eval::RegressProviders providers;
-      providers.session = [cache](const eval::RegressSessionSpec& s) { return cache->Session(s); };
-      providers.reference = [cache](const eval::RegressSessionSpec& s) {
-        return cache->Reference(s);
-      };
-      const eval::RegressResult r = eval::RunRegress(o, providers);
-      const std::string text = eval::RegressReportText(r);
-      if (a->json) {
-        std::cerr << text;
-        std::cout << r.ToJson().dump(2) << "\n";
-      } else {
-        std::cout << text;
-      }
-      if (!r.worse.empty() || !r.refused.empty()) {
-        std::set<std::string> names;
-        for (const auto& v : {&r.worse, &r.refused})
-          for (const auto& c : *v) names.insert(c.case_name);
-        std::string list;
-        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-        throw QualityFailure("regress: " + std::to_string(r.worse.size() + r.refused.size()) +
-                             " metrics worse than the baseline in: " + list);
-      }
-      if (r.errors() > 0)
-        throw RuntimeFailure("regress: " + std::to_string(r.errors()) +
-                             " cases failed (status error)");
-      return 0;
-    };
-  });
+}
+
+int RunRegressCommand(RegressArgs& a) {
+  eval::RegressOptions& o = a.options;
+  if (o.suite.empty()) o.suite = DefaultPath("tests/regression/disparity.yaml");
+  if (o.baseline.empty()) o.baseline = DefaultPath("tests/baselines/disparity.json");
+  const std::string exe = SelfExe();
+  auto cache = std::make_shared<RegressCache>(
+      a.cache.empty() ? std::string(STEREOCAL_BUILD_DIR) + "/regress-cache" : a.cache, exe);
+  eval::RegressProviders providers;
+  providers.session = [cache](const eval::RegressSessionSpec& s) { return cache->Session(s); };
+  providers.reference = [cache](const eval::RegressSessionSpec& s) { return cache->Reference(s); };
+  const eval::RegressResult r = eval::RunRegress(o, providers);
+  const std::string text = eval::RegressReportText(r);
+  if (a.json) {
+    std::cerr << text;
+    std::cout << r.ToJson().dump(2) << "\n";
+  } else {
+    std::cout << text;
+  }
+  if (!r.worse.empty() || !r.refused.empty()) {
+    std::set<std::string> names;
+    for (const auto& v : {&r.worse, &r.refused})
+      for (const auto& c : *v) names.insert(c.case_name);
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw QualityFailure("regress: " + std::to_string(r.worse.size() + r.refused.size()) +
+                         " metrics worse than the baseline in: " + list);
+  }
+  if (r.errors() > 0)
+    throw RuntimeFailure("regress: " + std::to_string(r.errors()) + " cases failed (status error)");
+  return 0;
+}
+
+}  // namespace
+
+void AddRegressCommand(CLI::App& root, Runner* run) {
+  AddCommand<RegressArgs>(
+      root, run, "regress",
+      "disparity-quality gate: run the suite, compare with the baseline (exit 3 when worse)",
+      AddRegressOptions, RunRegressCommand);
 }
 
 }  // namespace stereocal::apps

@@ -2,7 +2,6 @@
 // selfcal/epipolar_calibrator.h: epipolar).
 #include <iomanip>
 #include <iostream>
-#include <memory>
 #include <vector>
 
 #include "apps/commands.h"
@@ -237,19 +236,21 @@ void AddRunFlags(CLI::App* cmd, SelfcalArgs* a) {
   cmd->add_flag("-v,--verbose", o.verbose, "progress on stderr");
 }
 
+void AddSelfcalOptions(CLI::App* cmd, SelfcalArgs* args) {
+  AddMethodAndFiles(cmd, args);
+  AddModelOptions(cmd, args);
+  AddSolveOptions(cmd, args);
+  AddCheckOptions(cmd, args);
+  AddRunFlags(cmd, args);
+}
+
 }  // namespace
 
 void AddSelfcalCommand(CLI::App& root, Runner* run) {
-  CLI::App* cmd = root.add_subcommand("selfcal",
-                                      "rig-free stereo self-calibration (Scale Restraint "
-                                      "Equations) from a sea session and its navigation");
-  auto args = std::make_shared<SelfcalArgs>();
-  AddMethodAndFiles(cmd, args.get());
-  AddModelOptions(cmd, args.get());
-  AddSolveOptions(cmd, args.get());
-  AddCheckOptions(cmd, args.get());
-  AddRunFlags(cmd, args.get());
-  cmd->callback([run, args] { *run = [args] { return RunSelfcal(*args); }; });
+  AddCommand<SelfcalArgs>(root, run, "selfcal",
+                          "rig-free stereo self-calibration (Scale Restraint "
+                          "Equations) from a sea session and its navigation",
+                          AddSelfcalOptions, RunSelfcal);
 }
 
 }  // namespace stereocal::apps

@@ -24,12 +24,8 @@ std::string ExecutablePath() {
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   return ec ? std::string() : p.string();
 }
-}  // namespace
 
-void AddSimulateCommand(CLI::App& root, Runner* run) {
-  auto args = std::make_shared<SimulateArgs>();
-  CLI::App* cmd =
-      root.add_subcommand("simulate", "render a simulated session (images, nav, targets, truth/)");
+void AddSimulateOptions(CLI::App* cmd, SimulateArgs* args) {
   auto* p = cmd->add_option("--preset", args->preset,
                             "preset name: scenarios/<NAME>.yaml (onshore, s1-apriltags, s2-facade, "
                             "traffic-approach, traffic-crossing, traffic-overtaken, joyride)");
@@ -49,28 +45,35 @@ void AddSimulateCommand(CLI::App& root, Runner* run) {
   cmd->add_flag(
       "--plan", args->options.plan_only,
       "check the scenario only: poses and target visibility, nothing rendered or written");
-  cmd->callback([run, args] {
-    *run = [args] {
-      if (args->preset.empty() == args->scenario.empty())
-        throw InputError("simulate: give exactly one of --preset NAME or --scenario FILE");
-      const std::string path =
-          args->scenario.empty() ? sim::FindPreset(args->preset, ExecutablePath()) : args->scenario;
-      sim::Scenario scenario = sim::LoadScenario(path);
-      if (args->realistic_errors) sim::ApplyRealisticErrors(&scenario);
-      args->options.progress = !args->quiet;
-      const sim::SimulateSummary r = sim::Simulate(scenario, args->options);
-      std::cout << "simulate: " << (args->options.plan_only ? "planned " : "wrote ")
-                << args->options.out << ": " << r.frames << " stereo pairs (" << scenario.name
-                << ", seed " << args->options.seed << "), " << std::fixed << std::setprecision(2)
-                << r.pairs_per_second << " pairs/s rendering, set-up " << r.setup_seconds << " s";
-      if (scenario.kind == "sea" && !scenario.targets.empty())
-        std::cout << "; target0 in view in " << r.target_frames_in_view << "/" << r.frames
-                  << " frames at " << std::setprecision(1) << r.target_min_range_m << "-"
-                  << r.target_max_range_m << " m";
-      std::cout << "\n";
-      return 0;
-    };
-  });
+}
+
+int RunSimulate(SimulateArgs& args) {
+  if (args.preset.empty() == args.scenario.empty())
+    throw InputError("simulate: give exactly one of --preset NAME or --scenario FILE");
+  const std::string path =
+      args.scenario.empty() ? sim::FindPreset(args.preset, ExecutablePath()) : args.scenario;
+  sim::Scenario scenario = sim::LoadScenario(path);
+  if (args.realistic_errors) sim::ApplyRealisticErrors(&scenario);
+  args.options.progress = !args.quiet;
+  const sim::SimulateSummary r = sim::Simulate(scenario, args.options);
+  std::cout << "simulate: " << (args.options.plan_only ? "planned " : "wrote ") << args.options.out
+            << ": " << r.frames << " stereo pairs (" << scenario.name << ", seed "
+            << args.options.seed << "), " << std::fixed << std::setprecision(2)
+            << r.pairs_per_second << " pairs/s rendering, set-up " << r.setup_seconds << " s";
+  if (scenario.kind == "sea" && !scenario.targets.empty())
+    std::cout << "; target0 in view in " << r.target_frames_in_view << "/" << r.frames
+              << " frames at " << std::setprecision(1) << r.target_min_range_m << "-"
+              << r.target_max_range_m << " m";
+  std::cout << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& root, Runner* run) {
+  AddCommand<SimulateArgs>(root, run, "simulate",
+                           "render a simulated session (images, nav, targets, truth/)",
+                           AddSimulateOptions, RunSimulate);
 }
 
 }  // namespace stereocal::apps
