@@ -1,5 +1,6 @@
 # stereocal_core: geometry, lens models, camera/rig, navigation, session and calibration files.
-# OpenCV is used privately (opencv.yml writing needs stereoRectify) and never in public headers.
+# OpenCV is used privately (opencv.yml writing needs stereoRectify) and in no header of core's API;
+# only the header-only core/opencv_camera.h includes it, for source files that use OpenCV themselves.
 # Sources are listed, not globbed: a file added or removed shows in review, and a listed file that
 # is missing stops the configure step.
 add_library(stereocal_core STATIC
