@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -128,11 +129,23 @@ std::vector<CsvRow> ReadCsvRows(const std::string& path, size_t num_columns) {
   return rows;
 }
 
+namespace {
+
+// The row's field `column`, refused when empty; `*where` receives the start of its messages.
+const std::string& NonEmptyCsvField(const std::string& path, const CsvRow& row, size_t column,
+                                    const std::string& name, std::string* where) {
+  const std::string& f = row.fields.at(column);
+  *where = Where(path, row.line) + ": column '" + name + "': ";
+  if (f.empty()) throw InputError(*where + "empty value");
+  return f;
+}
+
+}  // namespace
+
 double CsvDouble(const std::string& path, const CsvRow& row, size_t column,
                  const std::string& name) {
-  const std::string& f = row.fields.at(column);
-  const std::string where = Where(path, row.line) + ": column '" + name + "': ";
-  if (f.empty()) throw InputError(where + "empty value");
+  std::string where;
+  const std::string& f = NonEmptyCsvField(path, row, column, name, &where);
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(f.c_str(), &end);
@@ -145,9 +158,8 @@ double CsvDouble(const std::string& path, const CsvRow& row, size_t column,
 
 int64_t CsvInt64(const std::string& path, const CsvRow& row, size_t column,
                  const std::string& name) {
-  const std::string& f = row.fields.at(column);
-  const std::string where = Where(path, row.line) + ": column '" + name + "': ";
-  if (f.empty()) throw InputError(where + "empty value");
+  std::string where;
+  const std::string& f = NonEmptyCsvField(path, row, column, name, &where);
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(f.c_str(), &end, 10);
@@ -191,6 +203,16 @@ constexpr TrackColumn<TargetSample> kTargetColumns[] = {{"lat [deg]", &TargetSam
                                                         {"alt [m]", &TargetSample::alt_m},
                                                         {"std_h [m]", &TargetSample::std_h},
                                                         {"std_v [m]", &TargetSample::std_v}};
+
+// The columns of a track file, by its sample type.
+template <typename Sample>
+constexpr const auto& TrackColumns() {
+  if constexpr (std::is_same_v<Sample, NavSample>) {
+    return kNavColumns;
+  } else {
+    return kTargetColumns;
+  }
+}
 
 // Rows of `csv_path` as samples; `lines` receives each sample's line number for messages.
 template <typename Sample, size_t N>
@@ -332,18 +354,28 @@ std::string CoverageError(const std::string& source, int64_t t_ns, int64_t begin
 
 }  // namespace
 
-NavTrack NavTrack::Load(const std::string& csv_path) {
-  return NavTrack(LoadTrackSamples(csv_path, kNavColumns), csv_path);
+template <typename Track, typename Sample>
+Track SampleTrack<Track, Sample>::Load(const std::string& csv_path) {
+  return Track(LoadTrackSamples(csv_path, TrackColumns<Sample>()), csv_path);
 }
 
-void NavTrack::Save(const std::string& csv_path, const std::vector<NavSample>& samples,
-                    bool force) {
-  SaveTrackSamples(csv_path, samples, kNavColumns, force);
+template <typename Track, typename Sample>
+void SampleTrack<Track, Sample>::Save(const std::string& csv_path,
+                                      const std::vector<Sample>& samples, bool force) {
+  SaveTrackSamples(csv_path, samples, TrackColumns<Sample>(), force);
 }
 
-NavTrack::NavTrack(std::vector<NavSample> samples, const std::string& source)
+template <typename Track, typename Sample>
+SampleTrack<Track, Sample>::SampleTrack(std::vector<Sample> samples, const std::string& source)
     : samples_(std::move(samples)), source_(source) {
   CheckSamples(samples_, source_, {});
+}
+
+template class SampleTrack<NavTrack, NavSample>;
+template class SampleTrack<TargetTrack, TargetSample>;
+
+NavTrack::NavTrack(std::vector<NavSample> samples, const std::string& source)
+    : SampleTrack(std::move(samples), source) {
   const NavSample& s0 = samples_.front();
   SetFrame(LocalNed(s0.lat_deg, s0.lon_deg, s0.alt_m));
 }
@@ -379,19 +411,8 @@ Rigid3 NavTrack::NavFromBody(int64_t t_ns) const {
 // ---------------------------------------------------------------------------------------------
 // TargetTrack
 
-TargetTrack TargetTrack::Load(const std::string& csv_path) {
-  return TargetTrack(LoadTrackSamples(csv_path, kTargetColumns), csv_path);
-}
-
-void TargetTrack::Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
-                       bool force) {
-  SaveTrackSamples(csv_path, samples, kTargetColumns, force);
-}
-
 TargetTrack::TargetTrack(std::vector<TargetSample> samples, const std::string& source)
-    : samples_(std::move(samples)), source_(source) {
-  CheckSamples(samples_, source_, {});
-}
+    : SampleTrack(std::move(samples), source) {}
 
 Eigen::Vector3d TargetTrack::PositionNed(const LocalNed& frame, int64_t t_ns) const {
   if (!Covers(t_ns)) {

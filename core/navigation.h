@@ -42,16 +42,28 @@ struct NavSample {
   double std_north = 0, std_east = 0, std_down = 0;
 };
 
-// Own-ship track. Positions are linearly interpolated in local NED, attitude by SLERP.
-class NavTrack {
+// A time-sorted track of samples from one CSV file (nav0/data.csv, targetN/data.csv). Load and
+// Save throw InputError naming the file and line: missing file, wrong column count, non-numeric
+// or NaN values, timestamps not strictly increasing, fewer than 2 samples (own-ship track). The
+// tracks below add their interpolation.
+template <typename Track, typename Sample>
+class SampleTrack {
  public:
-  // Throws InputError naming the file and line: missing file, wrong column count, non-numeric or
-  // NaN values, timestamps not strictly increasing, fewer than 2 samples.
-  static NavTrack Load(const std::string& csv_path);
-  static void Save(const std::string& csv_path, const std::vector<NavSample>& samples, bool force);
+  static Track Load(const std::string& csv_path);
+  static void Save(const std::string& csv_path, const std::vector<Sample>& samples, bool force);
+  const std::vector<Sample>& samples() const { return samples_; }
+
+ protected:
+  SampleTrack(std::vector<Sample> samples, const std::string& source);
+  std::vector<Sample> samples_;
+  std::string source_;
+};
+
+// Own-ship track. Positions are linearly interpolated in local NED, attitude by SLERP.
+class NavTrack : public SampleTrack<NavTrack, NavSample> {
+ public:
   NavTrack(std::vector<NavSample> samples, const std::string& source = "");
 
-  const std::vector<NavSample>& samples() const { return samples_; }
   int64_t begin_ns() const { return samples_.front().t_ns; }
   int64_t end_ns() const { return samples_.back().t_ns; }
   bool Covers(int64_t t_ns) const { return t_ns >= begin_ns() && t_ns <= end_ns(); }
@@ -65,10 +77,8 @@ class NavTrack {
   Eigen::Vector3d PositionNed(int64_t t_ns) const;
 
  private:
-  std::vector<NavSample> samples_;
   std::vector<Eigen::Vector3d> ned_;
   std::shared_ptr<LocalNed> frame_;
-  std::string source_;
   size_t Bracket(int64_t t_ns) const;  // index i with t_i <= t <= t_{i+1}
 };
 
@@ -80,22 +90,14 @@ struct TargetSample {
   double std_h = 0, std_v = 0;
 };
 
-class TargetTrack {
+class TargetTrack : public SampleTrack<TargetTrack, TargetSample> {
  public:
-  static TargetTrack Load(const std::string& csv_path);
-  static void Save(const std::string& csv_path, const std::vector<TargetSample>& samples,
-                   bool force);
   explicit TargetTrack(std::vector<TargetSample> samples, const std::string& source = "");
-  const std::vector<TargetSample>& samples() const { return samples_; }
   bool Covers(int64_t t_ns) const {
     return !samples_.empty() && t_ns >= samples_.front().t_ns && t_ns <= samples_.back().t_ns;
   }
   // Antenna position in the given local frame, linearly interpolated. Throws outside coverage.
   Eigen::Vector3d PositionNed(const LocalNed& frame, int64_t t_ns) const;
-
- private:
-  std::vector<TargetSample> samples_;
-  std::string source_;
 };
 
 // --- Small text-file helpers shared by the nav, target, frame-list and tags files. ---
