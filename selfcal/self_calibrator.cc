@@ -525,18 +525,14 @@ CalibrationState SreCalibrationState(const RigState& state0, const SreSolution& 
     auto it = sol.sigma.find(p.name);
     st.sigma.push_back(it != sol.sigma.end() ? it->second : 0.0);
   }
-  st.free = sol.free_params;
-  st.covariance = MatrixRows(sol.covariance);
-  st.covariance_names = sol.free_params;
-  st.covariance_note = kSreCovarianceNote;
+  SetSolvedState(sol.free_params, sol.covariance, kSreCovarianceNote, sol.variance_factor,
+                 state0.baseline_length, &st);
   // The time offsets and the right image's saddle are in the state, not in the camera models:
   // whoever reads the exported calibration must know that it does not undo them.
   std::vector<std::string> nuisance;
   for (const ParamRef& p : AllParams(state0.lens))
     if (IsNuisanceBlock(p.block)) nuisance.push_back(p.name);
   st.extra["not_in_camera_models"] = nuisance;
-  st.variance_factor = sol.variance_factor;
-  st.baseline_m = state0.baseline_length;
   return st;
 }
 
