@@ -104,6 +104,8 @@ selfcal::CheckMeasurement LidarDepthCheck::Measure(const StereoRig& rig) const {
 }
 
 TargetCheckOptions::TargetCheckOptions() {
+  // A yaw 0.1 deg off is 14 % of depth at 180 m on a 1.8 m rig: still registered on the hull.
+  depth.registration_gate = 0.2;
   fit.fit_min_m = 10;
   fit.fit_max_m = 300;
   fit.min_bin_count = 1;

@@ -13,6 +13,8 @@ namespace stereocal::eval {
 void DepthVsGnssOptions::Check() const {
   if (!(sigma_d_px > 0)) throw InputError("depth vs GNSS: sigma_d must be positive");
   if (bin_edges_m.size() < 2) throw InputError("depth vs GNSS: need at least two bin edges");
+  if (!(registration_gate > 0 && registration_gate < 1))
+    throw InputError("depth vs GNSS: registration_gate must lie in (0, 1)");
 }
 
 namespace {
@@ -59,7 +61,6 @@ constexpr int kFineRadiusPx = 7;
 constexpr int kMaxShiftPx = 300;  // the search never goes further, whatever the GNSS sigma
 // A stereo depth within max(3 band, 5 % of the range) of the hull's counts as on the hull.
 constexpr double kOnHullBands = 3.0;
-constexpr double kOnHullRangeFraction = 0.05;
 
 struct HullPixel {
   int u, v;
@@ -120,7 +121,7 @@ cv::Point RegisterSilhouette(const std::vector<HullPixel>& hull_px, double sigma
   const double f = rect.f_px;
   const double z_hull = hull_px[hull_px.size() / 2].z;
   const double band = std::hypot(z_hull * z_hull / (f * rect.baseline_m) * o.sigma_d_px, sigma_h);
-  const double tol = std::max(kOnHullBands * band, kOnHullRangeFraction * z_hull);
+  const double tol = std::max(kOnHullBands * band, o.registration_gate * z_hull);
   const int mu = std::min(
       kMaxShiftPx, static_cast<int>(std::ceil(f * o.registration_sigmas * sigma_h / z_hull)));
   const int mv = std::min(

@@ -28,6 +28,11 @@ struct DepthVsGnssOptions {
   int erode_px = 2;                // hull silhouette eroded against disparity bleeding at edges
   double min_speed_mps = 0.3;      // below this the course over ground gives no heading
   double registration_sigmas = 3;  // silhouette search range: +- this many GNSS sigmas
+  // The registration counts the silhouette's pixels whose stereo depth lies within
+  // max(3 bands, this fraction of the hull depth) of the hull's: eval rates near-right
+  // calibrations; the self-calibration's target check registers with the initial calibration,
+  // which may be some percent off at a far boat (apps/depth_checks.h).
+  double registration_gate = 0.05;
   std::vector<double> bin_edges_m = {0, 25, 50, 100, 200};
   void Check() const;
 };

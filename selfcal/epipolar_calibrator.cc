@@ -191,7 +191,7 @@ JudgedSolve SolveAndJudge(const SelfCalibrationOptions& opt, const RunInputs& in
     auto yaw = std::find(so.free_params.begin(), so.free_params.end(), "yaw");
     if (hold_yaw.empty() || yaw == so.free_params.end() || so.free_params.size() == 1) return j;
     j.yaw_held_because = hold_yaw;
-    if (opt.verbose) std::cerr << "selfcal: yaw " << hold_yaw << "; holding yaw, solving again\n";
+    if (opt.verbose) std::cerr << "selfcal: holding yaw, solving again: " << hold_yaw << "\n";
     so.free_params.erase(yaw);
     if (in.prior) SetPrior(*in.prior, &so);  // the held yaw's uncertainty goes into the consider
   }
