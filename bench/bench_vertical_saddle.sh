@@ -4,23 +4,44 @@
 # and, when given, KITTI drive 0005's unchanged and "combined" sessions
 # (docs/selfcal.md "The right image's vertical saddle as an SRE nuisance").
 #
-#   bench/bench_vertical_saddle.sh BUILD_DIR WORK_DIR CAMPAIGN_DIR [KITTI_WORK]
+#   bench/bench_vertical_saddle.sh BUILD_DIR [WORK_DIR] [CAMPAIGN_DIR] [KITTI_WORK]
 #
-# CAMPAIGN_DIR: sessions/<preset>-seed1 (simulated with --realistic-errors) and
-# ref/onshore-seed1. KITTI_WORK: bench/bench_kitti.sh's work dir (session, cal,
-# runs/combined/{session,change.json}). Errors against the truth: bench/caldir_errors.py; the
-# KITTI recovery: bench/kitti_table.py's change_from. Runs already in WORK_DIR are kept.
+# WORK_DIR: default BUILD_DIR/bench/vertical-saddle. CAMPAIGN_DIR: sessions/<preset>-seed1
+# (simulated with --realistic-errors) and ref/onshore-seed1; what it lacks (or all, without it) is
+# simulated and calibrated into WORK_DIR/campaign (24 pairs a session, as the campaign's).
+# KITTI_WORK: bench/bench_kitti.sh's work dir (session, cal, runs/combined/{session,change.json}).
+# Errors against the truth: bench/caldir_errors.py; the KITTI recovery: bench/kitti_table.py's
+# change_from. Runs already in WORK_DIR are kept.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-[ $# -ge 3 ] || { echo "usage: $0 BUILD_DIR WORK_DIR CAMPAIGN_DIR [KITTI_WORK]" >&2; exit 2; }
+[ $# -ge 1 ] || { echo "usage: $0 BUILD_DIR [WORK_DIR] [CAMPAIGN_DIR] [KITTI_WORK]" >&2; exit 2; }
 CLI="$(cd "$1" && pwd)/bin/stereocal"
-WORK="$2"
-CAMPAIGN="$3"
+WORK="${2:-$1/bench/vertical-saddle}"
+CAMPAIGN="${3:-}"
 KITTI="${4:-}"
 PY=/usr/bin/python3
 [ -x "$CLI" ] || { echo "bench_vertical_saddle: $CLI not built" >&2; exit 2; }
-[ -f "$CAMPAIGN/ref/onshore-seed1/calibration.json" ] ||
-  { echo "bench_vertical_saddle: $CAMPAIGN/ref/onshore-seed1/calibration.json missing" >&2; exit 2; }
+OWN="$WORK/campaign"
+
+session() {  # PRESET -> a seed-1 sea session with the real-data errors (simulated when missing)
+  local d="$CAMPAIGN/sessions/$1-seed1"
+  [ -n "$CAMPAIGN" ] && [ -f "$d/session.yaml" ] && { echo "$d"; return; }
+  d="$OWN/sessions/$1-seed1"
+  [ -f "$d/session.yaml" ] || "$CLI" simulate --preset "$1" --seed 1 --frames 24 \
+    --realistic-errors --out "$d" --force --quiet > /dev/null
+  echo "$d"
+}
+
+REF="$CAMPAIGN/ref/onshore-seed1"
+if [ -z "$CAMPAIGN" ] || [ ! -f "$REF/calibration.json" ]; then
+  REF="$OWN/ref/onshore-seed1"
+  if [ ! -f "$REF/calibration.json" ]; then
+    [ -f "$OWN/ref-sessions/onshore-seed1/session.yaml" ] ||
+      "$CLI" simulate --preset onshore --seed 1 --out "$OWN/ref-sessions/onshore-seed1" \
+        --force --quiet > /dev/null
+    "$CLI" calibrate --session "$OWN/ref-sessions/onshore-seed1" --out "$REF" --force --quiet >&2
+  fi
+fi
 mkdir -p "$WORK/runs"
 HELD="--free default,-right.vertical_saddle"
 
@@ -39,10 +60,9 @@ run() {  # NAME SESSION INIT [selfcal options]
 
 [ -f "$WORK/clean/session.yaml" ] ||
   "$CLI" simulate --preset s2-facade --seed 1 --frames 24 --out "$WORK/clean" --force --quiet
-REF="$CAMPAIGN/ref/onshore-seed1"
 for p in s2-facade harbour-turn traffic-overtaken; do
-  run "$p-held" "$CAMPAIGN/sessions/$p-seed1" "$REF" "$HELD"
-  run "$p-free" "$CAMPAIGN/sessions/$p-seed1" "$REF"
+  run "$p-held" "$(session "$p")" "$REF" "$HELD"
+  run "$p-free" "$(session "$p")" "$REF"
 done
 run clean-held "$WORK/clean" "$REF" "$HELD"
 run clean-free "$WORK/clean" "$REF"
