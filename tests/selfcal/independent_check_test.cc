@@ -4,6 +4,7 @@
 // synthetic session whose truth depth serves as LiDAR (tests/eval/synthetic_session.h).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fstream>
 
 #include "apps/depth_checks.h"
 #include "selfcal/acceptance.h"
@@ -194,6 +195,8 @@ TEST_CASE("LiDAR depth check: a known yaw or baseline error is contradicted, the
 
 TEST_CASE("Target GNSS check: a known yaw or baseline error is measured against the boat's GNSS",
           "[unit][acceptance]") {
+  // The session comes from the simulator's CLI, which `make unit` (the ASan run) does not build.
+  if (!std::ifstream(STEREOCAL_CLI).good()) STEREOCAL_SKIP("the stereocal binary is not built");
   stereocal::test::TempDir dir("target-check");
   const std::string session = dir / "s";
   // The boat comes from 200 m towards the ferry: 16 pairs see it over 160-200 m.
